@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# The data campaign (issues 14-15): run a grid of LAMMPS runs locally, resumably, and turn
+# each finished run into a small committed result under results/.../N*/rate*/r*/:
+# analysis.partial.h5 (the per-run partial result that `shearperc-analyze` merges),
+# run.json and in.lmp (enough to regenerate the dumps bit for bit with the same LAMMPS
+# build and one rank). Dumps stay in runs/ and are never committed.
+#
+#   scripts/campaign.sh [--grid sweeps/rate-law.json] [--jobs K] [--commit] [--simulate-only]
+#                       [--list]
+#
+# - A run whose analysis.partial.h5 is in results/ is skipped: a fresh clone continues
+#   from what is committed. An interrupted run resumes from its restart file.
+# - Order: the grid's phases in order; inside a phase realization by realization over all
+#   its sizes, so an interruption leaves the most complete size sets.
+# - Seeds: 1 + 2 * (POSIX cksum of the run name "N{n}/rate{rate}/r{rr}" mod 2^29), so a
+#   run's seed does not depend on which other runs the grid lists.
+# - LAMMPS runs under `nice`, so that builds and tests on the same machine keep their speed.
+# - --commit: git-commit each finished run's results directory at once (under a lock).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+grid=sweeps/rate-law.json
+jobs=1
+commit=0
+simulate_only=0
+list_only=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --grid) grid="$2"; shift 2 ;;
+    --grid=*) grid="${1#*=}"; shift ;;
+    --jobs) jobs="$2"; shift 2 ;;
+    --jobs=*) jobs="${1#*=}"; shift ;;
+    --commit) commit=1; shift ;;
+    --simulate-only) simulate_only=1; shift ;;
+    --list) list_only=1; shift ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    *) echo "campaign: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+[ -f "$grid" ] || { echo "campaign: no grid file $grid" >&2; exit 2; }
+
+shearperc=target/release/shearperc
+analyze=target/release/shearperc-analyze
+[ -x "$shearperc" ] && [ -x "$analyze" ] || { echo "campaign: build first (make build)" >&2; exit 2; }
+
+# name n rate realization configs runs_dir results_dir, one line per run, in campaign order
+expand() {
+  python3 - "$grid" <<'PY'
+import json, sys
+g = json.load(open(sys.argv[1]))
+def rust_e(x):
+    # Rust's `{:e}` for the run directory names (1e-3, 4e-4, 2.5e-4)
+    m, e = f"{x:.15e}".split("e")
+    m = m.rstrip("0").rstrip(".")
+    return f"{m}e{int(e)}"
+for phase in g["phases"]:
+    for r in range(phase["realizations"]):
+        for rate in phase["rates"]:
+            for n in phase["n_particles"]:
+                name = f"N{n}/rate{rust_e(rate)}/r{r:02d}"
+                print(name, n, repr(rate), r, phase["configs"],
+                      g["runs_root"] + "/" + name, g["results_root"] + "/" + name)
+PY
+}
+
+seed_of() { # POSIX cksum of the run name, folded into LAMMPS's positive 32-bit range
+  local crc
+  crc=$(printf '%s' "$1" | cksum | cut -d' ' -f1)
+  echo $((1 + 2 * (crc % 536870912)))
+}
+
+supports_partial() { "$analyze" --help 2>/dev/null | grep -q -- '--partial'; }
+
+one_run() {
+  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7
+  if [ -f "$res/analysis.partial.h5" ]; then
+    echo "campaign: $name: partial committed, skipped"
+    return 0
+  fi
+  if [ ! -f "$dir/run.json" ]; then
+    "$shearperc" deck --n "$n" --rate "$rate" --seed "$(seed_of "$name")" --configs "$configs" \
+      --gzip --out "$dir" >/dev/null
+  fi
+  local t0=$SECONDS
+  nice -n 10 "$shearperc" run "$dir" > "$dir.campaign.log" 2>&1 || {
+    echo "campaign: $name: LAMMPS failed, see $dir.campaign.log" >&2; return 1; }
+  echo "campaign: $name: simulated ($((SECONDS - t0)) s wall this time)"
+  [ "$simulate_only" = 1 ] && return 0
+  if ! supports_partial; then
+    echo "campaign: $name: this shearperc-analyze cannot write partials yet; dumps kept in $dir"
+    return 0
+  fi
+  mkdir -p "$res"
+  "$analyze" "$dir" --partial "$res/analysis.partial.h5" --quiet
+  cp "$dir/run.json" "$dir/in.lmp" "$res/"
+  if [ "$commit" = 1 ]; then
+    (
+      flock 9
+      git add "$res" && git commit -q -m "campaign: $name partial result (run.json, in.lmp, analysis.partial.h5)" -- "$res"
+    ) 9>".git/campaign.lock"
+  fi
+  echo "campaign: $name: partial written to $res"
+}
+
+if [ "$list_only" = 1 ]; then
+  expand | while read -r name n rate r configs dir res; do
+    state=pending
+    [ -f "$dir/DONE" ] && state=simulated
+    [ -f "$res/analysis.partial.h5" ] && state=committed
+    echo "$name seed=$(seed_of "$name") configs=$configs $state"
+  done
+  exit 0
+fi
+
+failed=0
+running=0
+while read -r line; do
+  # shellcheck disable=SC2086
+  one_run $line &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || failed=1
+    running=$((running - 1))
+  fi
+done < <(expand)
+while [ "$running" -gt 0 ]; do
+  wait -n || failed=1
+  running=$((running - 1))
+done
+exit "$failed"
