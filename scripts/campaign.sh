@@ -6,7 +6,7 @@
 # build and one rank). Dumps stay in runs/ and are never committed.
 #
 #   scripts/campaign.sh [--grid sweeps/rate-law.json] [--jobs K] [--commit] [--simulate-only]
-#                       [--list]
+#                       [--partials-only] [--list]
 #
 # - A run whose analysis.partial.h5 is in results/ is skipped: a fresh clone continues
 #   from what is committed. An interrupted run resumes from its restart file.
@@ -15,7 +15,15 @@
 # - Seeds: 1 + 2 * (POSIX cksum of the run name "N{n}/rate{rate}/r{rr}" mod 2^29), so a
 #   run's seed does not depend on which other runs the grid lists.
 # - LAMMPS runs under `nice`, so that builds and tests on the same machine keep their speed.
+# - Two partials per run, one per threshold unit: analysis.partial.h5 (absolute force)
+#   and analysis-mean-force.partial.h5 (f / the frame's mean contact force). Each rate's
+#   grid is made once from its first finished run (a pilot: the median m and spread s of
+#   the per-frame first spanning forces; points every s/30 within m +- 1.5 s, every s/3
+#   out to m +- 6 s) and committed as results/.../rate*/thresholds-UNIT.txt, so every
+#   run of that rate, on any machine, shares it.
 # - --commit: git-commit each finished run's results directory at once (under a lock).
+# - --partials-only: make the partials of runs already simulated (DONE), simulate none.
+# - ANALYZE=path overrides the analyzer binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,6 +31,7 @@ grid=sweeps/rate-law.json
 jobs=1
 commit=0
 simulate_only=0
+partials_only=0
 list_only=0
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -32,15 +41,16 @@ while [ $# -gt 0 ]; do
     --jobs=*) jobs="${1#*=}"; shift ;;
     --commit) commit=1; shift ;;
     --simulate-only) simulate_only=1; shift ;;
+    --partials-only) partials_only=1; shift ;;
     --list) list_only=1; shift ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
     *) echo "campaign: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 [ -f "$grid" ] || { echo "campaign: no grid file $grid" >&2; exit 2; }
 
 shearperc=target/release/shearperc
-analyze=target/release/shearperc-analyze
+analyze=${ANALYZE:-target/release/shearperc-analyze}
 [ -x "$shearperc" ] && [ -x "$analyze" ] || { echo "campaign: build first (make build)" >&2; exit 2; }
 
 # name n rate realization configs runs_dir results_dir, one line per run, in campaign order
@@ -71,42 +81,101 @@ seed_of() { # POSIX cksum of the run name, folded into LAMMPS's positive 32-bit 
 
 supports_partial() { "$analyze" --help 2>/dev/null | grep -q -- '--partial'; }
 
-one_run() {
-  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7
-  if [ -f "$res/analysis.partial.h5" ]; then
-    echo "campaign: $name: partial committed, skipped"
-    return 0
+units="force mean-force"
+partial_name() { if [ "$1" = force ]; then echo analysis.partial.h5; else echo "analysis-$1.partial.h5"; fi; }
+
+# The grid of one rate and unit: made from the pilot run (the first finished run of that
+# rate) once, then read from the committed file.
+grid_of() {
+  local rate_dir=$1 unit=$2 pilot=$3 file="$1/thresholds-$2.txt"
+  if [ ! -s "$file" ]; then
+    mkdir -p "$rate_dir"
+    local tmp
+    tmp=$(mktemp -d)
+    "$analyze" "$pilot" --out "$tmp" --thresholds 1 --threshold-unit "$unit" --per-frame \
+      --no-critical --no-figures --no-fit --no-cache --quiet 2>/dev/null
+    python3 - "$tmp/per_frame.csv" > "$file.tmp" <<'PY'
+import csv, statistics, sys
+f = sorted(float(r["first_spanning_force"]) for r in csv.DictReader(open(sys.argv[1]))
+           if r["first_spanning_force"])
+m, s = statistics.median(f), statistics.pstdev(f)
+def steps(a, b, d):
+    out, k = [], 0
+    while a + k * d <= b * (1 + 1e-12):
+        out.append(a + k * d); k += 1
+    return out
+g = steps(m - 6 * s, m - 1.5 * s - s / 6, s / 3) + steps(m - 1.5 * s, m + 1.5 * s, s / 30) \
+    + steps(m + 1.5 * s + s / 3, m + 6 * s, s / 3)
+g = sorted(set(float("%.6g" % x) for x in g if x > 0))
+print(",".join(repr(x) for x in g))
+PY
+    mv "$file.tmp" "$file"
+    rm -rf "$tmp"
+    echo "campaign: grid of $rate_dir ($unit) from the pilot $pilot: $(tr ',' '\n' < "$file" | wc -l) thresholds" >&2
   fi
-  if [ ! -f "$dir/run.json" ]; then
-    "$shearperc" deck --n "$n" --rate "$rate" --seed "$(seed_of "$name")" --configs "$configs" \
-      --gzip --out "$dir" >/dev/null
-  fi
-  local t0=$SECONDS
-  nice -n 10 "$shearperc" run "$dir" > "$dir.campaign.log" 2>&1 || {
-    echo "campaign: $name: LAMMPS failed, see $dir.campaign.log" >&2; return 1; }
-  echo "campaign: $name: simulated ($((SECONDS - t0)) s wall this time)"
-  [ "$simulate_only" = 1 ] && return 0
-  if ! supports_partial; then
-    echo "campaign: $name: this shearperc-analyze cannot write partials yet; dumps kept in $dir"
-    return 0
-  fi
+  cat "$file"
+}
+
+make_partials() {
+  local name=$1 dir=$2 res=$3
+  # results/<campaign>/rate<r>: one grid per rate, shared by every N
+  local rate_dir
+  rate_dir="${res%/N*/rate*/r*}/$(basename "$(dirname "$res")")"
   mkdir -p "$res"
-  "$analyze" "$dir" --partial "$res/analysis.partial.h5" --quiet
+  for unit in $units; do
+    local p
+    p="$res/$(partial_name "$unit")"
+    [ -f "$p" ] && continue
+    "$analyze" "$dir" --partial "$p" --thresholds "$(grid_of "$rate_dir" "$unit" "$dir")" \
+      --threshold-unit "$unit" --critical-block-frames 50 --quiet >/dev/null
+  done
   cp "$dir/run.json" "$dir/in.lmp" "$res/"
   if [ "$commit" = 1 ]; then
     (
       flock 9
-      git add "$res" && git commit -q -m "campaign: $name partial result (run.json, in.lmp, analysis.partial.h5)" -- "$res"
+      git add "$res" "$rate_dir"/thresholds-*.txt &&
+        git commit -q -m "campaign: $name partial results (both threshold units), run.json, in.lmp" -- "$res" "$rate_dir"
     ) 9>".git/campaign.lock"
   fi
-  echo "campaign: $name: partial written to $res"
+  echo "campaign: $name: partials written to $res ($(du -sh "$res" | cut -f1))"
+}
+
+all_partials() {
+  local res=$1
+  for unit in $units; do [ -f "$res/$(partial_name "$unit")" ] || return 1; done
+}
+
+one_run() {
+  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7
+  if all_partials "$res"; then
+    echo "campaign: $name: partials committed, skipped"
+    return 0
+  fi
+  if [ "$partials_only" = 1 ]; then
+    [ -f "$dir/DONE" ] || return 0
+  else
+    if [ ! -f "$dir/run.json" ]; then
+      "$shearperc" deck --n "$n" --rate "$rate" --seed "$(seed_of "$name")" --configs "$configs" \
+        --gzip --out "$dir" >/dev/null
+    fi
+    local t0=$SECONDS
+    nice -n 10 "$shearperc" run "$dir" > "$dir.campaign.log" 2>&1 || {
+      echo "campaign: $name: LAMMPS failed, see $dir.campaign.log" >&2; return 1; }
+    echo "campaign: $name: simulated ($((SECONDS - t0)) s wall this time)"
+    [ "$simulate_only" = 1 ] && return 0
+  fi
+  if ! supports_partial; then
+    echo "campaign: $name: this shearperc-analyze cannot write partials yet; dumps kept in $dir"
+    return 0
+  fi
+  make_partials "$name" "$dir" "$res"
 }
 
 if [ "$list_only" = 1 ]; then
   expand | while read -r name n rate r configs dir res; do
     state=pending
     [ -f "$dir/DONE" ] && state=simulated
-    [ -f "$res/analysis.partial.h5" ] && state=committed
+    all_partials "$res" && state=committed
     echo "$name seed=$(seed_of "$name") configs=$configs $state"
   done
   exit 0
