@@ -8,7 +8,7 @@
 //! variant is made in target/bench-work.
 
 use shearperc::analysis::parse_thresholds;
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;

@@ -7,7 +7,6 @@ use crate::dump::{PairColumns, Run, Truncation};
 use crate::error::{Error, Result};
 use crate::percolation::{self, SIZE_BINS};
 use rayon::prelude::*;
-use serde::Serialize;
 
 /// What one run produced: the run, its ensemble key, and the computed [`RunData`]
 /// (reachable directly through `Deref`, e.g. `result.frames`).
@@ -363,29 +362,6 @@ pub fn group_runs_of(
             .unwrap_or(std::cmp::Ordering::Equal)
     });
     groups
-}
-
-/// A frame-count summary used in summary.json.
-#[derive(Clone, Debug, Serialize)]
-pub struct RunSummary {
-    /// Run directory.
-    pub run: String,
-    /// Particles.
-    pub n_particles: usize,
-    /// Shear rate, if known.
-    pub rate: Option<f64>,
-    /// Frames analysed.
-    pub frames: usize,
-    /// First and last timestep.
-    pub timesteps: Option<(i64, i64)>,
-    /// Mean number of bonds per frame.
-    pub mean_bonds: f64,
-    /// Mean bond force over frames.
-    pub mean_force: f64,
-    /// Frames per block used for the errors.
-    pub block_frames: usize,
-    /// Dropped truncated frames.
-    pub truncations: Vec<Truncation>,
 }
 
 #[cfg(test)]

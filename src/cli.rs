@@ -112,8 +112,7 @@ impl ReportArgs {
             Some(p) => Some(std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?),
             None => None,
         };
-        let md = crate::report::build(&self.dir, table.as_deref())?;
-        let path = crate::storage::write_atomic(&self.dir.join("REPORT.md"), md.as_bytes())?;
+        let path = crate::output::report_md::write(&self.dir, table.as_deref())?;
         eprintln!("wrote {}", path.display());
         Ok(())
     }

@@ -6,10 +6,10 @@
 use crate::critical::GroupCritical;
 use crate::curves::{GroupCurves, GroupKey};
 use crate::error::{Error, Result};
+use crate::output::{exponents_csv, rate_law_json, results_h5};
 use crate::scaling::eta::fit_eta;
-use crate::scaling::exponents::{fit_rate_group, write_exponents_csv, FitOptions, RateGroupFit};
+use crate::scaling::exponents::{fit_rate_group, FitOptions, RateGroupFit};
 use crate::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
-use crate::storage;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -139,46 +139,24 @@ impl FitReport {
         }
     }
 
+    /// The exponents.csv rows, one per fitted rate group.
+    pub fn rows(&self) -> Vec<crate::scaling::exponents::ExponentsRow> {
+        self.fits.iter().map(|f| f.row.clone()).collect()
+    }
+
     /// Write `exponents.csv` (when anything was fitted) and `rate_law.json` into `dir`.
     pub fn write_files(&self, dir: &Path) -> Result<Vec<PathBuf>> {
         let mut written = Vec::new();
         if !self.fits.is_empty() {
-            let rows: Vec<_> = self.fits.iter().map(|f| f.row.clone()).collect();
-            let mut csv = Vec::new();
-            write_exponents_csv(&mut csv, &rows)
-                .map_err(|e| Error::io(dir.join("exponents.csv"), e))?;
-            written.push(storage::write_atomic(&dir.join("exponents.csv"), &csv)?);
+            written.push(exponents_csv::write(
+                &dir.join("exponents.csv"),
+                &self.rows(),
+            )?);
         }
         if let Some(law) = &self.rate_law {
-            let json = serde_json::to_vec_pretty(law)
-                .map_err(|e| Error::Invalid(format!("rate_law.json: {e}")))?;
-            written.push(storage::write_atomic(&dir.join("rate_law.json"), &json)?);
+            written.push(rate_law_json::write(&dir.join("rate_law.json"), law)?);
         }
         Ok(written)
-    }
-
-    /// The fits' details in results.h5: `/fits/fNNN` (attribute `json`, the whole
-    /// [`RateGroupFit`]) and `/rate_law` (attribute `json`).
-    pub fn write_h5(&self, file: &hdf5::File) -> hdf5::Result<()> {
-        let root = file.create_group("fits")?;
-        for (i, f) in self.fits.iter().enumerate() {
-            let g = root.create_group(&format!("f{i:03}"))?;
-            storage::attr_str(
-                &g,
-                "json",
-                &serde_json::to_string(f).map_err(|e| hdf5::Error::from(e.to_string()))?,
-            )?;
-            storage::attr_f64(&g, "rate", f.row.rate)?;
-        }
-        if let Some(law) = &self.rate_law {
-            let g = file.create_group("rate_law")?;
-            storage::attr_str(
-                &g,
-                "json",
-                &serde_json::to_string(law).map_err(|e| hdf5::Error::from(e.to_string()))?,
-            )?;
-        }
-        Ok(())
     }
 }
 
@@ -198,8 +176,8 @@ pub fn refit(
     options: &FitOptions,
     law: &RateLawOptions,
 ) -> Result<FitReport> {
-    let groups = storage::read_groups(results_h5)?;
-    let critical = storage::read_critical(results_h5)?;
+    let groups = results_h5::read_groups(results_h5)?;
+    let critical = results_h5::read_critical(results_h5)?;
     let mut report = fit_all(&groups, options);
     report.add_eta_from_gr(&critical);
     report.add_rate_law(law);

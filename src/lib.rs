@@ -13,6 +13,7 @@
 //! forces in Kn * d0, time in tau0 = gamma_n d0^2 / Kn.
 
 pub mod analysis;
+pub mod analyze;
 pub mod cell;
 pub mod cli;
 pub mod correlation;
@@ -25,10 +26,10 @@ pub mod fits;
 pub mod frame;
 pub mod lattice;
 pub mod network;
+pub mod number;
+pub mod output;
 pub mod percolation;
-pub mod pipeline;
-pub mod report;
+pub mod reference;
 pub mod rigidity;
 pub mod scaling;
 pub mod simulation;
-pub mod storage;

@@ -1,9 +1,9 @@
 //! Bad input gets a clear error naming the file, the line and what was expected,
 //! and a failed analysis leaves no output that looks complete (issue 3, item 6).
 
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::dump::writer::{frame_text, write_run, WriteOptions};
 use shearperc::lattice::{lattice_frames, LatticeKind};
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
 use std::path::{Path, PathBuf};
 
 /// A run with two good frames in plain text; returns (dir, atoms text, pairs text).
@@ -22,7 +22,7 @@ fn good_run(root: &Path, name: &str) -> (PathBuf, String, String) {
     (dir, atoms, pairs)
 }
 
-fn run_analysis(dir: &Path, out: &Path) -> Result<shearperc::pipeline::AnalyzeOutcome, String> {
+fn run_analysis(dir: &Path, out: &Path) -> Result<shearperc::analyze::AnalyzeOutcome, String> {
     let options = AnalyzeOptions {
         inputs: vec![dir.to_path_buf()],
         out: out.to_path_buf(),

@@ -2,9 +2,9 @@
 //! frames written with shuffled rows, swapped pair ids, relabelled ids, a flipped
 //! cell, or gzip analyse to identical curves.
 
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::dump::writer::{write_run, WriteOptions};
 use shearperc::lattice::{lattice_frames, LatticeKind};
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
 use std::path::Path;
 
 fn curves_of(run: &Path, out: &Path) -> String {

@@ -2,10 +2,10 @@
 
 mod common;
 
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::dump::writer::{write_run, WriteOptions};
 use shearperc::lattice::{lattice_frames, LatticeKind};
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
-use shearperc::storage;
+use shearperc::output::results_h5;
 
 #[test]
 fn results_h5_reads_back_what_the_analysis_computed() {
@@ -23,8 +23,8 @@ fn results_h5_reads_back_what_the_analysis_computed() {
     assert!(outcome.groups.iter().all(|g| g.runs.len() == 2));
 
     let h5 = out.join("results.h5");
-    assert_eq!(storage::read_groups(&h5).unwrap(), outcome.groups);
-    let critical = storage::read_critical(&h5).unwrap();
+    assert_eq!(results_h5::read_groups(&h5).unwrap(), outcome.groups);
+    let critical = results_h5::read_critical(&h5).unwrap();
     assert_eq!(critical.len(), 2);
     for (c, o) in critical.iter().zip(&outcome.critical) {
         assert_eq!((c.f_c, c.m, c.frames), (o.f_c, o.m, o.frames));
@@ -34,7 +34,7 @@ fn results_h5_reads_back_what_the_analysis_computed() {
         // M lies between the largest spanning cluster mass and N.
         assert!(c.m >= c.largest_spanning && c.m <= c.key.n_particles as f64);
     }
-    let snap = storage::read_snapshot(&h5).unwrap().expect("a snapshot");
+    let snap = results_h5::read_snapshot(&h5).unwrap().expect("a snapshot");
     assert_eq!(snap.positions.len(), snap.key.n_particles);
     assert!(snap.thresholds[0] < snap.thresholds[1] && snap.thresholds[1] < snap.thresholds[2]);
     // Automatic grid: P_s rises from 0 to 1 across it for every group.

@@ -4,11 +4,11 @@
 
 mod common;
 
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::figures::{
-    draw_from_results, random_percolation, Collapse, ExponentPoint, FigureOptions, FitInputs,
-    RateLaw, FIGURE_NAMES,
+    draw_from_results, Collapse, ExponentsRow, FigureOptions, FitInputs, RateLaw, FIGURE_NAMES,
 };
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
+use shearperc::reference::random_percolation;
 use std::path::Path;
 
 /// Width and height of a PNG, after checking its signature, every chunk's CRC, and
@@ -78,7 +78,7 @@ fn read_svg(path: &Path) -> String {
 
 /// Synthetic fit results (this test's inputs, not measurements): a rate law
 /// nu - 1.21 = 0.03 x^0.7 above rc = 1e-5, and matching gamma, beta, eta.
-fn synthetic_exponents() -> (Vec<ExponentPoint>, RateLaw) {
+fn synthetic_exponents() -> (Vec<ExponentsRow>, RateLaw) {
     let law = RateLaw {
         rc: 1e-5,
         a: 0.03,
@@ -89,6 +89,7 @@ fn synthetic_exponents() -> (Vec<ExponentPoint>, RateLaw) {
         a_prime_err: 0.005,
         nu_rp: 1.21,
         gamma_rp: 2.06,
+        ..RateLaw::default()
     };
     let points = [1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3]
         .iter()
@@ -97,7 +98,7 @@ fn synthetic_exponents() -> (Vec<ExponentPoint>, RateLaw) {
             let nu = law.nu_rp + law.a * x.powf(law.b);
             let gamma = law.gamma_rp + law.a_prime * x.powf(law.b);
             let beta = 0.18 + 0.004 * x.powf(law.b);
-            ExponentPoint {
+            ExponentsRow {
                 rate,
                 f_c: 0.5,
                 f_c_err: 0.002,
@@ -113,7 +114,7 @@ fn synthetic_exponents() -> (Vec<ExponentPoint>, RateLaw) {
                 eta_gamma: 2.0 - gamma / nu,
                 d_f: 1.85,
                 d_f_err: 0.01,
-                ..ExponentPoint::default()
+                ..ExponentsRow::default()
             }
         })
         .collect();
@@ -211,7 +212,9 @@ fn every_figure_renders_as_valid_png_and_svg() {
     // Fig. 1 of the same frame sheared into a tilted (Lees-Edwards) cell: an affine
     // shear keeps every bond's image valid, so the links must still join up across
     // the slanted edges.
-    let mut snap = shearperc::storage::read_snapshot(&h5).unwrap().unwrap();
+    let mut snap = shearperc::output::results_h5::read_snapshot(&h5)
+        .unwrap()
+        .unwrap();
     let shear = 0.35;
     let (ylo, ly) = (snap.cell.origin[1], snap.cell.ly);
     snap.cell = shearperc::cell::Cell::tilted(snap.cell.origin, snap.cell.lx, ly, shear * ly);

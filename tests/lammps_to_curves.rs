@@ -3,11 +3,11 @@
 
 mod common;
 
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::simulation::params::RunParams;
 use std::path::PathBuf;
 
-fn check_curves(outcome: &shearperc::pipeline::AnalyzeOutcome) {
+fn check_curves(outcome: &shearperc::analyze::AnalyzeOutcome) {
     for g in &outcome.groups {
         let m = g.means();
         // P_s, P_max fall as the threshold rises (fewer bonds); P_inf <= P_max.

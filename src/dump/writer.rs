@@ -6,7 +6,7 @@
 use crate::cell::Cell;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::storage::fmt_f64;
+use crate::number::fmt_f64;
 use std::io::Write;
 use std::path::Path;
 

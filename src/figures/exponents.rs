@@ -10,7 +10,7 @@
 //!   regions (the envelope of the fits with a, a', b moved by one error).
 
 use super::style::{self, DrawResult, Figure, Marker, SeriesStyle, Swatch, Theme};
-use super::{random_percolation, rp, ExponentPoint, Outcome, RateLaw};
+use super::{random_percolation, rp, ExponentsRow, Outcome, RateLaw};
 use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -123,15 +123,15 @@ fn rate_panel<DB: DrawingBackend>(
 }
 
 /// Value and error of one exponent of a point.
-type Getter = fn(&ExponentPoint) -> (f64, f64);
+type Getter = fn(&ExponentsRow) -> (f64, f64);
 
 /// A Fig. 3 panel: y titles (long to short), the exponent, its RP value and
 /// error, its random-percolation value.
 type PanelSpec = ([&'static str; 3], Getter, (f64, f64), f64);
 
 /// Points with a known, positive rate, sorted by rate.
-fn with_rate(points: &[ExponentPoint]) -> Vec<&ExponentPoint> {
-    let mut v: Vec<&ExponentPoint> = points
+fn with_rate(points: &[ExponentsRow]) -> Vec<&ExponentsRow> {
+    let mut v: Vec<&ExponentsRow> = points
         .iter()
         .filter(|p| p.rate.is_finite() && p.rate > 0.0)
         .collect();
@@ -139,12 +139,12 @@ fn with_rate(points: &[ExponentPoint]) -> Vec<&ExponentPoint> {
     v
 }
 
-fn rate_span(points: &[&ExponentPoint]) -> (f64, f64) {
+fn rate_span(points: &[&ExponentsRow]) -> (f64, f64) {
     style::finite_range(points.iter().map(|p| p.rate)).unwrap_or((1e-6, 1e-3))
 }
 
 struct Fig3<'a> {
-    points: Vec<&'a ExponentPoint>,
+    points: Vec<&'a ExponentsRow>,
     theme: Theme,
     size: (u32, u32),
 }
@@ -248,8 +248,8 @@ impl Figure for Fig3<'_> {
 }
 
 /// Draw Fig. 3 (nu, beta, gamma against the rate) into `dir`.
-pub fn fig3_exponents(points: &[ExponentPoint], dir: &Path) -> Result<Outcome> {
-    let pts: Vec<&ExponentPoint> = with_rate(points)
+pub fn fig3_exponents(points: &[ExponentsRow], dir: &Path) -> Result<Outcome> {
+    let pts: Vec<&ExponentsRow> = with_rate(points)
         .into_iter()
         .filter(|p| p.nu.is_finite() || p.beta.is_finite() || p.gamma.is_finite())
         .collect();
@@ -271,7 +271,7 @@ pub fn fig3_exponents(points: &[ExponentPoint], dir: &Path) -> Result<Outcome> {
 }
 
 struct Fig4<'a> {
-    points: Vec<&'a ExponentPoint>,
+    points: Vec<&'a ExponentsRow>,
     theme: Theme,
     size: (u32, u32),
 }
@@ -345,7 +345,7 @@ impl Figure for Fig4<'_> {
         }
         entries.push((
             Swatch::Band(style::BAND),
-            "RP \u{03B7} = 0.30(2)".to_string(),
+            format!("RP \u{03B7} = {}", style::fmt_paren(rp::ETA.0, rp::ETA.1)),
         ));
         let w = self.size.0 as i32;
         let top = style::legend_height(root, &entries, w, &th);
@@ -370,8 +370,8 @@ impl Figure for Fig4<'_> {
 }
 
 /// Draw Fig. 4 (eta three ways and 2(2 - d_f) against the rate) into `dir`.
-pub fn fig4_eta(points: &[ExponentPoint], dir: &Path) -> Result<Outcome> {
-    let pts: Vec<&ExponentPoint> = with_rate(points)
+pub fn fig4_eta(points: &[ExponentsRow], dir: &Path) -> Result<Outcome> {
+    let pts: Vec<&ExponentsRow> = with_rate(points)
         .into_iter()
         .filter(|p| {
             p.eta_gr.is_finite()
@@ -639,7 +639,7 @@ impl Fig5 {
 /// Draw Fig. 5 (the rate law) into `dir`; needs the fitted law and at least one
 /// positive deviation at a rate above rc.
 pub fn fig5_rate_law(
-    points: &[ExponentPoint],
+    points: &[ExponentsRow],
     law: Option<&RateLaw>,
     dir: &Path,
 ) -> Result<Outcome> {
@@ -657,7 +657,7 @@ pub fn fig5_rate_law(
     let pts = with_rate(points);
     let at_or_below_rc = pts.iter().filter(|p| p.rate <= law.rc).count();
     let mut not_above_rp = 0;
-    let mut take = |get: fn(&ExponentPoint) -> (f64, f64), base: f64| -> Vec<(f64, f64, f64)> {
+    let mut take = |get: fn(&ExponentsRow) -> (f64, f64), base: f64| -> Vec<(f64, f64, f64)> {
         let mut out = Vec::new();
         for p in pts.iter().filter(|p| p.rate > law.rc) {
             let (v, e) = get(p);

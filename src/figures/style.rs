@@ -883,7 +883,7 @@ pub(crate) fn render(figure: &impl Figure, dir: &Path, name: &str) -> Result<(Pa
             ));
         }
     }
-    crate::storage::write_atomic(&svg, text.as_bytes())?;
+    crate::output::write_atomic(&svg, text.as_bytes())?;
     Ok((png, svg))
 }
 

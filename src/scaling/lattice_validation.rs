@@ -14,18 +14,11 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
-/// Exact 2D percolation values (SPEC §6).
+/// Exact 2D percolation values (SPEC §6), from [`crate::reference`].
 pub mod exact {
-    /// f_c of square bond percolation with U(0,1) forces.
-    pub const F_C: f64 = 0.5;
-    /// Correlation-length exponent.
-    pub const NU: f64 = 4.0 / 3.0;
-    /// beta/nu = (5/36) / (4/3).
-    pub const BETA_OVER_NU: f64 = 5.0 / 48.0;
-    /// gamma/nu = (43/18) / (4/3).
-    pub const GAMMA_OVER_NU: f64 = 43.0 / 24.0;
-    /// Fractal dimension.
-    pub const D_F: f64 = 91.0 / 48.0;
+    pub use crate::reference::random_percolation::{
+        BETA_OVER_NU, D_F, F_C_SQUARE as F_C, GAMMA_OVER_NU, NU,
+    };
 }
 
 /// Evenly spaced thresholds (the analysis' own grid helper).

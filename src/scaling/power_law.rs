@@ -13,10 +13,10 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
-/// nu_RP of Jacobs & Thorpe (SPEC §6).
-pub const NU_RP: f64 = 1.21;
-/// gamma_RP from hyperscaling (paper).
-pub const GAMMA_RP: f64 = 2.06;
+/// nu_RP of Jacobs & Thorpe (SPEC §6), from [`crate::reference`].
+pub const NU_RP: f64 = crate::reference::rigidity_percolation::NU.0;
+/// gamma_RP from hyperscaling (paper), from [`crate::reference`].
+pub const GAMMA_RP: f64 = crate::reference::rigidity_percolation::GAMMA.0;
 
 /// Exponents of one rate group, as the law uses them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -84,8 +84,10 @@ impl Default for RateLawOptions {
     }
 }
 
-/// The fitted law: what `rate_law.json` holds.
+/// The fitted law: what `rate_law.json` holds ([`crate::output::rate_law_json`]).
+/// Keys missing from a file read back take [`RateLaw::default`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct RateLaw {
     /// Amplitude a of nu - nu_RP.
     #[serde(deserialize_with = "super::nan_from_null")]
@@ -100,10 +102,10 @@ pub struct RateLaw {
     #[serde(deserialize_with = "super::nan_from_null")]
     pub b_err: f64,
     /// Amplitude a' of gamma - gamma_RP (b fixed); NaN with no gamma points.
-    #[serde(deserialize_with = "super::nan_from_null")]
+    #[serde(deserialize_with = "super::nan_from_null", alias = "a'")]
     pub a_prime: f64,
     /// Error of a' from the covariance at fixed b.
-    #[serde(deserialize_with = "super::nan_from_null")]
+    #[serde(deserialize_with = "super::nan_from_null", alias = "a'_err")]
     pub a_prime_err: f64,
     /// Bootstrap errors of a, b, a' (a' including b's uncertainty).
     #[serde(deserialize_with = "super::nan_from_null")]
@@ -141,6 +143,34 @@ pub struct RateLaw {
     pub bootstrap_replicates: usize,
     /// The points used (rate > rc, finite nu with positive error).
     pub points: Vec<RatePoint>,
+}
+
+impl Default for RateLaw {
+    /// Nothing known (NaN), the RP baselines, no points.
+    fn default() -> RateLaw {
+        let nan = f64::NAN;
+        RateLaw {
+            a: nan,
+            a_err: nan,
+            b: nan,
+            b_err: nan,
+            a_prime: nan,
+            a_prime_err: nan,
+            a_err_bootstrap: nan,
+            b_err_bootstrap: nan,
+            a_prime_err_bootstrap: nan,
+            rc: nan,
+            rc_err: nan,
+            rc_fitted: false,
+            nu_rp: NU_RP,
+            gamma_rp: GAMMA_RP,
+            chi2_per_dof: nan,
+            chi2_per_dof_gamma: nan,
+            eta_implied: nan,
+            bootstrap_replicates: 0,
+            points: Vec::new(),
+        }
+    }
 }
 
 fn reduced(rate: f64, rc: f64) -> f64 {

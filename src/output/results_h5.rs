@@ -1,154 +1,13 @@
-//! Writing results: `curves.csv`, `summary.json`, `results.h5` (layout in
-//! `docs/results-h5.md`). Every file is written to a temporary name in the same
-//! directory and renamed into place only when complete, so an interrupted or
-//! failed analysis never leaves a file that looks finished.
+//! `results.h5`: everything the fits and figures need (layout in
+//! `docs/results-h5.md`): `/groups` (curves and per-run block sums), `/critical`,
+//! `/fits`, `/rate_law`, `/rigid_groups`, `/snapshot`. The one writer and the one
+//! reader of the file; written under a temporary name and renamed when complete.
 
 use crate::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
 use crate::error::{Error, Result};
+use crate::output::Staged;
 use hdf5::types::VarLenUnicode;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-
-/// A file being written under a temporary name; [`Staged::commit`] renames it.
-pub struct Staged {
-    tmp: PathBuf,
-    dest: PathBuf,
-}
-
-impl Staged {
-    /// Stage `dest` (its directory must exist).
-    pub fn new(dest: &Path) -> Staged {
-        let name = dest
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = dest.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-        Staged {
-            tmp,
-            dest: dest.to_path_buf(),
-        }
-    }
-
-    /// Where to write.
-    pub fn path(&self) -> &Path {
-        &self.tmp
-    }
-
-    /// Move into place.
-    pub fn commit(self) -> Result<PathBuf> {
-        std::fs::rename(&self.tmp, &self.dest).map_err(|e| Error::io(&self.dest, e))?;
-        Ok(self.dest.clone())
-    }
-}
-
-impl Drop for Staged {
-    fn drop(&mut self) {
-        // Left over only when not committed: remove the partial file.
-        let _ = std::fs::remove_file(&self.tmp);
-    }
-}
-
-/// Write `bytes` to `dest` atomically.
-pub fn write_atomic(dest: &Path, bytes: &[u8]) -> Result<PathBuf> {
-    let staged = Staged::new(dest);
-    let mut f = std::fs::File::create(staged.path()).map_err(|e| Error::io(staged.path(), e))?;
-    f.write_all(bytes)
-        .and_then(|_| f.sync_all())
-        .map_err(|e| Error::io(staged.path(), e))?;
-    staged.commit()
-}
-
-/// Format an f64 so that it parses back to the same value (Rust's shortest
-/// round-trip representation); NaN and infinities as `nan`, `inf`, `-inf`.
-pub fn fmt_f64(v: f64) -> String {
-    if v.is_nan() {
-        "nan".into()
-    } else if v.is_infinite() {
-        if v > 0.0 {
-            "inf".into()
-        } else {
-            "-inf".into()
-        }
-    } else {
-        format!("{v:?}")
-    }
-}
-
-fn fmt_opt(v: Option<f64>) -> String {
-    v.map(fmt_f64).unwrap_or_default()
-}
-
-/// The columns of `curves.csv` (SPEC §7 plus errors and provenance).
-pub const CURVES_COLUMNS: &str = "n_particles,rate,phi,kn,f_t,frames,runs,P_s,R_x,R_y,R_both,P_inf,P_max,chi,P_s_err,R_x_err,R_y_err,R_both_err,P_inf_err,P_max_err,chi_err";
-
-/// `curves.csv` text: one row per (group, f_t).
-/// The extra columns of `curves.csv` with `--rigidity` (SPEC §7).
-pub const RIGID_COLUMNS: &str = "rigid_P_s,rigid_P_inf,rigid_P_max,rigid_chi,rigid_P_s_err,rigid_P_inf_err,rigid_P_max_err,rigid_chi_err";
-
-/// `curves.csv` text: one row per (group, f_t); with `rigid` (index-aligned with
-/// `groups`), the rigid-cluster twins of P_s, P_inf, P_max, chi follow.
-pub fn curves_csv(groups: &[GroupCurves], rigid: Option<&[GroupCurves]>) -> String {
-    let mut out = String::from(CURVES_COLUMNS);
-    if rigid.is_some() {
-        out.push(',');
-        out.push_str(RIGID_COLUMNS);
-    }
-    out.push('\n');
-    for (gi, g) in groups.iter().enumerate() {
-        let rigid_curves = rigid.map(|r| (r[gi].means(), r[gi].errors()));
-        let m = g.means();
-        let e = g.errors();
-        let frames = g.frames();
-        for (k, &t) in g.thresholds.iter().enumerate() {
-            let vals = [
-                m.p_s[k],
-                m.r_x[k],
-                m.r_y[k],
-                m.r_both[k],
-                m.p_inf[k],
-                m.p_max[k],
-                m.chi[k],
-                e.p_s[k],
-                e.r_x[k],
-                e.r_y[k],
-                e.r_both[k],
-                e.p_inf[k],
-                e.p_max[k],
-                e.chi[k],
-            ];
-            let row: Vec<String> = [
-                g.key.n_particles.to_string(),
-                fmt_opt(g.key.rate),
-                fmt_opt(g.key.phi),
-                fmt_opt(g.key.kn),
-                fmt_f64(t),
-                frames.to_string(),
-                g.runs.len().to_string(),
-            ]
-            .into_iter()
-            .chain(vals.iter().map(|&v| fmt_f64(v)))
-            .collect();
-            out.push_str(&row.join(","));
-            if let Some((rm, re)) = &rigid_curves {
-                for v in [
-                    rm.p_s[k],
-                    rm.p_inf[k],
-                    rm.p_max[k],
-                    rm.chi[k],
-                    re.p_s[k],
-                    re.p_inf[k],
-                    re.p_max[k],
-                    re.chi[k],
-                ] {
-                    out.push(',');
-                    out.push_str(&fmt_f64(v));
-                }
-            }
-            out.push('\n');
-        }
-    }
-    out
-}
 
 /// Open a finished results file for reading. Our files are complete before they are
 /// renamed into place, so HDF5's advisory file lock adds nothing; without it a reader
@@ -163,11 +22,11 @@ fn h5err(path: &Path) -> impl Fn(hdf5::Error) -> Error + '_ {
     move |e| Error::input(path, format!("HDF5: {e}"))
 }
 
-pub(crate) fn attr_f64(loc: &hdf5::Location, name: &str, v: f64) -> hdf5::Result<()> {
+fn attr_f64(loc: &hdf5::Location, name: &str, v: f64) -> hdf5::Result<()> {
     loc.new_attr::<f64>().create(name)?.write_scalar(&v)
 }
 
-pub(crate) fn attr_str(loc: &hdf5::Location, name: &str, v: &str) -> hdf5::Result<()> {
+fn attr_str(loc: &hdf5::Location, name: &str, v: &str) -> hdf5::Result<()> {
     let s: VarLenUnicode = v.parse().map_err(|e| hdf5::Error::from(format!("{e:?}")))?;
     loc.new_attr::<VarLenUnicode>()
         .create(name)?
@@ -224,6 +83,22 @@ pub struct RunExtras {
     pub bonds: Vec<u32>,
     /// Clusters per log2 size bin per threshold, summed over the run's frames.
     pub size_histogram: Vec<[f64; crate::percolation::SIZE_BINS]>,
+}
+
+impl From<&crate::analysis::RunResult> for RunExtras {
+    fn from(r: &crate::analysis::RunResult) -> RunExtras {
+        RunExtras {
+            timesteps: r.timesteps.clone(),
+            first_spanning_force: r
+                .first_spanning_force
+                .iter()
+                .map(|f| f.unwrap_or(f64::NAN))
+                .collect(),
+            mean_force: r.mean_force.clone(),
+            bonds: r.bonds.clone(),
+            size_histogram: r.size_histogram.clone(),
+        }
+    }
 }
 
 /// Write one group into `parent/name`.
@@ -379,6 +254,28 @@ pub fn write_snapshot(file: &hdf5::File, s: &crate::critical::Snapshot) -> hdf5:
         .with_data(&s.largest_root[..])
         .create("largest_root")?;
     Ok(())
+}
+
+/// The fits' details: `/fits/fNNN` (attribute `json`, the whole
+/// [`crate::scaling::exponents::RateGroupFit`], and `rate`) and `/rate_law`
+/// (attribute `json`).
+pub fn write_fits(file: &hdf5::File, report: &crate::fits::FitReport) -> hdf5::Result<()> {
+    let root = file.create_group("fits")?;
+    for (i, f) in report.fits.iter().enumerate() {
+        let g = root.create_group(&format!("f{i:03}"))?;
+        attr_str(&g, "json", &to_json(f)?)?;
+        attr_f64(&g, "rate", f.row.rate)?;
+    }
+    if let Some(law) = &report.rate_law {
+        let g = file.create_group("rate_law")?;
+        attr_str(&g, "json", &to_json(law)?)?;
+    }
+    Ok(())
+}
+
+/// Compact JSON of a serializable value, as an HDF5 error on failure.
+fn to_json<T: serde::Serialize>(v: &T) -> hdf5::Result<String> {
+    serde_json::to_string(v).map_err(|e| hdf5::Error::from(e.to_string()))
 }
 
 /// Read every group of `results.h5` back (the sufficient statistics for the fits).
@@ -610,13 +507,6 @@ pub fn write_results(
 mod tests {
     use super::*;
     use crate::curves::FrameObservables;
-
-    #[test]
-    fn f64_round_trips() {
-        for v in [0.1, 1.0 / 3.0, 1e-300, 123456789.12345679, -0.0, 5e-324] {
-            assert_eq!(fmt_f64(v).parse::<f64>().unwrap().to_bits(), v.to_bits());
-        }
-    }
 
     #[test]
     fn results_h5_round_trip() {

@@ -3,45 +3,12 @@
 //! and (when a speed-vs-error table is given) how the errors shrink with effort.
 //! Everything is read from the analysis' own files, never typed in.
 
-use crate::error::{Error, Result};
-use crate::scaling::exponents::{read_exponents_csv, ExponentsRow};
-use crate::scaling::power_law::RateLaw;
+use crate::error::Result;
+use crate::output::summary_json::SummaryFile;
+use crate::output::{exponents_csv, rate_law_json, write_atomic};
+use crate::reference::{paper, rigidity_percolation as rp};
 use std::fmt::Write as _;
-use std::path::Path;
-
-/// The paper's reference values (Dashti et al.; SPEC §5-6).
-pub mod paper {
-    /// Exponents the paper reports at rate 1e-6 (Fig. 2): nu, beta, gamma with errors.
-    pub const AT_1E6: [(&str, f64, f64); 3] = [
-        ("nu", 1.21, 0.01),
-        ("beta", 0.20, 0.04),
-        ("gamma", 2.15, 0.03),
-    ];
-    /// Rigidity percolation (Jacobs & Thorpe; hyperscaling): nu, beta, gamma, eta.
-    pub const RP: [(&str, f64, f64); 4] = [
-        ("nu", 1.21, 0.06),
-        ("beta", 0.18, 0.02),
-        ("gamma", 2.06, 0.08),
-        ("eta", 0.30, 0.02),
-    ];
-    /// The paper's rate law: nu - 1.21 = a x^b, gamma - 2.06 = a' x^b, x = (rate - rc)/rc.
-    pub const A: f64 = 0.027;
-    /// Exponent b of the law.
-    pub const B: f64 = 0.73;
-    /// Amplitude a' of gamma's law.
-    pub const A_PRIME: f64 = 0.046;
-    /// Crossover rate.
-    pub const RC: f64 = 1e-5;
-
-    /// nu and gamma the paper's fitted law gives at `rate` (RP values below rc).
-    pub fn law_at(rate: f64) -> (f64, f64) {
-        if rate <= RC {
-            return (1.21, 2.06);
-        }
-        let x = ((rate - RC) / RC).powf(B);
-        (1.21 + A * x, 2.06 + A_PRIME * x)
-    }
-}
+use std::path::{Path, PathBuf};
 
 fn pm(v: f64, e: f64) -> String {
     if !v.is_finite() {
@@ -58,18 +25,9 @@ fn pm(v: f64, e: f64) -> String {
 /// Build REPORT.md from an analysis directory (`summary.json`, `exponents.csv`,
 /// `rate_law.json`, `figures/`), plus an optional speed-vs-error table (Markdown).
 pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
-    let summary_path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&summary_path).map_err(|e| Error::io(&summary_path, e))?;
-    let summary: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| Error::input(&summary_path, format!("not JSON: {e}")))?;
-    let rows: Vec<ExponentsRow> = match std::fs::read_to_string(dir.join("exponents.csv")) {
-        Ok(t) => read_exponents_csv(&t)
-            .map_err(|e| Error::input(dir.join("exponents.csv"), e.to_string()))?,
-        Err(_) => Vec::new(),
-    };
-    let law: Option<RateLaw> = std::fs::read_to_string(dir.join("rate_law.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
+    let summary = SummaryFile::read(&dir.join("summary.json"))?;
+    let rows = exponents_csv::read(&dir.join("exponents.csv"))?;
+    let law = rate_law_json::read(&dir.join("rate_law.json"));
 
     let mut md = String::new();
     let _ = writeln!(md, "# shearperc report\n");
@@ -77,16 +35,16 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
         md,
         "Analysis in `{}`: {} frames, {} contacts, {:.1} s of analysis (`{}`).\n",
         dir.display(),
-        summary["frames"],
-        summary["contacts"],
-        summary["seconds"].as_f64().unwrap_or(f64::NAN),
-        summary["command"].as_str().unwrap_or("")
+        summary.frames(),
+        summary.contacts(),
+        summary.seconds(),
+        summary.command()
     );
     let _ = writeln!(
         md,
         "## Ensembles\n\n| N | rate | runs | frames |\n|---|---|---|---|"
     );
-    for g in summary["groups"].as_array().into_iter().flatten() {
+    for g in summary.groups() {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} |",
@@ -131,14 +89,14 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
                 pm(r.gamma, r.gamma_err)
             );
         }
-        let _ = writeln!(md, "\nThe paper's law: nu − 1.21 = {} x^{}, gamma − 2.06 = {} x^{}, x = (rate − rc)/rc, rc = {}.", paper::A, paper::B, paper::A_PRIME, paper::B, paper::RC);
+        let _ = writeln!(md, "\nThe paper's law: nu − {} = {} x^{}, gamma − {} = {} x^{}, x = (rate − rc)/rc, rc = {}.", rp::NU.0, paper::A, paper::B, rp::GAMMA.0, paper::A_PRIME, paper::B, paper::RC);
         let fmt_ref = |v: &[(&str, f64, f64)]| {
             v.iter()
                 .map(|(n, x, e)| format!("{n} = {x} ± {e}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let _ = writeln!(md, "The paper at rate 1e-6: {}. Rigidity percolation: {}. Random percolation: nu = 4/3, beta = 5/36, gamma = 43/18, eta = 5/24, d_f = 91/48.", fmt_ref(&paper::AT_1E6), fmt_ref(&paper::RP));
+        let _ = writeln!(md, "The paper at rate 1e-6: {}. Rigidity percolation: {}. Random percolation: nu = 4/3, beta = 5/36, gamma = 43/18, eta = 5/24, d_f = 91/48.", fmt_ref(&paper::AT_1E6), fmt_ref(&rp::TABLE));
     }
     let _ = writeln!(md, "\n## Rate law\n");
     match &law {
@@ -153,35 +111,37 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
             );
         }
     }
-    if let Some(notes) = summary["fit_notes"].as_array().filter(|n| !n.is_empty()) {
+    let notes = summary.fit_notes();
+    if !notes.is_empty() {
         let _ = writeln!(md, "\nFit notes:\n");
         for n in notes {
-            let _ = writeln!(md, "- {}", n.as_str().unwrap_or(""));
+            let _ = writeln!(md, "- {n}");
         }
     }
     let _ = writeln!(md, "\n## Figures\n");
-    for f in summary["figures"].as_array().into_iter().flatten() {
-        let _ = writeln!(md, "- {}", f.as_str().unwrap_or(""));
+    for f in summary.figures() {
+        let _ = writeln!(md, "- {f}");
     }
-    for name in [
-        "fig1_snapshots",
-        "fig2_fss",
-        "fig3_exponents",
-        "fig4_eta",
-        "fig5_rate_law",
-    ] {
+    for name in crate::figures::FIGURE_NAMES {
         if dir.join("figures").join(format!("{name}.png")).exists() {
             let _ = writeln!(md, "\n![{name}](figures/{name}.png)");
         }
     }
-    if let Some(w) = summary["warnings"].as_array().filter(|w| !w.is_empty()) {
+    let warnings = summary.warnings();
+    if !warnings.is_empty() {
         let _ = writeln!(md, "\n## Warnings\n");
-        for x in w {
-            let _ = writeln!(md, "- {}", x.as_str().unwrap_or(""));
+        for x in warnings {
+            let _ = writeln!(md, "- {x}");
         }
     }
     if let Some(table) = accuracy_table {
         let _ = writeln!(md, "\n## Speed against error\n\n{table}");
     }
     Ok(md)
+}
+
+/// Build REPORT.md for `dir` and write it to `dir/REPORT.md`.
+pub fn write(dir: &Path, accuracy_table: Option<&str>) -> Result<PathBuf> {
+    let md = build(dir, accuracy_table)?;
+    write_atomic(&dir.join("REPORT.md"), md.as_bytes())
 }

@@ -1,0 +1,180 @@
+//! `shearperc-analyze` as a library call, one stage after another (see
+//! `docs/architecture.md`):
+//!
+//! ```text
+//! discover runs → choose grid → sweep runs → group → fit → critical → finish fits
+//!               → write outputs → figures → summary.json
+//! ```
+//!
+//! Each stage is a function with its own input and output types; [`analyze`] only
+//! wires them. The binary parses arguments and shows progress.
+
+mod critical_stage;
+mod draw;
+mod fit;
+mod grid;
+mod group;
+mod sweep;
+mod write;
+
+pub use critical_stage::{critical_stage, AtCritical};
+pub use draw::{draw_stage, figure_data, Drawn};
+pub use fit::{finish_fits, fit_stage, Fits};
+pub use grid::{choose_grid, Grid, GridSource};
+pub use group::{default_block_frames, group_stage, Grouped};
+pub use sweep::{discover_runs, sweep_stage, RunSource};
+pub use write::{write_outputs, write_summary, Provenance};
+
+use crate::analysis::{PassOptions, RunResult};
+use crate::critical::GroupCritical;
+use crate::curves::GroupCurves;
+use crate::dump::PairColumns;
+use crate::error::Result;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Options of one analysis.
+#[derive(Clone, Debug)]
+pub struct AnalyzeOptions {
+    /// Run directories or trees of them.
+    pub inputs: Vec<PathBuf>,
+    /// Output directory (created).
+    pub out: PathBuf,
+    /// Threshold grid (ascending); None: chosen from pilot frames.
+    pub thresholds: Option<Vec<f64>>,
+    /// Points of an automatic grid.
+    pub threshold_count: usize,
+    /// Pilot frames per run for the automatic grid.
+    pub pilot_frames: usize,
+    /// Pair column roles from the command line.
+    pub pair_columns: Option<PairColumns>,
+    /// At most this many frames per run.
+    pub max_frames: Option<usize>,
+    /// Frames per resampling block (None: automatic).
+    pub block_frames: Option<usize>,
+    /// Write per-frame observables.
+    pub per_frame: bool,
+    /// The command line, for provenance.
+    pub command: String,
+    /// Run the scaling fits (rate groups with at least three sizes); None skips them.
+    pub fit: Option<crate::scaling::exponents::FitOptions>,
+    /// Options of the nu(rate) law.
+    pub rate_law: crate::scaling::power_law::RateLawOptions,
+    /// Also rigid clusters by the (2,3) pebble game: rigid_* columns in curves.csv,
+    /// /rigid_groups in results.h5, and their fits in exponents_rigid.csv.
+    pub rigidity: bool,
+    /// Draw the figures into `out/figures` after the analysis.
+    pub figures: bool,
+    /// Cache finished runs in `out/.cache` and reuse them (resuming a killed analysis).
+    pub cache: bool,
+    /// The second pass at f_c (M, g(r), snapshot); None skips it.
+    pub critical: Option<crate::critical::CriticalOptions>,
+}
+
+impl Default for AnalyzeOptions {
+    fn default() -> Self {
+        AnalyzeOptions {
+            inputs: Vec::new(),
+            out: PathBuf::from("analysis"),
+            thresholds: None,
+            threshold_count: 64,
+            pilot_frames: 20,
+            pair_columns: None,
+            max_frames: None,
+            block_frames: None,
+            per_frame: false,
+            command: String::new(),
+            cache: true,
+            figures: true,
+            rigidity: false,
+            fit: Some(crate::scaling::exponents::FitOptions::default()),
+            rate_law: crate::scaling::power_law::RateLawOptions::default(),
+            critical: Some(crate::critical::CriticalOptions::default()),
+        }
+    }
+}
+
+impl AnalyzeOptions {
+    /// The options of a pass over the runs' frames.
+    pub fn pass(&self) -> PassOptions {
+        PassOptions {
+            rigidity: self.rigidity,
+            pair_columns: self.pair_columns.clone(),
+            max_frames: self.max_frames,
+            batch: 4 * rayon::current_num_threads().max(1),
+        }
+    }
+}
+
+/// What an analysis produced.
+#[derive(Debug)]
+pub struct AnalyzeOutcome {
+    /// Groups of runs with their curves.
+    pub groups: Vec<GroupCurves>,
+    /// Per-run results.
+    pub runs: Vec<RunResult>,
+    /// Files written.
+    pub written: Vec<PathBuf>,
+    /// Warnings (also in summary.json).
+    pub warnings: Vec<String>,
+    /// Critical-pass results per group (same order as `groups`).
+    pub critical: Vec<GroupCritical>,
+    /// The scaling fits.
+    pub fits: crate::fits::FitReport,
+}
+
+/// Progress callbacks (a terminal bar in the binary; nothing in tests/CI).
+pub trait Progress: Sync {
+    /// A new stage with an optional total of frames.
+    fn stage(&self, name: &str, total: Option<u64>);
+    /// `n` more frames done.
+    fn advance(&self, n: u64);
+}
+
+/// No progress output.
+pub struct Quiet;
+
+impl Progress for Quiet {
+    fn stage(&self, _: &str, _: Option<u64>) {}
+    fn advance(&self, _: u64) {}
+}
+
+/// Run the analysis and write `curves.csv`, `results.h5`, `summary.json` (and
+/// `per_frame.csv`, `exponents*.csv`, `rate_law.json`, the figures as asked) into
+/// `options.out`.
+pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<AnalyzeOutcome> {
+    let start = Instant::now();
+    let pass = options.pass();
+    let runs = discover_runs(options)?;
+    let grid = choose_grid(&runs, options, &pass, progress)?;
+    let sources = runs.into_iter().map(RunSource::Dumps).collect::<Vec<_>>();
+    let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
+    let grouped = group_stage(&results, &grid, options);
+    let fits = fit_stage(&grouped, options, progress);
+    let critical = critical_stage(&results, &grouped, &fits, options, &pass, progress)?;
+    let fits = finish_fits(fits, &critical, &grouped, options, progress);
+    let mut written = write_outputs(&results, &grid, &grouped, &fits, &critical, options)?;
+    let seconds = start.elapsed().as_secs_f64();
+    let figures = match options.figures {
+        true => draw_stage(&grouped, &fits, &critical, &options.out, progress)?,
+        false => Drawn::default(),
+    };
+    written.extend(figures.files);
+    let provenance = Provenance {
+        command: &options.command,
+        grid: &grid,
+        seconds,
+        figures: figures.lines,
+    };
+    written.push(write_summary(
+        provenance, &results, &grouped, &fits, &critical, options,
+    )?);
+    Ok(AnalyzeOutcome {
+        groups: grouped.groups,
+        runs: results,
+        written,
+        warnings: grouped.warnings,
+        critical: critical.groups,
+        fits: fits.report,
+    })
+}

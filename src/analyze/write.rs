@@ -1,0 +1,156 @@
+//! Stage 8: the output files, each through its owner in [`crate::output`]; and,
+//! last of all, summary.json.
+
+use super::{AnalyzeOptions, AtCritical, Fits, Grid, Grouped};
+use crate::analysis::RunResult;
+use crate::curves::GroupCurves;
+use crate::error::Result;
+use crate::number::fmt_f64;
+use crate::output::summary_json::{self, GroupSummary, RunSummary, Summary};
+use crate::output::{curves_csv, exponents_csv, per_frame_csv, results_h5, write_atomic};
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+/// Stage 8: curves.csv, exponents.csv, rate_law.json, exponents_rigid.csv,
+/// per_frame.csv (as asked) and results.h5, in that order.
+pub fn write_outputs(
+    results: &[RunResult],
+    grid: &Grid,
+    grouped: &Grouped,
+    fits: &Fits,
+    critical: &AtCritical,
+    options: &AnalyzeOptions,
+) -> Result<Vec<PathBuf>> {
+    let out = &options.out;
+    let mut written = vec![write_atomic(
+        &out.join("curves.csv"),
+        curves_csv::curves_csv(&grouped.groups, grouped.rigid.as_deref()).as_bytes(),
+    )?];
+    written.extend(fits.report.write_files(out)?);
+    if !fits.rigid_rows.is_empty() {
+        written.push(exponents_csv::write(
+            &out.join("exponents_rigid.csv"),
+            &fits.rigid_rows,
+        )?);
+    }
+    if options.per_frame {
+        let csv = per_frame_csv::per_frame_csv(results, &grid.thresholds);
+        written.push(write_atomic(&out.join("per_frame.csv"), csv.as_bytes())?);
+    }
+    written.push(write_results_h5(
+        results, grid, grouped, fits, critical, options,
+    )?);
+    Ok(written)
+}
+
+/// results.h5: groups with their runs' extras, then `/critical`, `/fits`,
+/// `/rigid_groups`, `/snapshot`.
+fn write_results_h5(
+    results: &[RunResult],
+    grid: &Grid,
+    grouped: &Grouped,
+    fits: &Fits,
+    critical: &AtCritical,
+    options: &AnalyzeOptions,
+) -> Result<PathBuf> {
+    let thresholds = grid
+        .thresholds
+        .iter()
+        .map(|&t| fmt_f64(t))
+        .collect::<Vec<_>>()
+        .join(",");
+    let metadata = [
+        ("command", options.command.clone()),
+        ("threshold_source", grid.source.as_str().to_string()),
+        ("thresholds", thresholds),
+    ];
+    results_h5::write_results(
+        &options.out.join("results.h5"),
+        &grouped.groups,
+        &run_extras(&grouped.groups, results),
+        &metadata,
+        |file| {
+            results_h5::write_critical(file, &critical.groups)?;
+            results_h5::write_fits(file, &fits.report)?;
+            if let Some(rigid) = &grouped.rigid {
+                let root = file.create_group("rigid_groups")?;
+                for (i, g) in rigid.iter().enumerate() {
+                    results_h5::write_group(&root, &format!("g{i:03}"), g, &[])?;
+                }
+            }
+            if let Some(s) = &critical.snapshot {
+                results_h5::write_snapshot(file, s)?;
+            }
+            Ok(())
+        },
+    )
+}
+
+/// Per group, per grouped run, the extras of that run's result (matched by the
+/// run directory the group records; the first result of a directory wins).
+fn run_extras(groups: &[GroupCurves], results: &[RunResult]) -> Vec<Vec<results_h5::RunExtras>> {
+    let mut by_dir: HashMap<String, &RunResult> = HashMap::new();
+    for r in results {
+        by_dir.entry(r.run.dir.display().to_string()).or_insert(r);
+    }
+    groups
+        .iter()
+        .map(|g| {
+            g.runs
+                .iter()
+                .map(|rs| results_h5::RunExtras::from(by_dir[&rs.run]))
+                .collect()
+        })
+        .collect()
+}
+
+/// What summary.json records about the analysis itself.
+pub struct Provenance<'a> {
+    /// The command line.
+    pub command: &'a str,
+    /// The threshold grid.
+    pub grid: &'a Grid,
+    /// Wall-clock seconds up to the figures.
+    pub seconds: f64,
+    /// One line per figure drawn or skipped.
+    pub figures: Vec<String>,
+}
+
+/// Stage 10: summary.json, written last (its presence with `"complete": true`
+/// marks a finished analysis).
+pub fn write_summary(
+    provenance: Provenance,
+    results: &[RunResult],
+    grouped: &Grouped,
+    fits: &Fits,
+    critical: &AtCritical,
+    options: &AnalyzeOptions,
+) -> Result<PathBuf> {
+    let summary = Summary {
+        complete: true,
+        shearperc_version: env!("CARGO_PKG_VERSION"),
+        command: provenance.command,
+        threshold_source: provenance.grid.source.as_str(),
+        thresholds: &provenance.grid.thresholds,
+        groups: grouped.groups.iter().map(GroupSummary::of).collect(),
+        runs: results
+            .iter()
+            .zip(&grouped.block_frames)
+            .map(|(r, &b)| RunSummary::of(r, b))
+            .collect(),
+        warnings: &grouped.warnings,
+        critical: &critical.groups,
+        fit_notes: &fits.report.notes,
+        exponents: fits.report.fits.iter().map(|f| &f.row).collect(),
+        rate_law: fits.report.rate_law.as_ref(),
+        seconds: provenance.seconds,
+        figures: provenance.figures,
+        frames: results.iter().map(|r| r.frames.len()).sum(),
+        contacts: results
+            .iter()
+            .flat_map(|r| r.bonds.iter())
+            .map(|&b| b as u64)
+            .sum(),
+    };
+    summary_json::write(&options.out.join("summary.json"), &summary)
+}

@@ -1,0 +1,39 @@
+//! The output layer: one module per file the tools write or read back, each with
+//! one schema type and one write/read pair. The fits, the figures, REPORT.md and
+//! the analysis all go through these modules; nothing else names a file's columns
+//! or keys.
+//!
+//! | file | module | schema type |
+//! |---|---|---|
+//! | `results.h5` | [`results_h5`] | [`crate::curves::GroupCurves`], [`crate::critical::GroupCritical`], [`crate::critical::Snapshot`], [`crate::fits::FitReport`] |
+//! | `curves.csv` | [`curves_csv`] | [`crate::curves::GroupCurves`] (means and errors) |
+//! | `per_frame.csv` | [`per_frame_csv`] | [`crate::analysis::RunResult`] |
+//! | `exponents.csv`, `exponents_rigid.csv` | [`exponents_csv`] | [`crate::scaling::exponents::ExponentsRow`] |
+//! | `rate_law.json` | [`rate_law_json`] | [`crate::scaling::power_law::RateLaw`] |
+//! | `summary.json` | [`summary_json`] | [`summary_json::Summary`] |
+//! | `.cache/run-HASH.json` | [`cache`] | [`crate::analysis::RunData`] |
+//! | `REPORT.md` | [`report_md`] | built from the files above |
+//!
+//! Every file is written atomically ([`write_atomic`]); numbers are spelled by
+//! [`crate::number`].
+
+mod atomic;
+pub mod cache;
+pub mod curves_csv;
+pub mod exponents_csv;
+pub mod per_frame_csv;
+pub mod rate_law_json;
+pub mod report_md;
+pub mod results_h5;
+pub mod summary_json;
+
+pub use atomic::{probe_writable, write_atomic, Staged};
+
+/// Base names of the figures in `OUT/figures/` (SPEC §7), each as `.png` and `.svg`.
+pub const FIGURE_NAMES: [&str; 5] = [
+    "fig1_snapshots",
+    "fig2_fss",
+    "fig3_exponents",
+    "fig4_eta",
+    "fig5_rate_law",
+];

@@ -1,0 +1,36 @@
+//! `per_frame.csv` (`--per-frame`): one row per (run, frame, threshold) with the
+//! frame's own observables (SPEC §4) before any averaging. The one writer.
+
+use crate::analysis::RunResult;
+use crate::number::fmt_f64;
+
+/// The columns of `per_frame.csv`.
+pub const PER_FRAME_COLUMNS: &str = "run,n_particles,rate,timestep,f_t,wrap_x,wrap_y,wrap_both,largest,largest_wrap,chi_sum,first_spanning_force";
+
+/// `per_frame.csv` text: one row per (run, frame, threshold).
+pub fn per_frame_csv(results: &[RunResult], thresholds: &[f64]) -> String {
+    let mut out = String::from(PER_FRAME_COLUMNS);
+    out.push('\n');
+    for r in results {
+        let run = r.run.dir.display().to_string();
+        let rate = r.key.rate.map(fmt_f64).unwrap_or_default();
+        for (f, obs) in r.frames.iter().enumerate() {
+            let fs = r.first_spanning_force[f].map(fmt_f64).unwrap_or_default();
+            for (k, &t) in thresholds.iter().enumerate() {
+                out.push_str(&format!(
+                    "{run},{},{rate},{},{},{},{},{},{},{},{},{fs}\n",
+                    r.key.n_particles,
+                    r.timesteps[f],
+                    fmt_f64(t),
+                    obs.wrap_x[k] as u8,
+                    obs.wrap_y[k] as u8,
+                    obs.wrap_both[k] as u8,
+                    obs.largest[k],
+                    obs.largest_wrap[k],
+                    fmt_f64(obs.chi_sum[k])
+                ));
+            }
+        }
+    }
+    out
+}

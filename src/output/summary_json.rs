@@ -1,0 +1,198 @@
+//! `summary.json`: what an analysis did (provenance, grid, groups, runs, warnings,
+//! the critical pass, fit notes, exponents, the rate law, timing, figures). Written
+//! last: its presence with `"complete": true` marks a finished analysis. The one
+//! writer ([`Summary`]) and the one reader ([`SummaryFile`], for REPORT.md).
+
+use crate::analysis::RunResult;
+use crate::critical::GroupCritical;
+use crate::curves::GroupCurves;
+use crate::dump::Truncation;
+use crate::error::{Error, Result};
+use crate::output::write_atomic;
+use crate::scaling::exponents::ExponentsRow;
+use crate::scaling::power_law::RateLaw;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The schema of `summary.json`, in key order.
+#[derive(Serialize)]
+pub struct Summary<'a> {
+    /// Always true: the file is written only when the analysis finished.
+    pub complete: bool,
+    /// Version of the crate that wrote it.
+    pub shearperc_version: &'a str,
+    /// The command line.
+    pub command: &'a str,
+    /// `given` or `auto` (from pilot frames).
+    pub threshold_source: &'a str,
+    /// The threshold grid.
+    pub thresholds: &'a [f64],
+    /// One entry per group of runs.
+    pub groups: Vec<GroupSummary>,
+    /// One entry per run.
+    pub runs: Vec<RunSummary>,
+    /// Warnings (truncated frames, ...).
+    pub warnings: &'a [String],
+    /// The second pass at f_c, per group.
+    pub critical: &'a [GroupCritical],
+    /// Why something was not fitted.
+    pub fit_notes: &'a [String],
+    /// The exponents.csv rows.
+    pub exponents: Vec<&'a ExponentsRow>,
+    /// The rate law, when fitted.
+    pub rate_law: Option<&'a RateLaw>,
+    /// Wall-clock seconds of the analysis before the figures.
+    pub seconds: f64,
+    /// One line per figure drawn or skipped.
+    pub figures: Vec<String>,
+    /// Frames analysed, over all runs.
+    pub frames: usize,
+    /// Contacts (bonds with force > 0) over all frames.
+    pub contacts: u64,
+}
+
+/// One group of runs (same N, rate, phi, Kn).
+#[derive(Serialize)]
+pub struct GroupSummary {
+    /// Particles.
+    pub n_particles: usize,
+    /// Shear rate, if known.
+    pub rate: Option<f64>,
+    /// Packing fraction, if known.
+    pub phi: Option<f64>,
+    /// Normal stiffness, if known.
+    pub kn: Option<f64>,
+    /// Runs in the group.
+    pub runs: usize,
+    /// Frames in the group.
+    pub frames: u64,
+}
+
+impl GroupSummary {
+    /// The summary of one group's curves.
+    pub fn of(g: &GroupCurves) -> GroupSummary {
+        GroupSummary {
+            n_particles: g.key.n_particles,
+            rate: g.key.rate,
+            phi: g.key.phi,
+            kn: g.key.kn,
+            runs: g.runs.len(),
+            frames: g.frames(),
+        }
+    }
+}
+
+/// A frame-count summary of one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// Run directory.
+    pub run: String,
+    /// Particles.
+    pub n_particles: usize,
+    /// Shear rate, if known.
+    pub rate: Option<f64>,
+    /// Frames analysed.
+    pub frames: usize,
+    /// First and last timestep.
+    pub timesteps: Option<(i64, i64)>,
+    /// Mean number of bonds per frame.
+    pub mean_bonds: f64,
+    /// Mean bond force over frames.
+    pub mean_force: f64,
+    /// Frames per block used for the errors.
+    pub block_frames: usize,
+    /// Dropped truncated frames.
+    pub truncations: Vec<Truncation>,
+}
+
+impl RunSummary {
+    /// The summary of one run's result, resampled in blocks of `block_frames`.
+    pub fn of(r: &RunResult, block_frames: usize) -> RunSummary {
+        let n = r.frames.len();
+        RunSummary {
+            run: r.run.dir.display().to_string(),
+            n_particles: r.key.n_particles,
+            rate: r.key.rate,
+            frames: n,
+            timesteps: r
+                .timesteps
+                .first()
+                .zip(r.timesteps.last())
+                .map(|(a, b)| (*a, *b)),
+            mean_bonds: r.bonds.iter().map(|&b| b as f64).sum::<f64>() / n.max(1) as f64,
+            mean_force: r.mean_force.iter().sum::<f64>() / n.max(1) as f64,
+            block_frames,
+            truncations: r.truncations.clone(),
+        }
+    }
+}
+
+/// Write `summary` to `path` atomically (pretty JSON).
+pub fn write(path: &Path, summary: &Summary) -> Result<PathBuf> {
+    let json = serde_json::to_string_pretty(summary)
+        .map_err(|e| Error::Invalid(format!("summary.json: {e}")))?;
+    write_atomic(path, json.as_bytes())
+}
+
+/// A `summary.json` read back, with the keys REPORT.md uses. Values are kept as
+/// JSON so that a report prints them as the file spells them.
+pub struct SummaryFile(serde_json::Value);
+
+impl SummaryFile {
+    /// Read `path`.
+    pub fn read(path: &Path) -> Result<SummaryFile> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        serde_json::from_str(&text)
+            .map(SummaryFile)
+            .map_err(|e| Error::input(path, format!("not JSON: {e}")))
+    }
+
+    /// Frames analysed, as written.
+    pub fn frames(&self) -> &serde_json::Value {
+        &self.0["frames"]
+    }
+
+    /// Contacts over all frames, as written.
+    pub fn contacts(&self) -> &serde_json::Value {
+        &self.0["contacts"]
+    }
+
+    /// Wall-clock seconds (NaN when absent).
+    pub fn seconds(&self) -> f64 {
+        self.0["seconds"].as_f64().unwrap_or(f64::NAN)
+    }
+
+    /// The command line ("" when absent).
+    pub fn command(&self) -> &str {
+        self.0["command"].as_str().unwrap_or("")
+    }
+
+    /// The groups' entries (keys of [`GroupSummary`]).
+    pub fn groups(&self) -> impl Iterator<Item = &serde_json::Value> {
+        self.0["groups"].as_array().into_iter().flatten()
+    }
+
+    /// Fit notes.
+    pub fn fit_notes(&self) -> Vec<&str> {
+        self.strings("fit_notes")
+    }
+
+    /// One line per figure.
+    pub fn figures(&self) -> Vec<&str> {
+        self.strings("figures")
+    }
+
+    /// Warnings.
+    pub fn warnings(&self) -> Vec<&str> {
+        self.strings("warnings")
+    }
+
+    fn strings(&self, key: &str) -> Vec<&str> {
+        self.0[key]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|v| v.as_str().unwrap_or(""))
+            .collect()
+    }
+}
