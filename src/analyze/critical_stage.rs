@@ -108,3 +108,58 @@ fn snapshot_of(
         [0.9 * c.f_c, c.f_c, 1.1 * c.f_c],
     )))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::result;
+    use super::*;
+    use crate::curves::GroupKey;
+
+    fn at(n: usize, rate: f64) -> GroupCritical {
+        GroupCritical {
+            key: GroupKey {
+                n_particles: n,
+                rate: Some(rate),
+                phi: None,
+                kn: None,
+            },
+            f_c: 0.5,
+            f_c_source: "fit".into(),
+            frames: 1,
+            m: 1.0,
+            m_err: 0.0,
+            largest_spanning: 1.0,
+            r_edges: Vec::new(),
+            r: Vec::new(),
+            g: Vec::new(),
+            g_err: Vec::new(),
+            g_estimator: "exact".into(),
+        }
+    }
+
+    #[test]
+    fn snapshot_is_the_lowest_rate_nearest_2048() {
+        let c = [
+            at(1024, 1e-4),
+            at(4096, 1e-5),
+            at(2048, 1e-3),
+            at(1024, 1e-5),
+        ];
+        let pick = snapshot_group(&c).unwrap();
+        assert_eq!((pick.key.n_particles, pick.key.rate), (4096, Some(1e-5)));
+        assert!(snapshot_group(&[]).is_none());
+    }
+
+    #[test]
+    fn without_a_fit_f_c_is_the_median_first_spanning_force() {
+        let r = result("a", 64, &[Some(0.3), Some(0.5), Some(0.4)], 1);
+        let groups = crate::analysis::group_runs(std::slice::from_ref(&r), &[0.5], |_| 1);
+        let chosen = choose_f_c(&groups[0], &[&r], &FitReport::default());
+        assert_eq!(
+            chosen.map(|c| c.1),
+            Some("median first spanning force (P_s = 1/2)")
+        );
+        let never = result("b", 64, &[None, None], 1);
+        assert!(choose_f_c(&groups[0], &[&never], &FitReport::default()).is_none());
+    }
+}

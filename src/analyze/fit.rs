@@ -58,3 +58,63 @@ pub fn finish_fits(
     }
     Fits { report, rigid_rows }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_fits_nothing_is_added() {
+        let options = AnalyzeOptions {
+            fit: None,
+            ..Default::default()
+        };
+        let grouped = Grouped {
+            groups: Vec::new(),
+            rigid: Some(Vec::new()),
+            block_frames: Vec::new(),
+            warnings: Vec::new(),
+        };
+        assert!(fit_stage(&grouped, &options, &super::super::Quiet)
+            .fits
+            .is_empty());
+        let fits = finish_fits(
+            FitReport::default(),
+            &AtCritical::default(),
+            &grouped,
+            &options,
+            &super::super::Quiet,
+        );
+        assert!(fits.report.notes.is_empty() && fits.rigid_rows.is_empty());
+    }
+
+    #[test]
+    fn too_few_sizes_leave_a_note_and_no_rate_law() {
+        let results: Vec<_> = [64, 256]
+            .iter()
+            .map(|&n| super::super::testing::result(&format!("r{n}"), n, &[Some(0.1)], 2))
+            .collect();
+        let grouped = Grouped {
+            groups: crate::analysis::group_runs(&results, &[0.1, 0.2], |_| 1),
+            rigid: None,
+            block_frames: vec![1, 1],
+            warnings: Vec::new(),
+        };
+        let options = AnalyzeOptions::default();
+        let report = fit_stage(&grouped, &options, &super::super::Quiet);
+        assert!(report.fits.is_empty());
+        let fits = finish_fits(
+            report,
+            &AtCritical::default(),
+            &grouped,
+            &options,
+            &super::super::Quiet,
+        );
+        assert!(fits.report.rate_law.is_none());
+        assert!(
+            fits.report.notes[0].contains("at least three"),
+            "{:?}",
+            fits.report.notes
+        );
+    }
+}

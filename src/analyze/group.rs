@@ -75,3 +75,61 @@ fn truncation_warnings(results: &[RunResult]) -> Vec<String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{testing::result, GridSource};
+    use super::*;
+    use crate::dump::Truncation;
+
+    fn grid() -> Grid {
+        Grid {
+            thresholds: vec![0.1, 0.2],
+            source: GridSource::Given,
+        }
+    }
+
+    #[test]
+    fn runs_of_one_size_share_a_group() {
+        let results = [
+            result("a", 64, &[Some(0.1); 4], 2),
+            result("b", 256, &[Some(0.1); 4], 2),
+            result("c", 64, &[Some(0.1); 4], 2),
+        ];
+        let options = AnalyzeOptions {
+            block_frames: Some(2),
+            ..Default::default()
+        };
+        let grouped = group_stage(&results, &grid(), &options);
+        let sizes: Vec<(usize, usize)> = grouped
+            .groups
+            .iter()
+            .map(|g| (g.key.n_particles, g.runs.len()))
+            .collect();
+        assert_eq!(sizes, vec![(64, 2), (256, 1)]);
+        assert_eq!(grouped.block_frames, vec![2, 2, 2]);
+        assert!(grouped.rigid.is_none() && grouped.warnings.is_empty());
+    }
+
+    #[test]
+    fn truncated_frames_become_warnings() {
+        let mut r = result("a", 64, &[None, Some(0.2)], 2);
+        r.data.truncations.push(Truncation {
+            path: "a/atoms.dump".into(),
+            line: 12,
+            timestep: None,
+            message: "no ITEM: ATOMS".into(),
+        });
+        let options = AnalyzeOptions {
+            rigidity: true,
+            ..Default::default()
+        };
+        let grouped = group_stage(std::slice::from_ref(&r), &grid(), &options);
+        assert_eq!(
+            grouped.warnings,
+            vec!["a/atoms.dump:12: truncated last frame (timestep ?) dropped: no ITEM: ATOMS"]
+        );
+        assert_eq!(grouped.rigid.as_ref().map(Vec::len), Some(1));
+        assert_eq!(grouped.block_frames, vec![default_block_frames(&r)]);
+    }
+}

@@ -178,3 +178,39 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         fits: fits.report,
     })
 }
+
+/// Small in-memory run results for the stages' unit tests.
+#[cfg(test)]
+pub(crate) mod testing {
+    use crate::analysis::{RunData, RunResult};
+    use crate::curves::FrameObservables;
+    use crate::dump::Run;
+    use std::path::PathBuf;
+
+    /// A run `dir` of `n` particles with one frame per first spanning force, on a
+    /// grid of `thresholds` points.
+    pub fn result(
+        dir: &str,
+        n: usize,
+        first_spanning: &[Option<f64>],
+        thresholds: usize,
+    ) -> RunResult {
+        let run = Run {
+            dir: PathBuf::from(dir),
+            atoms: PathBuf::from(dir).join("atoms.dump"),
+            pairs: PathBuf::from(dir).join("pairs.dump"),
+            config: None,
+        };
+        let frames = first_spanning.len();
+        let data = RunData {
+            n_particles: n,
+            timesteps: (0..frames as i64).map(|t| 100 * t).collect(),
+            frames: vec![FrameObservables::with_len(thresholds); frames],
+            first_spanning_force: first_spanning.to_vec(),
+            bonds: vec![3; frames],
+            mean_force: vec![0.5; frames],
+            ..RunData::default()
+        };
+        RunResult::new(&run, data)
+    }
+}

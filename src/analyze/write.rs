@@ -154,3 +154,24 @@ pub fn write_summary(
     };
     summary_json::write(&options.out.join("summary.json"), &summary)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::result;
+    use super::*;
+
+    #[test]
+    fn extras_follow_the_groups_run_order() {
+        let results = [
+            result("a", 64, &[Some(0.1)], 1),
+            result("b", 64, &[Some(0.2), None], 1),
+        ];
+        let mut groups = crate::analysis::group_runs(&results, &[0.5], |_| 1);
+        groups[0].runs.reverse();
+        let extras = run_extras(&groups, &results);
+        assert_eq!(extras.len(), 1);
+        assert_eq!(extras[0][0].timesteps, vec![0, 100]);
+        assert!(extras[0][0].first_spanning_force[1].is_nan());
+        assert_eq!(extras[0][1].first_spanning_force, vec![0.1]);
+    }
+}
