@@ -5,6 +5,7 @@
 use crate::curves::{FrameObservables, GroupCurves, GroupKey, RunSums};
 use crate::dump::{PairColumns, Run, Truncation};
 use crate::error::{Error, Result};
+use crate::frame::{AssembleFrame, Frame, FrameSource};
 use crate::percolation::{self, SIZE_BINS};
 use rayon::prelude::*;
 
@@ -65,31 +66,79 @@ pub struct PassOptions {
     pub rigidity: bool,
 }
 
-/// Summary of one frame's network, computed by [`analyse_run`]'s callback.
+/// The per-frame part of an analysis: one frame in, plain data out. Pure, so frames
+/// are analysed in parallel.
 pub trait FrameAnalysis: Sync {
     /// Per-frame output.
     type Output: Send;
     /// Analyse one frame.
-    fn analyse(&self, frame: &crate::frame::Frame) -> Result<Self::Output>;
+    fn analyse(&self, frame: &Frame) -> Result<Self::Output>;
 }
 
-/// Stream the frames of `run`, analysing each on the thread pool, in order. The
-/// reader stays on this thread; at most `batch` raw frames are held at once.
+/// An analysis over a stream of frames with a life cycle (MDAnalysis's
+/// `AnalysisBase.run`: `_prepare`, `_single_frame`, `_conclude`): `prepare` gives
+/// the per-frame part, whose outputs are `accumulate`d in frame order, and
+/// `conclude` turns the accumulators into the result. It never sees how the frames
+/// were read ([`FrameSource`]).
+pub trait RunAnalysis {
+    /// The per-frame part.
+    type PerFrame: FrameAnalysis;
+    /// What the analysis concludes with.
+    type Output;
+    /// Set up; the per-frame part to run on every frame.
+    fn prepare(&mut self) -> Self::PerFrame;
+    /// Take one frame's output (in frame order).
+    fn accumulate(&mut self, timestep: i64, output: <Self::PerFrame as FrameAnalysis>::Output);
+    /// The result, given the incomplete frames the source dropped at its end.
+    fn conclude(self, truncations: Vec<Truncation>) -> Result<Self::Output>;
+}
+
+/// Run `analysis` over the frames of `source`: at most `options.max_frames`, in
+/// parallel batches of `options.batch`.
+pub fn run_analysis<S: FrameSource, A: RunAnalysis>(
+    source: S,
+    options: &PassOptions,
+    mut analysis: A,
+) -> Result<A::Output> {
+    let per_frame = analysis.prepare();
+    let truncations = stream(source, options, &per_frame, |t, out| {
+        analysis.accumulate(t, out)
+    })?;
+    analysis.conclude(truncations)
+}
+
+/// Stream the frames of `run`, analysing each on the thread pool, in order, and
+/// hand each output to `sink`. Returns the truncated frames dropped at the end.
 pub fn for_each_frame<A: FrameAnalysis>(
     run: &Run,
     options: &PassOptions,
     analysis: &A,
+    sink: impl FnMut(i64, A::Output),
+) -> Result<Vec<Truncation>> {
+    stream(
+        run.frames(options.pair_columns.as_ref())?,
+        options,
+        analysis,
+        sink,
+    )
+}
+
+/// The reader stays on this thread; at most `batch` raw frames are held at once and
+/// assembled and analysed on the thread pool.
+fn stream<S: FrameSource, A: FrameAnalysis>(
+    mut source: S,
+    options: &PassOptions,
+    analysis: &A,
     mut sink: impl FnMut(i64, A::Output),
 ) -> Result<Vec<Truncation>> {
-    let mut frames = run.frames(options.pair_columns.as_ref())?;
-    let assembler = frames.assembler();
+    let assembler = source.assembler();
     let batch = options.batch.max(1);
     let limit = options.max_frames.unwrap_or(usize::MAX);
     let mut done = 0usize;
-    loop {
+    while done < limit {
         let mut raws = Vec::with_capacity(batch);
         while raws.len() < batch && done + raws.len() < limit {
-            match frames.next_raw()? {
+            match source.next_raw()? {
                 Some(r) => raws.push(r),
                 None => break,
             }
@@ -109,11 +158,8 @@ pub fn for_each_frame<A: FrameAnalysis>(
             let (t, out) = o?;
             sink(t, out);
         }
-        if done >= limit {
-            break;
-        }
     }
-    Ok(frames.truncations())
+    Ok(source.truncations())
 }
 
 /// The threshold sweep of one frame.
@@ -144,7 +190,7 @@ pub struct SweepOutput {
 
 impl FrameAnalysis for Sweep<'_> {
     type Output = SweepOutput;
-    fn analyse(&self, frame: &crate::frame::Frame) -> Result<SweepOutput> {
+    fn analyse(&self, frame: &Frame) -> Result<SweepOutput> {
         let net = frame.network();
         let bonds = net.bonds.len() as u32;
         let mean_force = if bonds > 0 {
@@ -196,24 +242,53 @@ pub fn analyse_run(
     options: &PassOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RunResult> {
-    let sweep = Sweep {
+    let sweep = SweepRun {
+        run,
         thresholds,
         rigidity: options.rigidity,
+        progress,
+        data: RunData::default(),
+        n_seen: None,
+        mismatch: None,
     };
-    let mut result = RunData {
-        size_histogram: vec![[0.0; SIZE_BINS]; thresholds.len()],
-        ..RunData::default()
-    };
-    let mut n_seen: Option<usize> = None;
-    let mut mismatch: Option<(i64, usize)> = None;
-    let truncations = for_each_frame(run, options, &sweep, |t, out| {
-        match n_seen {
-            None => n_seen = Some(out.n_particles),
-            Some(n) if n != out.n_particles && mismatch.is_none() => {
-                mismatch = Some((t, out.n_particles))
+    let frames = run.frames(options.pair_columns.as_ref())?;
+    run_analysis(frames, options, sweep)
+}
+
+/// [`Sweep`] over a whole run, reduced into its [`RunData`].
+struct SweepRun<'a> {
+    run: &'a Run,
+    thresholds: &'a [f64],
+    rigidity: bool,
+    progress: &'a (dyn Fn(u64) + Sync),
+    data: RunData,
+    /// Particles of the first frame.
+    n_seen: Option<usize>,
+    /// The first frame with another N: (timestep, N).
+    mismatch: Option<(i64, usize)>,
+}
+
+impl<'a> RunAnalysis for SweepRun<'a> {
+    type PerFrame = Sweep<'a>;
+    type Output = RunResult;
+
+    fn prepare(&mut self) -> Sweep<'a> {
+        self.data.size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
+        Sweep {
+            thresholds: self.thresholds,
+            rigidity: self.rigidity,
+        }
+    }
+
+    fn accumulate(&mut self, t: i64, out: SweepOutput) {
+        match self.n_seen {
+            None => self.n_seen = Some(out.n_particles),
+            Some(n) if n != out.n_particles && self.mismatch.is_none() => {
+                self.mismatch = Some((t, out.n_particles))
             }
             _ => {}
         }
+        let result = &mut self.data;
         result.timesteps.push(t);
         result.frames.push(out.observables);
         result.rigid_frames.extend(out.rigid);
@@ -225,26 +300,32 @@ pub fn analyse_run(
                 *a += v;
             }
         }
-        progress(1);
-    })?;
-    if let (Some((t, n)), Some(n0)) = (mismatch, n_seen) {
-        return Err(Error::input(
-            &run.atoms,
-            format!("timestep {t} has {n} atoms, earlier frames {n0}: a run must keep N fixed"),
-        ));
+        (self.progress)(1);
     }
-    let n = n_seen.ok_or_else(|| Error::input(&run.atoms, "no complete frame in this run"))?;
-    if let Some(expected) = run.config.as_ref().and_then(|c| c.n_particles) {
-        if expected != n {
+
+    fn conclude(mut self, truncations: Vec<Truncation>) -> Result<RunResult> {
+        let run = self.run;
+        if let (Some((t, n)), Some(n0)) = (self.mismatch, self.n_seen) {
             return Err(Error::input(
                 &run.atoms,
-                format!("run.json says n_particles = {expected}, the dump has {n} atoms"),
+                format!("timestep {t} has {n} atoms, earlier frames {n0}: a run must keep N fixed"),
             ));
         }
+        let n = self
+            .n_seen
+            .ok_or_else(|| Error::input(&run.atoms, "no complete frame in this run"))?;
+        if let Some(expected) = run.config.as_ref().and_then(|c| c.n_particles) {
+            if expected != n {
+                return Err(Error::input(
+                    &run.atoms,
+                    format!("run.json says n_particles = {expected}, the dump has {n} atoms"),
+                ));
+            }
+        }
+        self.data.n_particles = n;
+        self.data.truncations = truncations;
+        Ok(RunResult::new(run, self.data))
     }
-    result.n_particles = n;
-    result.truncations = truncations;
-    Ok(RunResult::new(run, result))
 }
 
 /// Choose a threshold grid around the transition from the first spanning forces
@@ -388,5 +469,85 @@ mod tests {
         let g = grid_from_first_spanning(&[1.0, 2.0, 1.5], 5).unwrap();
         assert_eq!(g, vec![0.5, 1.0, 1.5, 2.0, 2.5]);
         assert!(grid_from_first_spanning(&[], 5).is_err());
+    }
+
+    /// Frames from memory: any source plugs into the analyses.
+    struct InMemory(std::vec::IntoIter<Frame>);
+
+    struct Clone_;
+    impl AssembleFrame<Frame> for Clone_ {
+        fn assemble(&self, raw: &Frame) -> Result<Frame> {
+            Ok(raw.clone())
+        }
+    }
+
+    impl FrameSource for InMemory {
+        type Raw = Frame;
+        type Assembler = Clone_;
+        fn next_raw(&mut self) -> Result<Option<Frame>> {
+            Ok(self.0.next())
+        }
+        fn assembler(&self) -> Clone_ {
+            Clone_
+        }
+        fn truncations(&self) -> Vec<Truncation> {
+            Vec::new()
+        }
+    }
+
+    struct Contacts;
+    impl FrameAnalysis for Contacts {
+        type Output = usize;
+        fn analyse(&self, frame: &Frame) -> Result<usize> {
+            Ok(frame.contacts.len())
+        }
+    }
+
+    struct CountContacts(Vec<(i64, usize)>);
+    impl RunAnalysis for CountContacts {
+        type PerFrame = Contacts;
+        type Output = Vec<(i64, usize)>;
+        fn prepare(&mut self) -> Contacts {
+            Contacts
+        }
+        fn accumulate(&mut self, t: i64, n: usize) {
+            self.0.push((t, n));
+        }
+        fn conclude(self, _: Vec<Truncation>) -> Result<Self::Output> {
+            Ok(self.0)
+        }
+    }
+
+    #[test]
+    fn analyses_run_over_any_source_in_order_and_stop_at_the_limit() {
+        let frames: Vec<Frame> = (0..5)
+            .map(|k| Frame {
+                timestep: 10 * k,
+                cell: crate::cell::Cell::tilted([0.0, 0.0], 4.0, 4.0, 0.0),
+                ids: vec![1, 2],
+                positions: vec![[0.0, 0.0], [1.0, 0.0]],
+                radii: None,
+                contacts: vec![
+                    crate::frame::Contact {
+                        i: 0,
+                        j: 1,
+                        force: 1.0
+                    };
+                    k as usize
+                ],
+            })
+            .collect();
+        let options = PassOptions {
+            max_frames: Some(3),
+            batch: 2,
+            ..PassOptions::default()
+        };
+        let out = run_analysis(
+            InMemory(frames.into_iter()),
+            &options,
+            CountContacts(Vec::new()),
+        )
+        .unwrap();
+        assert_eq!(out, vec![(0, 0), (10, 1), (20, 2)]);
     }
 }

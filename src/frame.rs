@@ -54,3 +54,29 @@ impl Frame {
         Some(r.iter().map(|r| std::f64::consts::PI * r * r).sum::<f64>() / self.cell.area())
     }
 }
+
+/// A stream of frames in file order, whatever the format (MDAnalysis's
+/// `ReaderBase`): the LAMMPS text/gzip dumps implement it
+/// ([`crate::dump::RunFrames`]); a zstd, binary or in-situ source is one more
+/// implementation, and no analysis changes.
+///
+/// Reading is serial and cheap (`next_raw`); turning a raw frame into a [`Frame`]
+/// is pure and runs on any thread, through the [`FrameSource::assembler`].
+pub trait FrameSource {
+    /// A frame read but not yet assembled.
+    type Raw: Send + Sync;
+    /// What assembles raw frames on worker threads.
+    type Assembler: AssembleFrame<Self::Raw>;
+    /// The next raw frame, or None at the end.
+    fn next_raw(&mut self) -> crate::error::Result<Option<Self::Raw>>;
+    /// An assembler for this source's raw frames.
+    fn assembler(&self) -> Self::Assembler;
+    /// Incomplete frames dropped at the end of the source.
+    fn truncations(&self) -> Vec<crate::dump::Truncation>;
+}
+
+/// Turns a source's raw frame into a [`Frame`] (pure, any thread).
+pub trait AssembleFrame<Raw>: Sync {
+    /// Assemble one raw frame.
+    fn assemble(&self, raw: &Raw) -> crate::error::Result<Frame>;
+}

@@ -2,8 +2,8 @@
 //! transition from the first spanning forces of a few pilot frames per run.
 
 use super::{AnalyzeOptions, Progress};
-use crate::analysis::{self, FrameAnalysis, PassOptions};
-use crate::dump::Run;
+use crate::analysis::{self, FrameAnalysis, PassOptions, RunAnalysis};
+use crate::dump::{Run, Truncation};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::percolation;
@@ -80,6 +80,28 @@ impl FrameAnalysis for FirstSpanning {
     }
 }
 
+/// The pilot frames of one run, collected in order.
+struct Pilot {
+    rigidity: bool,
+    forces: Vec<(Option<f64>, Option<f64>)>,
+}
+
+impl RunAnalysis for Pilot {
+    type PerFrame = FirstSpanning;
+    type Output = Vec<(Option<f64>, Option<f64>)>;
+    fn prepare(&mut self) -> FirstSpanning {
+        FirstSpanning {
+            rigidity: self.rigidity,
+        }
+    }
+    fn accumulate(&mut self, _: i64, forces: (Option<f64>, Option<f64>)) {
+        self.forces.push(forces);
+    }
+    fn conclude(self, _: Vec<Truncation>) -> Result<Self::Output> {
+        Ok(self.forces)
+    }
+}
+
 /// First spanning forces (connected, rigid) of the first pilot frames of every run.
 fn pilot_forces(
     runs: &[Run],
@@ -90,15 +112,14 @@ fn pilot_forces(
         max_frames: Some(options.pilot_frames.max(1)),
         ..pass.clone()
     };
-    let analysis = FirstSpanning {
-        rigidity: options.rigidity,
-    };
     let per_run: Vec<Vec<_>> = runs
         .par_iter()
         .map(|run| {
-            let mut v = Vec::new();
-            analysis::for_each_frame(run, &pilot, &analysis, |_, f| v.push(f))?;
-            Ok(v)
+            let analysis = Pilot {
+                rigidity: options.rigidity,
+                forces: Vec::new(),
+            };
+            analysis::run_analysis(run.frames(pilot.pair_columns.as_ref())?, &pilot, analysis)
         })
         .collect::<Result<_>>()?;
     Ok(per_run.into_iter().flatten().collect())

@@ -259,6 +259,26 @@ impl RunFrames {
     }
 }
 
+impl crate::frame::FrameSource for RunFrames {
+    type Raw = RawPair;
+    type Assembler = Assembler;
+    fn next_raw(&mut self) -> Result<Option<RawPair>> {
+        RunFrames::next_raw(self)
+    }
+    fn assembler(&self) -> Assembler {
+        RunFrames::assembler(self)
+    }
+    fn truncations(&self) -> Vec<Truncation> {
+        RunFrames::truncations(self)
+    }
+}
+
+impl crate::frame::AssembleFrame<RawPair> for Assembler {
+    fn assemble(&self, raw: &RawPair) -> Result<Frame> {
+        Assembler::assemble(self, raw)
+    }
+}
+
 impl Iterator for RunFrames {
     type Item = Result<Frame>;
     fn next(&mut self) -> Option<Result<Frame>> {
