@@ -172,6 +172,106 @@ impl Cell {
     pub fn image_in_flipped(image: Image, flips: i64) -> Image {
         [image[0] + flips * image[1], image[1]]
     }
+
+    /// The cell of a LAMMPS bounding box. For a tilted cell LAMMPS writes the
+    /// bounding box, `xlo_bound = xlo + min(0, xy)` and `xhi_bound = xhi + max(0, xy)`;
+    /// `lo`, `hi` are `[xlo_bound, ylo]`, `[xhi_bound, yhi]` (xz = yz = 0 in 2D).
+    pub fn from_lammps_bounds(lo: [f64; 2], hi: [f64; 2], xy: f64) -> Cell {
+        let xlo = lo[0] - xy.min(0.0);
+        let xhi = hi[0] - xy.max(0.0);
+        Cell::tilted([xlo, lo[1]], xhi - xlo, hi[1] - lo[1], xy)
+    }
+
+    /// The LAMMPS bounding box of this cell, `([xlo_bound, ylo], [xhi_bound, yhi])`:
+    /// the inverse of [`Cell::from_lammps_bounds`].
+    pub fn lammps_bounds(&self) -> ([f64; 2], [f64; 2]) {
+        let (xlo, ylo) = (self.origin[0], self.origin[1]);
+        let xhi = xlo + self.lx;
+        (
+            [xlo + self.xy.min(0.0), ylo],
+            [xhi + self.xy.max(0.0), ylo + self.ly],
+        )
+    }
+
+    /// The periodic images of `r` (its wrapped position and the eight around it)
+    /// whose fractional coordinates lie within `margin` of the unit square, in
+    /// Cartesian coordinates: what must be drawn of a particle that straddles an
+    /// edge.
+    pub fn images_near(&self, r: [f64; 2], margin: [f64; 2]) -> Vec<[f64; 2]> {
+        let (w, _) = self.wrap(r);
+        let f = self.fractional(w);
+        let mut out = Vec::new();
+        for dq in -1i64..=1 {
+            for dp in -1i64..=1 {
+                let g = [f[0] + dp as f64, f[1] + dq as f64];
+                if g[0] < -margin[0]
+                    || g[0] > 1.0 + margin[0]
+                    || g[1] < -margin[1]
+                    || g[1] > 1.0 + margin[1]
+                {
+                    continue;
+                }
+                out.push(self.absolute(g));
+            }
+        }
+        out
+    }
+
+    /// The pieces inside the cell of the segment from `r_i` along `vector`, in
+    /// Cartesian coordinates: the piece starting at the wrapped `r_i` and, when the
+    /// segment crosses the boundary, its periodic copies entering from the other side.
+    pub fn segment_pieces(&self, r_i: [f64; 2], vector: [f64; 2]) -> Vec<([f64; 2], [f64; 2])> {
+        let (start, _) = self.wrap(r_i);
+        let s0 = self.fractional(start);
+        let end = [start[0] + vector[0], start[1] + vector[1]];
+        let s1 = self.fractional(end);
+        let reach = [
+            s0[0].min(s1[0]).floor() as i64,
+            s0[0].max(s1[0]).floor() as i64,
+            s0[1].min(s1[1]).floor() as i64,
+            s0[1].max(s1[1]).floor() as i64,
+        ];
+        let mut out = Vec::new();
+        for q in reach[2]..=reach[3] {
+            for p in reach[0]..=reach[1] {
+                let (p, q) = (p as f64, q as f64);
+                let a = [s0[0] - p, s0[1] - q];
+                let b = [s1[0] - p, s1[1] - q];
+                if let Some((c0, c1)) = clip_unit_square(a, b) {
+                    out.push((self.absolute(c0), self.absolute(c1)));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Clip the segment `p0 -> p1` (fractional coordinates) to the unit square
+/// (Liang-Barsky); None when nothing of it lies inside.
+fn clip_unit_square(p0: [f64; 2], p1: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
+    let d = [p1[0] - p0[0], p1[1] - p0[1]];
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..2 {
+        for (p, q) in [(-d[k], p0[k]), (d[k], 1.0 - p0[k])] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return None;
+                }
+            } else {
+                let r = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+    }
+    if t0 >= t1 {
+        return None;
+    }
+    let at = |t: f64| [p0[0] + t * d[0], p0[1] + t * d[1]];
+    Some((at(t0), at(t1)))
 }
 
 #[cfg(test)]
@@ -266,5 +366,65 @@ mod tests {
         let (d1, _) = c.separation([0.5, 0.5], [9.7, 7.8]);
         let (d2, _) = f.separation([0.5, 0.5], [9.7, 7.8]);
         assert!(approx(d1, d2));
+    }
+    #[test]
+    fn inside_link_is_one_piece() {
+        let c = Cell::orthogonal([0.0, 0.0], 10.0, 10.0);
+        let p = c.segment_pieces([2.0, 2.0], [1.0, 0.5]);
+        assert_eq!(p.len(), 1);
+        assert!(approx(p[0].0, [2.0, 2.0]) && approx(p[0].1, [3.0, 2.5]));
+    }
+
+    /// A link across the top edge of a tilted cell re-enters at the bottom shifted
+    /// by the tilt, and the two pieces add up to the link's length.
+    #[test]
+    fn link_across_lees_edwards_boundary_reenters_shifted() {
+        let c = Cell::tilted([0.0, 0.0], 10.0, 8.0, 3.0);
+        let r_i = c.absolute([0.5, 0.95]);
+        let v = [0.0, 1.0];
+        let p = c.segment_pieces(r_i, v);
+        assert_eq!(p.len(), 2);
+        let len: f64 = p
+            .iter()
+            .map(|(a, b)| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt())
+            .sum();
+        assert!((len - 1.0).abs() < 1e-9);
+        // The re-entering piece starts on the bottom edge, at the exit point minus b.
+        let exit = p.iter().find(|(a, _)| approx(*a, r_i)).unwrap().1;
+        let entry = p.iter().find(|(a, _)| !approx(*a, r_i)).unwrap().0;
+        assert!(
+            approx([exit[0] - 3.0, exit[1] - 8.0], entry),
+            "{exit:?} {entry:?}"
+        );
+    }
+
+    #[test]
+    fn corner_crossing_gives_up_to_four_pieces() {
+        let c = Cell::orthogonal([0.0, 0.0], 4.0, 4.0);
+        let p = c.segment_pieces([3.8, 3.9], [0.6, 0.6]);
+        let len: f64 = p
+            .iter()
+            .map(|(a, b)| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt())
+            .sum();
+        assert!((len - 0.6 * 2f64.sqrt()).abs() < 1e-9);
+        assert!(p.len() >= 3);
+    }
+
+    #[test]
+    fn lammps_bounding_box_both_ways() {
+        for xy in [-2.5, 0.0, 3.0] {
+            let c = Cell::tilted([-1.0, 2.0], 10.0, 8.0, xy);
+            let (lo, hi) = c.lammps_bounds();
+            assert_eq!(lo[0], -1.0 + xy.min(0.0));
+            assert_eq!(hi[0], 9.0 + xy.max(0.0));
+            assert_eq!(Cell::from_lammps_bounds(lo, hi, xy), c);
+        }
+    }
+
+    #[test]
+    fn a_particle_at_a_corner_has_four_images() {
+        let c = Cell::orthogonal([0.0, 0.0], 10.0, 10.0);
+        assert_eq!(c.images_near([5.0, 5.0], [0.1, 0.1]).len(), 1);
+        assert_eq!(c.images_near([0.2, 9.9], [0.1, 0.1]).len(), 4);
     }
 }

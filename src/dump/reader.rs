@@ -25,17 +25,12 @@ pub struct BoxBounds {
 }
 
 impl BoxBounds {
-    /// The 2D periodic cell. LAMMPS writes the *bounding box* of a tilted cell, so
-    /// `xlo = xlo_bound - min(0, xy)` and `xhi = xhi_bound - max(0, xy)` (xz = 0 in 2D).
+    /// The 2D periodic cell of this bounding box ([`Cell::from_lammps_bounds`]).
     pub fn cell(&self) -> Cell {
-        let xy = self.tilt[0];
-        let xlo = self.lo_bound[0] - xy.min(0.0);
-        let xhi = self.hi_bound[0] - xy.max(0.0);
-        Cell::tilted(
-            [xlo, self.lo_bound[1]],
-            xhi - xlo,
-            self.hi_bound[1] - self.lo_bound[1],
-            xy,
+        Cell::from_lammps_bounds(
+            [self.lo_bound[0], self.lo_bound[1]],
+            [self.hi_bound[0], self.hi_bound[1]],
+            self.tilt[0],
         )
     }
 }

@@ -47,16 +47,15 @@ fn permutation(n: usize, seed: Option<u64>) -> Vec<usize> {
 }
 
 fn box_header(cell: &Cell) -> String {
-    // LAMMPS writes the bounding box: xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy).
-    let (xlo, ylo) = (cell.origin[0], cell.origin[1]);
-    let xhi = xlo + cell.lx;
+    // LAMMPS writes the bounding box of the tilted cell.
+    let (lo, hi) = cell.lammps_bounds();
     format!(
         "ITEM: BOX BOUNDS xy xz yz pp pp pp\n{} {} {}\n{} {} 0\n-0.5 0.5 0\n",
-        fmt_f64(xlo + cell.xy.min(0.0)),
-        fmt_f64(xhi + cell.xy.max(0.0)),
+        fmt_f64(lo[0]),
+        fmt_f64(hi[0]),
         fmt_f64(cell.xy),
-        fmt_f64(ylo),
-        fmt_f64(ylo + cell.ly)
+        fmt_f64(lo[1]),
+        fmt_f64(hi[1])
     )
 }
 

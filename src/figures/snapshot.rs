@@ -11,7 +11,6 @@
 
 use super::style::{self, DrawResult, Figure, Swatch, Theme};
 use super::Outcome;
-use crate::cell::Cell;
 use crate::critical::Snapshot;
 use crate::error::Result;
 use plotters::coord::Shift;
@@ -47,62 +46,6 @@ pub fn cluster_colour(label: u32) -> RGBColor {
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;
     CLUSTER_COLOURS[(z % CLUSTER_COLOURS.len() as u64) as usize]
-}
-
-/// Clip the segment `p0 -> p1` (fractional coordinates) to the unit square
-/// (Liang-Barsky); None when nothing of it lies inside.
-pub fn clip_unit_square(p0: [f64; 2], p1: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
-    let d = [p1[0] - p0[0], p1[1] - p0[1]];
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for k in 0..2 {
-        for (p, q) in [(-d[k], p0[k]), (d[k], 1.0 - p0[k])] {
-            if p == 0.0 {
-                if q < 0.0 {
-                    return None;
-                }
-            } else {
-                let r = q / p;
-                if p < 0.0 {
-                    t0 = t0.max(r);
-                } else {
-                    t1 = t1.min(r);
-                }
-            }
-        }
-    }
-    if t0 >= t1 {
-        return None;
-    }
-    let at = |t: f64| [p0[0] + t * d[0], p0[1] + t * d[1]];
-    Some((at(t0), at(t1)))
-}
-
-/// The pieces inside the cell of the link from `r_i` along `vector`, in
-/// Cartesian coordinates: the piece starting at the wrapped `r_i` and, when the
-/// link crosses the boundary, its periodic copies entering from the other side.
-pub fn link_pieces(cell: &Cell, r_i: [f64; 2], vector: [f64; 2]) -> Vec<([f64; 2], [f64; 2])> {
-    let (start, _) = cell.wrap(r_i);
-    let s0 = cell.fractional(start);
-    let end = [start[0] + vector[0], start[1] + vector[1]];
-    let s1 = cell.fractional(end);
-    let reach = [
-        s0[0].min(s1[0]).floor() as i64,
-        s0[0].max(s1[0]).floor() as i64,
-        s0[1].min(s1[1]).floor() as i64,
-        s0[1].max(s1[1]).floor() as i64,
-    ];
-    let mut out = Vec::new();
-    for q in reach[2]..=reach[3] {
-        for p in reach[0]..=reach[1] {
-            let (p, q) = (p as f64, q as f64);
-            let a = [s0[0] - p, s0[1] - q];
-            let b = [s1[0] - p, s1[1] - q];
-            if let Some((c0, c1)) = clip_unit_square(a, b) {
-                out.push((cell.absolute(c0), cell.absolute(c1)));
-            }
-        }
-    }
-    out
 }
 
 /// Which links to draw in one panel, in drawing order (gray first, largest last).
@@ -172,7 +115,7 @@ impl Fig1<'_> {
                     }
                 };
                 Some(Link {
-                    pieces: link_pieces(&s.cell, ri, vector),
+                    pieces: s.cell.segment_pieces(ri, vector),
                     colour,
                     width,
                     layer,
@@ -217,22 +160,9 @@ impl Fig1<'_> {
         let delta = [r_max * 1.5 / lx, r_max * 1.5 / ly];
         let circle_style = PARTICLE.stroke_width(1);
         for (p, &r) in s.positions.iter().zip(&s.radii) {
-            let (w, _) = s.cell.wrap(*p);
-            let f = s.cell.fractional(w);
-            for dq in -1i64..=1 {
-                for dp in -1i64..=1 {
-                    let g = [f[0] + dp as f64, f[1] + dq as f64];
-                    if g[0] < -delta[0]
-                        || g[0] > 1.0 + delta[0]
-                        || g[1] < -delta[1]
-                        || g[1] > 1.0 + delta[1]
-                    {
-                        continue;
-                    }
-                    let c = s.cell.absolute(g);
-                    let rad = (r * scale).round().max(1.0) as i32;
-                    root.draw(&Circle::new(mapping.px(c), rad, circle_style))?;
-                }
+            for c in s.cell.images_near(*p, delta) {
+                let rad = (r * scale).round().max(1.0) as i32;
+                root.draw(&Circle::new(mapping.px(c), rad, circle_style))?;
             }
         }
 
@@ -387,56 +317,4 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
             snap.key.n_particles, snap.thresholds[0], snap.thresholds[1], snap.thresholds[2]
         ),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn close(a: [f64; 2], b: [f64; 2]) -> bool {
-        (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9
-    }
-
-    #[test]
-    fn inside_link_is_one_piece() {
-        let c = Cell::orthogonal([0.0, 0.0], 10.0, 10.0);
-        let p = link_pieces(&c, [2.0, 2.0], [1.0, 0.5]);
-        assert_eq!(p.len(), 1);
-        assert!(close(p[0].0, [2.0, 2.0]) && close(p[0].1, [3.0, 2.5]));
-    }
-
-    /// A link across the top edge of a tilted cell re-enters at the bottom shifted
-    /// by the tilt, and the two pieces add up to the link's length.
-    #[test]
-    fn link_across_lees_edwards_boundary_reenters_shifted() {
-        let c = Cell::tilted([0.0, 0.0], 10.0, 8.0, 3.0);
-        let r_i = c.absolute([0.5, 0.95]);
-        let v = [0.0, 1.0];
-        let p = link_pieces(&c, r_i, v);
-        assert_eq!(p.len(), 2);
-        let len: f64 = p
-            .iter()
-            .map(|(a, b)| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt())
-            .sum();
-        assert!((len - 1.0).abs() < 1e-9);
-        // The re-entering piece starts on the bottom edge, at the exit point minus b.
-        let exit = p.iter().find(|(a, _)| close(*a, r_i)).unwrap().1;
-        let entry = p.iter().find(|(a, _)| !close(*a, r_i)).unwrap().0;
-        assert!(
-            close([exit[0] - 3.0, exit[1] - 8.0], entry),
-            "{exit:?} {entry:?}"
-        );
-    }
-
-    #[test]
-    fn corner_crossing_gives_up_to_four_pieces() {
-        let c = Cell::orthogonal([0.0, 0.0], 4.0, 4.0);
-        let p = link_pieces(&c, [3.8, 3.9], [0.6, 0.6]);
-        let len: f64 = p
-            .iter()
-            .map(|(a, b)| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt())
-            .sum();
-        assert!((len - 0.6 * 2f64.sqrt()).abs() < 1e-9);
-        assert!(p.len() >= 3);
-    }
 }
