@@ -7,8 +7,8 @@
 //! `make bench-data`). Each run directory may hold plain or gz dumps; the other
 //! variant is made in target/bench-work.
 
-use shearperc::analysis::parse_thresholds;
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
+use shearperc::frame::analysis::parse_thresholds;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;

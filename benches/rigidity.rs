@@ -9,8 +9,8 @@
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
-use shearperc::lattice::{Lattice, LatticeKind};
-use shearperc::rigidity::RigidityState;
+use shearperc::frame::rigidity::RigidityState;
+use shearperc::read::lattice::{Lattice, LatticeKind};
 use std::time::Instant;
 
 fn main() {

@@ -2,12 +2,11 @@
 //! analysis side (`fit`, `lattice`); the simulation side lives in
 //! [`crate::simulation::cli`].
 
-use crate::dump::writer::{write_run, WriteOptions};
 use crate::error::{Error, Result};
-use crate::fits;
-use crate::lattice::{lattice_frames, LatticeKind};
-use crate::scaling::exponents::FitOptions;
-use crate::scaling::power_law::RateLawOptions;
+use crate::read::dump::writer::{write_run, WriteOptions};
+use crate::read::lattice::{lattice_frames, LatticeKind};
+use crate::reduce::scaling::exponents::FitOptions;
+use crate::reduce::scaling::power_law::RateLawOptions;
 use std::path::PathBuf;
 
 /// `shearperc fit RESULTS_H5`: rerun only the scaling fits of an existing analysis.
@@ -36,7 +35,7 @@ impl FitArgs {
             .out
             .clone()
             .unwrap_or_else(|| self.results.parent().map(PathBuf::from).unwrap_or_default());
-        let report = fits::refit(
+        let report = crate::analyze::refit(
             &self.results,
             &out,
             &FitOptions {

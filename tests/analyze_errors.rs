@@ -2,8 +2,8 @@
 //! and a failed analysis leaves no output that looks complete (issue 3, item 6).
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::dump::writer::{frame_text, write_run, WriteOptions};
-use shearperc::lattice::{lattice_frames, LatticeKind};
+use shearperc::read::dump::writer::{frame_text, write_run, WriteOptions};
+use shearperc::read::lattice::{lattice_frames, LatticeKind};
 use std::path::{Path, PathBuf};
 
 /// A run with two good frames in plain text; returns (dir, atoms text, pairs text).

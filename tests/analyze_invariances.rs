@@ -3,15 +3,15 @@
 //! cell, or gzip analyse to identical curves.
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::dump::writer::{write_run, WriteOptions};
-use shearperc::lattice::{lattice_frames, LatticeKind};
+use shearperc::read::dump::writer::{write_run, WriteOptions};
+use shearperc::read::lattice::{lattice_frames, LatticeKind};
 use std::path::Path;
 
 fn curves_of(run: &Path, out: &Path) -> String {
     let options = AnalyzeOptions {
         inputs: vec![run.to_path_buf()],
         out: out.to_path_buf(),
-        thresholds: Some(shearperc::analysis::linspace(0.3, 0.8, 26)),
+        thresholds: Some(shearperc::frame::analysis::linspace(0.3, 0.8, 26)),
         ..AnalyzeOptions::default()
     };
     analyze(&options, &Quiet).expect("analysis succeeds");

@@ -3,9 +3,9 @@
 mod common;
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::dump::writer::{write_run, WriteOptions};
-use shearperc::lattice::{lattice_frames, LatticeKind};
 use shearperc::output::results_h5;
+use shearperc::read::dump::writer::{write_run, WriteOptions};
+use shearperc::read::lattice::{lattice_frames, LatticeKind};
 
 #[test]
 fn results_h5_reads_back_what_the_analysis_computed() {

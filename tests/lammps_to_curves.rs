@@ -82,7 +82,7 @@ fn data_small_is_analysed_end_to_end() {
     )
     .unwrap();
     // One group per committed run, with all the frames its run.json planned.
-    let runs = shearperc::dump::discover(&[data]).unwrap();
+    let runs = shearperc::read::dump::discover(&[data]).unwrap();
     assert_eq!(outcome.groups.len(), runs.len());
     for r in &outcome.runs {
         let text = std::fs::read_to_string(r.run.dir.join("run.json")).unwrap();

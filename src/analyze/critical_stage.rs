@@ -1,15 +1,15 @@
 //! Stage 6: the second pass at f_c (M, g(r)) for every group, and the Fig. 1
 //! snapshot. f_c is the fitted one where the group's rate group was fitted, else
 //! the median first spanning force (P_s = 1/2). The pass itself is
-//! [`crate::critical`]; this stage only chooses f_c and the snapshot, so the pass
+//! [`crate::frame::critical`]; this stage only chooses f_c and the snapshot, so the pass
 //! can be replaced without touching the stages around it.
 
 use super::{AnalyzeOptions, Grouped, Progress};
-use crate::analysis::{PassOptions, RunResult};
-use crate::critical::{self, GroupCritical, Snapshot};
-use crate::curves::GroupCurves;
 use crate::error::Result;
-use crate::fits::FitReport;
+use crate::frame::analysis::{PassOptions, RunResult};
+use crate::frame::critical::{self, GroupCritical, Snapshot};
+use crate::reduce::curves::GroupCurves;
+use crate::reduce::fits::FitReport;
 use rayon::prelude::*;
 
 /// What the critical pass produced.
@@ -113,7 +113,7 @@ fn snapshot_of(
 mod tests {
     use super::super::testing::result;
     use super::*;
-    use crate::curves::GroupKey;
+    use crate::reduce::curves::GroupKey;
 
     fn at(n: usize, rate: f64) -> GroupCritical {
         GroupCritical {
@@ -153,7 +153,7 @@ mod tests {
     #[test]
     fn without_a_fit_f_c_is_the_median_first_spanning_force() {
         let r = result("a", 64, &[Some(0.3), Some(0.5), Some(0.4)], 1);
-        let groups = crate::analysis::group_runs(std::slice::from_ref(&r), &[0.5], |_| 1);
+        let groups = crate::frame::analysis::group_runs(std::slice::from_ref(&r), &[0.5], |_| 1);
         let chosen = choose_f_c(&groups[0], &[&r], &FitReport::default());
         assert_eq!(
             chosen.map(|c| c.1),

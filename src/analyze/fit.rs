@@ -2,8 +2,8 @@
 //! critical pass, eta from g(r), the nu(rate) law and the rigid clusters' fits.
 
 use super::{AnalyzeOptions, AtCritical, Grouped, Progress};
-use crate::fits::{self, FitReport};
-use crate::scaling::exponents::ExponentsRow;
+use crate::reduce::fits::{self, FitReport};
+use crate::reduce::scaling::exponents::ExponentsRow;
 
 /// Everything the fits produced.
 #[derive(Clone, Debug, Default)]
@@ -95,7 +95,7 @@ mod tests {
             .map(|&n| super::super::testing::result(&format!("r{n}"), n, &[Some(0.1)], 2))
             .collect();
         let grouped = Grouped {
-            groups: crate::analysis::group_runs(&results, &[0.1, 0.2], |_| 1),
+            groups: crate::frame::analysis::group_runs(&results, &[0.1, 0.2], |_| 1),
             rigid: None,
             block_frames: vec![1, 1],
             warnings: Vec::new(),

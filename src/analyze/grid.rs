@@ -2,11 +2,11 @@
 //! transition from the first spanning forces of a few pilot frames per run.
 
 use super::{AnalyzeOptions, Progress};
-use crate::analysis::{self, FrameAnalysis, PassOptions, RunAnalysis};
-use crate::dump::{Run, Truncation};
 use crate::error::{Error, Result};
+use crate::frame::analysis::{self, FrameAnalysis, PassOptions, RunAnalysis};
+use crate::frame::percolation;
 use crate::frame::Frame;
-use crate::percolation;
+use crate::read::dump::{Run, Truncation};
 use rayon::prelude::*;
 
 /// Where the grid came from.
@@ -72,7 +72,7 @@ impl FrameAnalysis for FirstSpanning {
     fn analyse(&self, frame: &Frame) -> Result<Self::Output> {
         let net = frame.network();
         let rigid = if self.rigidity {
-            crate::rigidity::bonds_to_first_rigid_span(&net).map(|k| net.bonds[k - 1].force)
+            crate::frame::rigidity::bonds_to_first_rigid_span(&net).map(|k| net.bonds[k - 1].force)
         } else {
             None
         };

@@ -3,8 +3,8 @@
 //! warnings of the sweep.
 
 use super::{AnalyzeOptions, Grid};
-use crate::analysis::{self, RunResult};
-use crate::curves::GroupCurves;
+use crate::frame::analysis::{self, RunResult};
+use crate::reduce::curves::GroupCurves;
 
 /// The groups of an analysis.
 #[derive(Clone, Debug)]
@@ -21,7 +21,7 @@ pub struct Grouped {
 
 /// Frames per resampling block of a run: from the integrated autocorrelation time of
 /// its per-frame first spanning force (the frame's own critical threshold, which is
-/// what P_s is built from), see [`crate::scaling::autocorrelation::block_length`].
+/// what P_s is built from), see [`crate::reduce::scaling::autocorrelation::block_length`].
 /// Frames that never span count as the smallest threshold seen.
 pub fn default_block_frames(run: &RunResult) -> usize {
     let floor = run
@@ -35,7 +35,7 @@ pub fn default_block_frames(run: &RunResult) -> usize {
         .iter()
         .map(|f| f.unwrap_or(if floor.is_finite() { floor } else { 0.0 }))
         .collect();
-    crate::scaling::autocorrelation::block_length(&series)
+    crate::reduce::scaling::autocorrelation::block_length(&series)
 }
 
 /// Stage 4: group the results.
@@ -80,7 +80,7 @@ fn truncation_warnings(results: &[RunResult]) -> Vec<String> {
 mod tests {
     use super::super::{testing::result, GridSource};
     use super::*;
-    use crate::dump::Truncation;
+    use crate::read::dump::Truncation;
 
     fn grid() -> Grid {
         Grid {

@@ -14,6 +14,7 @@ mod draw;
 mod fit;
 mod grid;
 mod group;
+mod refit;
 mod sweep;
 mod write;
 
@@ -22,14 +23,15 @@ pub use draw::{draw_stage, figure_data, Drawn};
 pub use fit::{finish_fits, fit_stage, Fits};
 pub use grid::{choose_grid, Grid, GridSource};
 pub use group::{default_block_frames, group_stage, Grouped};
+pub use refit::{refit, write_fit_files};
 pub use sweep::{discover_runs, sweep_stage, RunSource};
 pub use write::{write_outputs, write_summary, Provenance};
 
-use crate::analysis::{PassOptions, RunResult};
-use crate::critical::GroupCritical;
-use crate::curves::GroupCurves;
-use crate::dump::PairColumns;
 use crate::error::Result;
+use crate::frame::analysis::{PassOptions, RunResult};
+use crate::frame::critical::GroupCritical;
+use crate::read::dump::PairColumns;
+use crate::reduce::curves::GroupCurves;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -57,9 +59,9 @@ pub struct AnalyzeOptions {
     /// The command line, for provenance.
     pub command: String,
     /// Run the scaling fits (rate groups with at least three sizes); None skips them.
-    pub fit: Option<crate::scaling::exponents::FitOptions>,
+    pub fit: Option<crate::reduce::scaling::exponents::FitOptions>,
     /// Options of the nu(rate) law.
-    pub rate_law: crate::scaling::power_law::RateLawOptions,
+    pub rate_law: crate::reduce::scaling::power_law::RateLawOptions,
     /// Also rigid clusters by the (2,3) pebble game: rigid_* columns in curves.csv,
     /// /rigid_groups in results.h5, and their fits in exponents_rigid.csv.
     pub rigidity: bool,
@@ -68,7 +70,7 @@ pub struct AnalyzeOptions {
     /// Cache finished runs in `out/.cache` and reuse them (resuming a killed analysis).
     pub cache: bool,
     /// The second pass at f_c (M, g(r), snapshot); None skips it.
-    pub critical: Option<crate::critical::CriticalOptions>,
+    pub critical: Option<crate::frame::critical::CriticalOptions>,
 }
 
 impl Default for AnalyzeOptions {
@@ -87,9 +89,9 @@ impl Default for AnalyzeOptions {
             cache: true,
             figures: true,
             rigidity: false,
-            fit: Some(crate::scaling::exponents::FitOptions::default()),
-            rate_law: crate::scaling::power_law::RateLawOptions::default(),
-            critical: Some(crate::critical::CriticalOptions::default()),
+            fit: Some(crate::reduce::scaling::exponents::FitOptions::default()),
+            rate_law: crate::reduce::scaling::power_law::RateLawOptions::default(),
+            critical: Some(crate::frame::critical::CriticalOptions::default()),
         }
     }
 }
@@ -120,7 +122,7 @@ pub struct AnalyzeOutcome {
     /// Critical-pass results per group (same order as `groups`).
     pub critical: Vec<GroupCritical>,
     /// The scaling fits.
-    pub fits: crate::fits::FitReport,
+    pub fits: crate::reduce::fits::FitReport,
 }
 
 /// Progress callbacks (a terminal bar in the binary; nothing in tests/CI).
@@ -182,9 +184,9 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
 /// Small in-memory run results for the stages' unit tests.
 #[cfg(test)]
 pub(crate) mod testing {
-    use crate::analysis::{RunData, RunResult};
-    use crate::curves::FrameObservables;
-    use crate::dump::Run;
+    use crate::frame::analysis::{RunData, RunResult};
+    use crate::read::dump::Run;
+    use crate::reduce::curves::FrameObservables;
     use std::path::PathBuf;
 
     /// A run `dir` of `n` particles with one frame per first spanning force, on a

@@ -2,10 +2,10 @@
 //! one [`RunResult`] per run (in parallel, resuming from `OUT/.cache`).
 
 use super::{AnalyzeOptions, Grid, Progress};
-use crate::analysis::{self, PassOptions, RunResult};
-use crate::dump::{self, Run};
 use crate::error::{Error, Result};
+use crate::frame::analysis::{self, PassOptions, RunResult};
 use crate::output::{self, cache};
+use crate::read::dump::{self, Run};
 use rayon::prelude::*;
 
 /// Where one run's sweep data come from. Every source yields the same

@@ -2,12 +2,12 @@
 //! last of all, summary.json.
 
 use super::{AnalyzeOptions, AtCritical, Fits, Grid, Grouped};
-use crate::analysis::RunResult;
-use crate::curves::GroupCurves;
 use crate::error::Result;
+use crate::frame::analysis::RunResult;
 use crate::number::fmt_f64;
 use crate::output::summary_json::{self, GroupSummary, RunSummary, Summary};
 use crate::output::{curves_csv, exponents_csv, per_frame_csv, results_h5, write_atomic};
+use crate::reduce::curves::GroupCurves;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -26,7 +26,7 @@ pub fn write_outputs(
         &out.join("curves.csv"),
         curves_csv::curves_csv(&grouped.groups, grouped.rigid.as_deref()).as_bytes(),
     )?];
-    written.extend(fits.report.write_files(out)?);
+    written.extend(super::write_fit_files(&fits.report, out)?);
     if !fits.rigid_rows.is_empty() {
         written.push(exponents_csv::write(
             &out.join("exponents_rigid.csv"),
@@ -166,7 +166,7 @@ mod tests {
             result("a", 64, &[Some(0.1)], 1),
             result("b", 64, &[Some(0.2), None], 1),
         ];
-        let mut groups = crate::analysis::group_runs(&results, &[0.5], |_| 1);
+        let mut groups = crate::frame::analysis::group_runs(&results, &[0.5], |_| 1);
         groups[0].runs.reverse();
         let extras = run_extras(&groups, &results);
         assert_eq!(extras.len(), 1);

@@ -7,9 +7,9 @@
 //! `cargo run --release --bin shearperc-accuracy -- --sizes 16,32,64,128,256 --samples 250,500,1000,2000,4000 --out accuracy`
 
 use clap::Parser;
-use shearperc::scaling::exponents::{fit_rate_group, FitOptions};
-use shearperc::scaling::lattice_validation::{exact, linear_grid, square_lattice_group};
-use shearperc::scaling::mean_and_std;
+use shearperc::reduce::scaling::exponents::{fit_rate_group, FitOptions};
+use shearperc::reduce::scaling::lattice_validation::{exact, linear_grid, square_lattice_group};
+use shearperc::reduce::scaling::mean_and_std;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;

@@ -4,12 +4,12 @@
 use anyhow::Context;
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use shearperc::analysis::parse_thresholds;
 use shearperc::analyze::{analyze, AnalyzeOptions, Progress};
-use shearperc::critical::CriticalOptions;
-use shearperc::dump::PairColumns;
-use shearperc::scaling::exponents::FitOptions;
-use shearperc::scaling::power_law::RateLawOptions;
+use shearperc::frame::analysis::parse_thresholds;
+use shearperc::frame::critical::CriticalOptions;
+use shearperc::read::dump::PairColumns;
+use shearperc::reduce::scaling::exponents::FitOptions;
+use shearperc::reduce::scaling::power_law::RateLawOptions;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 

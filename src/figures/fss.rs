@@ -7,8 +7,8 @@
 
 use super::style::{self, DrawResult, Figure, Marker, PixelRect, SeriesStyle, Swatch, Theme};
 use super::{same_rate, Collapse, FitInputs, Outcome};
-use crate::curves::GroupCurves;
 use crate::error::Result;
+use crate::reduce::curves::GroupCurves;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

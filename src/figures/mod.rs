@@ -17,15 +17,15 @@ pub mod fss;
 pub mod snapshot;
 pub(crate) mod style;
 
-use crate::critical::Snapshot;
-use crate::curves::GroupCurves;
 use crate::error::Result;
+use crate::frame::critical::Snapshot;
+use crate::reduce::curves::GroupCurves;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+pub use crate::reduce::scaling::exponents::ExponentsRow;
+pub use crate::reduce::scaling::power_law::RateLaw;
 pub use crate::reference::{random_percolation, rigidity_percolation as rp};
-pub use crate::scaling::exponents::ExponentsRow;
-pub use crate::scaling::power_law::RateLaw;
 
 /// Parameters of the Fig. 2 collapses: x = N^(1/(2 nu)) (f_t - f_c) and
 /// y = P_s, P_inf N^(beta/(2 nu)), chi N^(-gamma/(2 nu)). Errors (NaN when

@@ -3,10 +3,10 @@
 //! The file name is a hash of everything the result depends on; a cache file
 //! that does not parse is ignored (the run is analysed again).
 
-use crate::analysis::RunData;
-use crate::dump::{PairColumns, Run};
 use crate::error::{Error, Result};
+use crate::frame::analysis::RunData;
 use crate::output::write_atomic;
+use crate::read::dump::{PairColumns, Run};
 use std::path::{Path, PathBuf};
 
 /// What a run's result depends on besides its files and the threshold grid.

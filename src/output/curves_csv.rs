@@ -2,8 +2,8 @@
 //! provenance, and with `--rigidity` the rigid-cluster twins. The one writer; the
 //! file's data are [`GroupCurves`] (read back from results.h5, never from this CSV).
 
-use crate::curves::GroupCurves;
 use crate::number::{fmt_f64, fmt_opt};
+use crate::reduce::curves::GroupCurves;
 
 /// The columns of `curves.csv` (SPEC §7 plus errors and provenance).
 pub const CURVES_COLUMNS: &str = "n_particles,rate,phi,kn,f_t,frames,runs,P_s,R_x,R_y,R_both,P_inf,P_max,chi,P_s_err,R_x_err,R_y_err,R_both_err,P_inf_err,P_max_err,chi_err";

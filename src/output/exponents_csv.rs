@@ -8,7 +8,7 @@
 use crate::error::{Error, Result};
 use crate::number::{fmt_plain, parse_cell};
 use crate::output::write_atomic;
-use crate::scaling::exponents::ExponentsRow;
+use crate::reduce::scaling::exponents::ExponentsRow;
 use std::path::{Path, PathBuf};
 
 /// Column names of exponents.csv, in order (SPEC §7 columns first, then extras).

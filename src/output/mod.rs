@@ -5,13 +5,13 @@
 //!
 //! | file | module | schema type |
 //! |---|---|---|
-//! | `results.h5` | [`results_h5`] | [`crate::curves::GroupCurves`], [`crate::critical::GroupCritical`], [`crate::critical::Snapshot`], [`crate::fits::FitReport`] |
-//! | `curves.csv` | [`curves_csv`] | [`crate::curves::GroupCurves`] (means and errors) |
-//! | `per_frame.csv` | [`per_frame_csv`] | [`crate::analysis::RunResult`] |
-//! | `exponents.csv`, `exponents_rigid.csv` | [`exponents_csv`] | [`crate::scaling::exponents::ExponentsRow`] |
-//! | `rate_law.json` | [`rate_law_json`] | [`crate::scaling::power_law::RateLaw`] |
+//! | `results.h5` | [`results_h5`] | [`crate::reduce::curves::GroupCurves`], [`crate::frame::critical::GroupCritical`], [`crate::frame::critical::Snapshot`], [`crate::reduce::fits::FitReport`] |
+//! | `curves.csv` | [`curves_csv`] | [`crate::reduce::curves::GroupCurves`] (means and errors) |
+//! | `per_frame.csv` | [`per_frame_csv`] | [`crate::frame::analysis::RunResult`] |
+//! | `exponents.csv`, `exponents_rigid.csv` | [`exponents_csv`] | [`crate::reduce::scaling::exponents::ExponentsRow`] |
+//! | `rate_law.json` | [`rate_law_json`] | [`crate::reduce::scaling::power_law::RateLaw`] |
 //! | `summary.json` | [`summary_json`] | [`summary_json::Summary`] |
-//! | `.cache/run-HASH.json` | [`cache`] | [`crate::analysis::RunData`] |
+//! | `.cache/run-HASH.json` | [`cache`] | [`crate::frame::analysis::RunData`] |
 //! | `REPORT.md` | [`report_md`] | built from the files above |
 //!
 //! Every file is written atomically ([`write_atomic`]); numbers are spelled by

@@ -1,7 +1,7 @@
 //! `per_frame.csv` (`--per-frame`): one row per (run, frame, threshold) with the
 //! frame's own observables (SPEC §4) before any averaging. The one writer.
 
-use crate::analysis::RunResult;
+use crate::frame::analysis::RunResult;
 use crate::number::fmt_f64;
 
 /// The columns of `per_frame.csv`.

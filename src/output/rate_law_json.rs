@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::output::write_atomic;
-use crate::scaling::power_law::RateLaw;
+use crate::reduce::scaling::power_law::RateLaw;
 use std::path::{Path, PathBuf};
 
 /// Write `law` to `path` atomically (pretty JSON; NaN as null).

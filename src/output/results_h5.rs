@@ -3,9 +3,9 @@
 //! `/fits`, `/rate_law`, `/rigid_groups`, `/snapshot`. The one writer and the one
 //! reader of the file; written under a temporary name and renamed when complete.
 
-use crate::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
 use crate::error::{Error, Result};
 use crate::output::Staged;
+use crate::reduce::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
 use hdf5::types::VarLenUnicode;
 use std::path::{Path, PathBuf};
 
@@ -82,11 +82,11 @@ pub struct RunExtras {
     /// Bonds per frame.
     pub bonds: Vec<u32>,
     /// Clusters per log2 size bin per threshold, summed over the run's frames.
-    pub size_histogram: Vec<[f64; crate::percolation::SIZE_BINS]>,
+    pub size_histogram: Vec<[f64; crate::frame::percolation::SIZE_BINS]>,
 }
 
-impl From<&crate::analysis::RunResult> for RunExtras {
-    fn from(r: &crate::analysis::RunResult) -> RunExtras {
+impl From<&crate::frame::analysis::RunResult> for RunExtras {
+    fn from(r: &crate::frame::analysis::RunResult) -> RunExtras {
         RunExtras {
             timesteps: r.timesteps.clone(),
             first_spanning_force: r
@@ -176,7 +176,7 @@ pub fn write_group(
 /// Write the critical-pass results under `/critical/gNNN` (same order as groups).
 pub fn write_critical(
     file: &hdf5::File,
-    critical: &[crate::critical::GroupCritical],
+    critical: &[crate::frame::critical::GroupCritical],
 ) -> hdf5::Result<()> {
     let root = file.create_group("critical")?;
     for (i, c) in critical.iter().enumerate() {
@@ -203,7 +203,7 @@ pub fn write_critical(
 }
 
 /// Write a Fig. 1 snapshot under `/snapshot`.
-pub fn write_snapshot(file: &hdf5::File, s: &crate::critical::Snapshot) -> hdf5::Result<()> {
+pub fn write_snapshot(file: &hdf5::File, s: &crate::frame::critical::Snapshot) -> hdf5::Result<()> {
     let g = file.create_group("snapshot")?;
     attr_f64(&g, "n_particles", s.key.n_particles as f64)?;
     attr_f64(&g, "rate", s.key.rate.unwrap_or(f64::NAN))?;
@@ -257,9 +257,9 @@ pub fn write_snapshot(file: &hdf5::File, s: &crate::critical::Snapshot) -> hdf5:
 }
 
 /// The fits' details: `/fits/fNNN` (attribute `json`, the whole
-/// [`crate::scaling::exponents::RateGroupFit`], and `rate`) and `/rate_law`
+/// [`crate::reduce::scaling::exponents::RateGroupFit`], and `rate`) and `/rate_law`
 /// (attribute `json`).
-pub fn write_fits(file: &hdf5::File, report: &crate::fits::FitReport) -> hdf5::Result<()> {
+pub fn write_fits(file: &hdf5::File, report: &crate::reduce::fits::FitReport) -> hdf5::Result<()> {
     let root = file.create_group("fits")?;
     for (i, f) in report.fits.iter().enumerate() {
         let g = root.create_group(&format!("f{i:03}"))?;
@@ -351,7 +351,7 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
 }
 
 /// Read `/critical` back (empty when the file has none).
-pub fn read_critical(path: &Path) -> Result<Vec<crate::critical::GroupCritical>> {
+pub fn read_critical(path: &Path) -> Result<Vec<crate::frame::critical::GroupCritical>> {
     let e = h5err(path);
     let file = open_finished(path).map_err(&e)?;
     let Ok(root) = file.group("critical") else {
@@ -364,7 +364,7 @@ pub fn read_critical(path: &Path) -> Result<Vec<crate::critical::GroupCritical>>
         let g = root.group(&name).map_err(&e)?;
         let v =
             |n: &str| -> Result<Vec<f64>> { g.dataset(n).and_then(|d| d.read_raw()).map_err(&e) };
-        out.push(crate::critical::GroupCritical {
+        out.push(crate::frame::critical::GroupCritical {
             key: GroupKey {
                 n_particles: read_attr_f64(&g, "n_particles").unwrap_or(0.0) as usize,
                 rate: read_attr_f64(&g, "rate"),
@@ -388,7 +388,7 @@ pub fn read_critical(path: &Path) -> Result<Vec<crate::critical::GroupCritical>>
 }
 
 /// Read `/snapshot` back (None when the file has none).
-pub fn read_snapshot(path: &Path) -> Result<Option<crate::critical::Snapshot>> {
+pub fn read_snapshot(path: &Path) -> Result<Option<crate::frame::critical::Snapshot>> {
     let e = h5err(path);
     let file = open_finished(path).map_err(&e)?;
     let Ok(g) = file.group("snapshot") else {
@@ -430,14 +430,14 @@ pub fn read_snapshot(path: &Path) -> Result<Option<crate::critical::Snapshot>> {
         ));
     }
     let bonds = (0..force.len())
-        .map(|b| crate::network::Bond {
+        .map(|b| crate::frame::network::Bond {
             i: ij[[b, 0]],
             j: ij[[b, 1]],
             image: [img[[b, 0]], img[[b, 1]]],
             force: force[b],
         })
         .collect();
-    Ok(Some(crate::critical::Snapshot {
+    Ok(Some(crate::frame::critical::Snapshot {
         key: GroupKey {
             n_particles: read_attr_f64(&g, "n_particles").unwrap_or(0.0) as usize,
             rate: read_attr_f64(&g, "rate"),
@@ -506,7 +506,7 @@ pub fn write_results(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curves::FrameObservables;
+    use crate::reduce::curves::FrameObservables;
 
     #[test]
     fn results_h5_round_trip() {
@@ -550,7 +550,7 @@ mod tests {
 #[cfg(test)]
 mod locking_tests {
     use super::*;
-    use crate::curves::FrameObservables;
+    use crate::reduce::curves::FrameObservables;
 
     /// A finished file is readable while another process-level handle still holds
     /// HDF5's lock on it (CI once saw "unable to lock file, errno = 11" there).

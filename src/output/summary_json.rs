@@ -3,14 +3,14 @@
 //! last: its presence with `"complete": true` marks a finished analysis. The one
 //! writer ([`Summary`]) and the one reader ([`SummaryFile`], for REPORT.md).
 
-use crate::analysis::RunResult;
-use crate::critical::GroupCritical;
-use crate::curves::GroupCurves;
-use crate::dump::Truncation;
 use crate::error::{Error, Result};
+use crate::frame::analysis::RunResult;
+use crate::frame::critical::GroupCritical;
 use crate::output::write_atomic;
-use crate::scaling::exponents::ExponentsRow;
-use crate::scaling::power_law::RateLaw;
+use crate::read::dump::Truncation;
+use crate::reduce::curves::GroupCurves;
+use crate::reduce::scaling::exponents::ExponentsRow;
+use crate::reduce::scaling::power_law::RateLaw;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

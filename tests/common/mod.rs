@@ -140,8 +140,8 @@ pub fn write_lattice_ensemble(
     frames: usize,
     rate: f64,
 ) {
-    use shearperc::dump::writer::{write_run, WriteOptions};
-    use shearperc::lattice::{lattice_frames, LatticeKind};
+    use shearperc::read::dump::writer::{write_run, WriteOptions};
+    use shearperc::read::lattice::{lattice_frames, LatticeKind};
     for &(l, seed) in sizes {
         for rep in 0..realizations {
             let frames = lattice_frames(LatticeKind::Square, l, frames, seed * 10 + rep);

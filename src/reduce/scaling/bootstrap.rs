@@ -5,7 +5,7 @@
 //! (sizes are independent simulations); every fit is redone on every replicate and
 //! the spread of the replicates is the error.
 
-use crate::curves::{GroupCurves, ThresholdSums};
+use crate::reduce::curves::{GroupCurves, ThresholdSums};
 use rand::Rng;
 
 /// The resampling units of each size of a rate group.
@@ -80,7 +80,7 @@ mod tests {
                 r.wrap_any[0] / r.frames as f64
             })
             .collect();
-        let (m, sd) = crate::scaling::mean_and_std(&means);
+        let (m, sd) = crate::reduce::scaling::mean_and_std(&means);
         assert!((m - 0.5).abs() < 0.01);
         let se = (0.25f64 / 50.0).sqrt();
         assert!((sd - se).abs() < 0.05 * se, "{sd} vs {se}");

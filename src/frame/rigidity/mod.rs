@@ -23,8 +23,8 @@ pub use incremental::{BondKind, PathStats, RigidCluster, RigidSnapshot, Rigidity
 pub use pebble::PebbleGame;
 pub use wrapping::Windings;
 
-use crate::curves::FrameObservables;
-use crate::network::ForceNetwork;
+use crate::frame::network::ForceNetwork;
+use crate::reduce::curves::FrameObservables;
 
 /// Rigid-cluster observables of one frame at every threshold (ascending, in the
 /// network's force units), in the same shape as the connectivity sweep's: a bond is
@@ -72,7 +72,7 @@ pub fn bonds_to_first_rigid_span(net: &ForceNetwork) -> Option<usize> {
 mod tests {
     use super::*;
     use crate::cell::Image;
-    use crate::lattice::{Lattice, LatticeKind};
+    use crate::read::lattice::{Lattice, LatticeKind};
     use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
@@ -329,7 +329,7 @@ mod tests {
     /// and in its flipped description (tilt -L/2), where minimum images differ.
     #[test]
     fn rigid_wrapping_is_invariant_under_box_flips() {
-        use crate::network::ForceNetwork;
+        use crate::frame::network::ForceNetwork;
         use rand::Rng;
         let lattice = Lattice::new(LatticeKind::Triangular, 10);
         let mut rng = Pcg64::seed_from_u64(77);
@@ -361,7 +361,7 @@ mod tests {
     /// Thresholds are inclusive (f >= f_t) and the sweep reads each one off one pass.
     #[test]
     fn sweep_thresholds_are_inclusive() {
-        use crate::network::{Bond, ForceNetwork};
+        use crate::frame::network::{Bond, ForceNetwork};
         let bond = |i, j, force| Bond {
             i,
             j,

@@ -1,15 +1,15 @@
 //! Square-lattice bond percolation through the whole analysis (SPEC §6): U(0,1)
-//! forces on a periodic L x L lattice ([`crate::lattice`]), the wrapping sweep
-//! ([`crate::percolation::sweep`]), curve sums ([`crate::curves`]), then
+//! forces on a periodic L x L lattice ([`crate::read::lattice`]), the wrapping sweep
+//! ([`crate::frame::percolation::sweep`]), curve sums ([`crate::reduce::curves`]), then
 //! [`super::exponents::fit_rate_group`]. Exactly known: f_c = 1/2, nu = 4/3,
 //! beta/nu = 5/48, gamma/nu = 43/24, d_f = 91/48.
 //!
 //! Samples are independent, so each size's samples are split into `runs` runs of
 //! equal length (the bootstrap resamples runs, as for several realizations).
 
-use crate::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
-use crate::lattice::{Lattice, LatticeKind};
-use crate::percolation::sweep;
+use crate::frame::percolation::sweep;
+use crate::read::lattice::{Lattice, LatticeKind};
+use crate::reduce::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -22,7 +22,7 @@ pub mod exact {
 }
 
 /// Evenly spaced thresholds (the analysis' own grid helper).
-pub use crate::analysis::linspace as linear_grid;
+pub use crate::frame::analysis::linspace as linear_grid;
 
 /// One size: `samples` independent lattices of linear size `l`, in `runs` runs, swept
 /// on `thresholds`. Seeded per (seed, l, run), so it does not depend on threads.
@@ -86,7 +86,7 @@ pub fn square_lattice_pair_connectedness(
             let mut rng =
                 Pcg64::seed_from_u64(seed ^ (s as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
             let labels =
-                crate::percolation::clusters_at(&lattice.with_random_forces(&mut rng), f_t);
+                crate::frame::percolation::clusters_at(&lattice.with_random_forces(&mut rng), f_t);
             (1..=r_max)
                 .map(|r| {
                     let mut same = 0u64;
@@ -130,7 +130,7 @@ pub fn validate_square_lattice(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scaling::exponents::{ExponentsRow, FitOptions};
+    use crate::reduce::scaling::exponents::{ExponentsRow, FitOptions};
 
     /// |value - exact| within 3 sigma and within `tolerance` (absolute).
     fn check(
@@ -265,7 +265,7 @@ mod tests {
                 (4.0, l as f64 / 4.0),
                 (2.0, l as f64 / 4.0),
             ] {
-                let fit = crate::scaling::eta::fit_eta(&r, &g, &err, lo, hi).unwrap();
+                let fit = crate::reduce::scaling::eta::fit_eta(&r, &g, &err, lo, hi).unwrap();
                 eprintln!(
                     "L {l} window {lo}..{hi}: eta {} +- {} (exact {eta_exact})",
                     fit.eta, fit.eta_err

@@ -540,7 +540,7 @@ pub fn crossing(a: &SizeSeries, b: &SizeSeries, band: (f64, f64)) -> Option<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scaling::power_law::gaussian;
+    use crate::reduce::scaling::power_law::gaussian;
     use rand::SeedableRng;
     use rand_pcg::Pcg64;
 

@@ -10,7 +10,7 @@
 //!   exact g(r) with a bias O(1/K); its error bar comes from the spread over frames.
 
 use crate::cell::Cell;
-use crate::percolation::ClusterLabels;
+use crate::frame::percolation::ClusterLabels;
 use rand::seq::index::sample;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -193,8 +193,8 @@ pub fn mean_and_error(units: &[PairCounts]) -> (Vec<f64>, Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lattice::{critical_threshold, Lattice, LatticeKind};
-    use crate::percolation::clusters_at;
+    use crate::frame::percolation::clusters_at;
+    use crate::read::lattice::{critical_threshold, Lattice, LatticeKind};
     use rand::SeedableRng;
 
     /// The sampled estimator agrees with the exact one within its error bars.
@@ -235,7 +235,7 @@ mod tests {
     /// Hand check: two clusters {0,1} and {2}; pairs at distances 1, 2, 3.
     #[test]
     fn tiny_chain_by_hand() {
-        use crate::network::{Bond, ForceNetwork};
+        use crate::frame::network::{Bond, ForceNetwork};
         let cell = Cell::orthogonal([0.0, 0.0], 100.0, 100.0);
         let pos = [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]];
         let net = ForceNetwork::from_bonds(

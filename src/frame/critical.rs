@@ -2,14 +2,14 @@
 //! incipient spanning cluster (M = <largest> at f_c, SPEC §4), the pair
 //! connectedness g(r), and one snapshot below, at and above f_c for Fig. 1.
 
-use crate::analysis::{for_each_frame, FrameAnalysis, PassOptions, RunResult};
 use crate::cell::Cell;
-use crate::correlation::{self, PairCounts, RadialBins};
-use crate::curves::GroupKey;
 use crate::error::Result;
+use crate::frame::analysis::{for_each_frame, FrameAnalysis, PassOptions, RunResult};
+use crate::frame::correlation::{self, PairCounts, RadialBins};
+use crate::frame::network::Bond;
+use crate::frame::percolation::clusters_at;
 use crate::frame::Frame;
-use crate::network::Bond;
-use crate::percolation::clusters_at;
+use crate::reduce::curves::GroupKey;
 use rand::SeedableRng;
 use serde::Serialize;
 

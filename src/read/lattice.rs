@@ -6,7 +6,7 @@
 //! triangular bond percolation `f_c = 1 - 2 sin(pi/18)`.
 
 use crate::cell::Cell;
-use crate::network::{Bond, ForceNetwork};
+use crate::frame::network::{Bond, ForceNetwork};
 use rand::Rng;
 
 /// Lattice geometry.

@@ -1,8 +1,15 @@
 //! One configuration as the analyses see it: the cell, the particles by dense node
 //! index (sorted by LAMMPS id), and the contacts with their normal forces.
 
+pub mod analysis;
+pub mod correlation;
+pub mod critical;
+pub mod network;
+pub mod percolation;
+pub mod rigidity;
+
 use crate::cell::Cell;
-use crate::network::ForceNetwork;
+use network::ForceNetwork;
 
 /// A contact between nodes `i` and `j` with normal force `force` (on `i`, repulsive
 /// > 0, damping included, in Kn * d0 units).
@@ -57,7 +64,7 @@ impl Frame {
 
 /// A stream of frames in file order, whatever the format (MDAnalysis's
 /// `ReaderBase`): the LAMMPS text/gzip dumps implement it
-/// ([`crate::dump::RunFrames`]); a zstd, binary or in-situ source is one more
+/// ([`crate::read::dump::RunFrames`]); a zstd, binary or in-situ source is one more
 /// implementation, and no analysis changes.
 ///
 /// Reading is serial and cheap (`next_raw`); turning a raw frame into a [`Frame`]
@@ -72,7 +79,7 @@ pub trait FrameSource {
     /// An assembler for this source's raw frames.
     fn assembler(&self) -> Self::Assembler;
     /// Incomplete frames dropped at the end of the source.
-    fn truncations(&self) -> Vec<crate::dump::Truncation>;
+    fn truncations(&self) -> Vec<crate::read::dump::Truncation>;
 }
 
 /// Turns a source's raw frame into a [`Frame`] (pure, any thread).

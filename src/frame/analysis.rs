@@ -2,11 +2,11 @@
 //! streaming), assembled and swept in parallel (rayon), and reduced into per-run
 //! block sums and groups. Nothing is kept per frame but the small observables.
 
-use crate::curves::{FrameObservables, GroupCurves, GroupKey, RunSums};
-use crate::dump::{PairColumns, Run, Truncation};
 use crate::error::{Error, Result};
+use crate::frame::percolation::{self, SIZE_BINS};
 use crate::frame::{AssembleFrame, Frame, FrameSource};
-use crate::percolation::{self, SIZE_BINS};
+use crate::read::dump::{PairColumns, Run, Truncation};
+use crate::reduce::curves::{FrameObservables, GroupCurves, GroupKey, RunSums};
 use rayon::prelude::*;
 
 /// What one run produced: the run, its ensemble key, and the computed [`RunData`]
@@ -208,7 +208,7 @@ impl FrameAnalysis for Sweep<'_> {
             n_particles: frame.n_particles(),
             rigid: self
                 .rigidity
-                .then(|| crate::rigidity::rigid_sweep(&net, self.thresholds)),
+                .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds)),
         })
     }
 }

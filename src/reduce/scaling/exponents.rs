@@ -19,7 +19,7 @@ use super::bootstrap::Resampler;
 use super::collapse::{self, CollapseFit, CollapseParams, Free, Window};
 use super::eta::{weighted_line, EtaFit};
 use super::{interpolate, mean_and_std, observable_series, ScalingError, SizeSeries, DIMENSION};
-use crate::curves::{GroupCurves, Observable, ThresholdSums};
+use crate::reduce::curves::{GroupCurves, Observable, ThresholdSums};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -504,7 +504,7 @@ pub fn fit_rate_group(
     }
     let k0 = &groups[0].key;
     for g in &groups[1..] {
-        let same = crate::curves::GroupKey {
+        let same = crate::reduce::curves::GroupKey {
             n_particles: k0.n_particles,
             ..g.key.clone()
         };
@@ -623,8 +623,8 @@ pub fn fit_rate_group(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curves::{GroupKey, RunSums};
-    use crate::scaling::power_law::gaussian;
+    use crate::reduce::curves::{GroupKey, RunSums};
+    use crate::reduce::scaling::power_law::gaussian;
 
     /// A planted rate group: P_s = G1(x), P_inf = N^{-bn/d} G2(x), chi = N^{gn/d} G3(x),
     /// P_max = N^{-bn/d} G4(x), x = N^{1/(d nu)} (f - f_c); each of `runs` runs of

@@ -16,8 +16,8 @@
 //! every requested threshold: the cost is `O(E α(N) + T)` per frame.
 
 use crate::cell::Image;
-use crate::curves::FrameObservables;
-use crate::network::{Bond, ForceNetwork};
+use crate::frame::network::{Bond, ForceNetwork};
+use crate::reduce::curves::FrameObservables;
 
 /// The winding lattice of one cluster, as much of it as wrapping needs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -407,7 +407,7 @@ pub fn clusters_at(net: &ForceNetwork, threshold: f64) -> ClusterLabels {
 mod tests {
     use super::*;
     use crate::cell::Cell;
-    use crate::lattice::{Lattice, LatticeKind};
+    use crate::read::lattice::{Lattice, LatticeKind};
     use rand::SeedableRng;
 
     fn bond(i: u32, j: u32, image: Image, force: f64) -> Bond {

@@ -1,17 +1,14 @@
 //! The fit stage of an analysis: groups → rate groups (same rate, phi, Kn) → the
 //! finite-size-scaling fits of each rate group with at least three sizes
-//! ([`crate::scaling`]), eta from g(r) at the fitted f_c, and the nu(rate) law when at
-//! least three rates lie above rc. Also reruns the fits from an existing results.h5.
+//! ([`crate::reduce::scaling`]), eta from g(r) at the fitted f_c, and the nu(rate) law when at
+//! least three rates lie above rc.
 
-use crate::critical::GroupCritical;
-use crate::curves::{GroupCurves, GroupKey};
-use crate::error::{Error, Result};
-use crate::output::{exponents_csv, rate_law_json, results_h5};
-use crate::scaling::eta::fit_eta;
-use crate::scaling::exponents::{fit_rate_group, FitOptions, RateGroupFit};
-use crate::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
+use crate::frame::critical::GroupCritical;
+use crate::reduce::curves::{GroupCurves, GroupKey};
+use crate::reduce::scaling::eta::fit_eta;
+use crate::reduce::scaling::exponents::{fit_rate_group, FitOptions, RateGroupFit};
+use crate::reduce::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
 use rayon::prelude::*;
-use std::path::{Path, PathBuf};
 
 /// What the fit stage produced.
 #[derive(Clone, Debug, Default)]
@@ -140,23 +137,8 @@ impl FitReport {
     }
 
     /// The exponents.csv rows, one per fitted rate group.
-    pub fn rows(&self) -> Vec<crate::scaling::exponents::ExponentsRow> {
+    pub fn rows(&self) -> Vec<crate::reduce::scaling::exponents::ExponentsRow> {
         self.fits.iter().map(|f| f.row.clone()).collect()
-    }
-
-    /// Write `exponents.csv` (when anything was fitted) and `rate_law.json` into `dir`.
-    pub fn write_files(&self, dir: &Path) -> Result<Vec<PathBuf>> {
-        let mut written = Vec::new();
-        if !self.fits.is_empty() {
-            written.push(exponents_csv::write(
-                &dir.join("exponents.csv"),
-                &self.rows(),
-            )?);
-        }
-        if let Some(law) = &self.rate_law {
-            written.push(rate_law_json::write(&dir.join("rate_law.json"), law)?);
-        }
-        Ok(written)
     }
 }
 
@@ -165,23 +147,4 @@ fn same_rate(a: f64, b: Option<f64>) -> bool {
         Some(b) => (a - b).abs() <= 1e-9 * a.abs().max(b.abs()),
         None => a.is_nan(),
     }
-}
-
-/// Rerun only the fits from an existing results.h5 (its groups and g(r)), writing
-/// exponents.csv and rate_law.json into `out`. g(r) stays at the f_c of the original
-/// analysis.
-pub fn refit(
-    results_h5: &Path,
-    out: &Path,
-    options: &FitOptions,
-    law: &RateLawOptions,
-) -> Result<FitReport> {
-    let groups = results_h5::read_groups(results_h5)?;
-    let critical = results_h5::read_critical(results_h5)?;
-    let mut report = fit_all(&groups, options);
-    report.add_eta_from_gr(&critical);
-    report.add_rate_law(law);
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    report.write_files(out)?;
-    Ok(report)
 }

@@ -11,7 +11,7 @@
 
 /// The same winding summary the connectivity sweep uses: one implementation of the
 /// SPEC §3 rules for connected and rigid clusters alike.
-pub use crate::percolation::Windings;
+pub use crate::frame::percolation::Windings;
 
 #[cfg(test)]
 mod tests {

@@ -26,7 +26,7 @@ pub mod exponents;
 pub mod lattice_validation;
 pub mod power_law;
 
-use crate::curves::{GroupCurves, Observable, ThresholdSums};
+use crate::reduce::curves::{GroupCurves, Observable, ThresholdSums};
 use serde::{Deserialize, Serialize};
 
 /// Spatial dimension of the systems this crate analyses.
@@ -105,7 +105,7 @@ pub fn mean_and_error(
     n_particles: usize,
 ) -> (Vec<f64>, Vec<f64>) {
     let (mut mean, mut err) =
-        crate::curves::ratio_mean_and_error(units, |u| sums_of(u, observable));
+        crate::reduce::curves::ratio_mean_and_error(units, |u| sums_of(u, observable));
     let frames: f64 = units.iter().map(|u| u.frames as f64).sum();
     if frames == 0.0 {
         return (mean, err);

@@ -1,0 +1,44 @@
+//! `shearperc fit`: the fit stages again, on the groups and g(r) of an existing
+//! results.h5, writing exponents.csv and rate_law.json.
+
+use crate::error::{Error, Result};
+use crate::output::{exponents_csv, rate_law_json, results_h5};
+use crate::reduce::fits::{fit_all, FitReport};
+use crate::reduce::scaling::exponents::FitOptions;
+use crate::reduce::scaling::power_law::RateLawOptions;
+use std::path::{Path, PathBuf};
+
+/// Write `exponents.csv` (when anything was fitted) and `rate_law.json` (when the
+/// law was fitted) into `dir`.
+pub fn write_fit_files(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    if !report.fits.is_empty() {
+        written.push(exponents_csv::write(
+            &dir.join("exponents.csv"),
+            &report.rows(),
+        )?);
+    }
+    if let Some(law) = &report.rate_law {
+        written.push(rate_law_json::write(&dir.join("rate_law.json"), law)?);
+    }
+    Ok(written)
+}
+
+/// Rerun only the fits from an existing results.h5 (its groups and g(r)), writing
+/// exponents.csv and rate_law.json into `out`. g(r) stays at the f_c of the original
+/// analysis.
+pub fn refit(
+    results_h5: &Path,
+    out: &Path,
+    options: &FitOptions,
+    law: &RateLawOptions,
+) -> Result<FitReport> {
+    let groups = results_h5::read_groups(results_h5)?;
+    let critical = results_h5::read_critical(results_h5)?;
+    let mut report = fit_all(&groups, options);
+    report.add_eta_from_gr(&critical);
+    report.add_rate_law(law);
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    write_fit_files(&report, out)?;
+    Ok(report)
+}

@@ -1,0 +1,7 @@
+//! The reduce layer: per-frame observables into curves per group ([`curves`]), the
+//! finite-size-scaling fits ([`scaling`]) and the fit stage over rate groups
+//! ([`fits`]). Nothing here sees a file or a frame.
+
+pub mod curves;
+pub mod fits;
+pub mod scaling;
