@@ -2,12 +2,11 @@
 //! analysis side (`fit`, `lattice`); the simulation side lives in
 //! [`crate::simulation::cli`].
 
-use crate::dump::writer::{write_run, WriteOptions};
 use crate::error::{Error, Result};
-use crate::fits;
-use crate::lattice::{lattice_frames, LatticeKind};
-use crate::scaling::exponents::FitOptions;
-use crate::scaling::power_law::RateLawOptions;
+use crate::read::dump::writer::{write_run, WriteOptions};
+use crate::read::lattice::{lattice_frames, LatticeKind};
+use crate::reduce::scaling::exponents::FitOptions;
+use crate::reduce::scaling::power_law::RateLawOptions;
 use std::path::PathBuf;
 
 /// `shearperc fit RESULTS_H5`: rerun only the scaling fits of an existing analysis.
@@ -36,7 +35,7 @@ impl FitArgs {
             .out
             .clone()
             .unwrap_or_else(|| self.results.parent().map(PathBuf::from).unwrap_or_default());
-        let report = fits::refit(
+        let report = crate::analyze::refit(
             &self.results,
             &out,
             &FitOptions {
@@ -112,8 +111,7 @@ impl ReportArgs {
             Some(p) => Some(std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?),
             None => None,
         };
-        let md = crate::report::build(&self.dir, table.as_deref())?;
-        let path = crate::storage::write_atomic(&self.dir.join("REPORT.md"), md.as_bytes())?;
+        let path = crate::output::report_md::write(&self.dir, table.as_deref())?;
         eprintln!("wrote {}", path.display());
         Ok(())
     }

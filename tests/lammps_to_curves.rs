@@ -3,11 +3,11 @@
 
 mod common;
 
-use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
+use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::simulation::params::RunParams;
 use std::path::PathBuf;
 
-fn check_curves(outcome: &shearperc::pipeline::AnalyzeOutcome) {
+fn check_curves(outcome: &shearperc::analyze::AnalyzeOutcome) {
     for g in &outcome.groups {
         let m = g.means();
         // P_s, P_max fall as the threshold rises (fewer bonds); P_inf <= P_max.
@@ -82,7 +82,7 @@ fn data_small_is_analysed_end_to_end() {
     )
     .unwrap();
     // One group per committed run, with all the frames its run.json planned.
-    let runs = shearperc::dump::discover(&[data]).unwrap();
+    let runs = shearperc::read::dump::discover(&[data]).unwrap();
     assert_eq!(outcome.groups.len(), runs.len());
     for r in &outcome.runs {
         let text = std::fs::read_to_string(r.run.dir.join("run.json")).unwrap();

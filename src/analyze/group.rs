@@ -1,0 +1,135 @@
+//! Stage 4: runs of the same ensemble (N, rate, phi, Kn) into groups with their
+//! curves, resampled in blocks; the rigid-cluster twins with `--rigidity`; the
+//! warnings of the sweep.
+
+use super::{AnalyzeOptions, Grid};
+use crate::frame::analysis::{self, RunResult};
+use crate::reduce::curves::GroupCurves;
+
+/// The groups of an analysis.
+#[derive(Clone, Debug)]
+pub struct Grouped {
+    /// Groups of runs with their curves (sorted by rate, then N).
+    pub groups: Vec<GroupCurves>,
+    /// Rigid-cluster twins, index-aligned with `groups` (same runs, same blocks).
+    pub rigid: Option<Vec<GroupCurves>>,
+    /// Frames per resampling block, one per run result (in result order).
+    pub block_frames: Vec<usize>,
+    /// Warnings of the sweep (truncated last frames), for summary.json.
+    pub warnings: Vec<String>,
+}
+
+/// Frames per resampling block of a run: from the integrated autocorrelation time of
+/// its per-frame first spanning force (the frame's own critical threshold, which is
+/// what P_s is built from), see [`crate::reduce::scaling::autocorrelation::block_length`].
+/// Frames that never span count as the smallest threshold seen.
+pub fn default_block_frames(run: &RunResult) -> usize {
+    let floor = run
+        .first_spanning_force
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let series: Vec<f64> = run
+        .first_spanning_force
+        .iter()
+        .map(|f| f.unwrap_or(if floor.is_finite() { floor } else { 0.0 }))
+        .collect();
+    crate::reduce::scaling::autocorrelation::block_length(&series)
+}
+
+/// Stage 4: group the results.
+pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions) -> Grouped {
+    let block_of = |r: &RunResult| {
+        options
+            .block_frames
+            .unwrap_or_else(|| default_block_frames(r))
+    };
+    let groups = analysis::group_runs(results, &grid.thresholds, block_of);
+    let rigid = options
+        .rigidity
+        .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
+    Grouped {
+        groups,
+        rigid,
+        block_frames: results.iter().map(block_of).collect(),
+        warnings: truncation_warnings(results),
+    }
+}
+
+/// One warning per truncated last frame dropped from a dump.
+fn truncation_warnings(results: &[RunResult]) -> Vec<String> {
+    results
+        .iter()
+        .flat_map(|r| &r.truncations)
+        .map(|t| {
+            format!(
+                "{}:{}: truncated last frame (timestep {}) dropped: {}",
+                t.path.display(),
+                t.line,
+                t.timestep
+                    .map(|v| v.to_string())
+                    .unwrap_or_else(|| "?".into()),
+                t.message
+            )
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{testing::result, GridSource};
+    use super::*;
+    use crate::read::dump::Truncation;
+
+    fn grid() -> Grid {
+        Grid {
+            thresholds: vec![0.1, 0.2],
+            source: GridSource::Given,
+        }
+    }
+
+    #[test]
+    fn runs_of_one_size_share_a_group() {
+        let results = [
+            result("a", 64, &[Some(0.1); 4], 2),
+            result("b", 256, &[Some(0.1); 4], 2),
+            result("c", 64, &[Some(0.1); 4], 2),
+        ];
+        let options = AnalyzeOptions {
+            block_frames: Some(2),
+            ..Default::default()
+        };
+        let grouped = group_stage(&results, &grid(), &options);
+        let sizes: Vec<(usize, usize)> = grouped
+            .groups
+            .iter()
+            .map(|g| (g.key.n_particles, g.runs.len()))
+            .collect();
+        assert_eq!(sizes, vec![(64, 2), (256, 1)]);
+        assert_eq!(grouped.block_frames, vec![2, 2, 2]);
+        assert!(grouped.rigid.is_none() && grouped.warnings.is_empty());
+    }
+
+    #[test]
+    fn truncated_frames_become_warnings() {
+        let mut r = result("a", 64, &[None, Some(0.2)], 2);
+        r.data.truncations.push(Truncation {
+            path: "a/atoms.dump".into(),
+            line: 12,
+            timestep: None,
+            message: "no ITEM: ATOMS".into(),
+        });
+        let options = AnalyzeOptions {
+            rigidity: true,
+            ..Default::default()
+        };
+        let grouped = group_stage(std::slice::from_ref(&r), &grid(), &options);
+        assert_eq!(
+            grouped.warnings,
+            vec!["a/atoms.dump:12: truncated last frame (timestep ?) dropped: no ITEM: ATOMS"]
+        );
+        assert_eq!(grouped.rigid.as_ref().map(Vec::len), Some(1));
+        assert_eq!(grouped.block_frames, vec![default_block_frames(&r)]);
+    }
+}

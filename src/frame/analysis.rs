@@ -1,0 +1,553 @@
+//! The analysis pipeline over runs: frames are read per run (one reader per run,
+//! streaming), assembled and swept in parallel (rayon), and reduced into per-run
+//! block sums and groups. Nothing is kept per frame but the small observables.
+
+use crate::error::{Error, Result};
+use crate::frame::percolation::{self, SIZE_BINS};
+use crate::frame::{AssembleFrame, Frame, FrameSource};
+use crate::read::dump::{PairColumns, Run, Truncation};
+use crate::reduce::curves::{FrameObservables, GroupCurves, GroupKey, RunSums};
+use rayon::prelude::*;
+
+/// What one run produced: the run, its ensemble key, and the computed [`RunData`]
+/// (reachable directly through `Deref`, e.g. `result.frames`).
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// The run.
+    pub run: Run,
+    /// Its ensemble key.
+    pub key: GroupKey,
+    /// What the sweep computed (the part cached on disk for resuming).
+    pub data: RunData,
+}
+
+impl std::ops::Deref for RunResult {
+    type Target = RunData;
+    fn deref(&self) -> &RunData {
+        &self.data
+    }
+}
+
+/// The computed part of a run's analysis, serialisable so that a finished run can be
+/// cached and a killed analysis resumed.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct RunData {
+    /// Particles per frame.
+    pub n_particles: usize,
+    /// Timesteps of the analysed frames, in order.
+    pub timesteps: Vec<i64>,
+    /// Observables per frame at every threshold.
+    pub frames: Vec<FrameObservables>,
+    /// Per frame, the force at which the network first spans (None: never).
+    pub first_spanning_force: Vec<Option<f64>>,
+    /// Per frame, number of bonds (contacts with force > 0).
+    pub bonds: Vec<u32>,
+    /// Per frame, mean force over bonds.
+    pub mean_force: Vec<f64>,
+    /// Truncated frames dropped at the end of the dumps.
+    pub truncations: Vec<Truncation>,
+    /// Per threshold, the number of clusters in each log2 size bin, summed over frames.
+    pub size_histogram: Vec<[f64; SIZE_BINS]>,
+    /// Rigid-cluster observables per frame (empty unless the pass asked for rigidity).
+    #[serde(default)]
+    pub rigid_frames: Vec<FrameObservables>,
+}
+
+/// Options of a pass over runs.
+#[derive(Clone, Debug, Default)]
+pub struct PassOptions {
+    /// Pair column roles from the command line (else run.json, else defaults).
+    pub pair_columns: Option<PairColumns>,
+    /// Analyse at most this many frames per run (None: all).
+    pub max_frames: Option<usize>,
+    /// Frames handed to the thread pool at once per run.
+    pub batch: usize,
+    /// Also sweep rigid clusters (the (2,3) pebble game) at every threshold.
+    pub rigidity: bool,
+}
+
+/// The per-frame part of an analysis: one frame in, plain data out. Pure, so frames
+/// are analysed in parallel.
+pub trait FrameAnalysis: Sync {
+    /// Per-frame output.
+    type Output: Send;
+    /// Analyse one frame.
+    fn analyse(&self, frame: &Frame) -> Result<Self::Output>;
+}
+
+/// An analysis over a stream of frames with a life cycle (MDAnalysis's
+/// `AnalysisBase.run`: `_prepare`, `_single_frame`, `_conclude`): `prepare` gives
+/// the per-frame part, whose outputs are `accumulate`d in frame order, and
+/// `conclude` turns the accumulators into the result. It never sees how the frames
+/// were read ([`FrameSource`]).
+pub trait RunAnalysis {
+    /// The per-frame part.
+    type PerFrame: FrameAnalysis;
+    /// What the analysis concludes with.
+    type Output;
+    /// Set up; the per-frame part to run on every frame.
+    fn prepare(&mut self) -> Self::PerFrame;
+    /// Take one frame's output (in frame order).
+    fn accumulate(&mut self, timestep: i64, output: <Self::PerFrame as FrameAnalysis>::Output);
+    /// The result, given the incomplete frames the source dropped at its end.
+    fn conclude(self, truncations: Vec<Truncation>) -> Result<Self::Output>;
+}
+
+/// Run `analysis` over the frames of `source`: at most `options.max_frames`, in
+/// parallel batches of `options.batch`.
+pub fn run_analysis<S: FrameSource, A: RunAnalysis>(
+    source: S,
+    options: &PassOptions,
+    mut analysis: A,
+) -> Result<A::Output> {
+    let per_frame = analysis.prepare();
+    let truncations = stream(source, options, &per_frame, |t, out| {
+        analysis.accumulate(t, out)
+    })?;
+    analysis.conclude(truncations)
+}
+
+/// Stream the frames of `run`, analysing each on the thread pool, in order, and
+/// hand each output to `sink`. Returns the truncated frames dropped at the end.
+pub fn for_each_frame<A: FrameAnalysis>(
+    run: &Run,
+    options: &PassOptions,
+    analysis: &A,
+    sink: impl FnMut(i64, A::Output),
+) -> Result<Vec<Truncation>> {
+    stream(
+        run.frames(options.pair_columns.as_ref())?,
+        options,
+        analysis,
+        sink,
+    )
+}
+
+/// The reader stays on this thread; at most `batch` raw frames are held at once and
+/// assembled and analysed on the thread pool.
+fn stream<S: FrameSource, A: FrameAnalysis>(
+    mut source: S,
+    options: &PassOptions,
+    analysis: &A,
+    mut sink: impl FnMut(i64, A::Output),
+) -> Result<Vec<Truncation>> {
+    let assembler = source.assembler();
+    let batch = options.batch.max(1);
+    let limit = options.max_frames.unwrap_or(usize::MAX);
+    let mut done = 0usize;
+    while done < limit {
+        let mut raws = Vec::with_capacity(batch);
+        while raws.len() < batch && done + raws.len() < limit {
+            match source.next_raw()? {
+                Some(r) => raws.push(r),
+                None => break,
+            }
+        }
+        if raws.is_empty() {
+            break;
+        }
+        let outputs: Vec<Result<(i64, A::Output)>> = raws
+            .par_iter()
+            .map(|raw| {
+                let frame = assembler.assemble(raw)?;
+                Ok((frame.timestep, analysis.analyse(&frame)?))
+            })
+            .collect();
+        done += raws.len();
+        for o in outputs {
+            let (t, out) = o?;
+            sink(t, out);
+        }
+    }
+    Ok(source.truncations())
+}
+
+/// The threshold sweep of one frame.
+pub struct Sweep<'a> {
+    /// Ascending thresholds.
+    pub thresholds: &'a [f64],
+    /// Also the rigid-cluster sweep.
+    pub rigidity: bool,
+}
+
+/// Per-frame output of [`Sweep`].
+pub struct SweepOutput {
+    /// Observables at every threshold.
+    pub observables: FrameObservables,
+    /// First spanning force.
+    pub first_spanning_force: Option<f64>,
+    /// Number of bonds.
+    pub bonds: u32,
+    /// Mean bond force.
+    pub mean_force: f64,
+    /// Particles in the frame.
+    pub n_particles: usize,
+    /// Cluster-size histogram per threshold.
+    pub size_histogram: Vec<[f64; SIZE_BINS]>,
+    /// Rigid-cluster observables, when asked for.
+    pub rigid: Option<FrameObservables>,
+}
+
+impl FrameAnalysis for Sweep<'_> {
+    type Output = SweepOutput;
+    fn analyse(&self, frame: &Frame) -> Result<SweepOutput> {
+        let net = frame.network();
+        let bonds = net.bonds.len() as u32;
+        let mean_force = if bonds > 0 {
+            net.bonds.iter().map(|b| b.force).sum::<f64>() / bonds as f64
+        } else {
+            0.0
+        };
+        let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
+        Ok(SweepOutput {
+            observables: percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram),
+            size_histogram,
+            first_spanning_force: percolation::first_spanning_force(&net),
+            bonds,
+            mean_force,
+            n_particles: frame.n_particles(),
+            rigid: self
+                .rigidity
+                .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds)),
+        })
+    }
+}
+
+/// The ensemble key of a run: N, rate, phi, Kn from run.json, else N from the dump.
+pub fn group_key(run: &Run, n_from_dump: usize) -> GroupKey {
+    let c = run.config.clone().unwrap_or_default();
+    GroupKey {
+        n_particles: n_from_dump,
+        rate: c.rate,
+        phi: c.phi,
+        kn: c.kn,
+    }
+}
+
+impl RunResult {
+    /// A result of `run` from its computed data (e.g. read back from the cache).
+    pub fn new(run: &Run, data: RunData) -> RunResult {
+        RunResult {
+            run: run.clone(),
+            key: group_key(run, data.n_particles),
+            data,
+        }
+    }
+}
+
+/// Sweep every frame of one run.
+pub fn analyse_run(
+    run: &Run,
+    thresholds: &[f64],
+    options: &PassOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<RunResult> {
+    let sweep = SweepRun {
+        run,
+        thresholds,
+        rigidity: options.rigidity,
+        progress,
+        data: RunData::default(),
+        n_seen: None,
+        mismatch: None,
+    };
+    let frames = run.frames(options.pair_columns.as_ref())?;
+    run_analysis(frames, options, sweep)
+}
+
+/// [`Sweep`] over a whole run, reduced into its [`RunData`].
+struct SweepRun<'a> {
+    run: &'a Run,
+    thresholds: &'a [f64],
+    rigidity: bool,
+    progress: &'a (dyn Fn(u64) + Sync),
+    data: RunData,
+    /// Particles of the first frame.
+    n_seen: Option<usize>,
+    /// The first frame with another N: (timestep, N).
+    mismatch: Option<(i64, usize)>,
+}
+
+impl<'a> RunAnalysis for SweepRun<'a> {
+    type PerFrame = Sweep<'a>;
+    type Output = RunResult;
+
+    fn prepare(&mut self) -> Sweep<'a> {
+        self.data.size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
+        Sweep {
+            thresholds: self.thresholds,
+            rigidity: self.rigidity,
+        }
+    }
+
+    fn accumulate(&mut self, t: i64, out: SweepOutput) {
+        match self.n_seen {
+            None => self.n_seen = Some(out.n_particles),
+            Some(n) if n != out.n_particles && self.mismatch.is_none() => {
+                self.mismatch = Some((t, out.n_particles))
+            }
+            _ => {}
+        }
+        let result = &mut self.data;
+        result.timesteps.push(t);
+        result.frames.push(out.observables);
+        result.rigid_frames.extend(out.rigid);
+        result.first_spanning_force.push(out.first_spanning_force);
+        result.bonds.push(out.bonds);
+        result.mean_force.push(out.mean_force);
+        for (acc, h) in result.size_histogram.iter_mut().zip(&out.size_histogram) {
+            for (a, v) in acc.iter_mut().zip(h) {
+                *a += v;
+            }
+        }
+        (self.progress)(1);
+    }
+
+    fn conclude(mut self, truncations: Vec<Truncation>) -> Result<RunResult> {
+        let run = self.run;
+        if let (Some((t, n)), Some(n0)) = (self.mismatch, self.n_seen) {
+            return Err(Error::input(
+                &run.atoms,
+                format!("timestep {t} has {n} atoms, earlier frames {n0}: a run must keep N fixed"),
+            ));
+        }
+        let n = self
+            .n_seen
+            .ok_or_else(|| Error::input(&run.atoms, "no complete frame in this run"))?;
+        if let Some(expected) = run.config.as_ref().and_then(|c| c.n_particles) {
+            if expected != n {
+                return Err(Error::input(
+                    &run.atoms,
+                    format!("run.json says n_particles = {expected}, the dump has {n} atoms"),
+                ));
+            }
+        }
+        self.data.n_particles = n;
+        self.data.truncations = truncations;
+        Ok(RunResult::new(run, self.data))
+    }
+}
+
+/// Choose a threshold grid around the transition from the first spanning forces
+/// f* of pilot frames: P_s(f_t) is the survival function of f*, so a grid from
+/// below the smallest f* to above the largest covers the whole rise of every
+/// P_s curve. The grid spans [min f* - w/2, max f* + w/2] with w = max - min,
+/// clipped at 0, with `count` points.
+pub fn grid_from_first_spanning(forces: &[f64], count: usize) -> Result<Vec<f64>> {
+    let finite: Vec<f64> = forces.iter().copied().filter(|f| f.is_finite()).collect();
+    if finite.is_empty() {
+        return Err(Error::Invalid(
+            "no pilot frame ever spans, so no threshold grid can be chosen: pass --thresholds"
+                .into(),
+        ));
+    }
+    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let w = (hi - lo).max(1e-3 * hi.abs().max(1e-12));
+    let (a, b) = ((lo - 0.5 * w).max(0.0), hi + 0.5 * w);
+    Ok(linspace(a, b, count.max(2)))
+}
+
+/// `count` evenly spaced points from `a` to `b` inclusive.
+pub fn linspace(a: f64, b: f64, count: usize) -> Vec<f64> {
+    if count == 1 {
+        return vec![a];
+    }
+    (0..count)
+        .map(|k| a + (b - a) * k as f64 / (count - 1) as f64)
+        .collect()
+}
+
+/// Parse `--thresholds`: `T1,T2,...` or `lin:START:STOP:COUNT`; returned ascending.
+pub fn parse_thresholds(spec: &str) -> Result<Vec<f64>> {
+    let bad = |m: String| {
+        Error::Invalid(format!(
+            "--thresholds '{spec}': {m} (expected T1,T2,... or lin:START:STOP:COUNT)"
+        ))
+    };
+    let mut t = if let Some(rest) = spec.strip_prefix("lin:") {
+        let parts: Vec<&str> = rest.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad("lin needs START:STOP:COUNT".into()));
+        }
+        let a: f64 = parts[0]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("START '{}' is not a number", parts[0])))?;
+        let b: f64 = parts[1]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("STOP '{}' is not a number", parts[1])))?;
+        let n: usize = parts[2]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("COUNT '{}' is not a whole number", parts[2])))?;
+        if n == 0 {
+            return Err(bad("COUNT must be at least 1".into()));
+        }
+        linspace(a, b, n)
+    } else {
+        spec.split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<f64>()
+                    .map_err(|_| bad(format!("'{s}' is not a number")))
+            })
+            .collect::<Result<Vec<f64>>>()?
+    };
+    if t.iter().any(|v| !v.is_finite()) {
+        return Err(bad("thresholds must be finite".into()));
+    }
+    t.sort_by(f64::total_cmp);
+    t.dedup();
+    Ok(t)
+}
+
+/// Group run results by key (order: N ascending, then rate), blocks of
+/// `block_frames(run)` frames.
+pub fn group_runs(
+    results: &[RunResult],
+    thresholds: &[f64],
+    block_frames: impl Fn(&RunResult) -> usize,
+) -> Vec<GroupCurves> {
+    group_runs_of(results, thresholds, block_frames, |r| &r.frames)
+}
+
+/// [`group_runs`] over any per-frame observables of the runs (e.g. the rigid ones).
+pub fn group_runs_of(
+    results: &[RunResult],
+    thresholds: &[f64],
+    block_frames: impl Fn(&RunResult) -> usize,
+    frames_of: impl Fn(&RunResult) -> &[FrameObservables],
+) -> Vec<GroupCurves> {
+    let mut groups: Vec<GroupCurves> = Vec::new();
+    for r in results {
+        let sums = RunSums::from_frames(
+            r.run.dir.display().to_string(),
+            frames_of(r),
+            block_frames(r),
+            thresholds.len(),
+        );
+        match groups.iter_mut().find(|g| g.key.same_group(&r.key)) {
+            Some(g) => g.runs.push(sums),
+            None => groups.push(GroupCurves {
+                key: r.key.clone(),
+                thresholds: thresholds.to_vec(),
+                runs: vec![sums],
+            }),
+        }
+    }
+    groups.sort_by(|a, b| {
+        (a.key.rate.unwrap_or(f64::NAN), a.key.n_particles)
+            .partial_cmp(&(b.key.rate.unwrap_or(f64::NAN), b.key.n_particles))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    groups
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threshold_specs() {
+        assert_eq!(
+            parse_thresholds("0.3, 0.1,0.2").unwrap(),
+            vec![0.1, 0.2, 0.3]
+        );
+        assert_eq!(parse_thresholds("lin:0:1:3").unwrap(), vec![0.0, 0.5, 1.0]);
+        assert!(parse_thresholds("lin:0:1").is_err());
+        assert!(parse_thresholds("a,b")
+            .unwrap_err()
+            .to_string()
+            .contains("'a'"));
+        assert!(parse_thresholds("lin:0:1:0").is_err());
+    }
+
+    #[test]
+    fn grid_brackets_pilot_forces() {
+        let g = grid_from_first_spanning(&[1.0, 2.0, 1.5], 5).unwrap();
+        assert_eq!(g, vec![0.5, 1.0, 1.5, 2.0, 2.5]);
+        assert!(grid_from_first_spanning(&[], 5).is_err());
+    }
+
+    /// Frames from memory: any source plugs into the analyses.
+    struct InMemory(std::vec::IntoIter<Frame>);
+
+    struct Clone_;
+    impl AssembleFrame<Frame> for Clone_ {
+        fn assemble(&self, raw: &Frame) -> Result<Frame> {
+            Ok(raw.clone())
+        }
+    }
+
+    impl FrameSource for InMemory {
+        type Raw = Frame;
+        type Assembler = Clone_;
+        fn next_raw(&mut self) -> Result<Option<Frame>> {
+            Ok(self.0.next())
+        }
+        fn assembler(&self) -> Clone_ {
+            Clone_
+        }
+        fn truncations(&self) -> Vec<Truncation> {
+            Vec::new()
+        }
+    }
+
+    struct Contacts;
+    impl FrameAnalysis for Contacts {
+        type Output = usize;
+        fn analyse(&self, frame: &Frame) -> Result<usize> {
+            Ok(frame.contacts.len())
+        }
+    }
+
+    struct CountContacts(Vec<(i64, usize)>);
+    impl RunAnalysis for CountContacts {
+        type PerFrame = Contacts;
+        type Output = Vec<(i64, usize)>;
+        fn prepare(&mut self) -> Contacts {
+            Contacts
+        }
+        fn accumulate(&mut self, t: i64, n: usize) {
+            self.0.push((t, n));
+        }
+        fn conclude(self, _: Vec<Truncation>) -> Result<Self::Output> {
+            Ok(self.0)
+        }
+    }
+
+    #[test]
+    fn analyses_run_over_any_source_in_order_and_stop_at_the_limit() {
+        let frames: Vec<Frame> = (0..5)
+            .map(|k| Frame {
+                timestep: 10 * k,
+                cell: crate::cell::Cell::tilted([0.0, 0.0], 4.0, 4.0, 0.0),
+                ids: vec![1, 2],
+                positions: vec![[0.0, 0.0], [1.0, 0.0]],
+                radii: None,
+                contacts: vec![
+                    crate::frame::Contact {
+                        i: 0,
+                        j: 1,
+                        force: 1.0
+                    };
+                    k as usize
+                ],
+            })
+            .collect();
+        let options = PassOptions {
+            max_frames: Some(3),
+            batch: 2,
+            ..PassOptions::default()
+        };
+        let out = run_analysis(
+            InMemory(frames.into_iter()),
+            &options,
+            CountContacts(Vec::new()),
+        )
+        .unwrap();
+        assert_eq!(out, vec![(0, 0), (10, 1), (20, 2)]);
+    }
+}

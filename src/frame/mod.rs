@@ -1,0 +1,89 @@
+//! One configuration as the analyses see it: the cell, the particles by dense node
+//! index (sorted by LAMMPS id), and the contacts with their normal forces.
+
+pub mod analysis;
+pub mod correlation;
+pub mod critical;
+pub mod network;
+pub mod percolation;
+pub mod rigidity;
+
+use crate::cell::Cell;
+use network::ForceNetwork;
+
+/// A contact between nodes `i` and `j` with normal force `force` (on `i`, repulsive
+/// > 0, damping included, in Kn * d0 units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Node index of the first particle.
+    pub i: u32,
+    /// Node index of the second particle.
+    pub j: u32,
+    /// Normal force.
+    pub force: f64,
+}
+
+/// One frame of a run.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// MD timestep.
+    pub timestep: i64,
+    /// The periodic cell at this timestep.
+    pub cell: Cell,
+    /// LAMMPS atom ids, ascending; node `k` is the particle with id `ids[k]`.
+    pub ids: Vec<u64>,
+    /// Positions (any periodic image), in d0 units.
+    pub positions: Vec<[f64; 2]>,
+    /// Radii when the dump has them.
+    pub radii: Option<Vec<f64>>,
+    /// Contacts, each touching pair once.
+    pub contacts: Vec<Contact>,
+}
+
+impl Frame {
+    /// Number of particles.
+    pub fn n_particles(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// The force network (contacts with force > 0, minimum-image bond images).
+    pub fn network(&self) -> ForceNetwork {
+        ForceNetwork::from_contacts(
+            &self.cell,
+            &self.positions,
+            self.contacts.iter().map(|c| (c.i, c.j, c.force)),
+        )
+    }
+
+    /// Packing fraction sum(pi R^2) / area, when radii are known.
+    pub fn packing_fraction(&self) -> Option<f64> {
+        let r = self.radii.as_ref()?;
+        Some(r.iter().map(|r| std::f64::consts::PI * r * r).sum::<f64>() / self.cell.area())
+    }
+}
+
+/// A stream of frames in file order, whatever the format (MDAnalysis's
+/// `ReaderBase`): the LAMMPS text/gzip dumps implement it
+/// ([`crate::read::dump::RunFrames`]); a zstd, binary or in-situ source is one more
+/// implementation, and no analysis changes.
+///
+/// Reading is serial and cheap (`next_raw`); turning a raw frame into a [`Frame`]
+/// is pure and runs on any thread, through the [`FrameSource::assembler`].
+pub trait FrameSource {
+    /// A frame read but not yet assembled.
+    type Raw: Send + Sync;
+    /// What assembles raw frames on worker threads.
+    type Assembler: AssembleFrame<Self::Raw>;
+    /// The next raw frame, or None at the end.
+    fn next_raw(&mut self) -> crate::error::Result<Option<Self::Raw>>;
+    /// An assembler for this source's raw frames.
+    fn assembler(&self) -> Self::Assembler;
+    /// Incomplete frames dropped at the end of the source.
+    fn truncations(&self) -> Vec<crate::read::dump::Truncation>;
+}
+
+/// Turns a source's raw frame into a [`Frame`] (pure, any thread).
+pub trait AssembleFrame<Raw>: Sync {
+    /// Assemble one raw frame.
+    fn assemble(&self, raw: &Raw) -> crate::error::Result<Frame>;
+}
