@@ -6,6 +6,7 @@ use crate::curves::{FrameObservables, GroupCurves, GroupKey, RunSums};
 use crate::dump::{PairColumns, Run, Truncation};
 use crate::error::{Error, Result};
 use crate::percolation::{self, SIZE_BINS};
+use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -51,6 +52,10 @@ pub struct RunData {
     /// Rigid-cluster observables per frame (empty unless the pass asked for rigidity).
     #[serde(default)]
     pub rigid_frames: Vec<FrameObservables>,
+    /// g(r) pair counts at every threshold, in blocks of frames (None when the pass
+    /// did not ask for the critical observables).
+    #[serde(default)]
+    pub pair_counts: Option<crate::critical::RunPairCounts>,
 }
 
 /// Options of a pass over runs.
@@ -64,6 +69,9 @@ pub struct PassOptions {
     pub batch: usize,
     /// Also sweep rigid clusters (the (2,3) pebble game) at every threshold.
     pub rigidity: bool,
+    /// Also record the g(r) pair counts at every threshold (for the critical
+    /// observables); None skips them.
+    pub pair_counts: Option<crate::critical::CriticalOptions>,
 }
 
 /// Summary of one frame's network, computed by [`analyse_run`]'s callback.
@@ -123,6 +131,11 @@ pub struct Sweep<'a> {
     pub thresholds: &'a [f64],
     /// Also the rigid-cluster sweep.
     pub rigidity: bool,
+    /// Also the g(r) pair counts at every threshold, over these bins.
+    pub pair_counts: Option<(
+        &'a crate::critical::CriticalOptions,
+        &'a crate::correlation::RadialBins,
+    )>,
 }
 
 /// Per-frame output of [`Sweep`].
@@ -141,6 +154,8 @@ pub struct SweepOutput {
     pub size_histogram: Vec<[f64; SIZE_BINS]>,
     /// Rigid-cluster observables, when asked for.
     pub rigid: Option<FrameObservables>,
+    /// g(r) pair counts at every threshold, when asked for.
+    pub pair_counts: Option<crate::correlation::ThresholdPairCounts>,
 }
 
 impl FrameAnalysis for Sweep<'_> {
@@ -164,6 +179,24 @@ impl FrameAnalysis for Sweep<'_> {
             rigid: self
                 .rigidity
                 .then(|| crate::rigidity::rigid_sweep(&net, self.thresholds)),
+            pair_counts: self.pair_counts.map(|(options, bins)| {
+                let n = frame.n_particles();
+                let references = if n <= options.exact_max_n {
+                    n
+                } else {
+                    options.references
+                };
+                let mut rng = rand_pcg::Pcg64::seed_from_u64(options.seed ^ frame.timestep as u64);
+                crate::correlation::pair_counts_at_thresholds(
+                    &frame.cell,
+                    &frame.positions,
+                    &net,
+                    bins,
+                    self.thresholds,
+                    references,
+                    &mut rng,
+                )
+            }),
         })
     }
 }
@@ -197,14 +230,39 @@ pub fn analyse_run(
     options: &PassOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RunResult> {
+    // g(r) bins from the first frame's cell (its area, so every frame's).
+    let bins = match &options.pair_counts {
+        Some(c) => match run
+            .frames(options.pair_columns.as_ref())?
+            .next()
+            .transpose()?
+        {
+            Some(frame) => Some(crate::correlation::RadialBins::up_to_eta_window(
+                &frame.cell,
+                c.bins,
+            )),
+            None => None,
+        },
+        None => None,
+    };
     let sweep = Sweep {
         thresholds,
         rigidity: options.rigidity,
+        pair_counts: options.pair_counts.as_ref().zip(bins.as_ref()),
     };
     let mut result = RunData {
         size_histogram: vec![[0.0; SIZE_BINS]; thresholds.len()],
+        pair_counts: sweep
+            .pair_counts
+            .map(|(c, bins)| crate::critical::RunPairCounts {
+                bins: bins.clone(),
+                block_frames: c.block_frames.max(1),
+                references: 0,
+                blocks: Vec::new(),
+            }),
         ..RunData::default()
     };
+    let mut block_frames_seen = 0usize;
     let mut n_seen: Option<usize> = None;
     let mut mismatch: Option<(i64, usize)> = None;
     let truncations = for_each_frame(run, options, &sweep, |t, out| {
@@ -226,6 +284,14 @@ pub fn analyse_run(
                 *a += v;
             }
         }
+        if let (Some(acc), Some(counts)) = (&mut result.pair_counts, out.pair_counts) {
+            if block_frames_seen % acc.block_frames == 0 {
+                acc.blocks.push(counts);
+            } else if let Some(last) = acc.blocks.last_mut() {
+                last.add(&counts);
+            }
+            block_frames_seen += 1;
+        }
         progress(1);
     })?;
     if let (Some((t, n)), Some(n0)) = (mismatch, n_seen) {
@@ -245,6 +311,13 @@ pub fn analyse_run(
     }
     result.n_particles = n;
     result.truncations = truncations;
+    if let (Some(pc), Some(c)) = (&mut result.pair_counts, &options.pair_counts) {
+        pc.references = if n <= c.exact_max_n {
+            n
+        } else {
+            c.references.min(n)
+        };
+    }
     Ok(RunResult::new(run, result))
 }
 

@@ -10,6 +10,7 @@
 //!   exact g(r) with a bias O(1/K); its error bar comes from the spread over frames.
 
 use crate::cell::Cell;
+use crate::network::ForceNetwork;
 use crate::percolation::ClusterLabels;
 use rand::seq::index::sample;
 use rand::Rng;
@@ -39,6 +40,14 @@ impl RadialBins {
         RadialBins::log(1.0, 0.5 * cell.shortest_translation_sq().sqrt(), count)
     }
 
+    /// Bins for the eta fit: from one small-particle diameter to L/8, L = sqrt(cell
+    /// area) (the box side of a square cell; the area does not change under shear, so
+    /// every frame and every run of a group gets the same bins). The fit window is
+    /// [2, L/8] (docs/scaling.md); pairs farther apart are never counted.
+    pub fn up_to_eta_window(cell: &Cell, count: usize) -> RadialBins {
+        RadialBins::log(1.0, cell.area().sqrt() / 8.0, count)
+    }
+
     /// Number of bins.
     pub fn len(&self) -> usize {
         self.edges.len() - 1
@@ -58,7 +67,8 @@ impl RadialBins {
     }
 
     fn bin(&self, r: f64) -> Option<usize> {
-        if r < self.edges[0] || r >= self.edges[self.edges.len() - 1] {
+        // Written so that a NaN distance falls in no bin.
+        if !(r >= self.edges[0] && r < self.edges[self.edges.len() - 1]) {
             return None;
         }
         Some(self.edges.partition_point(|&e| e <= r) - 1)
@@ -190,6 +200,261 @@ pub fn mean_and_error(units: &[PairCounts]) -> (Vec<f64>, Vec<f64>) {
     (g, err)
 }
 
+/// When two particles join one cluster as the threshold is lowered: a union-find over
+/// the bonds taken strongest first (the order of [`ForceNetwork::bonds`]), by rank and
+/// without path compression, so that every tree is at most log2(N) deep and each node
+/// keeps the force of the bond that linked it under its parent. Along any path to a
+/// root those link forces decrease, so two particles are in one cluster at threshold
+/// f_t exactly when f_t <= the smaller link force just below their lowest common
+/// ancestor: [`MergeForest::merge_force`].
+pub struct MergeForest {
+    parent: Vec<u32>,
+    rank: Vec<u8>,
+    link_force: Vec<f64>,
+    /// Scratch: position of a node on the current reference's ancestor chain + 1.
+    chain_mark: Vec<u32>,
+    chain: Vec<u32>,
+}
+
+impl MergeForest {
+    /// Build from a network (bonds strongest first, forces > 0).
+    pub fn new(net: &ForceNetwork) -> MergeForest {
+        let n = net.n_nodes;
+        let mut f = MergeForest {
+            parent: (0..n as u32).collect(),
+            rank: vec![0; n],
+            link_force: vec![f64::NAN; n],
+            chain_mark: vec![0; n],
+            chain: Vec::new(),
+        };
+        for b in &net.bonds {
+            let (ri, rj) = (f.root(b.i), f.root(b.j));
+            if ri == rj {
+                continue;
+            }
+            let (child, parent) = if f.rank[ri as usize] < f.rank[rj as usize] {
+                (ri, rj)
+            } else {
+                (rj, ri)
+            };
+            f.parent[child as usize] = parent;
+            f.link_force[child as usize] = b.force;
+            if f.rank[child as usize] == f.rank[parent as usize] {
+                f.rank[parent as usize] += 1;
+            }
+        }
+        f
+    }
+
+    fn root(&self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            x = self.parent[x as usize];
+        }
+        x
+    }
+
+    /// Make `i` the reference of the following [`MergeForest::merge_force`] calls.
+    pub fn set_reference(&mut self, i: u32) {
+        for &c in &self.chain {
+            self.chain_mark[c as usize] = 0;
+        }
+        self.chain.clear();
+        let mut x = i;
+        loop {
+            self.chain.push(x);
+            self.chain_mark[x as usize] = self.chain.len() as u32;
+            if self.parent[x as usize] == x {
+                break;
+            }
+            x = self.parent[x as usize];
+        }
+    }
+
+    /// The highest threshold at which `j` and the reference are in one cluster (None:
+    /// never, they are in different clusters even at f_t -> 0+).
+    pub fn merge_force(&self, j: u32) -> Option<f64> {
+        let mut x = j;
+        // The link force of the last node on j's side below the common ancestor.
+        let mut below_j = f64::INFINITY;
+        loop {
+            let mark = self.chain_mark[x as usize];
+            if mark > 0 {
+                // Common ancestor at chain position mark - 1; the reference's side
+                // contributes the link force of the chain node just below it.
+                let below_i = if mark >= 2 {
+                    self.link_force[self.chain[mark as usize - 2] as usize]
+                } else {
+                    f64::INFINITY
+                };
+                return Some(below_i.min(below_j));
+            }
+            let p = self.parent[x as usize];
+            if p == x {
+                return None;
+            }
+            below_j = self.link_force[x as usize];
+            x = p;
+        }
+    }
+}
+
+/// Pair counts of one frame (or a sum over frames) at every threshold of a grid at
+/// once, for pairs up to the last radial bin: `connected[k * bins + b]` counts the
+/// pairs of bin b that are in one cluster at threshold `thresholds[k]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ThresholdPairCounts {
+    /// Pairs per radial bin (the same at every threshold).
+    pub pairs: Vec<f64>,
+    /// Connected pairs, threshold-major: `[k][b]` flattened.
+    pub connected: Vec<f64>,
+}
+
+impl ThresholdPairCounts {
+    /// Zero counts for `n_thresholds` x `n_bins`.
+    pub fn zeros(n_thresholds: usize, n_bins: usize) -> ThresholdPairCounts {
+        ThresholdPairCounts {
+            pairs: vec![0.0; n_bins],
+            connected: vec![0.0; n_thresholds * n_bins],
+        }
+    }
+
+    /// Add another set of counts (same shape).
+    pub fn add(&mut self, other: &ThresholdPairCounts) {
+        for (a, b) in self.pairs.iter_mut().zip(&other.pairs) {
+            *a += b;
+        }
+        for (a, b) in self.connected.iter_mut().zip(&other.connected) {
+            *a += b;
+        }
+    }
+
+    /// The counts at threshold `f`, linear in f between the two grid thresholds around
+    /// it (None outside the grid).
+    pub fn at(&self, thresholds: &[f64], f: f64) -> Option<PairCounts> {
+        let n_bins = self.pairs.len();
+        let (k, w) = interpolation_weight(thresholds, f)?;
+        let row = |k: usize| &self.connected[k * n_bins..(k + 1) * n_bins];
+        let connected = if w == 0.0 {
+            row(k).to_vec()
+        } else {
+            row(k)
+                .iter()
+                .zip(row(k + 1))
+                .map(|(a, b)| (1.0 - w) * a + w * b)
+                .collect()
+        };
+        Some(PairCounts {
+            pairs: self.pairs.clone(),
+            connected,
+        })
+    }
+}
+
+/// For `f` inside the ascending grid `t`: the index k with t[k] <= f <= t[k + 1] and the
+/// weight w of t[k + 1] in the linear interpolation (w = 0 at a grid point).
+pub fn interpolation_weight(t: &[f64], f: f64) -> Option<(usize, f64)> {
+    if t.is_empty() || !f.is_finite() || f < t[0] || f > t[t.len() - 1] {
+        return None;
+    }
+    let k = t.partition_point(|&x| x <= f).saturating_sub(1);
+    if k + 1 >= t.len() || t[k] == f {
+        return Some((k, 0.0));
+    }
+    Some((k, (f - t[k]) / (t[k + 1] - t[k])))
+}
+
+/// g(r) counts at every threshold of `thresholds` (ascending) in one pass: the pairs of
+/// `references` particles (all of them when `references >= N`, drawn without
+/// replacement otherwise) with every other particle closer than the last bin edge.
+/// Candidates come from the band |Δy| < r_max (fractional y sorted once), distances
+/// are minimum-image; whether a pair is connected at each threshold follows from its
+/// [`MergeForest::merge_force`]. Cost O(K N r_max / L_y + K N (r_max / L)^2 log N)
+/// per frame, independent of the number of thresholds.
+pub fn pair_counts_at_thresholds(
+    cell: &Cell,
+    positions: &[[f64; 2]],
+    net: &ForceNetwork,
+    bins: &RadialBins,
+    thresholds: &[f64],
+    references: usize,
+    rng: &mut impl Rng,
+) -> ThresholdPairCounts {
+    let n = positions.len();
+    let n_bins = bins.len();
+    let n_thresholds = thresholds.len();
+    let mut out = ThresholdPairCounts::zeros(n_thresholds, n_bins);
+    if n < 2 || n_bins == 0 {
+        return out;
+    }
+    let r_max = bins.edges[n_bins];
+    let shortest_sq = cell.shortest_translation_sq();
+    // Fractional y of every particle in [0, 1), sorted, for the band search.
+    let mut by_y: Vec<(f64, u32)> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (cell.fractional(p)[1].rem_euclid(1.0), i as u32))
+        .collect();
+    by_y.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Widened by a hair: the distance test below is exact, the band only must not miss.
+    let half_band = (r_max / cell.b()[1] * (1.0 + 1e-9) + 1e-12).min(0.5);
+    let mut forest = MergeForest::new(net);
+    // Pairs that join at a threshold index: connected at t_k for every k < p where p =
+    // number of grid thresholds <= the merge force.
+    let mut joined = vec![0.0; (n_thresholds + 1) * n_bins];
+    let refs: Vec<usize> = if references >= n {
+        (0..n).collect()
+    } else {
+        sample(rng, n, references).into_vec()
+    };
+    for i in refs {
+        forest.set_reference(i as u32);
+        let y0 = cell.fractional(positions[i])[1].rem_euclid(1.0);
+        let mut visit = |lo: f64, hi: f64| {
+            let start = by_y.partition_point(|e| e.0 < lo);
+            for &(y, j) in &by_y[start..] {
+                if y > hi {
+                    break;
+                }
+                if j as usize == i {
+                    continue;
+                }
+                let pj = positions[j as usize];
+                let pi = positions[i];
+                let (d, _) = cell.minimum_image_short([pj[0] - pi[0], pj[1] - pi[1]], shortest_sq);
+                let Some(b) = bins.bin((d[0] * d[0] + d[1] * d[1]).sqrt()) else {
+                    continue;
+                };
+                out.pairs[b] += 1.0;
+                if let Some(f) = forest.merge_force(j) {
+                    let p = thresholds.partition_point(|&t| t <= f);
+                    joined[p * n_bins + b] += 1.0;
+                }
+            }
+        };
+        // The band [y0 - h, y0 + h] on the unit circle, as one or two intervals.
+        if half_band >= 0.5 {
+            visit(0.0, 1.0);
+        } else if y0 - half_band < 0.0 {
+            visit(0.0, y0 + half_band);
+            visit(y0 - half_band + 1.0, 1.0);
+        } else if y0 + half_band > 1.0 {
+            visit(y0 - half_band, 1.0);
+            visit(0.0, y0 + half_band - 1.0);
+        } else {
+            visit(y0 - half_band, y0 + half_band);
+        }
+    }
+    // connected[k] = pairs whose p > k: suffix sums over p.
+    let mut running = vec![0.0; n_bins];
+    for p in (1..=n_thresholds).rev() {
+        for b in 0..n_bins {
+            running[b] += joined[p * n_bins + b];
+            out.connected[(p - 1) * n_bins + b] = running[b];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,5 +519,110 @@ mod tests {
         let c = exact(&cell, &pos, &labels, &bins);
         assert_eq!(c.pairs, vec![1.0, 1.0, 1.0]);
         assert_eq!(c.connected, vec![1.0, 0.0, 0.0]);
+    }
+
+    /// The merge force says exactly when two particles share a cluster: at random
+    /// thresholds it agrees with a fresh clustering for every pair of a lattice.
+    #[test]
+    fn merge_force_agrees_with_clustering_at_every_threshold() {
+        let lat = Lattice::new(LatticeKind::Square, 12);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        for _ in 0..5 {
+            let net = lat.with_random_forces(&mut rng);
+            let mut forest = MergeForest::new(&net);
+            for t in [0.05, 0.3, 0.45, 0.5, 0.55, 0.7, 0.95] {
+                let labels = clusters_at(&net, t);
+                for i in 0..net.n_nodes {
+                    forest.set_reference(i as u32);
+                    for j in 0..net.n_nodes {
+                        let joined = forest.merge_force(j as u32).is_some_and(|f| t <= f);
+                        let same = labels.root[i] == labels.root[j];
+                        assert_eq!(joined, same, "i {i} j {j} t {t}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// With every particle a reference, the counts at each grid threshold are twice the
+    /// exact all-pairs counts (each pair is seen from both ends) within the bins.
+    #[test]
+    fn counts_at_thresholds_equal_exact_counts() {
+        let lat = Lattice::new(LatticeKind::Square, 24);
+        let bins = RadialBins::up_to_eta_window(&lat.cell, 4);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let thresholds = [0.2, 0.45, 0.5, 0.55, 0.8];
+        for _ in 0..3 {
+            let net = lat.with_random_forces(&mut rng);
+            let all = pair_counts_at_thresholds(
+                &lat.cell,
+                &lat.positions,
+                &net,
+                &bins,
+                &thresholds,
+                usize::MAX,
+                &mut rng,
+            );
+            for (k, &t) in thresholds.iter().enumerate() {
+                let exact = exact(&lat.cell, &lat.positions, &clusters_at(&net, t), &bins);
+                let doubled: Vec<f64> = exact.pairs.iter().map(|p| 2.0 * p).collect();
+                assert_eq!(all.pairs, doubled);
+                let at = all.at(&thresholds, t).expect("a grid point");
+                let doubled: Vec<f64> = exact.connected.iter().map(|c| 2.0 * c).collect();
+                assert_eq!(at.connected, doubled, "threshold {t}");
+            }
+        }
+    }
+
+    /// The band search finds pairs across the periodic y boundary of a sheared cell:
+    /// two particles 1.5 apart through the boundary, in a tilted cell.
+    #[test]
+    fn pairs_across_the_sheared_boundary_are_found() {
+        use crate::network::{Bond, ForceNetwork};
+        let cell = Cell::tilted([0.0, 0.0], 40.0, 40.0, 13.0);
+        // j sits 1.5 below i through the y boundary: r_j = r_i + (0, 1.5) - b.
+        let ri = [20.0, 39.5];
+        let rj = [20.0 + 0.0 - 13.0 + 0.0, 39.5 + 1.5 - 40.0];
+        let net = ForceNetwork::from_bonds(
+            2,
+            vec![Bond {
+                i: 0,
+                j: 1,
+                image: [0, 1],
+                force: 1.0,
+            }],
+        );
+        let bins = RadialBins::up_to_eta_window(&cell, 3);
+        let counts = pair_counts_at_thresholds(
+            &cell,
+            &[ri, rj],
+            &net,
+            &bins,
+            &[0.5, 2.0],
+            2,
+            &mut rand_pcg::Pcg64::seed_from_u64(1),
+        );
+        assert_eq!(counts.pairs.iter().sum::<f64>(), 2.0);
+        let at = counts.at(&[0.5, 2.0], 0.5).unwrap();
+        assert_eq!(at.connected.iter().sum::<f64>(), 2.0);
+        let at = counts.at(&[0.5, 2.0], 2.0).unwrap();
+        assert_eq!(at.connected.iter().sum::<f64>(), 0.0);
+    }
+
+    #[test]
+    fn interpolation_weights() {
+        let t = [1.0, 2.0, 4.0];
+        assert_eq!(interpolation_weight(&t, 1.0), Some((0, 0.0)));
+        assert_eq!(interpolation_weight(&t, 3.0), Some((1, 0.5)));
+        assert_eq!(interpolation_weight(&t, 4.0), Some((2, 0.0)));
+        assert_eq!(interpolation_weight(&t, 0.5), None);
+        assert_eq!(interpolation_weight(&t, f64::NAN), None);
+    }
+
+    #[test]
+    fn nan_distance_falls_in_no_bin() {
+        let bins = RadialBins::log(1.0, 8.0, 3);
+        assert_eq!(bins.bin(f64::NAN), None);
+        assert_eq!(bins.bin(f64::INFINITY), None);
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::analysis::{for_each_frame, FrameAnalysis, PassOptions, RunResult};
 use crate::cell::Cell;
-use crate::correlation::{self, PairCounts, RadialBins};
+use crate::correlation::{self, PairCounts, RadialBins, ThresholdPairCounts};
 use crate::curves::GroupKey;
 use crate::error::Result;
 use crate::frame::Frame;
@@ -13,18 +13,20 @@ use crate::percolation::clusters_at;
 use rand::SeedableRng;
 use serde::Serialize;
 
-/// Options of the critical pass.
-#[derive(Clone, Debug)]
+/// Options of the critical observables. M comes from the sweep's own per-frame
+/// largest-cluster sizes; g(r) from pair counts that the sweep records at every grid
+/// threshold ([`crate::correlation::pair_counts_at_thresholds`]); both are read off at
+/// f_c by linear interpolation between the two grid thresholds around it.
+#[derive(Clone, Debug, PartialEq)]
 pub struct CriticalOptions {
-    /// Frames per run (the first ones; g(r) averages N^2 pairs per frame already).
-    pub frames_per_run: usize,
-    /// Exact all-pairs g(r) up to this N; sampled references above.
+    /// Every particle is a g(r) reference up to this N; `references` sampled above.
     pub exact_max_n: usize,
     /// Reference particles per frame for the sampled g(r).
     pub references: usize,
-    /// Radial bins.
+    /// Radial bins of g(r), log-spaced on [1, L/8] (L = sqrt(cell area)), the eta fit
+    /// window [2, L/8] inside them.
     pub bins: usize,
-    /// Frames per block for the error bars.
+    /// Frames per block for the error bars of M and g(r).
     pub block_frames: usize,
     /// Seed of the reference sampling (per frame: seed ^ timestep).
     pub seed: u64,
@@ -33,14 +35,27 @@ pub struct CriticalOptions {
 impl Default for CriticalOptions {
     fn default() -> Self {
         CriticalOptions {
-            frames_per_run: 200,
-            exact_max_n: 4096,
-            references: 512,
+            exact_max_n: 512,
+            references: 256,
             bins: 16,
             block_frames: 10,
             seed: 0x5eed,
         }
     }
+}
+
+/// The g(r) pair counts of one run at every threshold of the grid, in blocks of
+/// consecutive frames (what the critical observables of a group need from a run).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunPairCounts {
+    /// The radial bins (from the run's first frame: [1, L/8]).
+    pub bins: RadialBins,
+    /// Frames per block (the last block may hold fewer).
+    pub block_frames: usize,
+    /// Reference particles per frame (= N when every particle is one).
+    pub references: usize,
+    /// Block sums in frame order.
+    pub blocks: Vec<ThresholdPairCounts>,
 }
 
 /// Critical-point observables of one group.
@@ -162,14 +177,82 @@ impl FrameAnalysis for AtThreshold<'_> {
     }
 }
 
-/// Run the critical pass for one group (its runs' results give the run list).
+/// The critical observables of one group at `f_c` from its runs' sweep results alone
+/// (no second pass over the dumps): M = <largest> and <largest spanning> from the
+/// per-frame sizes at the grid thresholds around f_c, g(r) from the recorded pair
+/// counts. None when f_c lies outside the grid or no run recorded pair counts.
 pub fn group_critical(
+    key: &GroupKey,
+    runs: &[&RunResult],
+    thresholds: &[f64],
+    f_c: f64,
+    f_c_source: &str,
+    options: &CriticalOptions,
+) -> Option<GroupCritical> {
+    let (k, w) = correlation::interpolation_weight(thresholds, f_c)?;
+    let at = |v: &[u32]| {
+        let lo = v[k] as f64;
+        if w == 0.0 {
+            lo
+        } else {
+            (1.0 - w) * lo + w * v[k + 1] as f64
+        }
+    };
+    let mut largest = Vec::new();
+    let mut spanning = Vec::new();
+    let mut counts: Vec<PairCounts> = Vec::new();
+    let mut bins: Option<&RunPairCounts> = None;
+    for r in runs {
+        for f in &r.frames {
+            largest.push(at(&f.largest));
+            spanning.push(at(&f.largest_wrap));
+        }
+        if let Some(pc) = &r.pair_counts {
+            let first = *bins.get_or_insert(pc);
+            if first.bins.len() == pc.bins.len() {
+                counts.extend(pc.blocks.iter().filter_map(|b| b.at(thresholds, f_c)));
+            }
+        }
+    }
+    let pc = bins?;
+    let (g, g_err) = correlation::mean_and_error(&counts);
+    let (m, m_err) = mean_and_block_error(&largest, options.block_frames);
+    let n = largest.len();
+    Some(GroupCritical {
+        key: key.clone(),
+        f_c,
+        f_c_source: f_c_source.to_string(),
+        frames: n,
+        m,
+        m_err,
+        largest_spanning: spanning.iter().sum::<f64>() / n.max(1) as f64,
+        r: pc.bins.centres(),
+        r_edges: pc.bins.edges.clone(),
+        g,
+        g_err,
+        g_estimator: if pc.references >= key.n_particles {
+            "all pairs within L/8, interpolated between grid thresholds".into()
+        } else {
+            format!(
+                "{} sampled references, pairs within L/8, interpolated between grid thresholds",
+                pc.references
+            )
+        },
+    })
+}
+
+/// The reference estimator of the same observables: a second pass over the dumps at
+/// exactly f_c (clusters at f_c, M and <largest spanning> per frame, g(r) over all
+/// pairs up to N = `exact_max_n`, sampled references above) on the first
+/// `frames_per_run` frames of each run. Kept to validate [`group_critical`].
+pub fn group_critical_from_dumps(
     key: &GroupKey,
     runs: &[&RunResult],
     f_c: f64,
     f_c_source: &str,
     pass: &PassOptions,
     options: &CriticalOptions,
+    frames_per_run: usize,
 ) -> Result<GroupCritical> {
     let first = runs.first().expect("a group has at least one run");
     // Bins from the first frame's cell of the first run (the cell area is fixed by N, phi).
@@ -183,14 +266,14 @@ pub fn group_critical(
             ))
         }
     };
-    let bins = RadialBins::for_cell(&cell, options.bins);
+    let bins = RadialBins::up_to_eta_window(&cell, options.bins);
     let analysis = AtThreshold {
         f_c,
         options,
         bins: &bins,
     };
     let pass = PassOptions {
-        max_frames: Some(options.frames_per_run),
+        max_frames: Some(frames_per_run),
         ..pass.clone()
     };
     let mut largest = Vec::new();

@@ -24,12 +24,12 @@ pub struct FitReport {
     pub notes: Vec<String>,
 }
 
-/// Window of the g(r) power-law fit, in units of the largest bin edge R (half the
-/// shortest cell translation, L/2): r in [2 d0, R/4] = [2, L/8], above the contact
-/// scale and well below the periodic images. On the square lattice at L = 256 this
+/// Window of the g(r) power-law fit, in units of the largest bin edge R (L/8, see
+/// [`crate::correlation::RadialBins::up_to_eta_window`]): r in [2 d0, R] = [2, L/8],
+/// above the contact scale and well below the periodic images. On the square lattice at L = 256 this
 /// window gives eta = 0.2008(9) (exact 5/24 = 0.2083); windows reaching L/4 give
 /// 0.190-0.196 (docs/scaling.md).
-pub const ETA_WINDOW_FRACTION: f64 = 0.25;
+pub const ETA_WINDOW_FRACTION: f64 = 1.0;
 
 /// Partition groups into rate groups: same rate, phi and Kn, any N.
 pub fn rate_groups(groups: &[GroupCurves]) -> Vec<Vec<GroupCurves>> {

@@ -25,6 +25,7 @@ pub mod fits;
 pub mod frame;
 pub mod lattice;
 pub mod network;
+pub mod partial;
 pub mod percolation;
 pub mod pipeline;
 pub mod report;

@@ -47,8 +47,11 @@ pub struct AnalyzeOptions {
     pub figures: bool,
     /// Cache finished runs in `out/.cache` and reuse them (resuming a killed analysis).
     pub cache: bool,
-    /// The second pass at f_c (M, g(r), snapshot); None skips it.
+    /// The critical observables (M, g(r) at f_c, snapshot); None skips them.
     pub critical: Option<crate::critical::CriticalOptions>,
+    /// Analyse the one run of the inputs into this partial result file and write
+    /// nothing else ([`crate::partial`]).
+    pub partial: Option<PathBuf>,
 }
 
 impl Default for AnalyzeOptions {
@@ -70,6 +73,7 @@ impl Default for AnalyzeOptions {
             fit: Some(crate::scaling::exponents::FitOptions::default()),
             rate_law: crate::scaling::power_law::RateLawOptions::default(),
             critical: Some(crate::critical::CriticalOptions::default()),
+            partial: None,
         }
     }
 }
@@ -160,7 +164,10 @@ pub fn default_block_frames(run: &RunResult) -> usize {
 /// (and `per_frame.csv` on request) into `options.out`.
 pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<AnalyzeOutcome> {
     let start = Instant::now();
-    let runs = dump::discover(&options.inputs)?;
+    if options.partial.is_some() {
+        return write_partial(options, progress);
+    }
+    let inputs = Inputs::discover(&options.inputs)?;
     std::fs::create_dir_all(&options.out).map_err(|e| Error::io(&options.out, e))?;
     probe_writable(&options.out)?;
     let pass = PassOptions {
@@ -168,16 +175,19 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         pair_columns: options.pair_columns.clone(),
         max_frames: options.max_frames,
         batch: 4 * rayon::current_num_threads().max(1),
+        pair_counts: options.critical.clone(),
     };
 
-    let (thresholds, source) = match &options.thresholds {
-        Some(t) if !t.is_empty() => (t.clone(), "given"),
-        Some(_) => return Err(Error::Invalid("--thresholds is empty".into())),
-        None => {
+    let (thresholds, source) = match (&options.thresholds, inputs.partials.first()) {
+        (Some(t), _) if t.is_empty() => return Err(Error::Invalid("--thresholds is empty".into())),
+        (Some(t), _) => (t.clone(), "given"),
+        (None, Some(p)) => (p.thresholds(), "partial results"),
+        (None, None) => {
             progress.stage("choosing thresholds from pilot frames", None);
-            (pilot_grid(&runs, options, &pass)?, "auto")
+            (pilot_grid(&inputs.runs, options, &pass)?, "auto")
         }
     };
+    let runs = inputs.check_partials(&partial_options(options, &thresholds))?;
 
     progress.stage("sweeping thresholds", None);
     let advance = |n: u64| progress.advance(n);
@@ -205,6 +215,15 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
             Ok(result)
         })
         .collect::<Result<Vec<_>>>()?;
+    // Partial results stand in for their runs; one order for every source of runs.
+    let first_frames: Vec<(PathBuf, crate::frame::Frame)> = inputs
+        .partials
+        .iter()
+        .filter_map(|p| Some((p.result.run.dir.clone(), p.first_frame.clone()?)))
+        .collect();
+    let mut results = results;
+    results.extend(inputs.partials.into_iter().map(|p| p.result));
+    results.sort_by(|a, b| a.run.dir.cmp(&b.run.dir));
 
     let mut warnings = Vec::new();
     for r in &results {
@@ -240,36 +259,28 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         None => crate::fits::FitReport::default(),
     };
 
-    // Second pass at f_c: M, g(r), and the Fig. 1 snapshot.
+    // The critical observables at f_c (M, g(r)) from the sweep's records, and the
+    // Fig. 1 snapshot.
     let mut critical_results = Vec::new();
     let mut snapshot = None;
     if let Some(copts) = &options.critical {
-        progress.stage("second pass at f_c (M, g(r))", None);
+        progress.stage("critical observables at f_c (M, g(r))", None);
         critical_results = groups
-            .par_iter()
-            .map(|g| {
+            .iter()
+            .filter_map(|g| {
                 let members: Vec<&RunResult> = results
                     .iter()
                     .filter(|r| r.key.same_group(&g.key))
                     .collect();
-                let chosen = match fit_report.f_c_of(&g.key).filter(|f| f.is_finite()) {
-                    Some(f_c) => Some((f_c, "fit")),
+                let (f_c, source) = match fit_report.f_c_of(&g.key).filter(|f| f.is_finite()) {
+                    Some(f_c) => (f_c, "fit"),
                     None => critical::median_first_spanning(&members)
-                        .map(|f| (f, "median first spanning force (P_s = 1/2)")),
+                        .map(|f| (f, "median first spanning force (P_s = 1/2)"))?,
                 };
-                match chosen {
-                    Some((f_c, source)) => {
-                        critical::group_critical(&g.key, &members, f_c, source, &pass, copts)
-                            .map(Some)
-                    }
-                    None => Ok(None),
-                }
+                critical::group_critical(&g.key, &members, &thresholds, f_c, source, copts)
             })
-            .collect::<Result<Vec<_>>>()?
-            .into_iter()
-            .flatten()
             .collect();
-        snapshot = snapshot_of(&results, &critical_results, &pass)?;
+        snapshot = snapshot_of(&results, &critical_results, &pass, &first_frames)?;
     }
     if options.fit.is_some() {
         fit_report.add_eta_from_gr(&critical_results);
@@ -440,6 +451,7 @@ fn snapshot_of(
     results: &[RunResult],
     critical: &[GroupCritical],
     pass: &PassOptions,
+    first_frames: &[(PathBuf, crate::frame::Frame)],
 ) -> Result<Option<Snapshot>> {
     let pick = critical.iter().min_by(|a, b| {
         let ka = (
@@ -456,9 +468,17 @@ fn snapshot_of(
     let Some(run) = results.iter().find(|r| r.key.same_group(&c.key)) else {
         return Ok(None);
     };
-    let mut frames = run.run.frames(pass.pair_columns.as_ref())?;
-    let Some(frame) = frames.next().transpose()? else {
-        return Ok(None);
+    let frame = match first_frames.iter().find(|(dir, _)| *dir == run.run.dir) {
+        Some((_, frame)) => frame.clone(),
+        None if first_frames.is_empty() || run.run.atoms.is_file() => {
+            let mut frames = run.run.frames(pass.pair_columns.as_ref())?;
+            let Some(frame) = frames.next().transpose()? else {
+                return Ok(None);
+            };
+            frame
+        }
+        // A partial without its first frame (N > SNAPSHOT_MAX_N) and no dumps.
+        None => return Ok(None),
     };
     Ok(Some(Snapshot::of(
         &frame,
@@ -495,6 +515,7 @@ fn cache_entry(
     format!("{:?}", options.pair_columns).hash(&mut h);
     options.max_frames.hash(&mut h);
     options.rigidity.hash(&mut h);
+    format!("{:?}", options.critical).hash(&mut h);
     Ok(dir.join(format!("run-{:016x}.json", h.finish())))
 }
 
@@ -605,4 +626,211 @@ pub fn per_frame_csv(results: &[RunResult], thresholds: &[f64]) -> String {
         }
     }
     out
+}
+
+/// The inputs of an analysis: run directories to sweep and partial results to merge.
+struct Inputs {
+    runs: Vec<Run>,
+    partials: Vec<crate::partial::Partial>,
+}
+
+impl Inputs {
+    /// Run directories and `*.partial.h5` files under `paths` (files or trees; a
+    /// partial inside a run directory is found too).
+    fn discover(paths: &[PathBuf]) -> Result<Inputs> {
+        let mut partial_paths = Vec::new();
+        let mut dirs = Vec::new();
+        for p in paths {
+            if p.is_file() && crate::partial::is_partial_name(p) {
+                partial_paths.push(p.clone());
+            } else {
+                if p.is_dir() {
+                    find_partials(p, &mut partial_paths)?;
+                }
+                dirs.push(p.clone());
+            }
+        }
+        let runs = if dirs.is_empty() {
+            Vec::new()
+        } else {
+            dump::discover_any(&dirs)?
+        };
+        partial_paths.sort();
+        partial_paths.dedup();
+        if runs.is_empty() && partial_paths.is_empty() {
+            let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+            return Err(Error::Invalid(format!(
+                "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) and no partial results (*{}) under {}",
+                crate::partial::SUFFIX,
+                names.join(", ")
+            )));
+        }
+        let partials = partial_paths
+            .iter()
+            .map(|p| crate::partial::read(p))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Inputs { runs, partials })
+    }
+
+    /// Refuse partials that do not fit together or with this analysis (options, grid,
+    /// a run twice), naming both files; drop the run directories that a partial
+    /// inside them stands for. Returns the runs left to sweep.
+    fn check_partials(&self, wanted: &crate::partial::PartialOptions) -> Result<Vec<Run>> {
+        for (i, p) in self.partials.iter().enumerate() {
+            if let Some(q) = self.partials[..i].iter().find(|q| q.options != p.options) {
+                return Err(Error::Invalid(format!(
+                    "partial results {} and {} were made with different options or thresholds ({} vs {}): remake one of them",
+                    q.path.display(),
+                    p.path.display(),
+                    serde_json::to_string(&q.options).unwrap_or_default(),
+                    serde_json::to_string(&p.options).unwrap_or_default()
+                )));
+            }
+            if let Some(q) = self.partials[..i]
+                .iter()
+                .find(|q| q.identity.same_content(&p.identity))
+            {
+                return Err(Error::Invalid(format!(
+                    "partial results {} and {} are of the same run (the same dumps): give each run once",
+                    q.path.display(),
+                    p.path.display()
+                )));
+            }
+            if p.options != *wanted {
+                return Err(Error::Invalid(format!(
+                    "partial result {} was made with other options or thresholds than this analysis ({} vs {}): remake it, or analyse with its options",
+                    p.path.display(),
+                    serde_json::to_string(&p.options).unwrap_or_default(),
+                    serde_json::to_string(wanted).unwrap_or_default()
+                )));
+            }
+        }
+        let mut runs = Vec::new();
+        for run in &self.runs {
+            let inside = self.partials.iter().find(|p| p.path.starts_with(&run.dir));
+            let identity = if self.partials.is_empty() {
+                None
+            } else {
+                Some(crate::partial::RunIdentity::of(run)?)
+            };
+            let twin = identity
+                .as_ref()
+                .and_then(|id| self.partials.iter().find(|p| p.identity.same_content(id)));
+            match (inside, twin) {
+                (Some(p), Some(t)) if p.path == t.path => continue,
+                (_, Some(t)) => {
+                    return Err(Error::Invalid(format!(
+                        "run {} and partial result {} are the same run (the same dumps): give each run once",
+                        run.dir.display(),
+                        t.path.display()
+                    )))
+                }
+                (Some(p), None) => {
+                    return Err(Error::Invalid(format!(
+                        "partial result {} lies in run {} but was made from other dumps: remake it or remove it",
+                        p.path.display(),
+                        run.dir.display()
+                    )))
+                }
+                (None, None) => runs.push(run.clone()),
+            }
+        }
+        Ok(runs)
+    }
+}
+
+fn find_partials(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            find_partials(&p, out)?;
+        } else if crate::partial::is_partial_name(&p) {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+/// What a partial's content depends on, for these options and this grid.
+fn partial_options(options: &AnalyzeOptions, thresholds: &[f64]) -> crate::partial::PartialOptions {
+    crate::partial::PartialOptions {
+        thresholds: thresholds.iter().map(|t| t.to_bits()).collect(),
+        threshold_unit: "force".into(),
+        pair_columns: options.pair_columns.as_ref().map(|c| format!("{c:?}")),
+        max_frames: options.max_frames,
+        rigidity: options.rigidity,
+        critical: options.critical.as_ref().map(|c| format!("{c:?}")),
+    }
+}
+
+/// `--partial FILE`: sweep the one run of the inputs and write its partial result.
+fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<AnalyzeOutcome> {
+    let dest = options.partial.as_ref().expect("called with --partial");
+    let runs = dump::discover(&options.inputs)?;
+    let [run] = &runs[..] else {
+        return Err(Error::Invalid(format!(
+            "--partial analyses exactly one run directory; {} found under the inputs",
+            runs.len()
+        )));
+    };
+    let thresholds = match &options.thresholds {
+        Some(t) if !t.is_empty() => t.clone(),
+        _ => {
+            return Err(Error::Invalid(
+                "--partial needs --thresholds: every partial of a group must share one grid (docs/partials.md says how to pick it)"
+                    .into(),
+            ))
+        }
+    };
+    if !crate::partial::is_partial_name(dest) {
+        return Err(Error::Invalid(format!(
+            "--partial {}: the file name must end in {}, so that analyses find it",
+            dest.display(),
+            crate::partial::SUFFIX
+        )));
+    }
+    if let Some(dir) = dest.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    let pass = PassOptions {
+        rigidity: options.rigidity,
+        pair_columns: options.pair_columns.clone(),
+        max_frames: options.max_frames,
+        batch: 4 * rayon::current_num_threads().max(1),
+        pair_counts: options.critical.clone(),
+    };
+    progress.stage("sweeping thresholds", None);
+    let identity = crate::partial::RunIdentity::of(run)?;
+    let result = analysis::analyse_run(run, &thresholds, &pass, &|n| progress.advance(n))?;
+    let first_frame = if result.n_particles <= crate::partial::SNAPSHOT_MAX_N {
+        run.frames(options.pair_columns.as_ref())?
+            .next()
+            .transpose()?
+    } else {
+        None
+    };
+    // The dumps must not have changed while they were read.
+    if !crate::partial::RunIdentity::of(run)?.same_content(&identity) {
+        return Err(Error::input(
+            &run.dir,
+            "the dumps changed while they were analysed (is the run still being written?)",
+        ));
+    }
+    let written = crate::partial::write(
+        dest,
+        &result,
+        &partial_options(options, &thresholds),
+        &identity,
+        first_frame.as_ref(),
+    )?;
+    Ok(AnalyzeOutcome {
+        groups: Vec::new(),
+        runs: vec![result],
+        written: vec![written],
+        warnings: Vec::new(),
+        critical: Vec::new(),
+        fits: crate::fits::FitReport::default(),
+    })
 }

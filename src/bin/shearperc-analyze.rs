@@ -19,7 +19,8 @@ use std::path::PathBuf;
     about = "Force-network percolation of LAMMPS granular-shear dumps: curves, critical points, exponents"
 )]
 struct Args {
-    /// Run directories (each with atoms.dump[.gz] and pairs.dump[.gz]) or trees of them.
+    /// Run directories (each with atoms.dump[.gz] and pairs.dump[.gz]), partial results
+    /// (*.partial.h5), or trees of them.
     #[arg(required = true)]
     runs: Vec<PathBuf>,
     /// Output directory.
@@ -67,12 +68,12 @@ struct Args {
     /// Fit rc too instead of fixing it.
     #[arg(long)]
     fit_rc: bool,
-    /// Skip the second pass at f_c (M, g(r), the Fig. 1 snapshot).
+    /// Skip the critical observables (M, g(r) at f_c, the Fig. 1 snapshot).
     #[arg(long)]
     no_critical: bool,
-    /// Frames per run in the second pass at f_c.
-    #[arg(long, default_value_t = 200)]
-    critical_frames: usize,
+    /// g(r) reference particles per frame (every particle is one up to N = 512).
+    #[arg(long, default_value_t = 256)]
+    gr_references: usize,
     /// Radial bins of g(r).
     #[arg(long, default_value_t = 16)]
     gr_bins: usize,
@@ -80,6 +81,11 @@ struct Args {
     /// analysis resume with the runs it had finished).
     #[arg(long)]
     no_cache: bool,
+    /// Analyse the one run directory given into this partial result (HDF5, name
+    /// ending in .partial.h5) and write nothing else; partials are inputs like run
+    /// directories, and merging them gives the outputs of one analysis of all the dumps.
+    #[arg(long, value_name = "FILE")]
+    partial: Option<PathBuf>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -142,10 +148,11 @@ fn main() -> anyhow::Result<()> {
             ..RateLawOptions::default()
         },
         critical: (!args.no_critical).then(|| CriticalOptions {
-            frames_per_run: args.critical_frames,
+            references: args.gr_references,
             bins: args.gr_bins,
             ..CriticalOptions::default()
         }),
+        partial: args.partial.clone(),
     };
     let show = !args.quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let bar = ProgressBar::with_draw_target(

@@ -111,6 +111,20 @@ impl Run {
 /// sorted by path. A directory holding an atoms dump without a pairs dump (or the
 /// reverse) is an error, not silently skipped.
 pub fn discover(paths: &[PathBuf]) -> Result<Vec<Run>> {
+    let runs = discover_any(paths)?;
+    if runs.is_empty() {
+        let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        return Err(Error::Invalid(format!(
+            "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) under {}",
+            names.join(", ")
+        )));
+    }
+    Ok(runs)
+}
+
+/// [`discover`], where finding no run is not an error (the inputs may hold only
+/// partial results).
+pub fn discover_any(paths: &[PathBuf]) -> Result<Vec<Run>> {
     let mut dirs = Vec::new();
     for p in paths {
         if !p.exists() {
@@ -126,13 +140,6 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<Run>> {
     }
     dirs.sort();
     dirs.dedup();
-    if dirs.is_empty() {
-        let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
-        return Err(Error::Invalid(format!(
-            "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) under {}",
-            names.join(", ")
-        )));
-    }
     dirs.iter().map(|d| Run::open(d)).collect()
 }
 
