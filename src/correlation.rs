@@ -563,7 +563,7 @@ mod tests {
                 usize::MAX,
                 &mut rng,
             );
-            for (k, &t) in thresholds.iter().enumerate() {
+            for &t in &thresholds {
                 let exact = exact(&lat.cell, &lat.positions, &clusters_at(&net, t), &bins);
                 let doubled: Vec<f64> = exact.pairs.iter().map(|p| 2.0 * p).collect();
                 assert_eq!(all.pairs, doubled);

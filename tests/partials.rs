@@ -1,0 +1,263 @@
+//! Per-run partial results: analysing runs one at a time and merging the partials
+//! gives the same files as one analysis of all the dumps; partials that do not belong
+//! together are refused naming both files.
+
+mod common;
+
+use shearperc::analysis::parse_thresholds;
+use shearperc::pipeline::{analyze, AnalyzeOptions, Quiet};
+use std::path::{Path, PathBuf};
+
+const GRID: &str = "lin:0.005:0.03:64";
+
+fn options(inputs: Vec<PathBuf>, out: &Path, grid: &str) -> AnalyzeOptions {
+    AnalyzeOptions {
+        inputs,
+        out: out.to_path_buf(),
+        thresholds: Some(parse_thresholds(grid).unwrap()),
+        cache: false,
+        ..AnalyzeOptions::default()
+    }
+}
+
+fn partial_of(run: &Path, dest: &Path, grid: &str) {
+    let o = AnalyzeOptions {
+        partial: Some(dest.to_path_buf()),
+        figures: false,
+        ..options(vec![run.to_path_buf()], Path::new("unused"), grid)
+    };
+    analyze(&o, &Quiet).unwrap();
+    assert!(dest.is_file());
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn data_small_runs() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data_small");
+    let mut runs: Vec<PathBuf> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("run.json").is_file())
+        .collect();
+    runs.sort();
+    runs
+}
+
+/// Real LAMMPS runs (data_small): curves.csv, the figures and the per-run summaries
+/// are byte-identical whether the dumps are analysed together or as merged partials.
+#[test]
+fn merged_partials_of_real_runs_equal_one_analysis() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = data_small_runs();
+    assert_eq!(runs.len(), 3);
+    for r in &runs {
+        let name = r.file_name().unwrap().to_string_lossy().into_owned();
+        partial_of(
+            r,
+            &dir.path().join(format!("parts/{name}.partial.h5")),
+            GRID,
+        );
+    }
+    let single = dir.path().join("single");
+    analyze(&options(runs.clone(), &single, GRID), &Quiet).unwrap();
+    let merged = dir.path().join("merged");
+    // No --thresholds: the grid comes from the partials.
+    let o = AnalyzeOptions {
+        thresholds: None,
+        ..options(vec![dir.path().join("parts")], &merged, GRID)
+    };
+    analyze(&o, &Quiet).unwrap();
+    for f in [
+        "curves.csv",
+        "figures/fig1_snapshots.png",
+        "figures/fig1_snapshots.svg",
+        "figures/fig2_fss.png",
+        "figures/fig2_fss.svg",
+    ] {
+        assert!(
+            read(&single.join(f)) == read(&merged.join(f)),
+            "{f} differs between one analysis and merged partials"
+        );
+    }
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_slice(&read(&d.join("summary.json"))).unwrap()
+    };
+    let (a, b) = (summary(&single), summary(&merged));
+    for key in [
+        "runs",
+        "groups",
+        "critical",
+        "thresholds",
+        "frames",
+        "contacts",
+    ] {
+        assert_eq!(a[key], b[key], "summary.json {key}");
+    }
+    assert_eq!(a["runs"].as_array().unwrap().len(), 3);
+    assert_eq!(b["threshold_source"], "partial results");
+}
+
+/// Lattice runs of three sizes, so the fits run: exponents.csv is identical too, and
+/// run directories mix freely with partials.
+#[test]
+fn merged_partials_give_identical_exponents() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs_root = dir.path().join("runs");
+    common::write_lattice_ensemble(&runs_root, &[(8, 1), (12, 2), (16, 3)], 2, 40, 1e-4);
+    let grid = "lin:0.3:0.7:41";
+    let single = dir.path().join("single");
+    analyze(
+        &AnalyzeOptions {
+            figures: false,
+            ..options(vec![runs_root.clone()], &single, grid)
+        },
+        &Quiet,
+    )
+    .unwrap();
+    // Partials for the L = 8 and 12 runs; the L = 16 runs stay dumps.
+    let mut inputs = Vec::new();
+    for l in [8, 12, 16] {
+        for rep in 0..2 {
+            let run = runs_root.join(format!("L{l}/r{rep}"));
+            if l == 16 {
+                inputs.push(run);
+            } else {
+                let p = dir.path().join(format!("parts/L{l}_r{rep}.partial.h5"));
+                partial_of(&run, &p, grid);
+                inputs.push(p);
+            }
+        }
+    }
+    let merged = dir.path().join("merged");
+    analyze(
+        &AnalyzeOptions {
+            figures: false,
+            ..options(inputs, &merged, grid)
+        },
+        &Quiet,
+    )
+    .unwrap();
+    let exponents = read(&single.join("exponents.csv"));
+    assert!(exponents.len() > 100, "exponents.csv was written");
+    assert_eq!(exponents, read(&merged.join("exponents.csv")));
+    assert_eq!(
+        read(&single.join("curves.csv")),
+        read(&merged.join("curves.csv"))
+    );
+}
+
+fn error_of(o: &AnalyzeOptions) -> String {
+    analyze(o, &Quiet).expect_err("refused").to_string()
+}
+
+#[test]
+fn partials_that_do_not_belong_together_are_refused_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = data_small_runs();
+    let a = dir.path().join("a.partial.h5");
+    let b = dir.path().join("b.partial.h5");
+    partial_of(&runs[0], &a, GRID);
+    partial_of(&runs[1], &b, "lin:0.005:0.03:32");
+    let out = dir.path().join("out");
+    let e = error_of(&AnalyzeOptions {
+        thresholds: None,
+        ..options(vec![a.clone(), b.clone()], &out, GRID)
+    });
+    assert!(
+        e.contains("a.partial.h5") && e.contains("b.partial.h5"),
+        "{e}"
+    );
+    assert!(e.contains("different options or thresholds"), "{e}");
+
+    // The same run twice: as two partials, and as a partial beside its dumps.
+    let a2 = dir.path().join("again/a.partial.h5");
+    partial_of(&runs[0], &a2, GRID);
+    let e = error_of(&AnalyzeOptions {
+        thresholds: None,
+        ..options(vec![a.clone(), a2], &out, GRID)
+    });
+    assert!(e.contains("same run"), "{e}");
+    let e = error_of(&options(vec![a.clone(), runs[0].clone()], &out, GRID));
+    assert!(e.contains("same run") && e.contains("a.partial.h5"), "{e}");
+
+    // A grid other than the partials'.
+    let e = error_of(&options(vec![a.clone()], &out, "lin:0.005:0.03:10"));
+    assert!(
+        e.contains("a.partial.h5") && e.contains("other options"),
+        "{e}"
+    );
+
+    // --partial needs a grid, one run, and a name analyses will find.
+    let e = error_of(&AnalyzeOptions {
+        partial: Some(dir.path().join("c.partial.h5")),
+        thresholds: None,
+        ..options(vec![runs[0].clone()], &out, GRID)
+    });
+    assert!(e.contains("--thresholds"), "{e}");
+    let e = error_of(&AnalyzeOptions {
+        partial: Some(dir.path().join("c.partial.h5")),
+        ..options(runs.clone(), &out, GRID)
+    });
+    assert!(e.contains("exactly one run"), "{e}");
+    let e = error_of(&AnalyzeOptions {
+        partial: Some(dir.path().join("c.h5")),
+        ..options(vec![runs[0].clone()], &out, GRID)
+    });
+    assert!(e.contains(".partial.h5"), "{e}");
+}
+
+/// A partial whose writer died is never taken for a finished one: the temporary file
+/// is not found as an input, and a file without the closing mark is refused.
+#[test]
+fn unfinished_partials_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = data_small_runs();
+    let good = dir.path().join("good.partial.h5");
+    partial_of(&runs[0], &good, GRID);
+    // What a killed writer leaves: the staged name, ignored by discovery.
+    std::fs::copy(&good, dir.path().join(".x.partial.h5.partial-999")).unwrap();
+    // A file under a partial's name that never got its closing mark.
+    let cut = dir.path().join("cut/cut.partial.h5");
+    std::fs::create_dir_all(cut.parent().unwrap()).unwrap();
+    {
+        let f = hdf5::File::create(&cut).unwrap();
+        let s: hdf5::types::VarLenUnicode = shearperc::partial::SCHEMA.parse().unwrap();
+        f.new_attr::<hdf5::types::VarLenUnicode>()
+            .create("schema")
+            .unwrap()
+            .write_scalar(&s)
+            .unwrap();
+        f.new_attr::<u32>()
+            .create("schema_version")
+            .unwrap()
+            .write_scalar(&shearperc::partial::SCHEMA_VERSION)
+            .unwrap();
+    }
+    let e = shearperc::partial::read(&cut)
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        e.contains("unfinished") && e.contains("cut.partial.h5"),
+        "{e}"
+    );
+    let out = dir.path().join("out");
+    let e = error_of(&AnalyzeOptions {
+        thresholds: None,
+        ..options(vec![dir.path().to_path_buf()], &out, GRID)
+    });
+    assert!(e.contains("unfinished"), "{e}");
+    // Without the cut file the directory merges (the staged leftover is not an input).
+    std::fs::remove_file(&cut).unwrap();
+    let outcome = analyze(
+        &AnalyzeOptions {
+            thresholds: None,
+            figures: false,
+            ..options(vec![dir.path().to_path_buf()], &out, GRID)
+        },
+        &Quiet,
+    )
+    .unwrap();
+    assert_eq!(outcome.runs.len(), 1);
+}
