@@ -36,7 +36,7 @@ impl Default for CriticalOptions {
     fn default() -> Self {
         CriticalOptions {
             exact_max_n: 512,
-            references: 256,
+            references: 128,
             bins: 16,
             block_frames: 10,
             seed: 0x5eed,

@@ -72,7 +72,7 @@ struct Args {
     #[arg(long)]
     no_critical: bool,
     /// g(r) reference particles per frame (every particle is one up to N = 512).
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = 128)]
     gr_references: usize,
     /// Radial bins of g(r).
     #[arg(long, default_value_t = 16)]
