@@ -72,6 +72,8 @@ pub struct PassOptions {
     /// Also record the g(r) pair counts at every threshold (for the critical
     /// observables); None skips them.
     pub pair_counts: Option<crate::critical::CriticalOptions>,
+    /// Unit of the thresholds (and of the forces every per-frame analysis sees).
+    pub threshold_unit: crate::frame::ThresholdUnit,
 }
 
 /// Summary of one frame's network, computed by [`analyse_run`]'s callback.
@@ -136,6 +138,8 @@ pub struct Sweep<'a> {
         &'a crate::critical::CriticalOptions,
         &'a crate::correlation::RadialBins,
     )>,
+    /// Unit of the thresholds.
+    pub unit: crate::frame::ThresholdUnit,
 }
 
 /// Per-frame output of [`Sweep`].
@@ -161,13 +165,9 @@ pub struct SweepOutput {
 impl FrameAnalysis for Sweep<'_> {
     type Output = SweepOutput;
     fn analyse(&self, frame: &crate::frame::Frame) -> Result<SweepOutput> {
-        let net = frame.network();
+        // mean_force stays absolute (Kn d0) in either unit.
+        let (net, mean_force) = frame.network_in(self.unit);
         let bonds = net.bonds.len() as u32;
-        let mean_force = if bonds > 0 {
-            net.bonds.iter().map(|b| b.force).sum::<f64>() / bonds as f64
-        } else {
-            0.0
-        };
         let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
         Ok(SweepOutput {
             observables: percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram),
@@ -249,6 +249,7 @@ pub fn analyse_run(
         thresholds,
         rigidity: options.rigidity,
         pair_counts: options.pair_counts.as_ref().zip(bins.as_ref()),
+        unit: options.threshold_unit,
     };
     let mut result = RunData {
         size_histogram: vec![[0.0; SIZE_BINS]; thresholds.len()],

@@ -111,9 +111,14 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Build from a frame at `thresholds`.
-    pub fn of(frame: &Frame, key: GroupKey, thresholds: [f64; 3]) -> Snapshot {
-        let net = frame.network();
+    /// Build from a frame at `thresholds` (in `unit`; the bonds keep that unit).
+    pub fn of(
+        frame: &Frame,
+        key: GroupKey,
+        thresholds: [f64; 3],
+        unit: crate::frame::ThresholdUnit,
+    ) -> Snapshot {
+        let (net, _) = frame.network_in(unit);
         let mut roots: [Vec<u32>; 3] = Default::default();
         let mut largest_root = [0u32; 3];
         for (k, &t) in thresholds.iter().enumerate() {
@@ -142,12 +147,13 @@ struct AtThreshold<'a> {
     f_c: f64,
     options: &'a CriticalOptions,
     bins: &'a RadialBins,
+    unit: crate::frame::ThresholdUnit,
 }
 
 impl FrameAnalysis for AtThreshold<'_> {
     type Output = (u32, u32, PairCounts);
     fn analyse(&self, frame: &Frame) -> Result<Self::Output> {
-        let net = frame.network();
+        let (net, _) = frame.network_in(self.unit);
         let labels = clusters_at(&net, self.f_c);
         let mut largest = 0;
         let mut largest_spanning = 0;
@@ -271,6 +277,7 @@ pub fn group_critical_from_dumps(
         f_c,
         options,
         bins: &bins,
+        unit: pass.threshold_unit,
     };
     let pass = PassOptions {
         max_frames: Some(frames_per_run),

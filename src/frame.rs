@@ -4,6 +4,42 @@
 use crate::cell::Cell;
 use crate::network::ForceNetwork;
 
+/// The unit of force thresholds (SPEC §4, §7).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ThresholdUnit {
+    /// Absolute f_t in Kn d0, the paper's.
+    #[default]
+    #[serde(rename = "force")]
+    Force,
+    /// f_t in units of each frame's mean contact force (over contacts with f > 0), as
+    /// Ostojic et al. and Pathak et al.
+    #[serde(rename = "mean-force")]
+    MeanForce,
+}
+
+impl ThresholdUnit {
+    /// The name used on the command line and in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ThresholdUnit::Force => "force",
+            ThresholdUnit::MeanForce => "mean-force",
+        }
+    }
+}
+
+impl std::str::FromStr for ThresholdUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<ThresholdUnit, String> {
+        match s {
+            "force" => Ok(ThresholdUnit::Force),
+            "mean-force" => Ok(ThresholdUnit::MeanForce),
+            other => Err(format!(
+                "--threshold-unit {other:?}: expected force (absolute f_t, Kn d0) or mean-force (f_t / the frame's mean contact force)"
+            )),
+        }
+    }
+}
+
 /// A contact between nodes `i` and `j` with normal force `force` (on `i`, repulsive
 /// > 0, damping included, in Kn * d0 units).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +82,25 @@ impl Frame {
             &self.positions,
             self.contacts.iter().map(|c| (c.i, c.j, c.force)),
         )
+    }
+
+    /// The force network with forces in `unit`: absolute (Kn d0), or divided by this
+    /// frame's mean force over its contacts with f > 0 (SPEC §4), and that mean (0 when
+    /// no contact pushes).
+    pub fn network_in(&self, unit: ThresholdUnit) -> (ForceNetwork, f64) {
+        let mut net = self.network();
+        let mean = if net.bonds.is_empty() {
+            0.0
+        } else {
+            net.bonds.iter().map(|b| b.force).sum::<f64>() / net.bonds.len() as f64
+        };
+        if unit == ThresholdUnit::MeanForce && mean > 0.0 {
+            // Dividing by a positive constant keeps the strongest-first order.
+            for b in &mut net.bonds {
+                b.force /= mean;
+            }
+        }
+        (net, mean)
     }
 
     /// Packing fraction sum(pi R^2) / area, when radii are known.

@@ -52,6 +52,9 @@ pub struct AnalyzeOptions {
     /// Analyse the one run of the inputs into this partial result file and write
     /// nothing else ([`crate::partial`]).
     pub partial: Option<PathBuf>,
+    /// Unit of the thresholds: absolute force (the paper's) or each frame's mean
+    /// contact force. Partials of the other unit among the inputs are skipped.
+    pub threshold_unit: crate::frame::ThresholdUnit,
 }
 
 impl Default for AnalyzeOptions {
@@ -74,6 +77,7 @@ impl Default for AnalyzeOptions {
             rate_law: crate::scaling::power_law::RateLawOptions::default(),
             critical: Some(crate::critical::CriticalOptions::default()),
             partial: None,
+            threshold_unit: crate::frame::ThresholdUnit::Force,
         }
     }
 }
@@ -117,6 +121,7 @@ struct Summary<'a> {
     shearperc_version: &'a str,
     command: &'a str,
     threshold_source: &'a str,
+    threshold_unit: &'a str,
     thresholds: &'a [f64],
     groups: Vec<GroupSummary>,
     runs: Vec<RunSummary>,
@@ -167,7 +172,14 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     if options.partial.is_some() {
         return write_partial(options, progress);
     }
-    let inputs = Inputs::discover(&options.inputs)?;
+    let mut inputs = Inputs::discover(&options.inputs)?;
+    let skipped_other_unit = inputs.keep_unit(options.threshold_unit);
+    if inputs.runs.is_empty() && inputs.partials.is_empty() {
+        return Err(Error::Invalid(format!(
+            "the inputs hold only partial results in another threshold unit than --threshold-unit {} ({skipped_other_unit} set aside)",
+            options.threshold_unit.as_str()
+        )));
+    }
     std::fs::create_dir_all(&options.out).map_err(|e| Error::io(&options.out, e))?;
     probe_writable(&options.out)?;
     let pass = PassOptions {
@@ -176,6 +188,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         max_frames: options.max_frames,
         batch: 4 * rayon::current_num_threads().max(1),
         pair_counts: options.critical.clone(),
+        threshold_unit: options.threshold_unit,
     };
 
     let (thresholds, source) = match (&options.thresholds, inputs.partials.first()) {
@@ -226,6 +239,12 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     results.sort_by(|a, b| a.run.dir.cmp(&b.run.dir));
 
     let mut warnings = Vec::new();
+    if skipped_other_unit > 0 {
+        warnings.push(format!(
+            "{skipped_other_unit} partial result(s) in another threshold unit than {} set aside",
+            options.threshold_unit.as_str()
+        ));
+    }
     for r in &results {
         for t in &r.truncations {
             warnings.push(format!(
@@ -355,6 +374,10 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         &[
             ("command", options.command.clone()),
             ("threshold_source", source.to_string()),
+            (
+                "threshold_unit",
+                options.threshold_unit.as_str().to_string(),
+            ),
             ("thresholds", thresholds_attr),
         ],
         |file| {
@@ -384,6 +407,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         shearperc_version: env!("CARGO_PKG_VERSION"),
         command: &options.command,
         threshold_source: source,
+        threshold_unit: options.threshold_unit.as_str(),
         thresholds: &thresholds,
         groups: groups
             .iter()
@@ -484,6 +508,7 @@ fn snapshot_of(
         &frame,
         c.key.clone(),
         [0.9 * c.f_c, c.f_c, 1.1 * c.f_c],
+        pass.threshold_unit,
     )))
 }
 
@@ -516,6 +541,7 @@ fn cache_entry(
     options.max_frames.hash(&mut h);
     options.rigidity.hash(&mut h);
     format!("{:?}", options.critical).hash(&mut h);
+    options.threshold_unit.as_str().hash(&mut h);
     Ok(dir.join(format!("run-{:016x}.json", h.finish())))
 }
 
@@ -536,11 +562,12 @@ fn pilot_grid(runs: &[Run], options: &AnalyzeOptions, pass: &PassOptions) -> Res
     /// of rigid clusters.
     struct FirstSpanning {
         rigidity: bool,
+        unit: crate::frame::ThresholdUnit,
     }
     impl analysis::FrameAnalysis for FirstSpanning {
         type Output = (Option<f64>, Option<f64>);
         fn analyse(&self, frame: &crate::frame::Frame) -> Result<Self::Output> {
-            let net = frame.network();
+            let (net, _) = frame.network_in(self.unit);
             let rigid = if self.rigidity {
                 crate::rigidity::bonds_to_first_rigid_span(&net).map(|k| net.bonds[k - 1].force)
             } else {
@@ -555,6 +582,7 @@ fn pilot_grid(runs: &[Run], options: &AnalyzeOptions, pass: &PassOptions) -> Res
     };
     let analysis = FirstSpanning {
         rigidity: options.rigidity,
+        unit: options.threshold_unit,
     };
     let per_run: Vec<Vec<(Option<f64>, Option<f64>)>> = runs
         .par_iter()
@@ -635,6 +663,15 @@ struct Inputs {
 }
 
 impl Inputs {
+    /// Keep the partials made in `unit`; returns how many of the other unit were set
+    /// aside (a run may carry one partial per unit).
+    fn keep_unit(&mut self, unit: crate::frame::ThresholdUnit) -> usize {
+        let before = self.partials.len();
+        self.partials
+            .retain(|p| p.options.threshold_unit == unit.as_str());
+        before - self.partials.len()
+    }
+
     /// Run directories and `*.partial.h5` files under `paths` (files or trees; a
     /// partial inside a run directory is found too).
     fn discover(paths: &[PathBuf]) -> Result<Inputs> {
@@ -757,7 +794,7 @@ fn find_partials(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 fn partial_options(options: &AnalyzeOptions, thresholds: &[f64]) -> crate::partial::PartialOptions {
     crate::partial::PartialOptions {
         thresholds: thresholds.iter().map(|t| t.to_bits()).collect(),
-        threshold_unit: "force".into(),
+        threshold_unit: options.threshold_unit.as_str().into(),
         pair_columns: options.pair_columns.as_ref().map(|c| format!("{c:?}")),
         max_frames: options.max_frames,
         rigidity: options.rigidity,
@@ -800,6 +837,7 @@ fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<An
         max_frames: options.max_frames,
         batch: 4 * rayon::current_num_threads().max(1),
         pair_counts: options.critical.clone(),
+        threshold_unit: options.threshold_unit,
     };
     progress.stage("sweeping thresholds", None);
     let identity = crate::partial::RunIdentity::of(run)?;

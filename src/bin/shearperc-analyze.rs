@@ -30,6 +30,12 @@ struct Args {
     /// the transition from the first spanning forces of pilot frames).
     #[arg(long)]
     thresholds: Option<String>,
+    /// Unit of the thresholds: force (absolute f_t in Kn d0, the paper's) or mean-force
+    /// (every frame's forces divided by its mean over contacts with f > 0). f_t in
+    /// curves.csv, f_c and the figures are in this unit; partials of the other unit
+    /// among the inputs are set aside.
+    #[arg(long, default_value = "force")]
+    threshold_unit: shearperc::frame::ThresholdUnit,
     /// Points of the automatic threshold grid.
     #[arg(long, default_value_t = 64)]
     threshold_count: usize,
@@ -153,6 +159,7 @@ fn main() -> anyhow::Result<()> {
             ..CriticalOptions::default()
         }),
         partial: args.partial.clone(),
+        threshold_unit: args.threshold_unit,
     };
     let show = !args.quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let bar = ProgressBar::with_draw_target(
