@@ -77,6 +77,10 @@ struct Args {
     /// Skip the critical observables (M, g(r) at f_c, the Fig. 1 snapshot).
     #[arg(long)]
     no_critical: bool,
+    /// Frames per block of the g(r) pair counts and of the errors of M and g(r)
+    /// (larger blocks make smaller partial results).
+    #[arg(long, default_value_t = 10)]
+    critical_block_frames: usize,
     /// g(r) reference particles per frame (every particle is one up to N = 512).
     #[arg(long, default_value_t = 128)]
     gr_references: usize,
@@ -155,6 +159,7 @@ fn main() -> anyhow::Result<()> {
         },
         critical: (!args.no_critical).then(|| CriticalOptions {
             references: args.gr_references,
+            block_frames: args.critical_block_frames.max(1),
             bins: args.gr_bins,
             ..CriticalOptions::default()
         }),
