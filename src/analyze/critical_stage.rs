@@ -1,16 +1,14 @@
-//! Stage 6: the second pass at f_c (M, g(r)) for every group, and the Fig. 1
-//! snapshot. f_c is the fitted one where the group's rate group was fitted, else
-//! the median first spanning force (P_s = 1/2). The pass itself is
-//! [`crate::frame::critical`]; this stage only chooses f_c and the snapshot, so the pass
-//! can be replaced without touching the stages around it.
+//! Stage 6: the critical observables at f_c (M, g(r)) for every group, read off the
+//! sweep's records ([`crate::frame::critical::group_critical`], no second pass over
+//! the dumps), and the Fig. 1 snapshot. f_c is the fitted one where the group's
+//! rate group was fitted, else the median first spanning force (P_s = 1/2).
 
-use super::{AnalyzeOptions, Grouped, Progress};
+use super::{AnalyzeOptions, Grid, Grouped, Progress, RunSource};
 use crate::error::Result;
 use crate::frame::analysis::{PassOptions, RunResult};
 use crate::frame::critical::{self, GroupCritical, Snapshot};
 use crate::reduce::curves::GroupCurves;
 use crate::reduce::fits::FitReport;
-use rayon::prelude::*;
 
 /// What the critical pass produced.
 #[derive(Clone, Debug, Default)]
@@ -22,10 +20,13 @@ pub struct AtCritical {
 }
 
 /// Stage 6 (nothing with `--no-critical`).
+#[allow(clippy::too_many_arguments)]
 pub fn critical_stage(
     results: &[RunResult],
+    sources: &[RunSource],
     grouped: &Grouped,
     fits: &FitReport,
+    grid: &Grid,
     options: &AnalyzeOptions,
     pass: &PassOptions,
     progress: &dyn Progress,
@@ -33,27 +34,20 @@ pub fn critical_stage(
     let Some(copts) = &options.critical else {
         return Ok(AtCritical::default());
     };
-    progress.stage("second pass at f_c (M, g(r))", None);
+    progress.stage("critical observables at f_c (M, g(r))", None);
     let groups: Vec<GroupCritical> = grouped
         .groups
-        .par_iter()
-        .map(|g| {
+        .iter()
+        .filter_map(|g| {
             let members: Vec<&RunResult> = results
                 .iter()
                 .filter(|r| r.key.same_group(&g.key))
                 .collect();
-            match choose_f_c(g, &members, fits) {
-                Some((f_c, source)) => {
-                    critical::group_critical(&g.key, &members, f_c, source, pass, copts).map(Some)
-                }
-                None => Ok(None),
-            }
+            let (f_c, source) = choose_f_c(g, &members, fits)?;
+            critical::group_critical(&g.key, &members, &grid.thresholds, f_c, source, copts)
         })
-        .collect::<Result<Vec<_>>>()?
-        .into_iter()
-        .flatten()
         .collect();
-    let snapshot = snapshot_of(results, &groups, pass)?;
+    let snapshot = snapshot_of(results, sources, &groups, pass)?;
     Ok(AtCritical { groups, snapshot })
 }
 
@@ -87,8 +81,10 @@ fn snapshot_group(critical: &[GroupCritical]) -> Option<&GroupCritical> {
 
 /// Fig. 1 shows the first frame of the first run of [`snapshot_group`], at 0.9, 1.0
 /// and 1.1 times that group's f_c (the paper's ratios).
+/// A partial result holds that frame when N <= 2048; a run from dumps reads it.
 fn snapshot_of(
     results: &[RunResult],
+    sources: &[RunSource],
     critical: &[GroupCritical],
     pass: &PassOptions,
 ) -> Result<Option<Snapshot>> {
@@ -98,14 +94,26 @@ fn snapshot_of(
     let Some(run) = results.iter().find(|r| r.key.same_group(&c.key)) else {
         return Ok(None);
     };
-    let mut frames = run.run.frames(pass.pair_columns.as_ref())?;
-    let Some(frame) = frames.next().transpose()? else {
-        return Ok(None);
+    let frame = match sources.iter().find(|s| s.dir() == run.run.dir) {
+        Some(RunSource::Partial(p)) => match &p.first_frame {
+            Some(frame) => frame.clone(),
+            None => return Ok(None),
+        },
+        _ => match run
+            .run
+            .frames(pass.pair_columns.as_ref())?
+            .next()
+            .transpose()?
+        {
+            Some(frame) => frame,
+            None => return Ok(None),
+        },
     };
     Ok(Some(Snapshot::of(
         &frame,
         c.key.clone(),
         [0.9 * c.f_c, c.f_c, 1.1 * c.f_c],
+        pass.threshold_unit,
     )))
 }
 

@@ -1,7 +1,7 @@
 //! Stage 2: the threshold grid, given on the command line or chosen around the
 //! transition from the first spanning forces of a few pilot frames per run.
 
-use super::{AnalyzeOptions, Progress};
+use super::{AnalyzeOptions, Inputs, Progress};
 use crate::error::{Error, Result};
 use crate::frame::analysis::{self, FrameAnalysis, PassOptions, RunAnalysis};
 use crate::frame::percolation;
@@ -16,6 +16,8 @@ pub enum GridSource {
     Given,
     /// Chosen from pilot frames.
     Auto,
+    /// The grid of the partial results among the inputs.
+    Partials,
 }
 
 impl GridSource {
@@ -24,6 +26,7 @@ impl GridSource {
         match self {
             GridSource::Given => "given",
             GridSource::Auto => "auto",
+            GridSource::Partials => "partial results",
         }
     }
 }
@@ -37,20 +40,26 @@ pub struct Grid {
     pub source: GridSource,
 }
 
-/// Stage 2: the grid of `options`, or one chosen from pilot frames of `runs`.
+/// Stage 2: the grid of `options`, else that of the partial results among the
+/// inputs (which every run must then share), else one chosen from pilot frames.
 pub fn choose_grid(
-    runs: &[Run],
+    inputs: &Inputs,
     options: &AnalyzeOptions,
     pass: &PassOptions,
     progress: &dyn Progress,
 ) -> Result<Grid> {
-    match &options.thresholds {
-        Some(t) if !t.is_empty() => Ok(Grid {
+    let runs = &inputs.runs;
+    match (&options.thresholds, inputs.partials.first()) {
+        (Some(t), _) if !t.is_empty() => Ok(Grid {
             thresholds: t.clone(),
             source: GridSource::Given,
         }),
-        Some(_) => Err(Error::Invalid("--thresholds is empty".into())),
-        None => {
+        (Some(_), _) => Err(Error::Invalid("--thresholds is empty".into())),
+        (None, Some(p)) => Ok(Grid {
+            thresholds: p.thresholds(),
+            source: GridSource::Partials,
+        }),
+        (None, None) => {
             progress.stage("choosing thresholds from pilot frames", None);
             let pilot = pilot_forces(runs, options, pass)?;
             Ok(Grid {
@@ -65,12 +74,13 @@ pub fn choose_grid(
 /// of rigid clusters.
 struct FirstSpanning {
     rigidity: bool,
+    unit: crate::frame::ThresholdUnit,
 }
 
 impl FrameAnalysis for FirstSpanning {
     type Output = (Option<f64>, Option<f64>);
     fn analyse(&self, frame: &Frame) -> Result<Self::Output> {
-        let net = frame.network();
+        let (net, _) = frame.network_in(self.unit);
         let rigid = if self.rigidity {
             crate::frame::rigidity::bonds_to_first_rigid_span(&net).map(|k| net.bonds[k - 1].force)
         } else {
@@ -83,6 +93,7 @@ impl FrameAnalysis for FirstSpanning {
 /// The pilot frames of one run, collected in order.
 struct Pilot {
     rigidity: bool,
+    unit: crate::frame::ThresholdUnit,
     forces: Vec<(Option<f64>, Option<f64>)>,
 }
 
@@ -92,6 +103,7 @@ impl RunAnalysis for Pilot {
     fn prepare(&mut self) -> FirstSpanning {
         FirstSpanning {
             rigidity: self.rigidity,
+            unit: self.unit,
         }
     }
     fn accumulate(&mut self, _: i64, forces: (Option<f64>, Option<f64>)) {
@@ -117,6 +129,7 @@ fn pilot_forces(
         .map(|run| {
             let analysis = Pilot {
                 rigidity: options.rigidity,
+                unit: options.threshold_unit,
                 forces: Vec::new(),
             };
             analysis::run_analysis(run.frames(pilot.pair_columns.as_ref())?, &pilot, analysis)
@@ -159,11 +172,11 @@ mod tests {
             ..Default::default()
         };
         let pass = options.pass();
-        let grid = choose_grid(&[], &options, &pass, &super::super::Quiet).unwrap();
+        let grid = choose_grid(&Inputs::default(), &options, &pass, &super::super::Quiet).unwrap();
         assert_eq!(grid.thresholds, vec![0.1, 0.2]);
         assert_eq!(grid.source.as_str(), "given");
         options.thresholds = Some(Vec::new());
-        assert!(choose_grid(&[], &options, &pass, &super::super::Quiet).is_err());
+        assert!(choose_grid(&Inputs::default(), &options, &pass, &super::super::Quiet).is_err());
     }
 
     #[test]

@@ -14,6 +14,8 @@ mod draw;
 mod fit;
 mod grid;
 mod group;
+mod inputs;
+mod partial;
 mod refit;
 mod sweep;
 mod write;
@@ -23,8 +25,10 @@ pub use draw::{draw_stage, figure_data, Drawn};
 pub use fit::{finish_fits, fit_stage, Fits};
 pub use grid::{choose_grid, Grid, GridSource};
 pub use group::{default_block_frames, group_stage, Grouped};
+pub use inputs::{discover_inputs, Inputs};
+pub use partial::write_partial;
 pub use refit::{refit, write_fit_files};
-pub use sweep::{discover_runs, sweep_stage, RunSource};
+pub use sweep::{sweep_stage, RunSource};
 pub use write::{write_outputs, write_summary, Provenance};
 
 use crate::error::Result;
@@ -69,8 +73,14 @@ pub struct AnalyzeOptions {
     pub figures: bool,
     /// Cache finished runs in `out/.cache` and reuse them (resuming a killed analysis).
     pub cache: bool,
-    /// The second pass at f_c (M, g(r), snapshot); None skips it.
+    /// The critical observables (M, g(r) at f_c, snapshot); None skips them.
     pub critical: Option<crate::frame::critical::CriticalOptions>,
+    /// Analyse the one run of the inputs into this partial result file and write
+    /// nothing else ([`crate::output::partial`]).
+    pub partial: Option<PathBuf>,
+    /// Unit of the thresholds: absolute force (the paper's) or each frame's mean
+    /// contact force. Partials of the other unit among the inputs are set aside.
+    pub threshold_unit: crate::frame::ThresholdUnit,
 }
 
 impl Default for AnalyzeOptions {
@@ -92,6 +102,8 @@ impl Default for AnalyzeOptions {
             fit: Some(crate::reduce::scaling::exponents::FitOptions::default()),
             rate_law: crate::reduce::scaling::power_law::RateLawOptions::default(),
             critical: Some(crate::frame::critical::CriticalOptions::default()),
+            partial: None,
+            threshold_unit: crate::frame::ThresholdUnit::Force,
         }
     }
 }
@@ -104,6 +116,8 @@ impl AnalyzeOptions {
             pair_columns: self.pair_columns.clone(),
             max_frames: self.max_frames,
             batch: 4 * rayon::current_num_threads().max(1),
+            pair_counts: self.critical.clone(),
+            threshold_unit: self.threshold_unit,
         }
     }
 }
@@ -146,14 +160,23 @@ impl Progress for Quiet {
 /// `options.out`.
 pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<AnalyzeOutcome> {
     let start = Instant::now();
+    if options.partial.is_some() {
+        return write_partial(options, progress);
+    }
+    let inputs = discover_inputs(options)?;
+    let options = &inputs.effective_options(options);
     let pass = options.pass();
-    let runs = discover_runs(options)?;
-    let grid = choose_grid(&runs, options, &pass, progress)?;
-    let sources = runs.into_iter().map(RunSource::Dumps).collect::<Vec<_>>();
+    let grid = choose_grid(&inputs, options, &pass, progress)?;
+    let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
-    let grouped = group_stage(&results, &grid, options);
+    let mut grouped = group_stage(&results, &grid, options);
+    grouped
+        .warnings
+        .splice(0..0, inputs.warnings.iter().cloned());
     let fits = fit_stage(&grouped, options, progress);
-    let critical = critical_stage(&results, &grouped, &fits, options, &pass, progress)?;
+    let critical = critical_stage(
+        &results, &sources, &grouped, &fits, &grid, options, &pass, progress,
+    )?;
     let fits = finish_fits(fits, &critical, &grouped, options, progress);
     let mut written = write_outputs(&results, &grid, &grouped, &fits, &critical, options)?;
     let seconds = start.elapsed().as_secs_f64();

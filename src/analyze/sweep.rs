@@ -2,34 +2,48 @@
 //! one [`RunResult`] per run (in parallel, resuming from `OUT/.cache`).
 
 use super::{AnalyzeOptions, Grid, Progress};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::frame::analysis::{self, PassOptions, RunResult};
-use crate::output::{self, cache};
-use crate::read::dump::{self, Run};
+use crate::output::cache;
+use crate::output::partial::Partial;
+use crate::read::dump::Run;
 use rayon::prelude::*;
+use std::path::Path;
 
 /// Where one run's sweep data come from. Every source yields the same
 /// [`RunResult`], so the stages after the sweep do not know which it was.
 ///
-/// Today a run is read from its dumps (or, when `OUT/.cache` has it, from the
-/// cache). A per-run partial result file (issue 10) is one more variant here,
-/// answered by reading that file instead of sweeping frames.
+/// A run is read from its dumps (or, when `OUT/.cache` has it, from the cache), or
+/// taken from its partial result file (`*.partial.h5`, [`crate::output::partial`]).
 #[derive(Clone, Debug)]
 pub enum RunSource {
     /// A run directory with atoms and pairs dumps.
     Dumps(Run),
+    /// A partial result: the run's sweep data computed earlier.
+    Partial(Box<Partial>),
 }
 
-/// Stage 1: the run directories below the inputs; creates the output directory
-/// and checks that it is writable before any work is done.
-pub fn discover_runs(options: &AnalyzeOptions) -> Result<Vec<Run>> {
-    let runs = dump::discover(&options.inputs)?;
-    std::fs::create_dir_all(&options.out).map_err(|e| Error::io(&options.out, e))?;
-    output::probe_writable(&options.out)?;
-    Ok(runs)
+impl RunSource {
+    /// The run's directory (as recorded).
+    pub fn dir(&self) -> &Path {
+        match self {
+            RunSource::Dumps(run) => &run.dir,
+            RunSource::Partial(p) => &p.result.run.dir,
+        }
+    }
+
+    /// The first frame, when the source holds it without reading dumps.
+    pub fn stored_first_frame(&self) -> Option<&crate::frame::Frame> {
+        match self {
+            RunSource::Dumps(_) => None,
+            RunSource::Partial(p) => p.first_frame.as_ref(),
+        }
+    }
 }
 
-/// Stage 3: one result per source, in the order of `sources`.
+/// Stage 3: one result per source, in the order of `sources` (sorted by run
+/// directory, whatever their kind, so the order never depends on where a run's
+/// data came from).
 pub fn sweep_stage(
     sources: &[RunSource],
     grid: &Grid,
@@ -42,6 +56,10 @@ pub fn sweep_stage(
         .par_iter()
         .map(|source| match source {
             RunSource::Dumps(run) => sweep_run(run, grid, options, pass, progress),
+            RunSource::Partial(p) => {
+                progress.advance(p.result.frames.len() as u64);
+                Ok(p.result.clone())
+            }
         })
         .collect()
 }
@@ -59,6 +77,8 @@ fn sweep_run(
         pair_columns: &options.pair_columns,
         max_frames: options.max_frames,
         rigidity: options.rigidity,
+        critical: &options.critical,
+        threshold_unit: options.threshold_unit,
     };
     let entry = options
         .cache

@@ -62,6 +62,10 @@ fn write_results_h5(
     let metadata = [
         ("command", options.command.clone()),
         ("threshold_source", grid.source.as_str().to_string()),
+        (
+            "threshold_unit",
+            options.threshold_unit.as_str().to_string(),
+        ),
         ("thresholds", thresholds),
     ];
     results_h5::write_results(
@@ -131,6 +135,7 @@ pub fn write_summary(
         shearperc_version: env!("CARGO_PKG_VERSION"),
         command: provenance.command,
         threshold_source: provenance.grid.source.as_str(),
+        threshold_unit: options.threshold_unit.as_str(),
         thresholds: &provenance.grid.thresholds,
         groups: grouped.groups.iter().map(GroupSummary::of).collect(),
         runs: results

@@ -7,6 +7,7 @@ use crate::frame::percolation::{self, SIZE_BINS};
 use crate::frame::{AssembleFrame, Frame, FrameSource};
 use crate::read::dump::{PairColumns, Run, Truncation};
 use crate::reduce::curves::{FrameObservables, GroupCurves, GroupKey, RunSums};
+use rand::SeedableRng;
 use rayon::prelude::*;
 
 /// What one run produced: the run, its ensemble key, and the computed [`RunData`]
@@ -51,6 +52,10 @@ pub struct RunData {
     /// Rigid-cluster observables per frame (empty unless the pass asked for rigidity).
     #[serde(default)]
     pub rigid_frames: Vec<FrameObservables>,
+    /// g(r) pair counts at every threshold, in blocks of frames (None when the pass
+    /// did not ask for the critical observables).
+    #[serde(default)]
+    pub pair_counts: Option<crate::frame::critical::RunPairCounts>,
 }
 
 /// Options of a pass over runs.
@@ -64,6 +69,11 @@ pub struct PassOptions {
     pub batch: usize,
     /// Also sweep rigid clusters (the (2,3) pebble game) at every threshold.
     pub rigidity: bool,
+    /// Also record the g(r) pair counts at every threshold (for the critical
+    /// observables); None skips them.
+    pub pair_counts: Option<crate::frame::critical::CriticalOptions>,
+    /// Unit of the thresholds (and of the forces every per-frame analysis sees).
+    pub threshold_unit: crate::frame::ThresholdUnit,
 }
 
 /// The per-frame part of an analysis: one frame in, plain data out. Pure, so frames
@@ -168,6 +178,13 @@ pub struct Sweep<'a> {
     pub thresholds: &'a [f64],
     /// Also the rigid-cluster sweep.
     pub rigidity: bool,
+    /// Also the g(r) pair counts at every threshold, over these bins.
+    pub pair_counts: Option<(
+        &'a crate::frame::critical::CriticalOptions,
+        &'a crate::frame::correlation::RadialBins,
+    )>,
+    /// Unit of the thresholds.
+    pub unit: crate::frame::ThresholdUnit,
 }
 
 /// Per-frame output of [`Sweep`].
@@ -186,18 +203,16 @@ pub struct SweepOutput {
     pub size_histogram: Vec<[f64; SIZE_BINS]>,
     /// Rigid-cluster observables, when asked for.
     pub rigid: Option<FrameObservables>,
+    /// g(r) pair counts at every threshold, when asked for.
+    pub pair_counts: Option<crate::frame::correlation::ThresholdPairCounts>,
 }
 
 impl FrameAnalysis for Sweep<'_> {
     type Output = SweepOutput;
     fn analyse(&self, frame: &Frame) -> Result<SweepOutput> {
-        let net = frame.network();
+        // mean_force stays absolute (Kn d0) in either unit.
+        let (net, mean_force) = frame.network_in(self.unit);
         let bonds = net.bonds.len() as u32;
-        let mean_force = if bonds > 0 {
-            net.bonds.iter().map(|b| b.force).sum::<f64>() / bonds as f64
-        } else {
-            0.0
-        };
         let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
         Ok(SweepOutput {
             observables: percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram),
@@ -209,6 +224,24 @@ impl FrameAnalysis for Sweep<'_> {
             rigid: self
                 .rigidity
                 .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds)),
+            pair_counts: self.pair_counts.map(|(options, bins)| {
+                let n = frame.n_particles();
+                let references = if n <= options.exact_max_n {
+                    n
+                } else {
+                    options.references
+                };
+                let mut rng = rand_pcg::Pcg64::seed_from_u64(options.seed ^ frame.timestep as u64);
+                crate::frame::correlation::pair_counts_at_thresholds(
+                    &frame.cell,
+                    &frame.positions,
+                    &net,
+                    bins,
+                    self.thresholds,
+                    references,
+                    &mut rng,
+                )
+            }),
         })
     }
 }
@@ -242,12 +275,35 @@ pub fn analyse_run(
     options: &PassOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RunResult> {
+    // g(r) bins from the first frame's cell (its area, so every frame's).
+    let bins = match &options.pair_counts {
+        Some(c) => run
+            .frames(options.pair_columns.as_ref())?
+            .next()
+            .transpose()?
+            .map(|frame| {
+                crate::frame::correlation::RadialBins::up_to_eta_window(&frame.cell, c.bins)
+            }),
+        None => None,
+    };
+    let pair_counts = options.pair_counts.as_ref().zip(bins.as_ref());
     let sweep = SweepRun {
         run,
         thresholds,
         rigidity: options.rigidity,
+        pair_counts,
+        unit: options.threshold_unit,
         progress,
-        data: RunData::default(),
+        data: RunData {
+            pair_counts: pair_counts.map(|(c, bins)| crate::frame::critical::RunPairCounts {
+                bins: bins.clone(),
+                block_frames: c.block_frames.max(1),
+                references: 0,
+                blocks: Vec::new(),
+            }),
+            ..RunData::default()
+        },
+        frames_seen: 0,
         n_seen: None,
         mismatch: None,
     };
@@ -260,8 +316,15 @@ struct SweepRun<'a> {
     run: &'a Run,
     thresholds: &'a [f64],
     rigidity: bool,
+    pair_counts: Option<(
+        &'a crate::frame::critical::CriticalOptions,
+        &'a crate::frame::correlation::RadialBins,
+    )>,
+    unit: crate::frame::ThresholdUnit,
     progress: &'a (dyn Fn(u64) + Sync),
     data: RunData,
+    /// Frames accumulated so far (for the blocks of pair counts).
+    frames_seen: usize,
     /// Particles of the first frame.
     n_seen: Option<usize>,
     /// The first frame with another N: (timestep, N).
@@ -277,6 +340,8 @@ impl<'a> RunAnalysis for SweepRun<'a> {
         Sweep {
             thresholds: self.thresholds,
             rigidity: self.rigidity,
+            pair_counts: self.pair_counts,
+            unit: self.unit,
         }
     }
 
@@ -300,6 +365,14 @@ impl<'a> RunAnalysis for SweepRun<'a> {
                 *a += v;
             }
         }
+        if let (Some(acc), Some(counts)) = (&mut result.pair_counts, out.pair_counts) {
+            if self.frames_seen % acc.block_frames == 0 {
+                acc.blocks.push(counts);
+            } else if let Some(last) = acc.blocks.last_mut() {
+                last.add(&counts);
+            }
+        }
+        self.frames_seen += 1;
         (self.progress)(1);
     }
 
@@ -324,6 +397,13 @@ impl<'a> RunAnalysis for SweepRun<'a> {
         }
         self.data.n_particles = n;
         self.data.truncations = truncations;
+        if let (Some(pc), Some((c, _))) = (&mut self.data.pair_counts, self.pair_counts) {
+            pc.references = if n <= c.exact_max_n {
+                n
+            } else {
+                c.references.min(n)
+            };
+        }
         Ok(RunResult::new(run, self.data))
     }
 }

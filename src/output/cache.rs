@@ -18,6 +18,10 @@ pub struct CacheKey<'a> {
     pub max_frames: Option<usize>,
     /// Whether rigid clusters were computed.
     pub rigidity: bool,
+    /// The g(r) options (the pair counts are part of the cached data).
+    pub critical: &'a Option<crate::frame::critical::CriticalOptions>,
+    /// Unit of the thresholds.
+    pub threshold_unit: crate::frame::ThresholdUnit,
 }
 
 /// The cache file of a run in `dir`: a hash of the dump files' paths, sizes and
@@ -41,6 +45,8 @@ pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> PathBu
         t.to_bits().hash(&mut h);
     }
     format!("{:?}", key.pair_columns).hash(&mut h);
+    format!("{:?}", key.critical).hash(&mut h);
+    key.threshold_unit.as_str().hash(&mut h);
     key.max_frames.hash(&mut h);
     key.rigidity.hash(&mut h);
     dir.join(format!("run-{:016x}.json", h.finish()))

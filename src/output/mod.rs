@@ -12,6 +12,7 @@
 //! | `rate_law.json` | [`rate_law_json`] | [`crate::reduce::scaling::power_law::RateLaw`] |
 //! | `summary.json` | [`summary_json`] | [`summary_json::Summary`] |
 //! | `.cache/run-HASH.json` | [`cache`] | [`crate::frame::analysis::RunData`] |
+//! | `*.partial.h5` | [`partial`] | [`partial::Partial`] (a run's [`crate::frame::analysis::RunData`] and provenance) |
 //! | `REPORT.md` | [`report_md`] | built from the files above |
 //!
 //! Every file is written atomically ([`write_atomic`]); numbers are spelled by
@@ -21,6 +22,7 @@ mod atomic;
 pub mod cache;
 pub mod curves_csv;
 pub mod exponents_csv;
+pub mod partial;
 pub mod per_frame_csv;
 pub mod rate_law_json;
 pub mod report_md;

@@ -25,6 +25,8 @@ pub struct Summary<'a> {
     pub command: &'a str,
     /// `given` or `auto` (from pilot frames).
     pub threshold_source: &'a str,
+    /// `force` (absolute f_t, Kn d0) or `mean-force` (f_t / each frame's mean force).
+    pub threshold_unit: &'a str,
     /// The threshold grid.
     pub thresholds: &'a [f64],
     /// One entry per group of runs.

@@ -1,0 +1,215 @@
+//! Stage 1: what the inputs hold. Run directories (found recursively) are swept;
+//! partial results (`*.partial.h5`, found recursively too, also inside run
+//! directories) stand in for the runs they were made from. Partials that do not
+//! belong together, or a run given twice, are refused naming both.
+
+use super::{AnalyzeOptions, Grid, RunSource};
+use crate::error::{Error, Result};
+use crate::output::partial::{self, Partial, PartialOptions, RunIdentity};
+use crate::read::dump::{self, Run};
+use std::path::{Path, PathBuf};
+
+/// Run directories and partial results below the inputs.
+#[derive(Debug, Default)]
+pub struct Inputs {
+    /// Run directories with dumps.
+    pub runs: Vec<Run>,
+    /// Partial results in the analysis' threshold unit.
+    pub partials: Vec<Partial>,
+    /// What was set aside, for summary.json.
+    pub warnings: Vec<String>,
+}
+
+impl Inputs {
+    /// The options of this analysis once partials are among the inputs: a merge
+    /// uses the options its partials were made with (pair columns, frame limit,
+    /// rigidity, g(r) options), so that run directories given beside them are swept
+    /// alike and the outputs equal one analysis of all the dumps.
+    pub fn effective_options(&self, options: &AnalyzeOptions) -> AnalyzeOptions {
+        let Some(p) = self.partials.first() else {
+            return options.clone();
+        };
+        AnalyzeOptions {
+            pair_columns: p.options.pair_columns.clone(),
+            max_frames: p.options.max_frames,
+            rigidity: p.options.rigidity,
+            critical: p.options.critical.clone(),
+            ..options.clone()
+        }
+    }
+}
+
+/// Stage 1: the runs and partials below `options.inputs`, partials of another
+/// threshold unit set aside; creates the output directory and checks that it is
+/// writable before any work is done.
+pub fn discover_inputs(options: &AnalyzeOptions) -> Result<Inputs> {
+    let mut inputs = Inputs::discover(&options.inputs)?;
+    let unit = options.threshold_unit;
+    let before = inputs.partials.len();
+    inputs
+        .partials
+        .retain(|p| p.options.threshold_unit == unit.as_str());
+    let aside = before - inputs.partials.len();
+    if aside > 0 {
+        inputs.warnings.push(format!(
+            "{aside} partial result(s) in another threshold unit than {} set aside",
+            unit.as_str()
+        ));
+    }
+    if inputs.runs.is_empty() && inputs.partials.is_empty() {
+        return Err(Error::Invalid(format!(
+            "the inputs hold only partial results in another threshold unit than --threshold-unit {} ({aside} set aside)",
+            unit.as_str()
+        )));
+    }
+    std::fs::create_dir_all(&options.out).map_err(|e| Error::io(&options.out, e))?;
+    crate::output::probe_writable(&options.out)?;
+    Ok(inputs)
+}
+
+impl Inputs {
+    /// Run directories and `*.partial.h5` files under `paths` (files or trees).
+    pub fn discover(paths: &[PathBuf]) -> Result<Inputs> {
+        let mut partial_paths = Vec::new();
+        let mut dirs = Vec::new();
+        for p in paths {
+            if p.is_file() && partial::is_partial_name(p) {
+                partial_paths.push(p.clone());
+                continue;
+            }
+            if p.is_dir() {
+                find_partials(p, &mut partial_paths)?;
+            }
+            dirs.push(p.clone());
+        }
+        let runs = if dirs.is_empty() {
+            Vec::new()
+        } else {
+            dump::discover_any(&dirs)?
+        };
+        partial_paths.sort();
+        partial_paths.dedup();
+        if runs.is_empty() && partial_paths.is_empty() {
+            let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+            return Err(Error::Invalid(format!(
+                "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) and no partial results (*{}) under {}",
+                partial::SUFFIX,
+                names.join(", ")
+            )));
+        }
+        let partials = partial_paths
+            .iter()
+            .map(|p| partial::read(p))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Inputs {
+            runs,
+            partials,
+            warnings: Vec::new(),
+        })
+    }
+
+    /// The sources to sweep, sorted by run directory: every partial, and every run
+    /// that no partial stands for. Refuses partials made with other options or
+    /// another grid than `grid`, and any run given twice.
+    pub fn sources(&self, options: &AnalyzeOptions, grid: &Grid) -> Result<Vec<RunSource>> {
+        let wanted = partial_options(options, &grid.thresholds);
+        self.check_partials(&wanted, options.thresholds.is_some())?;
+        let mut sources: Vec<RunSource> = Vec::new();
+        for run in &self.runs {
+            if !self.stands_for(run)? {
+                sources.push(RunSource::Dumps(run.clone()));
+            }
+        }
+        sources.extend(
+            self.partials
+                .iter()
+                .map(|p| RunSource::Partial(Box::new(p.clone()))),
+        );
+        sources.sort_by(|a, b| a.dir().cmp(b.dir()));
+        Ok(sources)
+    }
+
+    fn check_partials(&self, wanted: &PartialOptions, grid_given: bool) -> Result<()> {
+        for (i, p) in self.partials.iter().enumerate() {
+            if let Some(q) = self.partials[..i].iter().find(|q| q.options != p.options) {
+                return Err(Error::Invalid(format!(
+                    "partial results {} and {} were made with different options or thresholds (they differ in: {}): remake one of them",
+                    q.path.display(),
+                    p.path.display(),
+                    q.options.differences(&p.options).join(", ")
+                )));
+            }
+            if let Some(q) = self.partials[..i]
+                .iter()
+                .find(|q| q.identity.same_content(&p.identity))
+            {
+                return Err(Error::Invalid(format!(
+                    "partial results {} and {} are of the same run (the same dumps): give each run once",
+                    q.path.display(),
+                    p.path.display()
+                )));
+            }
+            if grid_given && p.options.thresholds != wanted.thresholds {
+                return Err(Error::Invalid(format!(
+                    "partial result {} was made on another threshold grid than --thresholds: leave --thresholds out to use the partials' grid, or remake it",
+                    p.path.display(),
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether a partial stands for `run` (one inside the run directory, made from
+    /// its dumps); a partial of the same dumps elsewhere is the run given twice.
+    fn stands_for(&self, run: &Run) -> Result<bool> {
+        if self.partials.is_empty() {
+            return Ok(false);
+        }
+        let identity = RunIdentity::of(run)?;
+        let inside = self.partials.iter().find(|p| p.path.starts_with(&run.dir));
+        let twin = self
+            .partials
+            .iter()
+            .find(|p| p.identity.same_content(&identity));
+        match (inside, twin) {
+            (Some(p), Some(t)) if p.path == t.path => Ok(true),
+            (_, Some(t)) => Err(Error::Invalid(format!(
+                "run {} and partial result {} are the same run (the same dumps): give each run once",
+                run.dir.display(),
+                t.path.display()
+            ))),
+            (Some(p), None) => Err(Error::Invalid(format!(
+                "partial result {} lies in run {} but was made from other dumps: remake it or remove it",
+                p.path.display(),
+                run.dir.display()
+            ))),
+            (None, None) => Ok(false),
+        }
+    }
+}
+
+fn find_partials(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            find_partials(&p, out)?;
+        } else if partial::is_partial_name(&p) {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+/// What a partial's content depends on, for these options and this grid.
+pub fn partial_options(options: &AnalyzeOptions, thresholds: &[f64]) -> PartialOptions {
+    PartialOptions {
+        thresholds: thresholds.iter().map(|t| t.to_bits()).collect(),
+        threshold_unit: options.threshold_unit.as_str().into(),
+        pair_columns: options.pair_columns.clone(),
+        max_frames: options.max_frames,
+        rigidity: options.rigidity,
+        critical: options.critical.clone(),
+    }
+}

@@ -1,0 +1,72 @@
+//! `--partial FILE`: sweep the one run of the inputs and write its partial result
+//! ([`crate::output::partial`]) instead of the analysis' files.
+
+use super::inputs::partial_options;
+use super::{AnalyzeOptions, AnalyzeOutcome, Progress};
+use crate::error::{Error, Result};
+use crate::frame::analysis;
+use crate::output::partial::{self, RunIdentity};
+use crate::read::dump;
+
+/// Write the partial of the one run under `options.inputs` to `options.partial`.
+pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<AnalyzeOutcome> {
+    let dest = options.partial.as_ref().expect("called with --partial");
+    let runs = dump::discover(&options.inputs)?;
+    let [run] = &runs[..] else {
+        return Err(Error::Invalid(format!(
+            "--partial analyses exactly one run directory; {} found under the inputs",
+            runs.len()
+        )));
+    };
+    let thresholds = match &options.thresholds {
+        Some(t) if !t.is_empty() => t.clone(),
+        _ => {
+            return Err(Error::Invalid(
+                "--partial needs --thresholds: every partial of a group must share one grid (docs/partials.md says how to pick it)"
+                    .into(),
+            ))
+        }
+    };
+    if !partial::is_partial_name(dest) {
+        return Err(Error::Invalid(format!(
+            "--partial {}: the file name must end in {}, so that analyses find it",
+            dest.display(),
+            partial::SUFFIX
+        )));
+    }
+    if let Some(dir) = dest.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    progress.stage("sweeping thresholds", None);
+    let identity = RunIdentity::of(run)?;
+    let pass = options.pass();
+    let result = analysis::analyse_run(run, &thresholds, &pass, &|n| progress.advance(n))?;
+    let first_frame = if result.n_particles <= partial::SNAPSHOT_MAX_N {
+        run.frames(options.pair_columns.as_ref())?
+            .next()
+            .transpose()?
+    } else {
+        None
+    };
+    if !RunIdentity::of(run)?.same_content(&identity) {
+        return Err(Error::input(
+            &run.dir,
+            "the dumps changed while they were analysed (is the run still being written?)",
+        ));
+    }
+    let written = partial::write(
+        dest,
+        &result,
+        &partial_options(options, &thresholds),
+        &identity,
+        first_frame.as_ref(),
+    )?;
+    Ok(AnalyzeOutcome {
+        groups: Vec::new(),
+        runs: vec![result],
+        written: vec![written],
+        warnings: Vec::new(),
+        critical: Vec::new(),
+        fits: crate::reduce::fits::FitReport::default(),
+    })
+}
