@@ -288,7 +288,7 @@ fn kill_when(dir: &Path, what: &str, ready: impl Fn(&Path) -> bool) {
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(
-        !dir.join("DONE").exists(),
+        !dir.join("ASSEMBLED").exists(),
         "the run finished before the kill {what}"
     );
 }
@@ -345,6 +345,18 @@ fn a_killed_run_resumes_with_exactly_its_frames() {
         "log.lammps keeps the first segment"
     );
     assert!(
+        !log.contains("WARNING: Shell command"),
+        "no mv/mkdir warnings when resuming: {}",
+        log.lines()
+            .filter(|l| l.contains("WARNING"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    assert!(
+        dir.path().join("DONE").is_file(),
+        "DONE after the frames were checked"
+    );
+    assert!(
         !dir.path().join("frames").exists(),
         "per-frame files removed after assembly"
     );
@@ -371,6 +383,13 @@ fn two_mpi_ranks_give_the_planned_frames_and_each_contact_once() {
         .expect("the deck runs under mpirun -np 2 with its planned frames");
     let log = std::fs::read_to_string(dir.path().join("log.lammps")).unwrap();
     assert!(log.contains("with 2 MPI tasks"), "ran on 2 ranks");
+    // every rank used to run the built-in `shell mv` of restart.tmp: warnings from the
+    // ranks that lost the race, and a rename possibly before rank 0 finished writing
+    let screen = std::fs::read_to_string(dir.path().join("lmp.out")).unwrap();
+    assert!(
+        !log.contains("WARNING: Shell command") && !screen.contains("WARNING: Shell command"),
+        "no shell warnings under MPI:\n{screen}"
+    );
     let atoms = read_dump(&dir.path().join("atoms.dump"));
     let pairs = read_dump(&dir.path().join("pairs.dump"));
     for (af, pf) in atoms.iter().zip(&pairs) {

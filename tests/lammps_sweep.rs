@@ -1,5 +1,6 @@
 //! `shearperc sweep` end to end: the SLURM path with a fake `sbatch` on PATH (the
-//! scripts' content is checked, nothing is run), and the local path with real LAMMPS.
+//! scripts' content and the submissions are checked, nothing is run; the real
+//! scheduler is tests/slurm_cluster.rs), and the local path with real LAMMPS.
 
 mod common;
 
@@ -44,74 +45,142 @@ fn with_sbatch_on_path_the_sweep_writes_and_submits_one_array_per_group() {
     fs::create_dir(&bin).unwrap();
     let calls = tmp.path().join("sbatch-calls.txt");
     let sbatch = bin.join("sbatch");
+    // a fake sbatch: records its arguments, answers like `sbatch --parsable`
     fs::write(
         &sbatch,
         format!(
-            "#!/bin/sh\necho \"$@\" >> {}\necho \"Submitted batch job 4242\"\n",
+            "#!/bin/sh\necho \"$@\" >> {}\necho \"$(wc -l < {})\"\n",
+            calls.display(),
             calls.display()
         ),
     )
     .unwrap();
     fs::set_permissions(&sbatch, fs::Permissions::from_mode(0o755)).unwrap();
-    fs::write(tmp.path().join("grid.json"), GRID).unwrap();
+    fs::write(
+        tmp.path().join("grid.json"),
+        GRID.replace(
+            "\"gzip\": false",
+            "\"gzip\": false, \"prologue\": [\"module load lammps\"], \"analysis\": [\"--threshold-unit\", \"mean-force\"]",
+        ),
+    )
+    .unwrap();
 
     let out = sweep(
         tmp.path(),
         Some(&bin),
-        &["--grid", "grid.json", "--root", "runs", "--ranks", "4"],
+        &[
+            "--grid",
+            "grid.json",
+            "--root",
+            "runs",
+            "--ranks",
+            "4",
+            "--sbatch-option",
+            "--partition=long",
+            "--sbatch-option=--qos=normal",
+        ],
     );
     assert!(out.status.success(), "{}", text(&out));
-    assert!(
-        text(&out).contains("Submitted batch job 4242"),
-        "{}",
-        text(&out)
-    );
     let submitted = fs::read_to_string(&calls).unwrap();
+    let lines: Vec<&str> = submitted.lines().collect();
     assert_eq!(
-        submitted.lines().count(),
-        2,
-        "one array per (N, rate): {submitted}"
+        lines.len(),
+        5,
+        "per (N, rate) a simulation and an analysis array, then one merge: {submitted}"
     );
-    let script_path = tmp.path().join("runs/slurm/N64_rate1e-3.sbatch");
     assert!(
-        submitted.contains(&script_path.display().to_string())
-            || submitted.contains("runs/slurm/N64_rate1e-3.sbatch")
+        lines[0].starts_with("--parsable ") && lines[0].ends_with("runs/slurm/N64_rate1e-3.sbatch")
     );
+    assert!(
+        lines[1].contains("--dependency=aftercorr:1 ")
+            && lines[1].ends_with("analysis-N64_rate1e-3.sbatch")
+    );
+    assert!(lines[3].contains("--dependency=aftercorr:3 "));
+    assert!(lines[4].contains("--dependency=afterok:2:4 ") && lines[4].ends_with("merge.sbatch"));
+    let script_path = tmp.path().join("runs/slurm/N64_rate1e-3.sbatch");
     let script = fs::read_to_string(&script_path).unwrap();
     let root = tmp.path().join("runs");
+    let logs = root.join("slurm/logs");
     for needle in [
         "#!/bin/bash".to_string(),
         "#SBATCH --array=0,1".to_string(),
         "#SBATCH --ntasks=4".to_string(),
         "#SBATCH --time=0-00:1".to_string(), // ten minutes plus seconds of estimated work
         "#SBATCH --job-name=shearperc-N64_rate1e-3".to_string(),
-        format!("  {}", root.join("N64/rate1e-3/r00").display()),
-        format!("  {}", root.join("N64/rate1e-3/r01").display()),
-        "cd \"${runs[$SLURM_ARRAY_TASK_ID]}\"".to_string(),
-        "srun --ntasks=4 lmp -log none -in in.lmp".to_string(),
-        "test -e DONE".to_string(),
+        format!("#SBATCH --output={}/N64_rate1e-3_%A_%a.out", logs.display()),
+        "#SBATCH --partition=long".to_string(),
+        "#SBATCH --qos=normal".to_string(),
+        "#SBATCH --signal=B:USR1@300".to_string(),
+        "module load lammps".to_string(),
+        format!("  [0]={}", root.join("N64/rate1e-3/r00").display()),
+        format!("  [1]={}", root.join("N64/rate1e-3/r01").display()),
+        "run \"$run\" --lmp /".to_string(),
+        // Open MPI lmp, no srun here: mpirun with the --mpirun flags
+        "--ranks 4 --launcher mpirun --mpirun 'mpirun --allow-run-as-root'".to_string(),
+        "scontrol requeue \"$SLURM_JOB_ID\"".to_string(),
     ] {
         assert!(
             script.contains(&needle),
             "script lacks {needle:?}:\n{script}"
         );
     }
+    let analysis = fs::read_to_string(root.join("slurm/analysis-N64_rate1e-3.sbatch")).unwrap();
+    assert!(
+        analysis.contains("--partial \"$run/analysis.partial.h5\" --threshold-unit mean-force"),
+        "{analysis}"
+    );
+    let merge = fs::read_to_string(root.join("slurm/merge.sbatch")).unwrap();
+    assert!(
+        merge.contains(&format!(
+            "{} --out {}",
+            root.display(),
+            root.join("analysis").display()
+        )),
+        "{merge}"
+    );
+    let jobs: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(root.join("slurm/jobs.json")).unwrap()).unwrap();
+    let kinds: Vec<&str> = jobs["jobs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        kinds,
+        ["simulation", "analysis", "simulation", "analysis", "merge"]
+    );
+    assert_eq!(jobs["jobs"][0]["job_id"], "1");
     assert!(
         root.join("N64/rate5e-4/r01/in.lmp").is_file(),
         "decks written for every run"
     );
 
-    // a finished run drops out of its array
+    // a finished run drops out of its array; --only submits a subset
     fs::write(root.join("N64/rate1e-3/r01/DONE"), "").unwrap();
     let out = sweep(
         tmp.path(),
         Some(&bin),
-        &["--grid", "grid.json", "--root", "runs"],
+        &[
+            "--grid",
+            "grid.json",
+            "--root",
+            "runs",
+            "--only",
+            "N=64,rate=1e-3",
+        ],
     );
     assert!(out.status.success(), "{}", text(&out));
+    assert!(
+        text(&out).contains("2 runs, 1 done, 1 to run"),
+        "{}",
+        text(&out)
+    );
     let script = fs::read_to_string(&script_path).unwrap();
     assert!(script.contains("#SBATCH --array=0\n"), "{script}");
-    assert!(script.contains("srun --ntasks=1 lmp"), "{script}");
+    assert!(script.contains("--ranks 1 --launcher direct"), "{script}");
+    // an explicit srun that cannot start this lmp is refused before anything is submitted
+    let before = fs::read_to_string(&calls).unwrap().lines().count();
     let out = sweep(
         tmp.path(),
         Some(&bin),
@@ -123,15 +192,34 @@ fn with_sbatch_on_path_the_sweep_writes_and_submits_one_array_per_group() {
             "--ranks",
             "2",
             "--slurm-launcher",
-            "mpirun",
+            "srun",
         ],
     );
-    assert!(out.status.success(), "{}", text(&out));
-    let script = fs::read_to_string(&script_path).unwrap();
     assert!(
-        script.contains("mpirun -np 2 lmp -log none -in in.lmp"),
-        "{script}"
+        !out.status.success() && text(&out).contains("libpmix-dev"),
+        "{}",
+        text(&out)
     );
+    assert_eq!(fs::read_to_string(&calls).unwrap().lines().count(), before);
+    // above the core-hour threshold nothing is submitted without --yes
+    let out = sweep(
+        tmp.path(),
+        Some(&bin),
+        &[
+            "--grid",
+            "grid.json",
+            "--root",
+            "runs",
+            "--confirm-above-core-hours",
+            "0",
+        ],
+    );
+    assert!(
+        !out.status.success() && text(&out).contains("core-hours") && text(&out).contains("--yes"),
+        "{}",
+        text(&out)
+    );
+    assert_eq!(fs::read_to_string(&calls).unwrap().lines().count(), before);
 }
 
 #[test]

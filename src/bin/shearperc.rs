@@ -4,7 +4,7 @@
 
 use clap::{Parser, Subcommand};
 use shearperc::cli::{FiguresArgs, FitArgs, LatticeArgs, ReportArgs};
-use shearperc::simulation::cli::{DeckArgs, RunArgs, SweepArgs};
+use shearperc::simulation::cli::{CheckArgs, DeckArgs, RunArgs, SweepArgs};
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +25,8 @@ enum Command {
     Run(RunArgs),
     /// Write and run (locally or as SLURM arrays) every run of a grid.
     Sweep(SweepArgs),
+    /// List every run under a root as planned/running/partial/done/corrupt with frame counts.
+    Check(CheckArgs),
     /// Rerun only the scaling fits from an existing results.h5.
     Fit(FitArgs),
     /// Redraw the figures from an existing results.h5 (and exponents.csv, rate_law.json).
@@ -40,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Deck(args) => args.run(),
         Command::Run(args) => args.run(),
         Command::Sweep(args) => args.run(),
+        Command::Check(args) => args.run(),
         Command::Fit(args) => args.run().map_err(Into::into),
         Command::Lattice(args) => args.run().map_err(Into::into),
         Command::Figures(args) => args.run().map_err(Into::into),

@@ -1,10 +1,12 @@
 //! Arguments and actions of the `shearperc` subcommands that make data
-//! (`deck`, `run`, `sweep`); `src/bin/shearperc.rs` only dispatches to them.
+//! (`deck`, `run`, `sweep`, `check`); `src/bin/shearperc.rs` only dispatches to them.
 
+use super::check::{find_runs, format_statuses, run_status, RunState};
 use super::deck::write_run_dir;
 use super::params::RunParams;
-use super::runner::{run_dir, Launcher, RunOutcome};
-use super::sweep::{run_sweep, SweepOptions};
+use super::runner::{run_dir, LaunchKind, Launcher, RunOutcome};
+use super::slurm::{format_job_states, jobs_path};
+use super::sweep::{run_sweep, Grid, Only, SweepOptions};
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
@@ -53,20 +55,33 @@ pub struct LaunchArgs {
     /// LAMMPS executable.
     #[arg(long, default_value = "lmp")]
     pub lmp: String,
-    /// MPI ranks per run (1: plain lmp).
-    #[arg(long, default_value_t = 1)]
-    pub ranks: u32,
-    /// MPI launcher for ranks > 1 (space separated).
-    #[arg(long, default_value = "mpirun --allow-run-as-root")]
+    /// MPI ranks per run [default: 1; for `sweep`, the grid file's "ranks"].
+    #[arg(long)]
+    pub ranks: Option<u32>,
+    /// MPI launcher for ranks > 1 (space separated; `-np K` is appended).
+    #[arg(
+        long,
+        default_value = "mpirun --allow-run-as-root",
+        allow_hyphen_values = true
+    )]
     pub mpirun: String,
+    /// How `run` starts LAMMPS: auto (lmp itself for one rank, --mpirun for more),
+    /// direct, mpirun, or srun (inside a SLURM allocation).
+    #[arg(long, default_value = "auto")]
+    pub launcher: LaunchKind,
+    /// srun with its MPI plugin, for --launcher srun (`-n K` is appended).
+    #[arg(long, default_value = "srun --mpi=pmix", allow_hyphen_values = true)]
+    pub srun: String,
 }
 
 impl LaunchArgs {
     pub fn launcher(&self) -> Launcher {
         Launcher {
             lmp: self.lmp.clone(),
-            ranks: self.ranks.max(1),
+            ranks: self.ranks.unwrap_or(1).max(1),
+            kind: self.launcher,
             mpirun: self.mpirun.split_whitespace().map(str::to_string).collect(),
+            srun: self.srun.split_whitespace().map(str::to_string).collect(),
         }
     }
 }
@@ -84,13 +99,65 @@ pub struct RunArgs {
 impl RunArgs {
     pub fn run(&self) -> anyhow::Result<()> {
         let launcher = self.launch.launcher();
+        let mut busy = Vec::new();
         for dir in &self.dirs {
             let outcome =
                 run_dir(dir, &launcher).with_context(|| format!("running {}", dir.display()))?;
             match outcome {
                 RunOutcome::AlreadyDone => println!("{}: already DONE", dir.display()),
-                RunOutcome::Finished => println!("{}: finished, frames checked", dir.display()),
+                RunOutcome::Finished => {
+                    println!("{}: finished, frames checked, DONE written", dir.display())
+                }
+                RunOutcome::Busy { holder } => {
+                    eprintln!(
+                        "{}: being run by {holder}; this process exits without touching it",
+                        dir.display()
+                    );
+                    busy.push(dir.display().to_string());
+                }
             }
+        }
+        if !busy.is_empty() {
+            anyhow::bail!(
+                "{} run(s) locked by another process: {}",
+                busy.len(),
+                busy.join(", ")
+            );
+        }
+        Ok(())
+    }
+}
+
+/// `shearperc check`: the state of every run under a root, with frame counts.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Root directories (every directory below holding a run.json is a run).
+    #[arg(required = true)]
+    pub roots: Vec<PathBuf>,
+    /// Re-read the dumps of DONE runs even when their sizes match DONE's record.
+    #[arg(long)]
+    pub verify: bool,
+}
+
+impl CheckArgs {
+    pub fn run(&self) -> anyhow::Result<()> {
+        let mut corrupt = 0;
+        for root in &self.roots {
+            let statuses: Vec<_> = find_runs(root)
+                .iter()
+                .map(|dir| run_status(dir, self.verify))
+                .collect();
+            corrupt += statuses
+                .iter()
+                .filter(|s| s.state == RunState::Corrupt)
+                .count();
+            print!("{}", format_statuses(root, &statuses));
+            if jobs_path(root).is_file() {
+                print!("{}", format_job_states(root)?);
+            }
+        }
+        if corrupt > 0 {
+            anyhow::bail!("{corrupt} corrupt run(s): their dumps do not hold the planned frames");
         }
         Ok(())
     }
@@ -114,18 +181,34 @@ pub struct SweepArgs {
     /// Write the decks (and SLURM scripts) but run or submit nothing.
     #[arg(long)]
     pub dry_run: bool,
+    /// Print the state of every run (and of the jobs in ROOT/slurm/jobs.json) and exit.
+    #[arg(long)]
+    pub status: bool,
+    /// Only these runs, e.g. --only N=2048,rate=1e-3 (keys N, rate, r; repeatable).
+    /// Seeds depend on a run's name only, so a subset runs what the whole grid would.
+    #[arg(long)]
+    pub only: Vec<Only>,
+    /// Go ahead without asking, also above --confirm-above-core-hours.
+    #[arg(long, short = 'y')]
+    pub yes: bool,
+    /// Ask before running or submitting more core-hours than this (estimate printed first).
+    #[arg(long = "confirm-above-core-hours", default_value_t = 100.0)]
+    pub confirm_above_core_hours: f64,
     /// Speed assumed for SLURM walltimes and cost estimates, atom-steps per second per rank
     /// [default: the measured serial speed at each N].
     #[arg(long = "atom-steps-per-second")]
     pub atom_steps_per_second: Option<f64>,
-    /// Longest walltime requested from SLURM, hours (longer runs resume on resubmission).
+    /// Longest walltime requested from SLURM, hours (longer runs requeue themselves).
     #[arg(long = "max-walltime-hours", default_value_t = 48.0)]
     pub max_walltime_hours: f64,
-    /// Extra #SBATCH lines, e.g. --sbatch-option "--partition=long" (repeatable).
-    #[arg(long = "sbatch-option")]
+    /// Extra #SBATCH lines, e.g. --sbatch-option --partition=long or
+    /// --sbatch-option=--partition=long (repeatable).
+    #[arg(long = "sbatch-option", allow_hyphen_values = true)]
     pub sbatch_options: Vec<String>,
-    /// How a SLURM task starts LAMMPS: srun (needs an lmp built with SLURM's PMI) or mpirun.
-    #[arg(long = "slurm-launcher", default_value = "srun", value_parser = ["srun", "mpirun"])]
+    /// How a SLURM task starts LAMMPS: auto (lmp itself for one rank; for more, srun
+    /// with the MPI plugin lmp's MPI needs if SLURM offers it, else mpirun with the
+    /// --mpirun flags), direct, srun or mpirun.
+    #[arg(long = "slurm-launcher", default_value = "auto", value_parser = ["auto", "direct", "srun", "mpirun"])]
     pub slurm_launcher: String,
     #[command(flatten)]
     pub launch: LaunchArgs,
@@ -133,6 +216,18 @@ pub struct SweepArgs {
 
 impl SweepArgs {
     pub fn run(&self) -> anyhow::Result<()> {
+        if self.status {
+            let grid = match &self.grid {
+                Some(path) => Grid::from_file(path)?,
+                None => Grid::default(),
+            };
+            let root = self.root.clone().unwrap_or(grid.root);
+            return CheckArgs {
+                roots: vec![root],
+                verify: false,
+            }
+            .run();
+        }
         let options = SweepOptions {
             grid: self.grid.clone(),
             root: self.root.clone(),
@@ -143,6 +238,10 @@ impl SweepArgs {
             max_walltime_hours: self.max_walltime_hours,
             sbatch_options: self.sbatch_options.clone(),
             slurm_launcher: self.slurm_launcher.clone(),
+            ranks: self.launch.ranks,
+            only: self.only.clone(),
+            yes: self.yes,
+            confirm_above_core_hours: self.confirm_above_core_hours,
             launcher: self.launch.launcher(),
         };
         run_sweep(&options)

@@ -1,10 +1,14 @@
 //! The LAMMPS deck of one run (`in.lmp`) and its description (`run.json`).
 //!
-//! One deck does the whole run and resumes itself: started again in a directory holding
-//! `restart.lmp` it reads it and continues; holding `DONE` it quits. Frames are written
-//! one file per frame into `frames/` (so a kill can only spoil a frame the resumed run
-//! rewrites), and concatenated in timestep order into `atoms.dump[.gz]` and
-//! `pairs.dump[.gz]` when the last frame is written; `DONE` is written after that.
+//! The deck is `lammps_inputs/in.shear` (the one source of the LAMMPS input, runnable by
+//! hand with `-var` parameters); a run's `in.lmp` is that text preceded by the run's
+//! values ([`render_deck`]). One deck does the whole run and resumes itself: started
+//! again in a directory holding `restart.lmp` it reads it and continues; holding
+//! `ASSEMBLED` it quits. Frames are written one file per frame into `frames/` (so a kill
+//! can only spoil a frame the resumed run rewrites), and concatenated in timestep order
+//! into `atoms.dump[.gz]` and `pairs.dump[.gz]` when the last frame is written;
+//! `ASSEMBLED` is written after that. `DONE` is written by `shearperc run`
+//! ([`super::runner`]) once both dumps hold exactly the planned frames.
 
 use super::params::{plan, ParamError, RunParams, RunPlan, RADIUS_LARGE, RADIUS_SMALL};
 use serde::{Deserialize, Serialize};
@@ -26,8 +30,13 @@ pub const PAIR_COLUMNS: &[(&str, &str)] = &[
     ("fy", "c_pl[4]"),
 ];
 
-/// Name of the marker written last by a finished run.
+/// Name of the marker written by `shearperc run` after it checked a finished run's frames
+/// against run.json (JSON: frames, timesteps, the dumps' sizes).
 pub const DONE_FILE: &str = "DONE";
+/// Name of the marker the deck writes after concatenating the frames (not yet checked).
+pub const ASSEMBLED_FILE: &str = "ASSEMBLED";
+/// Name of the lock file a running `shearperc run` holds (flock) for its whole life.
+pub const LOCK_FILE: &str = "lock";
 /// Name of the restart file (replaced atomically: written as `restart.tmp`, then renamed).
 pub const RESTART_FILE: &str = "restart.lmp";
 /// Printf format of floats in the dumps: 9 significant digits resolve overlaps of 1e-6 d0
@@ -57,6 +66,14 @@ pub struct RunFiles {
     pub log: String,
     pub restart: String,
     pub done: String,
+    /// Written by the deck after the dumps are assembled (absent in run.json files
+    /// written before it existed).
+    #[serde(default = "assembled_name")]
+    pub assembled: String,
+}
+
+fn assembled_name() -> String {
+    ASSEMBLED_FILE.into()
 }
 
 impl RunFiles {
@@ -68,6 +85,7 @@ impl RunFiles {
             log: "log.lammps".into(),
             restart: RESTART_FILE.into(),
             done: DONE_FILE.into(),
+            assembled: ASSEMBLED_FILE.into(),
         }
     }
 }
@@ -180,7 +198,7 @@ fn check_directory(dir: &Path, force: bool) -> Result<(), DeckError> {
             });
         }
         if !force {
-            let found: Vec<&str> = ["in.lmp", RESTART_FILE, "frames", DONE_FILE]
+            let found: Vec<&str> = ["in.lmp", RESTART_FILE, "frames", ASSEMBLED_FILE, DONE_FILE]
                 .into_iter()
                 .filter(|f| dir.join(f).exists())
                 .collect();
@@ -224,204 +242,135 @@ fn probe_writable(dir: &Path) -> Result<(), DeckError> {
     Ok(())
 }
 
-/// The deck text. Sections: parameters, build, interactions, relax overlaps, shear
-/// (discarded transient), sample, finish.
+/// The deck template, `lammps_inputs/in.shear`: the one source of the LAMMPS input. A
+/// run's `in.lmp` is this text verbatim, preceded by the run's parameters.
+pub const DECK_TEMPLATE: &str = include_str!("../../lammps_inputs/in.shear");
+
+/// The `-var` parameters of [`DECK_TEMPLATE`] for one run, in the template's order, as
+/// (name, value, comment). `lmp -var NAME VALUE ... -in lammps_inputs/in.shear` with
+/// these runs the same deck as the run's `in.lmp`.
+pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, String, String)> {
+    let restart_frames = plan.restart_every_steps / plan.steps_between;
+    vec![
+        ("n", p.n_particles.to_string(), "number of disks N".into()),
+        (
+            "phi",
+            p.phi.to_string(),
+            format!("packing fraction (box side {} d0)", plan.box_side),
+        ),
+        ("rate", p.rate.to_string(), "shear rate [1/tau0]".into()),
+        (
+            "seed",
+            p.seed.to_string(),
+            "random placement (type 2 uses seed+1)".into(),
+        ),
+        (
+            "kn",
+            p.kn.to_string(),
+            "normal stiffness Kn [force/d0]".into(),
+        ),
+        (
+            "gamma_n",
+            p.gamma_n.to_string(),
+            "normal damping gamma_n [1/tau0]".into(),
+        ),
+        (
+            "dt",
+            p.dt.to_string(),
+            format!("timestep [tau0]; stability limit {:.4}", plan.dt_limit),
+        ),
+        (
+            "strain_discard",
+            p.strain_discard.to_string(),
+            "strain sheared before the first frame".into(),
+        ),
+        (
+            "strain_between",
+            p.strain_between.map_or("0".to_string(), |s| s.to_string()),
+            format!(
+                "strain between frames ({}: {} steps, strain {})",
+                if p.strain_between.is_none() {
+                    "0 = 1/Ly"
+                } else {
+                    "as asked"
+                },
+                plan.steps_between,
+                plan.strain_between
+            ),
+        ),
+        (
+            "configs",
+            p.configs.to_string(),
+            format!(
+                "frames, steps {}..{}",
+                plan.first_frame_step, plan.last_frame_step
+            ),
+        ),
+        (
+            "restart_every",
+            restart_frames.to_string(),
+            format!(
+                "frames between restart files ({} steps)",
+                plan.restart_every_steps
+            ),
+        ),
+        (
+            "gzip",
+            u8::from(p.gzip).to_string(),
+            "1: gzipped dumps".into(),
+        ),
+        (
+            "atom_columns",
+            format!("\"{}\"", p.atom_columns.join(" ")),
+            "atoms-dump columns".into(),
+        ),
+        (
+            "relax_limited_steps",
+            plan.relax_limited_steps.to_string(),
+            "capped-displacement overlap removal".into(),
+        ),
+        (
+            "relax_damped_steps",
+            plan.relax_damped_steps.to_string(),
+            "damped relaxation".into(),
+        ),
+    ]
+}
+
+/// The deck text: a header naming the run, the run's values of the template's
+/// variables (`index` variables: the first definition wins over the template's
+/// defaults), then [`DECK_TEMPLATE`] verbatim.
 pub fn render_deck(p: &RunParams, plan: &RunPlan) -> String {
-    let gz = p.gzip;
-    let ext = if gz { ".dump.gz" } else { ".dump" };
-    let atom_cols = p.atom_columns.join(" ");
-    let pair_cols: Vec<&str> = PAIR_COLUMNS.iter().map(|(_, n)| *n).collect();
-    let pair_cols = pair_cols.join(" ");
-    // With gzip, frames are written plain and compressed (gzip -1) at every segment end:
-    // LAMMPS' own custom/gz and local/gz compress at level 6 inside the time step loop,
-    // which cost ~25% of the run at N = 2048, rate 1e-3 (docs/producer.md).
-    let compress = if gz {
-        "shell           gzip -1 -f frames/*.dump 2>/dev/null || true   # frames of this segment\n"
-    } else {
-        ""
-    };
-    // Concatenating the per-frame files in step order; gzip files concatenate into a
-    // valid multi-member gzip stream (zcat, Python's gzip, flate2's MultiGzDecoder).
-    let assemble = |name: &str| format!("shell           cat frames/{name}.*{ext} > {name}{ext}");
     let mut d = String::new();
     let w = &mut d;
     let _ = writeln!(
         w,
         "\
 # =============================================================================
-# Simple shear of a 2D frictionless 1:1 bidisperse disk packing
-# (Dashti, Saberi, Rahbari, Kurths: Emergence of rigidity percolation in flowing
-# granular systems, Methods). Written by shearperc {version}; run.json holds every
-# parameter and the dump column map.
+# One run of lammps_inputs/in.shear, written by shearperc {version}; run.json holds
+# every parameter, the step plan and the dump column map.
 #
 # Run:     lmp -log none -in in.lmp        (or mpirun -np K lmp -log none -in in.lmp)
-# Resume:  the same command. A killed run restarts from restart.lmp and ends with
-#          exactly the frames of an uninterrupted run; once DONE exists it quits.
-#          (-log none: LAMMPS would otherwise truncate log.lammps at start-up; the
-#          deck opens it itself in append mode. Use -in, not <, so jumps work.)
-# Output:  {atoms} (id-sorted atoms), {pairs} (every contact once), log.lammps.
-#
-# Units (units lj): length d0 = small-disk diameter, mass = area of a unit-density
-# disk (m = pi R^2), time tau0 = gamma_n d0^2 / Kn. Timesteps count from the start
-# of shear, so the strain of a frame is rate*dt*step.
-# =============================================================================
-log             log.lammps append
-
-# ---- parameters --------------------------------------------------------------
-variable        n_small equal {n_small}          # disks of radius 0.5 d0 (type 1)
-variable        n_large equal {n_large}          # disks of radius 0.7 d0 (type 2)
-variable        phi equal {phi}                # packing fraction sum(pi R^2)/(Lx Ly)
-variable        box_side equal {box_side}   # Lx = Ly [d0], from phi
-variable        seed equal {seed}                 # random placement (type 2 uses seed+1)
-variable        kn equal {kn}                   # normal stiffness Kn [force/d0]
-variable        gamma_n equal {gamma_n}              # normal damping gamma_n [1/tau0]
-variable        rate equal {rate}               # shear rate [1/tau0]
-variable        dt equal {dt}                 # timestep [tau0]; stability limit {dt_limit:.4}
-variable        relax_limited_steps equal {relax_limited}  # capped-displacement overlap removal
-variable        relax_damped_steps equal {relax_damped}   # damped relaxation
-variable        steps_between equal {steps_between}      # steps between frames: strain {strain_between} = {strain_note}
-variable        first_frame equal {first_frame}      # step of the first frame (strain >= {strain_discard} discarded)
-variable        last_frame equal {last_frame}       # step of the last of {configs} frames
-variable        restart_every equal {restart_every}    # steps between restart files
-
-# ---- finished, or resuming? ---------------------------------------------------
-if \"$(is_file(DONE))\" then \"print 'DONE exists: this run is finished'\" \"quit\"
-variable        resuming equal $(is_file(restart.lmp))
-if \"${{resuming}}\" then \"jump SELF resume\"
-
-# ==== 1. build ===================================================================
-dimension       2
-units           lj
-atom_style      sphere                  # per-atom radius and mass (rmass)
-boundary        p p p
-# triclinic from the start (tilt 0) so that fix deform can shear it: Lees-Edwards
-region          box prism 0 ${{box_side}} 0 ${{box_side}} -0.5 0.5 0 0 0
-create_box      2 box
-# random positions at the final density; the overlaps are relaxed below
-create_atoms    1 random ${{n_small}} ${{seed}} NULL
-create_atoms    2 random ${{n_large}} $(v_seed+1) NULL
-set             type 1 diameter {d_small}
-set             type 2 diameter {d_large}
-# density/disc: m = pi R^2 (area); plain `set density` gives 4/3 pi R^3 even in 2D
-set             type * density/disc 1.0
-jump            SELF interactions
-
-label           resume
-read_restart    restart.lmp             # box with its tilt, atoms, velocities, timestep
-
-label           interactions
-# ==== 2. interactions (re-issued after read_restart: fixes and settings are not saved)
-# frictionless linear spring-dashpot, F = Kn xi - M_eff gamma_n v_n; Kt = 0,
-# gamma_t = 0, xmu = 0: no tangential force and no contact history
-pair_style      gran/hooke ${{kn}} 0.0 ${{gamma_n}} 0.0 0.0 0
-pair_coeff      * *
-# ghost atoms must carry velocities: the damping term needs v_j across boundaries
-comm_modify     vel yes
-neighbor        0.3 bin
-neigh_modify    delay 0 every 1 check yes
-timestep        ${{dt}}
-fix             integrate all nve       # velocity Verlet; no torques without friction
-fix             plane all enforce2d
-thermo_style    custom step time cpu ke press pxy xy
-thermo_modify   norm no flush yes
-if \"${{resuming}}\" then \"jump SELF shear\"
-
-# ==== 3. relax overlaps =========================================================
-# capped displacements first (random placement can overlap disks almost fully),
-# then damped dynamics toward force balance at the same phi
-thermo          200
-unfix           integrate
-fix             capped all nve/limit 0.05
-fix             drag all viscous 1.0
-run             ${{relax_limited_steps}}
-unfix           capped
-fix             integrate all nve
-run             ${{relax_damped_steps}}
-unfix           drag
-reset_timestep  0                       # timesteps count from the start of shear
-variable        flow atom v_rate*y      # initial profile v_x = rate*y (ylo = 0)
-velocity        all set v_flow 0.0 0.0 units box
-write_restart   restart.tmp
-shell           mv restart.tmp restart.lmp
-
-label           shear
-# ==== 4. shear; the transient up to first_frame is discarded =====================
-# erate: the tilt grows as rate*t*Ly; remap v adds rate*Ly to v_x of atoms crossing
-# y; flip yes: the box flips silently when the tilt passes Lx/2
-# next multiple of restart_every after the current step
-variable        next_restart equal (floor(step/v_restart_every)+1)*v_restart_every
-fix             shear all deform 1 xy erate ${{rate}} remap v flip yes units box
-thermo          ${{steps_between}}
-# segments end on multiples of restart_every; restart.lmp is replaced atomically
-label           discard_loop
-if \"$(step) >= ${{first_frame}}\" then \"jump SELF sample\"
-run             $(v_first_frame+(v_next_restart<v_first_frame)*(v_next_restart-v_first_frame):%.0f) upto
-write_restart   restart.tmp
-shell           mv restart.tmp restart.lmp
-jump            SELF discard_loop
-
-label           sample
-# ==== 5. sample: one file per frame in frames/, named by the zero-padded step =====
-shell           mkdir frames
-# every touching pair once (also across boundaries and between MPI ranks); the same
-# `cutoff radius` on both computes keeps their rows aligned; force = normal force
-# on patom1, repulsive > 0, damping included
-compute         pl all pair/local dist force fx fy cutoff radius
-compute         prl all property/local patom1 patom2 cutoff radius
-dump            atoms all custom ${{steps_between}} frames/atoms.*.dump {atom_cols}
-dump_modify     atoms sort id pad 12 format float {fmt}
-dump            pairs all local ${{steps_between}} frames/pairs.*.dump {pair_cols}
-dump_modify     pairs pad 12 format float {fmt}
-label           sample_loop
-if \"$(step) >= ${{last_frame}}\" then \"jump SELF finish\"
-run             $(v_last_frame+(v_next_restart<v_last_frame)*(v_next_restart-v_last_frame):%.0f) upto
-write_restart   restart.tmp
-shell           mv restart.tmp restart.lmp
-{compress}jump            SELF sample_loop
-
-label           finish
-# ==== 6. finish: frames in step order into one file each, then DONE ==============
-# a setup-only run writes the frame at this step if no run of this process has
-# (a single-frame run, or a resume at the last frame); otherwise it writes nothing
-run             0 post no
-undump          atoms
-undump          pairs
-{compress}{assemble_atoms}
-{assemble_pairs}
-print           \"frames ${{first_frame}}..${{last_frame}} every ${{steps_between}}\" file DONE
-shell           /bin/rm -rf frames",
+#          `shearperc run .` does the same under a lock, then checks the frames
+#          against run.json and writes DONE.
+# The same run by hand from the template:
+#          lmp -log none {vars} -in lammps_inputs/in.shear
+# =============================================================================",
         version = env!("CARGO_PKG_VERSION"),
-        atoms = format_args!("atoms{ext}"),
-        pairs = format_args!("pairs{ext}"),
-        n_small = plan.n_small,
-        n_large = plan.n_large,
-        phi = p.phi,
-        box_side = plan.box_side,
-        seed = p.seed,
-        kn = p.kn,
-        gamma_n = p.gamma_n,
-        rate = p.rate,
-        dt = p.dt,
-        dt_limit = plan.dt_limit,
-        relax_limited = plan.relax_limited_steps,
-        relax_damped = plan.relax_damped_steps,
-        steps_between = plan.steps_between,
-        strain_between = plan.strain_between,
-        strain_note = if p.strain_between.is_none() { "1/Ly in whole steps" } else { "as asked, in whole steps" },
-        first_frame = plan.first_frame_step,
-        strain_discard = p.strain_discard,
-        last_frame = plan.last_frame_step,
-        configs = p.configs,
-        restart_every = plan.restart_every_steps,
-        d_small = 2.0 * RADIUS_SMALL,
-        d_large = 2.0 * RADIUS_LARGE,
-        compress = compress,
-        atom_cols = atom_cols,
-        pair_cols = pair_cols,
-        fmt = DUMP_FLOAT_FORMAT,
-        assemble_atoms = assemble("atoms"),
-        assemble_pairs = assemble("pairs"),
+        vars = deck_variables(p, plan)
+            .iter()
+            .map(|(name, value, _)| format!("-var {name} {}", value.replace('"', "'")))
+            .collect::<Vec<_>>()
+            .join(" "),
     );
+    for (name, value, comment) in deck_variables(p, plan) {
+        let _ = writeln!(w, "variable        {name} index {value:<24} # {comment}");
+    }
+    let _ = writeln!(
+        w,
+        "\n# ---- lammps_inputs/in.shear, verbatim ------------------------------------------"
+    );
+    d.push_str(DECK_TEMPLATE);
     d
 }
 
@@ -519,9 +468,13 @@ mod tests {
             "fix             plane all enforce2d",
             "compute         pl all pair/local dist force fx fy cutoff radius",
             "compute         prl all property/local patom1 patom2 cutoff radius",
-            "dump            atoms all custom ${steps_between} frames/atoms.*.dump id type radius x y",
-            "shell           gzip -1 -f frames/*.dump 2>/dev/null || true",
-            "shell           cat frames/pairs.*.dump.gz > pairs.dump.gz",
+            "dump            atoms all custom ${steps_between} frames/atoms.*.dump ${atom_columns}",
+            "variable        atom_columns index \"id type radius x y\"",
+            "variable        gzip index 1 ",
+            "variable        n index 128 ",
+            "if \"${gzip}\" then \"shell gzip -1 -f frames/*.dump 2>/dev/null || true\"",
+            "shell           cat frames/pairs.*${dump_ext} > pairs${dump_ext}",
+            "shell           /bin/mv -f restart.tmp restart.lmp",
         ] {
             assert!(deck.contains(line), "deck lacks {line:?}");
         }

@@ -3,9 +3,11 @@
 //! (N, rate, realization) run locally or on SLURM ([`sweep`]). [`cli`] holds the
 //! `shearperc deck|run|sweep` argument structs so the binary stays thin.
 
+pub mod check;
 pub mod cli;
 pub mod deck;
 pub mod frames;
 pub mod params;
 pub mod runner;
+pub mod slurm;
 pub mod sweep;

@@ -1,23 +1,75 @@
-//! Running one run directory with LAMMPS: start (or resume) the deck, wait, and check
-//! that the finished run holds exactly its planned frames.
+//! Running one run directory with LAMMPS: take the run's lock, start (or resume) the
+//! deck, wait, check that both dumps hold exactly the frames run.json plans, and only
+//! then write `DONE`.
+//!
+//! The lock is an exclusive `flock` on `RUN/lock`, taken without waiting and held for
+//! the whole life of the run (LAMMPS inherits it, so it outlives a killed `shearperc`
+//! while `lmp` still runs). A second `shearperc run` of the same directory (a resubmitted
+//! SLURM task, a second local sweep) finds it taken and returns at once with
+//! [`RunOutcome::Busy`], naming the holder recorded in the file (pid, host, SLURM job).
 
-use super::deck::{RunDescription, DONE_FILE};
+use super::deck::{RunDescription, ASSEMBLED_FILE, DONE_FILE, LOCK_FILE};
 use super::frames::{frame_timesteps, FramesError};
-use std::fs::{self, OpenOptions};
-use std::io;
+use serde::{Deserialize, Serialize};
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Read, Seek, Write};
+use std::os::fd::AsRawFd;
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::str::FromStr;
 use thiserror::Error;
 
-/// How to start LAMMPS: serial `lmp`, or `mpirun -np K lmp` (or `srun lmp`) for K > 1.
+/// How LAMMPS is started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LaunchKind {
+    /// `lmp` itself for one rank, the MPI launcher (`mpirun`) for more.
+    Auto,
+    /// `lmp` itself (one rank).
+    Direct,
+    /// `mpirun ... -np K lmp`.
+    Mpirun,
+    /// `srun ... -n K lmp` (inside a SLURM allocation; needs the MPI plugin, e.g.
+    /// `--mpi=pmix`, that this lmp's MPI understands).
+    Srun,
+}
+
+impl FromStr for LaunchKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<LaunchKind, String> {
+        match s {
+            "auto" => Ok(LaunchKind::Auto),
+            "direct" => Ok(LaunchKind::Direct),
+            "mpirun" => Ok(LaunchKind::Mpirun),
+            "srun" => Ok(LaunchKind::Srun),
+            other => Err(format!("{other:?}: expected auto, direct, mpirun or srun")),
+        }
+    }
+}
+
+impl LaunchKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            LaunchKind::Auto => "auto",
+            LaunchKind::Direct => "direct",
+            LaunchKind::Mpirun => "mpirun",
+            LaunchKind::Srun => "srun",
+        }
+    }
+}
+
+/// How to start LAMMPS: serial `lmp`, `mpirun -np K lmp` or `srun -n K lmp`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Launcher {
     /// The LAMMPS executable.
     pub lmp: String,
-    /// MPI ranks per run; 1 runs `lmp` directly.
+    /// MPI ranks per run.
     pub ranks: u32,
-    /// MPI launcher used when ranks > 1, with its arguments before `-np`.
+    pub kind: LaunchKind,
+    /// MPI launcher with its arguments before `-np`.
     pub mpirun: Vec<String>,
+    /// srun with its arguments before `-n` (e.g. `srun --mpi=pmix`).
+    pub srun: Vec<String>,
 }
 
 impl Default for Launcher {
@@ -25,7 +77,9 @@ impl Default for Launcher {
         Launcher {
             lmp: "lmp".into(),
             ranks: 1,
+            kind: LaunchKind::Auto,
             mpirun: vec!["mpirun".into(), "--allow-run-as-root".into()],
+            srun: vec!["srun".into(), "--mpi=pmix".into()],
         }
     }
 }
@@ -33,10 +87,22 @@ impl Default for Launcher {
 impl Launcher {
     /// The command line that runs `in.lmp` in the current directory.
     pub fn command_line(&self) -> Vec<String> {
+        let kind = match self.kind {
+            LaunchKind::Auto if self.ranks > 1 => LaunchKind::Mpirun,
+            LaunchKind::Auto => LaunchKind::Direct,
+            k => k,
+        };
         let mut cmd = Vec::new();
-        if self.ranks > 1 {
-            cmd.extend(self.mpirun.iter().cloned());
-            cmd.extend(["-np".to_string(), self.ranks.to_string()]);
+        match kind {
+            LaunchKind::Mpirun => {
+                cmd.extend(self.mpirun.iter().cloned());
+                cmd.extend(["-np".to_string(), self.ranks.to_string()]);
+            }
+            LaunchKind::Srun => {
+                cmd.extend(self.srun.iter().cloned());
+                cmd.extend(["-n".to_string(), self.ranks.to_string()]);
+            }
+            LaunchKind::Direct | LaunchKind::Auto => {}
         }
         cmd.extend([
             self.lmp.clone(),
@@ -74,8 +140,12 @@ pub enum RunError {
         dir: PathBuf,
         status: String,
     },
-    #[error("{dir}: LAMMPS exited without writing DONE; see {dir}/log.lammps")]
+    #[error(
+        "{dir}: LAMMPS exited without writing ASSEMBLED; see {dir}/log.lammps and {dir}/lmp.out"
+    )]
     NotFinished { dir: PathBuf },
+    #[error("{dir}: --launcher direct runs one rank, but --ranks is {ranks}; use mpirun or srun")]
+    DirectWithRanks { dir: PathBuf, ranks: u32 },
     #[error(transparent)]
     Frames(#[from] FramesError),
     #[error("{path}: holds {found} frames {first:?}..{last:?}, the plan has {expected} frames {plan_first}..{plan_last}")]
@@ -91,12 +161,130 @@ pub enum RunError {
 }
 
 /// What happened to a run directory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum RunOutcome {
     /// DONE was already there.
     AlreadyDone,
-    /// LAMMPS ran (fresh or resumed) and the frames check out.
+    /// LAMMPS ran (fresh or resumed), or had assembled the dumps before, and the frames
+    /// check out; DONE was written.
     Finished,
+    /// Another process holds the run's lock (its record: pid, host, SLURM job); nothing
+    /// was done.
+    Busy { holder: String },
+}
+
+/// What `DONE` holds: the frames that were checked and the dumps they were read from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DoneRecord {
+    pub frames: u64,
+    pub first_step: u64,
+    pub last_step: u64,
+    pub steps_between: u64,
+    /// Dump file name -> size in bytes when checked.
+    pub files: std::collections::BTreeMap<String, u64>,
+    pub checked_by: String,
+    /// Who ran the last segment (pid, host, SLURM job and task).
+    pub holder: String,
+}
+
+/// The held lock of a run directory (released on drop).
+#[derive(Debug)]
+pub struct RunLock {
+    file: File,
+    pub holder: String,
+}
+
+impl RunLock {
+    /// Takes `dir/lock` without waiting; `Ok(Err(holder))` when another process holds it,
+    /// with the record that process wrote into the file.
+    pub fn try_take(dir: &Path) -> Result<Result<RunLock, String>, RunError> {
+        let path = dir.join(LOCK_FILE);
+        let io_err = |source| RunError::Io {
+            path: path.clone(),
+            source,
+        };
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(io_err)?;
+        if !try_flock(&file, libc::LOCK_EX).map_err(io_err)? {
+            let mut holder = String::new();
+            let _ = file.read_to_string(&mut holder);
+            let holder = holder.trim();
+            return Ok(Err(if holder.is_empty() {
+                "another process (no record yet)".to_string()
+            } else {
+                holder.to_string()
+            }));
+        }
+        let holder = holder_record();
+        file.set_len(0).map_err(io_err)?;
+        file.rewind().map_err(io_err)?;
+        file.write_all(format!("{holder}\n").as_bytes())
+            .map_err(io_err)?;
+        Ok(Ok(RunLock { file, holder }))
+    }
+
+    /// Lets child processes inherit the lock (so it lasts while `lmp` lives).
+    fn inheritable_fd(&self) -> i32 {
+        self.file.as_raw_fd()
+    }
+}
+
+/// Is the run's lock held by some process right now (and by whom)?
+pub fn lock_holder(dir: &Path) -> Option<String> {
+    if !dir.join(LOCK_FILE).is_file() {
+        return None;
+    }
+    let file = File::open(dir.join(LOCK_FILE)).ok()?;
+    match try_flock(&file, libc::LOCK_SH) {
+        Ok(true) => None,
+        _ => {
+            let text = fs::read_to_string(dir.join(LOCK_FILE)).unwrap_or_default();
+            Some(text.trim().to_string())
+        }
+    }
+}
+
+/// `flock(fd, operation | LOCK_NB)`: Ok(false) when another open file holds a
+/// conflicting lock. (std's File::try_lock is newer than this crate's rust-version.)
+fn try_flock(file: &File, operation: i32) -> io::Result<bool> {
+    // SAFETY: flock on a descriptor this File owns; no memory is passed.
+    if unsafe { libc::flock(file.as_raw_fd(), operation | libc::LOCK_NB) } == 0 {
+        return Ok(true);
+    }
+    let err = io::Error::last_os_error();
+    if err.raw_os_error() == Some(libc::EWOULDBLOCK) {
+        Ok(false)
+    } else {
+        Err(err)
+    }
+}
+
+/// "pid 123 on host node7, SLURM job 4242 task 3 (array 4240_3), since 2026-..."
+fn holder_record() -> String {
+    let host = fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().to_string())
+        .unwrap_or_else(|_| "?".into());
+    let mut record = format!("pid {} on host {host}", std::process::id());
+    if let Ok(job) = std::env::var("SLURM_JOB_ID") {
+        record.push_str(&format!(", SLURM job {job}"));
+        if let (Ok(array), Ok(task)) = (
+            std::env::var("SLURM_ARRAY_JOB_ID"),
+            std::env::var("SLURM_ARRAY_TASK_ID"),
+        ) {
+            record.push_str(&format!(" (array task {array}_{task})"));
+        }
+    }
+    let since = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    record.push_str(&format!(", since unix time {since}"));
+    record
 }
 
 /// Reads a run directory's `run.json`.
@@ -109,8 +297,10 @@ pub fn read_description(dir: &Path) -> Result<RunDescription, RunError> {
     serde_json::from_str(&text).map_err(|source| RunError::BadDescription { path, source })
 }
 
-/// Runs (or resumes) the deck in `dir` unless it is DONE, then checks its frames.
-/// LAMMPS' screen output is appended to `dir/lmp.out`.
+/// Runs (or resumes) the deck in `dir` unless it is DONE or another process holds its
+/// lock, then checks its frames against run.json and writes DONE. LAMMPS' screen output
+/// is appended to `dir/lmp.out`. A run whose deck had already assembled its dumps is
+/// only checked.
 pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> {
     if !dir.join("in.lmp").is_file() || !dir.join("run.json").is_file() {
         return Err(RunError::NoDeck {
@@ -120,34 +310,73 @@ pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> 
     if dir.join(DONE_FILE).exists() {
         return Ok(RunOutcome::AlreadyDone);
     }
+    let lock = match RunLock::try_take(dir)? {
+        Ok(lock) => lock,
+        Err(holder) => return Ok(RunOutcome::Busy { holder }),
+    };
+    // checked again under the lock: a run that finished between the two looks is done
+    if dir.join(DONE_FILE).exists() {
+        return Ok(RunOutcome::AlreadyDone);
+    }
+    if launcher.kind == LaunchKind::Direct && launcher.ranks > 1 {
+        return Err(RunError::DirectWithRanks {
+            dir: dir.to_path_buf(),
+            ranks: launcher.ranks,
+        });
+    }
     let description = read_description(dir)?;
+    if !dir.join(ASSEMBLED_FILE).exists() {
+        run_lammps(dir, launcher, &lock)?;
+    }
+    if !dir.join(ASSEMBLED_FILE).exists() {
+        return Err(RunError::NotFinished {
+            dir: dir.to_path_buf(),
+        });
+    }
+    check_frames(dir, &description)?;
+    write_done(dir, &description, &lock.holder)?;
+    drop(lock);
+    Ok(RunOutcome::Finished)
+}
+
+fn run_lammps(dir: &Path, launcher: &Launcher, lock: &RunLock) -> Result<(), RunError> {
     let out_path = dir.join("lmp.out");
+    let open_err = |source| RunError::Io {
+        path: out_path.clone(),
+        source,
+    };
     let out = OpenOptions::new()
         .create(true)
         .append(true)
         .open(&out_path)
-        .map_err(|source| RunError::Io {
-            path: out_path.clone(),
-            source,
-        })?;
-    let err = out.try_clone().map_err(|source| RunError::Io {
-        path: out_path.clone(),
-        source,
-    })?;
+        .map_err(open_err)?;
+    let err = out.try_clone().map_err(open_err)?;
     let cmd = launcher.command_line();
     let command = cmd.join(" ");
-    let status = Command::new(&cmd[0])
+    let lock_fd = lock.inheritable_fd();
+    let mut child = Command::new(&cmd[0]);
+    child
         .args(&cmd[1..])
         .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(out)
-        .stderr(err)
-        .status()
-        .map_err(|source| RunError::Spawn {
-            command: command.clone(),
-            dir: dir.to_path_buf(),
-            source,
-        })?;
+        .stderr(err);
+    // SAFETY: fcntl on a file descriptor is async-signal-safe; it only clears
+    // FD_CLOEXEC on the child's copy of the lock's descriptor, so the flock (shared by
+    // the open file description) is held until lmp and this process have both exited.
+    unsafe {
+        child.pre_exec(move || {
+            if libc::fcntl(lock_fd, libc::F_SETFD, 0) == -1 {
+                return Err(io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let status = child.status().map_err(|source| RunError::Spawn {
+        command: command.clone(),
+        dir: dir.to_path_buf(),
+        source,
+    })?;
     if !status.success() {
         return Err(RunError::Failed {
             command,
@@ -155,13 +384,47 @@ pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> 
             status: status.to_string(),
         });
     }
-    if !dir.join(DONE_FILE).exists() {
-        return Err(RunError::NotFinished {
-            dir: dir.to_path_buf(),
-        });
+    Ok(())
+}
+
+/// Writes `DONE` (as DONE.tmp, then renamed) with the checked frames.
+fn write_done(dir: &Path, description: &RunDescription, holder: &str) -> Result<(), RunError> {
+    let plan = &description.plan;
+    let mut files = std::collections::BTreeMap::new();
+    for name in [&description.files.atoms, &description.files.pairs] {
+        let path = dir.join(name);
+        let bytes = fs::metadata(&path)
+            .map_err(|source| RunError::Io {
+                path: path.clone(),
+                source,
+            })?
+            .len();
+        files.insert(name.clone(), bytes);
     }
-    check_frames(dir, &description)?;
-    Ok(RunOutcome::Finished)
+    let record = DoneRecord {
+        frames: plan.frames(),
+        first_step: plan.first_frame_step,
+        last_step: plan.last_frame_step,
+        steps_between: plan.steps_between,
+        files,
+        checked_by: format!("shearperc {}", env!("CARGO_PKG_VERSION")),
+        holder: holder.to_string(),
+    };
+    let tmp = dir.join(format!("{DONE_FILE}.tmp"));
+    let text = serde_json::to_string_pretty(&record).expect("DONE record serializes") + "\n";
+    fs::write(&tmp, text).map_err(|source| RunError::Io {
+        path: tmp.clone(),
+        source,
+    })?;
+    fs::rename(&tmp, dir.join(DONE_FILE)).map_err(|source| RunError::Io {
+        path: dir.join(DONE_FILE),
+        source,
+    })
+}
+
+/// The record in a run's `DONE`, if it is one (DONE files of older decks hold text).
+pub fn read_done(dir: &Path) -> Option<DoneRecord> {
+    serde_json::from_str(&fs::read_to_string(dir.join(DONE_FILE)).ok()?).ok()
 }
 
 /// Checks that both dumps of a finished run hold exactly the planned frame timesteps.
@@ -194,6 +457,15 @@ mod tests {
     fn serial_and_mpi_command_lines() {
         let serial = Launcher::default();
         assert_eq!(serial.command_line().join(" "), "lmp -log none -in in.lmp");
+        let srun = Launcher {
+            ranks: 2,
+            kind: LaunchKind::Srun,
+            ..Launcher::default()
+        };
+        assert_eq!(
+            srun.command_line().join(" "),
+            "srun --mpi=pmix -n 2 lmp -log none -in in.lmp"
+        );
         let mpi = Launcher {
             ranks: 4,
             ..Launcher::default()

@@ -1,35 +1,89 @@
 //! Sweeps over (N, rate, realization): a grid file, one run directory per run, run
-//! locally with bounded concurrency or submitted as SLURM job arrays (one array per
-//! (N, rate), one task per realization, its walltime estimated from the deck's speed).
+//! locally with bounded concurrency or submitted as SLURM job arrays ([`super::slurm`]:
+//! one array per (N, rate), one task per realization, its walltime estimated from the
+//! deck's speed, an analysis array after it and a merge job after all).
 //!
 //! Finished runs (DONE) are skipped; unfinished ones resume from their restart file,
-//! so `make sweep` can simply be repeated after a crash or an expired walltime.
+//! so `make sweep` can simply be repeated after a crash or an expired walltime. A run's
+//! seed depends only on its name (`N2048/rate1e-3/r00`), so any subset of the grid
+//! (`--only`) gives every run the seed it has in the whole grid.
 
 use super::deck::{write_run_dir, DeckError, DONE_FILE};
 use super::params::{measured_speed, plan, RunParams, ATOM_COLUMNS_DEFAULT};
 use super::runner::{read_description, run_dir, Launcher, RunOutcome};
 use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
-use std::fmt::Write as _;
+use std::collections::{BTreeMap, VecDeque};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::str::FromStr;
 use std::sync::Mutex;
 
+/// MPI ranks per run: one number for every N, or a map from N to ranks (N not in the
+/// map: 1), e.g. `{"32768": 4, "65536": 8}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Ranks {
+    All(u32),
+    PerN(BTreeMap<String, u32>),
+}
+
+impl Default for Ranks {
+    fn default() -> Ranks {
+        Ranks::All(1)
+    }
+}
+
+impl Ranks {
+    pub fn for_n(&self, n: u64) -> u32 {
+        match self {
+            Ranks::All(k) => (*k).max(1),
+            Ranks::PerN(map) => map.get(&n.to_string()).copied().unwrap_or(1).max(1),
+        }
+    }
+}
+
+/// Lines of the job scripts' body run before LAMMPS (`module load lammps`, exports):
+/// one string or a list of lines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Lines {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl Default for Lines {
+    fn default() -> Lines {
+        Lines::Many(Vec::new())
+    }
+}
+
+impl Lines {
+    pub fn lines(&self) -> Vec<String> {
+        match self {
+            Lines::One(s) => s.lines().map(str::to_string).collect(),
+            Lines::Many(v) => v.clone(),
+        }
+    }
+}
+
 /// A sweep file. Every field has the paper's value as default (SPEC §1), so `{}` is the
 /// paper's grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Grid {
+    /// Free text, ignored.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub comment: Option<String>,
     /// Root directory of the run directories (relative to the working directory).
     pub root: PathBuf,
     pub n_particles: Vec<u64>,
     pub rates: Vec<f64>,
     /// Independent realizations per (N, rate).
     pub realizations: u64,
-    /// Seeds are seed_base + 2 * (index of the run), distinct for every run.
+    /// Offset of the seeds: a run's seed is 1 + 2 * ((cksum(name) + seed_base) mod 2^29)
+    /// ([`run_seed`]); 0 gives the seeds of scripts/campaign.sh.
     pub seed_base: u64,
     pub phi: f64,
     pub kn: f64,
@@ -40,6 +94,13 @@ pub struct Grid {
     pub configs: u64,
     pub gzip: bool,
     pub restart_every: Option<u64>,
+    /// MPI ranks per run (one number, or per N).
+    pub ranks: Ranks,
+    /// Lines run in every SLURM job script before the work (modules, environment).
+    pub prologue: Lines,
+    /// Options of `shearperc-analyze` for the per-run analysis and the merge
+    /// (e.g. `["--threshold-unit", "mean-force"]`).
+    pub analysis: Vec<String>,
 }
 
 impl Default for Grid {
@@ -47,13 +108,14 @@ impl Default for Grid {
     fn default() -> Grid {
         let paper = RunParams::paper(2048, 1e-3, 1);
         Grid {
+            comment: None,
             root: PathBuf::from("runs/paper"),
             n_particles: vec![2048, 4096, 8192, 16384, 32768, 65536],
             rates: vec![
                 1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 4e-4, 5e-4, 1e-3,
             ],
             realizations: 10,
-            seed_base: 1,
+            seed_base: 0,
             phi: paper.phi,
             kn: paper.kn,
             gamma_n: paper.gamma_n,
@@ -63,6 +125,9 @@ impl Default for Grid {
             configs: paper.configs,
             gzip: paper.gzip,
             restart_every: paper.restart_every,
+            ranks: Ranks::default(),
+            prologue: Lines::default(),
+            analysis: Vec::new(),
         }
     }
 }
@@ -73,6 +138,81 @@ pub struct SweepRun {
     pub dir: PathBuf,
     pub params: RunParams,
     pub realization: u64,
+    /// MPI ranks of this run.
+    pub ranks: u32,
+}
+
+/// The POSIX `cksum` CRC of `data` (what `printf %s DATA | cksum` prints first):
+/// CRC-32 with polynomial 0x04C11DB7, most significant bit first, over the data and
+/// then its length (least significant byte first, as few bytes as needed), complemented.
+pub fn posix_cksum(data: &[u8]) -> u32 {
+    fn feed(crc: u32, byte: u8) -> u32 {
+        let mut crc = crc ^ ((byte as u32) << 24);
+        for _ in 0..8 {
+            crc = if crc & 0x8000_0000 != 0 {
+                (crc << 1) ^ 0x04C1_1DB7
+            } else {
+                crc << 1
+            };
+        }
+        crc
+    }
+    let mut crc = data.iter().fold(0u32, |crc, &b| feed(crc, b));
+    let mut len = data.len() as u64;
+    while len > 0 {
+        crc = feed(crc, (len & 0xff) as u8);
+        len >>= 8;
+    }
+    !crc
+}
+
+/// Seed of the run named `name` (`N2048/rate1e-3/r00`): 1 + 2 * ((cksum(name) +
+/// seed_base) mod 2^29). Odd and below 2^30, so seed and seed + 1 (the deck's two
+/// `create_atoms`) are valid LAMMPS seeds and no run's seed + 1 is another's seed;
+/// it depends on the name only, not on which other runs a grid lists.
+pub fn run_seed(name: &str, seed_base: u64) -> u64 {
+    1 + 2 * ((posix_cksum(name.as_bytes()) as u64 + seed_base) % (1 << 29))
+}
+
+/// A subset of the grid: `N=2048,rate=1e-3` (keys N, rate, r; each optional).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Only {
+    pub n: Option<u64>,
+    pub rate: Option<f64>,
+    pub realization: Option<u64>,
+}
+
+impl FromStr for Only {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Only, String> {
+        let mut only = Only::default();
+        for part in s.split(',').filter(|p| !p.trim().is_empty()) {
+            let (key, value) = part
+                .split_once('=')
+                .ok_or_else(|| format!("{part:?}: expected KEY=VALUE (N=2048,rate=1e-3,r=0)"))?;
+            let value = value.trim();
+            let bad = |what: &str| format!("{part:?}: {value:?} is not {what}");
+            match key.trim() {
+                "N" | "n" => {
+                    only.n = Some(value.parse().map_err(|_| bad("a number of particles"))?)
+                }
+                "rate" => only.rate = Some(value.parse().map_err(|_| bad("a rate"))?),
+                "r" | "realization" => {
+                    only.realization = Some(value.parse().map_err(|_| bad("a realization index"))?)
+                }
+                other => return Err(format!("{other:?}: unknown key (N, rate or r)")),
+            }
+        }
+        Ok(only)
+    }
+}
+
+impl Only {
+    pub fn matches(&self, run: &SweepRun) -> bool {
+        self.n.is_none_or(|n| n == run.params.n_particles)
+            && self.rate.is_none_or(|r| r == run.params.rate)
+            && self.realization.is_none_or(|k| k == run.realization)
+    }
 }
 
 impl Grid {
@@ -94,15 +234,15 @@ impl Grid {
             bail!("the sweep grid is empty: it needs n_particles, rates and realizations >= 1");
         }
         let mut runs = Vec::new();
-        let mut index = 0u64;
         for &n in &self.n_particles {
             for &rate in &self.rates {
                 for realization in 0..self.realizations {
+                    let name = run_name(n, rate, realization);
                     let params = RunParams {
                         n_particles: n,
                         phi: self.phi,
                         rate,
-                        seed: self.seed_base + 2 * index,
+                        seed: run_seed(&name.to_string_lossy(), self.seed_base),
                         kn: self.kn,
                         gamma_n: self.gamma_n,
                         dt: self.dt,
@@ -117,11 +257,11 @@ impl Grid {
                         format!("sweep run N = {n}, rate = {rate}, realization {realization}")
                     })?;
                     runs.push(SweepRun {
-                        dir: root.join(run_name(n, rate, realization)),
+                        dir: root.join(name),
                         params,
                         realization,
+                        ranks: self.ranks.for_n(n),
                     });
-                    index += 1;
                 }
             }
         }
@@ -168,15 +308,51 @@ pub struct SweepOptions {
     pub atom_steps_per_second: Option<f64>,
     pub max_walltime_hours: f64,
     pub sbatch_options: Vec<String>,
-    /// How a SLURM task starts LAMMPS: "srun" or "mpirun".
+    /// How a SLURM task starts LAMMPS: "auto", "direct", "srun" or "mpirun".
     pub slurm_launcher: String,
+    /// Ranks for every run, replacing the grid's `ranks`.
+    pub ranks: Option<u32>,
+    pub only: Vec<Only>,
+    /// Submit or run without asking even above `confirm_above_core_hours`.
+    pub yes: bool,
+    pub confirm_above_core_hours: f64,
     pub launcher: Launcher,
 }
 
 /// Is `program` an executable file on PATH?
 pub fn on_path(program: &str) -> bool {
-    std::env::var_os("PATH")
-        .map(|paths| std::env::split_paths(&paths).any(|dir| dir.join(program).is_file()))
+    find_on_path(program).is_some()
+}
+
+/// The first executable `program` on PATH (or `program` itself if it has a slash).
+pub fn find_on_path(program: &str) -> Option<PathBuf> {
+    if program.contains('/') {
+        let p = PathBuf::from(program);
+        return p.is_file().then_some(p);
+    }
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|dir| dir.join(program))
+            .find(|p| p.is_file())
+    })
+}
+
+/// `shearperc-analyze` next to this executable, else on PATH.
+pub fn analyzer_path() -> PathBuf {
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(|d| d.join("shearperc-analyze")))
+        .filter(|p| p.is_file())
+        .or_else(|| find_on_path("shearperc-analyze"))
+        .unwrap_or_else(|| PathBuf::from("shearperc-analyze"))
+}
+
+/// Does this `shearperc-analyze` write per-run partial results (`--partial`)?
+pub fn analyzer_has_partial(analyzer: &Path) -> bool {
+    Command::new(analyzer)
+        .arg("--help")
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).contains("--partial"))
         .unwrap_or(false)
 }
 
@@ -187,7 +363,20 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
         None => Grid::default(),
     };
     let root = options.root.clone().unwrap_or_else(|| grid.root.clone());
-    let runs = grid.runs(&root)?;
+    let mut runs = grid.runs(&root)?;
+    if let Some(k) = options.ranks {
+        for run in &mut runs {
+            run.ranks = k.max(1);
+        }
+    }
+    if !options.only.is_empty() {
+        for only in &options.only {
+            if !runs.iter().any(|r| only.matches(r)) {
+                bail!("--only {only:?} matches no run of the grid");
+            }
+        }
+        runs.retain(|r| options.only.iter().any(|o| o.matches(r)));
+    }
     let mut pending = Vec::new();
     for run in &runs {
         if prepare_run(run, &options.launcher.lmp)? {
@@ -206,6 +395,7 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
         atom_steps += steps;
         core_seconds += steps / speed_of(run.params.n_particles);
     }
+    let core_hours = core_seconds / 3600.0;
     let speed_note = match options.atom_steps_per_second {
         Some(s) => format!("{s:.2e} atom-steps/s per core"),
         None => "the measured serial speed at each N (docs/producer.md)".to_string(),
@@ -217,44 +407,55 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
         runs.len() - pending.len(),
         pending.len(),
         atom_steps,
-        core_seconds / 3600.0,
+        core_hours,
     );
     let slurm = match options.scheduler {
         Scheduler::Slurm => true,
         Scheduler::Local => false,
         Scheduler::Auto => on_path("sbatch"),
     };
+    if !options.dry_run && !pending.is_empty() {
+        confirm(core_hours, options, if slurm { "submit" } else { "run" })?;
+    }
     if slurm {
-        let scripts = write_slurm_scripts(&root, &runs, &pending, options)?;
-        for script in &scripts {
-            if options.dry_run {
-                println!("wrote {} (dry run: not submitted)", script.display());
-                continue;
-            }
-            let out = Command::new("sbatch")
-                .arg(script)
-                .output()
-                .with_context(|| format!("running sbatch {}", script.display()))?;
-            if !out.status.success() {
-                bail!(
-                    "sbatch {} failed: {}",
-                    script.display(),
-                    String::from_utf8_lossy(&out.stderr).trim()
-                );
-            }
-            println!(
-                "{}: {}",
-                script.display(),
-                String::from_utf8_lossy(&out.stdout).trim()
-            );
-        }
-        return Ok(());
+        return super::slurm::submit_sweep(&root, &grid, &runs, &pending, options);
     }
     if options.dry_run {
         println!("dry run: decks written, nothing run");
         return Ok(());
     }
-    run_local(&pending, options.jobs, &options.launcher)
+    run_local(
+        &pending,
+        options.jobs,
+        &options.launcher,
+        &grid.analysis,
+        &root,
+    )
+}
+
+/// Asks before spending more than `confirm_above_core_hours` (the estimate is printed
+/// first); `--yes` skips the question, and without a terminal it is an error.
+fn confirm(core_hours: f64, options: &SweepOptions, verb: &str) -> anyhow::Result<()> {
+    use std::io::{BufRead, IsTerminal, Write};
+    if options.yes || core_hours <= options.confirm_above_core_hours {
+        return Ok(());
+    }
+    let question = format!(
+        "this sweep would {verb} about {core_hours:.3e} core-hours (more than --confirm-above-core-hours {})",
+        options.confirm_above_core_hours
+    );
+    if !std::io::stdin().is_terminal() {
+        bail!("{question}; pass --yes (make sweep YES=1) to go ahead, or --only N=...,rate=... for a part of the grid");
+    }
+    print!("{question}. Go ahead? [y/N] ");
+    std::io::stdout().flush().ok();
+    let mut answer = String::new();
+    std::io::stdin().lock().read_line(&mut answer)?;
+    if matches!(answer.trim(), "y" | "Y" | "yes") {
+        Ok(())
+    } else {
+        bail!("not confirmed: nothing submitted or run")
+    }
 }
 
 /// Writes the deck of a run if it has none; returns whether the run still has to run.
@@ -264,8 +465,11 @@ fn prepare_run(run: &SweepRun, lmp: &str) -> anyhow::Result<bool> {
         let description = read_description(&run.dir)?;
         if description.params != run.params {
             bail!(
-                "{} holds a run with other parameters than the sweep asks for; move it away or use another root",
-                run.dir.display()
+                "{} holds a run with other parameters than the sweep asks for (seed {} there, {} here); \
+                 move it away or use another root",
+                run.dir.display(),
+                description.params.seed,
+                run.params.seed
             );
         }
         return Ok(!run.dir.join(DONE_FILE).exists());
@@ -281,7 +485,17 @@ fn prepare_run(run: &SweepRun, lmp: &str) -> anyhow::Result<bool> {
 }
 
 /// Runs `runs` on this machine, `jobs` at a time; reports every failure at the end.
-pub fn run_local(runs: &[SweepRun], jobs: usize, launcher: &Launcher) -> anyhow::Result<()> {
+/// When this `shearperc-analyze` writes partial results, each finished run is analysed
+/// into `RUN/analysis.partial.h5` and the root merged into `ROOT/analysis` at the end.
+pub fn run_local(
+    runs: &[SweepRun],
+    jobs: usize,
+    launcher: &Launcher,
+    analysis_options: &[String],
+    root: &Path,
+) -> anyhow::Result<()> {
+    let analyzer = analyzer_path();
+    let partials = analyzer_has_partial(&analyzer);
     let queue = Mutex::new(runs.iter().collect::<VecDeque<_>>());
     let failures = Mutex::new(Vec::new());
     let total = runs.len();
@@ -293,27 +507,42 @@ pub fn run_local(runs: &[SweepRun], jobs: usize, launcher: &Launcher) -> anyhow:
                     break;
                 };
                 let started = std::time::Instant::now();
-                let result = run_dir(&run.dir, launcher);
+                let launcher = Launcher {
+                    ranks: run.ranks,
+                    ..launcher.clone()
+                };
+                let mut result = run_dir(&run.dir, &launcher).map_err(anyhow::Error::from);
+                if partials && matches!(result, Ok(RunOutcome::Finished)) {
+                    if let Err(e) = analyse_partial(&analyzer, &run.dir, analysis_options) {
+                        result = Err(e);
+                    }
+                }
                 let mut count = finished.lock().expect("count lock");
                 *count += 1;
-                match result {
+                let failure = match result {
                     Ok(RunOutcome::Finished) => {
                         println!(
                             "[{count}/{total}] {} finished in {:.1} s",
                             run.dir.display(),
                             started.elapsed().as_secs_f64()
-                        )
+                        );
+                        None
                     }
                     Ok(RunOutcome::AlreadyDone) => {
-                        println!("[{count}/{total}] {} already DONE", run.dir.display())
+                        println!("[{count}/{total}] {} already DONE", run.dir.display());
+                        None
                     }
-                    Err(e) => {
-                        eprintln!("[{count}/{total}] {} FAILED: {e}", run.dir.display());
-                        failures
-                            .lock()
-                            .expect("failure lock")
-                            .push(format!("{}: {e}", run.dir.display()));
-                    }
+                    Ok(RunOutcome::Busy { holder }) => Some(format!(
+                        "being run by another process ({holder}); not started here"
+                    )),
+                    Err(e) => Some(format!("{e:#}")),
+                };
+                if let Some(message) = failure {
+                    eprintln!("[{count}/{total}] {} FAILED: {message}", run.dir.display());
+                    failures
+                        .lock()
+                        .expect("failure lock")
+                        .push(format!("{}: {message}", run.dir.display()));
                 }
             });
         }
@@ -326,6 +555,38 @@ pub fn run_local(runs: &[SweepRun], jobs: usize, launcher: &Launcher) -> anyhow:
             total,
             failures.join("\n")
         );
+    }
+    if partials && total > 0 {
+        let out = root.join("analysis");
+        let status = Command::new(&analyzer)
+            .arg(root)
+            .arg("--out")
+            .arg(&out)
+            .args(analysis_options)
+            .status()
+            .with_context(|| format!("running {}", analyzer.display()))?;
+        if !status.success() {
+            bail!(
+                "merging {} into {} failed ({status})",
+                root.display(),
+                out.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `shearperc-analyze RUN --partial RUN/analysis.partial.h5 [options]`.
+fn analyse_partial(analyzer: &Path, dir: &Path, options: &[String]) -> anyhow::Result<()> {
+    let status = Command::new(analyzer)
+        .arg(dir)
+        .arg("--partial")
+        .arg(dir.join("analysis.partial.h5"))
+        .args(options)
+        .status()
+        .with_context(|| format!("running {}", analyzer.display()))?;
+    if !status.success() {
+        bail!("analysing {} failed ({status})", dir.display());
     }
     Ok(())
 }
@@ -360,121 +621,7 @@ pub fn slurm_time(seconds: f64) -> String {
     )
 }
 
-/// Writes one array script per (N, rate) with unfinished runs into `root/slurm/`.
-pub fn write_slurm_scripts(
-    root: &Path,
-    runs: &[SweepRun],
-    pending: &[SweepRun],
-    options: &SweepOptions,
-) -> anyhow::Result<Vec<PathBuf>> {
-    let slurm_dir = root.join("slurm");
-    fs::create_dir_all(slurm_dir.join("logs"))
-        .with_context(|| format!("creating {}", slurm_dir.display()))?;
-    let cwd = std::env::current_dir().context("reading the working directory")?;
-    let absolute = |p: &Path| {
-        if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            cwd.join(p)
-        }
-    };
-    let ranks = options.launcher.ranks.max(1);
-    let mut scripts = Vec::new();
-    let mut groups: Vec<(u64, f64)> = Vec::new();
-    for run in runs {
-        let key = (run.params.n_particles, run.params.rate);
-        if !groups.contains(&key) {
-            groups.push(key);
-        }
-    }
-    for (n, rate) in groups {
-        let group: Vec<&SweepRun> = runs
-            .iter()
-            .filter(|r| r.params.n_particles == n && r.params.rate == rate)
-            .collect();
-        let todo: Vec<u64> = group
-            .iter()
-            .filter(|r| pending.contains(r))
-            .map(|r| r.realization)
-            .collect();
-        if todo.is_empty() {
-            continue;
-        }
-        let speed = options
-            .atom_steps_per_second
-            .unwrap_or_else(|| measured_speed(n));
-        let estimate = estimate_walltime_seconds(&group[0].params, speed, ranks)?;
-        let cap = options.max_walltime_hours * 3600.0;
-        if estimate > cap {
-            eprintln!(
-                "warning: N = {n}, rate = {rate:e}: estimated {:.1} h exceeds --max-walltime-hours {}; \
-                 the tasks will stop at the limit and resume when the sweep is submitted again",
-                estimate / 3600.0,
-                options.max_walltime_hours
-            );
-        }
-        let name = format!("N{n}_rate{rate:e}");
-        let mut s = String::new();
-        let _ = writeln!(s, "#!/bin/bash");
-        let _ = writeln!(
-            s,
-            "# shearperc sweep: N = {n}, rate = {rate:e}, one array task per realization."
-        );
-        let _ = writeln!(
-            s,
-            "# Walltime: {:.3e} atom-steps at {speed:.3e} atom-steps/s per rank x {ranks} rank(s), x1.5 + 10 min.",
-            n as f64 * plan(&group[0].params)?.total_steps() as f64
-        );
-        let _ = writeln!(s, "#SBATCH --job-name=shearperc-{name}");
-        let todo_list: Vec<String> = todo.iter().map(u64::to_string).collect();
-        let _ = writeln!(s, "#SBATCH --array={}", todo_list.join(","));
-        let _ = writeln!(s, "#SBATCH --ntasks={ranks}");
-        let _ = writeln!(s, "#SBATCH --cpus-per-task=1");
-        let _ = writeln!(s, "#SBATCH --time={}", slurm_time(estimate.min(cap)));
-        let _ = writeln!(
-            s,
-            "#SBATCH --output={}/logs/{name}_%a.out",
-            absolute(&slurm_dir).display()
-        );
-        for option in &options.sbatch_options {
-            let _ = writeln!(s, "#SBATCH {option}");
-        }
-        let _ = writeln!(s, "set -euo pipefail");
-        let _ = writeln!(s, "runs=(");
-        for run in &group {
-            let _ = writeln!(
-                s,
-                "  {}",
-                shell_quote(&absolute(&run.dir).display().to_string())
-            );
-        }
-        let _ = writeln!(s, ")");
-        let _ = writeln!(s, "cd \"${{runs[$SLURM_ARRAY_TASK_ID]}}\"");
-        let _ = writeln!(
-            s,
-            "if [ -e {DONE_FILE} ]; then echo \"$PWD: already DONE\"; exit 0; fi"
-        );
-        let _ = writeln!(
-            s,
-            "# the deck resumes from restart.lmp by itself when the task is run again"
-        );
-        let lmp = shell_quote(&options.launcher.lmp);
-        // srun needs an lmp whose MPI talks to SLURM (PMI); mpirun inside the allocation
-        // takes its hosts from SLURM otherwise
-        let launch = match options.slurm_launcher.as_str() {
-            "mpirun" => format!("mpirun -np {ranks}"),
-            _ => format!("srun --ntasks={ranks}"),
-        };
-        let _ = writeln!(s, "{launch} {lmp} -log none -in in.lmp");
-        let _ = writeln!(s, "test -e {DONE_FILE}");
-        let path = slurm_dir.join(format!("{name}.sbatch"));
-        fs::write(&path, s).with_context(|| format!("writing {}", path.display()))?;
-        scripts.push(path);
-    }
-    Ok(scripts)
-}
-
-fn shell_quote(s: &str) -> String {
+pub fn shell_quote(s: &str) -> String {
     if s.chars()
         .all(|c| c.is_ascii_alphanumeric() || "/._-+=:".contains(c))
     {
@@ -512,6 +659,110 @@ mod tests {
         };
         let err = format!("{:#}", grid.runs(Path::new("r")).unwrap_err());
         assert!(err.contains("N = 101") && err.contains("even"), "{err}");
+    }
+
+    #[test]
+    fn posix_cksum_matches_the_cksum_command() {
+        for name in [
+            "",
+            "a",
+            "N2048/rate1e-3/r00",
+            "N65536/rate2.5e-4/r09",
+            &"x".repeat(300),
+        ] {
+            let mut child = Command::new("cksum")
+                .stdin(std::process::Stdio::piped())
+                .stdout(std::process::Stdio::piped())
+                .spawn()
+                .expect("cksum (coreutils) runs");
+            use std::io::Write;
+            child
+                .stdin
+                .take()
+                .unwrap()
+                .write_all(name.as_bytes())
+                .unwrap();
+            let out = child.wait_with_output().unwrap();
+            let text = String::from_utf8(out.stdout).unwrap();
+            let expected: u32 = text.split_whitespace().next().unwrap().parse().unwrap();
+            assert_eq!(posix_cksum(name.as_bytes()), expected, "{name:?}");
+        }
+    }
+
+    #[test]
+    fn seeds_depend_on_the_run_name_only() {
+        // the formula of scripts/campaign.sh: printf %s N2048/rate1e-3/r00 | cksum
+        let crc = posix_cksum(b"N2048/rate1e-3/r00") as u64;
+        assert_eq!(run_seed("N2048/rate1e-3/r00", 0), 1 + 2 * (crc % (1 << 29)));
+        let whole = Grid::default().runs(Path::new("runs")).unwrap();
+        let part = Grid {
+            n_particles: vec![8192],
+            rates: vec![1e-4, 1e-3],
+            realizations: 3,
+            ..Grid::default()
+        }
+        .runs(Path::new("runs"))
+        .unwrap();
+        for run in &part {
+            let same = whole.iter().find(|r| r.dir == run.dir).unwrap();
+            assert_eq!(same.params.seed, run.params.seed, "{}", run.dir.display());
+        }
+        let seeds: std::collections::HashSet<u64> = whole
+            .iter()
+            .flat_map(|r| [r.params.seed, r.params.seed + 1])
+            .collect();
+        assert_eq!(
+            seeds.len(),
+            2 * whole.len(),
+            "seed and seed + 1 distinct over the grid"
+        );
+        let offset = Grid {
+            seed_base: 7,
+            ..Grid::default()
+        };
+        assert_ne!(
+            offset.runs(Path::new("runs")).unwrap()[0].params.seed,
+            whole[0].params.seed
+        );
+    }
+
+    #[test]
+    fn only_selects_by_n_rate_and_realization() {
+        let only: Only = "N=2048,rate=1e-3".parse().unwrap();
+        let runs = Grid::default().runs(Path::new("runs")).unwrap();
+        let picked: Vec<_> = runs.iter().filter(|r| only.matches(r)).collect();
+        assert_eq!(picked.len(), 10);
+        assert!(picked
+            .iter()
+            .all(|r| r.params.n_particles == 2048 && r.params.rate == 1e-3));
+        let one: Only = "rate=5e-4,r=3".parse().unwrap();
+        assert_eq!(runs.iter().filter(|r| one.matches(r)).count(), 6);
+        assert!("N=abc"
+            .parse::<Only>()
+            .unwrap_err()
+            .contains("not a number"));
+        assert!("size=3"
+            .parse::<Only>()
+            .unwrap_err()
+            .contains("unknown key"));
+    }
+
+    #[test]
+    fn ranks_per_n_and_prologue_from_the_grid_file() {
+        let grid: Grid = serde_json::from_str(
+            r#"{"n_particles": [2048, 65536], "rates": [1e-3], "realizations": 1,
+                "ranks": {"65536": 8}, "prologue": "module load lammps\nexport OMP_NUM_THREADS=1"}"#,
+        )
+        .unwrap();
+        let runs = grid.runs(Path::new("r")).unwrap();
+        assert_eq!((runs[0].ranks, runs[1].ranks), (1, 8));
+        assert_eq!(
+            grid.prologue.lines(),
+            vec!["module load lammps", "export OMP_NUM_THREADS=1"]
+        );
+        let all: Grid = serde_json::from_str(r#"{"ranks": 4, "prologue": ["a", "b"]}"#).unwrap();
+        assert_eq!(all.ranks.for_n(123), 4);
+        assert_eq!(all.prologue.lines(), vec!["a", "b"]);
     }
 
     #[test]
