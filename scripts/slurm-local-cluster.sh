@@ -10,7 +10,8 @@
 # socket DIR/munge.sock, the system key /etc/munge/munge.key, created if missing),
 # slurmctld and slurmd, all as root, with state, spool, logs and pid files in DIR. Ports
 # are picked free. It waits until the node is idle. stop kills exactly the daemons whose
-# pids start recorded in DIR/*.pid, and nothing else. Needs scripts/setup-slurm.sh first.
+# pids start recorded in DIR/*.pid (after cancelling the cluster's jobs and waiting for
+# their job steps), and nothing else. Needs scripts/setup-slurm.sh first.
 set -euo pipefail
 
 cmd=${1:-}
@@ -117,6 +118,28 @@ CONF
   ;;
 stop)
   [ -d "$dir" ] || exit 0
+  dir=$(cd "$dir" && pwd)
+  # cancel this cluster's jobs and let their steps end first: slurmstepd (one per job
+  # step, with the job's processes under it) is not a child of slurmd and outlives it
+  if [ -f "$dir/slurmctld.pid" ] && pid_alive "$(cat "$dir/slurmctld.pid")"; then
+    export SLURM_CONF="$dir/slurm.conf"
+    jobs=$(squeue -h -o %A 2>/dev/null | sort -u | tr '\n' ' ')
+    if [ -n "${jobs// /}" ]; then
+      # shellcheck disable=SC2086
+      scancel $jobs 2>/dev/null || true
+      for _ in $(seq 300); do
+        [ -z "$(squeue -h -o %A 2>/dev/null)" ] && break
+        sleep 0.1
+      done
+    fi
+  fi
+  # any slurmstepd still holding a file in this cluster's spool directory is ours
+  for proc in /proc/[0-9]*; do
+    [ "$(cat "$proc/comm" 2>/dev/null)" = slurmstepd ] || continue
+    if ls -l "$proc/fd" 2>/dev/null | grep -q -- "$dir/"; then
+      kill -9 "${proc#/proc/}" 2>/dev/null || true
+    fi
+  done
   stop_one slurmd
   stop_one slurmctld
   stop_one munged

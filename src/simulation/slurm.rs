@@ -284,6 +284,13 @@ pub fn submit_sweep(
     let analyzer = absolute(&analyzer_path());
     let mpi = lmp_mpi(&lmp);
     let mpi_types = srun_mpi_types();
+    // one submission at a time per root: a second `shearperc sweep` started at the same
+    // moment waits here, then finds the first one's tasks in squeue and skips them
+    let _submitting = if options.dry_run {
+        None
+    } else {
+        Some(lock_file_blocking(&slurm_dir.join("submit.lock"))?)
+    };
     let jobs = read_jobs(root)?;
     let queued = if options.dry_run {
         BTreeMap::new()
@@ -565,6 +572,23 @@ fi",
         root.display()
     );
     Ok(())
+}
+
+/// An exclusive flock on `path`, waiting for it (released when the file is dropped).
+fn lock_file_blocking(path: &Path) -> anyhow::Result<fs::File> {
+    use std::os::fd::AsRawFd;
+    let file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    // SAFETY: flock on a descriptor this File owns; no memory is passed.
+    if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) } != 0 {
+        return Err(std::io::Error::last_os_error())
+            .with_context(|| format!("locking {}", path.display()));
+    }
+    Ok(file)
 }
 
 fn cap_or(options: &SweepOptions) -> f64 {
