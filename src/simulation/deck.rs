@@ -441,6 +441,29 @@ mod tests {
     }
 
     #[test]
+    fn every_variable_the_deck_sets_is_a_parameter_of_the_template() {
+        let p = params();
+        let plan = plan(&p).unwrap();
+        for (name, _, _) in deck_variables(&p, &plan) {
+            let declared = format!("\nvariable        {name} index ");
+            assert!(
+                DECK_TEMPLATE.contains(&declared),
+                "lammps_inputs/in.shear has no parameter {name}"
+            );
+        }
+        assert!(
+            DECK_TEMPLATE.contains(&format!(
+                "index {}  ",
+                crate::simulation::params::RELAX_LIMITED_STEPS
+            )) && DECK_TEMPLATE.contains(&format!(
+                "index {}  ",
+                crate::simulation::params::RELAX_DAMPED_STEPS
+            )),
+            "the template's relaxation defaults are the plan's"
+        );
+    }
+
+    #[test]
     fn run_json_has_the_spec_keys_and_the_deck_its_physics() {
         let root = tempfile::tempdir().unwrap();
         let out = root.path().join("run");

@@ -210,7 +210,19 @@ impl RunLock {
             .truncate(false)
             .open(&path)
             .map_err(io_err)?;
-        if !try_flock(&file, libc::LOCK_EX).map_err(io_err)? {
+        // a `shearperc check` probing the lock holds it for microseconds: retry for a
+        // second before concluding that another run holds it
+        let mut taken = false;
+        for attempt in 0..5 {
+            if attempt > 0 {
+                std::thread::sleep(std::time::Duration::from_millis(200));
+            }
+            if try_flock(&file, libc::LOCK_EX).map_err(io_err)? {
+                taken = true;
+                break;
+            }
+        }
+        if !taken {
             let mut holder = String::new();
             let _ = file.read_to_string(&mut holder);
             let holder = holder.trim();
@@ -474,6 +486,116 @@ mod tests {
             mpi.command_line().join(" "),
             "mpirun --allow-run-as-root -np 4 lmp -log none -in in.lmp"
         );
+    }
+
+    use crate::simulation::check::{run_status, RunState};
+    use crate::simulation::deck::write_run_dir;
+    use crate::simulation::params::RunParams;
+
+    fn deck(dir: &Path) -> RunDescription {
+        let params = RunParams {
+            configs: 3,
+            gzip: false,
+            ..RunParams::paper(64, 1e-3, 5)
+        };
+        write_run_dir(dir, &params, "lmp-not-installed", false).unwrap()
+    }
+
+    fn write_dumps(dir: &Path, steps: &[u64]) {
+        let frames: String = steps
+            .iter()
+            .map(|s| format!("ITEM: TIMESTEP\n{s}\nITEM: NUMBER OF ATOMS\n0\n"))
+            .collect();
+        fs::write(dir.join("atoms.dump"), &frames).unwrap();
+        fs::write(dir.join("pairs.dump"), &frames).unwrap();
+    }
+
+    #[test]
+    fn a_second_runner_finds_the_run_locked_and_touches_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        deck(dir.path());
+        assert_eq!(run_status(dir.path(), false).state, RunState::Planned);
+        let held = RunLock::try_take(dir.path()).unwrap().expect("free lock");
+        assert!(held
+            .holder
+            .starts_with(&format!("pid {}", std::process::id())));
+        let holder = lock_holder(dir.path()).expect("the lock is seen as held");
+        assert_eq!(holder, held.holder);
+        let status = run_status(dir.path(), false);
+        assert_eq!(
+            (status.state, status.note.as_str()),
+            (RunState::Running, held.holder.as_str())
+        );
+        // a fake lmp that would leave a trace if it ran
+        let launcher = Launcher {
+            lmp: "/bin/touch-never-run".into(),
+            ..Launcher::default()
+        };
+        match run_dir(dir.path(), &launcher).unwrap() {
+            RunOutcome::Busy { holder } => assert_eq!(holder, held.holder),
+            other => panic!("expected Busy, got {other:?}"),
+        }
+        assert!(!dir.path().join("lmp.out").exists(), "nothing was started");
+        drop(held);
+        assert!(
+            lock_holder(dir.path()).is_none(),
+            "released with the process's file"
+        );
+    }
+
+    #[test]
+    fn done_is_written_only_after_the_frames_check() {
+        let dir = tempfile::tempdir().unwrap();
+        let description = deck(dir.path());
+        let planned: Vec<u64> = description.plan.frame_steps().collect();
+        // the deck assembled its dumps, but a frame is missing
+        fs::write(dir.path().join(ASSEMBLED_FILE), "frames").unwrap();
+        write_dumps(dir.path(), &planned[..2]);
+        let err = run_dir(dir.path(), &Launcher::default()).unwrap_err();
+        assert!(
+            matches!(err, RunError::WrongFrames { found: 2, .. }),
+            "{err}"
+        );
+        assert!(!dir.path().join(DONE_FILE).exists());
+        let status = run_status(dir.path(), false);
+        assert_eq!(
+            (status.state, status.frames, status.planned),
+            (RunState::Corrupt, 2, 3)
+        );
+        // a repeated frame is as wrong as a missing one
+        write_dumps(dir.path(), &[planned[0], planned[1], planned[1]]);
+        assert!(run_dir(dir.path(), &Launcher::default()).is_err());
+        assert!(!dir.path().join(DONE_FILE).exists());
+        // the planned frames: checked, then DONE with its record
+        write_dumps(dir.path(), &planned);
+        assert_eq!(
+            run_dir(dir.path(), &Launcher::default()).unwrap(),
+            RunOutcome::Finished
+        );
+        let record = read_done(dir.path()).expect("DONE holds its record");
+        assert_eq!((record.frames, record.first_step), (3, planned[0]));
+        assert_eq!(run_status(dir.path(), false).state, RunState::Done);
+        // a dump changed after DONE is found by check
+        write_dumps(dir.path(), &planned[..1]);
+        assert_eq!(run_status(dir.path(), false).state, RunState::Corrupt);
+    }
+
+    #[test]
+    fn a_run_stopped_midway_is_partial_with_its_frame_files() {
+        let dir = tempfile::tempdir().unwrap();
+        deck(dir.path());
+        fs::write(dir.path().join("restart.lmp"), "").unwrap();
+        fs::create_dir(dir.path().join("frames")).unwrap();
+        for f in [
+            "atoms.000000000200.dump.gz",
+            "atoms.000000000400.dump",
+            "atoms.000000000400.dump.gz",
+            "pairs.000000000200.dump.gz",
+        ] {
+            fs::write(dir.path().join("frames").join(f), "").unwrap();
+        }
+        let status = run_status(dir.path(), false);
+        assert_eq!((status.state, status.frames), (RunState::Partial, 2));
     }
 
     #[test]
