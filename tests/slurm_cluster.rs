@@ -4,7 +4,8 @@
 //! (scripts/slurm-local-cluster.sh: one node with 4 CPUs on 2 cores), runs a tiny
 //! sweep with the defaults a user gets, submits it again while it runs (twice at once,
 //! and the script by hand), waits, and checks every run, the job records, the logs,
-//! the analysis and merge jobs' order, and that the daemons it started are gone.
+//! the analysis and merge jobs' order; then a task told its walltime is near requeues
+//! itself and resumes; finally the daemons it started are gone.
 
 mod common;
 
@@ -263,23 +264,7 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
     scontrol(&["resume", &original_id]);
 
     // wait for the queue to drain (the merge job is last)
-    loop {
-        let out = cluster
-            .command("squeue")
-            .args(["-h", "-o", "%i %T %r"])
-            .output()
-            .unwrap();
-        let queue = String::from_utf8_lossy(&out.stdout).to_string();
-        if out.status.success() && queue.trim().is_empty() {
-            break;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(420),
-            "queue not empty after 7 minutes:\n{queue}\n{}",
-            logs_of(&cluster.dir)
-        );
-        std::thread::sleep(Duration::from_millis(500));
-    }
+    wait_for_empty_queue(&cluster, started);
 
     // every run: DONE, exactly the planned frames, timesteps strictly increasing
     let runs = [
@@ -433,6 +418,8 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
         text(&again)
     );
 
+    requeue_phase(&cluster, &work, started);
+
     cluster.stop();
     let deadline = Instant::now() + Duration::from_secs(15);
     while daemons.iter().any(|&p| pid_alive(p)) && Instant::now() < deadline {
@@ -446,4 +433,95 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
         "real-SLURM sweep test: {:.0} s",
         started.elapsed().as_secs_f64()
     );
+}
+
+/// A task told that its walltime is near (the USR1 that `--signal=B:USR1@300` sends,
+/// here sent by hand) requeues itself, and the requeued task resumes the run from its
+/// restart file to exactly its planned frames; its analysis task waits for it.
+fn requeue_phase(cluster: &Cluster, work: &Path, started: Instant) {
+    let grid = r#"{"root": "requeued", "n_particles": [128], "rates": [1e-3], "realizations": 1,
+                   "strain_discard": 1.0, "strain_between": 2.0, "configs": 6, "gzip": false,
+                   "restart_every": 1}"#;
+    fs::write(work.join("requeue.json"), grid).unwrap();
+    let out = cluster
+        .command(env!("CARGO_BIN_EXE_shearperc"))
+        .args(["sweep", "--grid", "requeue.json"])
+        .current_dir(work)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    let root = work.join("requeued");
+    let run = root.join("N128/rate1e-3/r00");
+    let jobs: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(root.join("slurm/jobs.json")).unwrap()).unwrap();
+    let sim_id = jobs["jobs"][0]["job_id"].as_str().unwrap().to_string();
+    let ana_id = jobs["jobs"][1]["job_id"].as_str().unwrap().to_string();
+    while !run.join("frames").exists() {
+        assert!(
+            !run.join("DONE").exists(),
+            "the run ended before it could be signalled"
+        );
+        assert!(started.elapsed() < Duration::from_secs(400), "no frames");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let signal = cluster
+        .command("scancel")
+        .args(["--signal=USR1", "--batch", &format!("{sim_id}_0")])
+        .output()
+        .unwrap();
+    assert!(signal.status.success(), "{}", text(&signal));
+    wait_for_empty_queue(cluster, started);
+    let task = &job_fields(cluster, &sim_id)[0];
+    assert_eq!(
+        (task["JobState"].as_str(), task["Restarts"].as_str()),
+        ("COMPLETED", "1"),
+        "{task:?}"
+    );
+    let log =
+        fs::read_to_string(root.join(format!("slurm/logs/N128_rate1e-3_{sim_id}_0.out"))).unwrap();
+    assert!(
+        log.contains("requeueing task")
+            && log.contains("DUE TO JOB REQUEUE")
+            && log.contains("DONE written"),
+        "one log for both segments (--open-mode=append): {log}"
+    );
+    let description: RunDescription =
+        serde_json::from_str(&fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    for dump in ["atoms.dump", "pairs.dump"] {
+        assert_eq!(
+            frame_timesteps(&run.join(dump)).unwrap(),
+            description.plan.frame_steps().collect::<Vec<_>>()
+        );
+    }
+    let lammps_log = fs::read_to_string(run.join("log.lammps")).unwrap();
+    assert!(
+        lammps_log.contains("Reading restart file"),
+        "the requeued task resumed"
+    );
+    let analysis = &job_fields(cluster, &ana_id)[0];
+    assert_eq!(analysis["JobState"], "COMPLETED");
+    assert!(
+        analysis["StartTime"] >= task["EndTime"],
+        "{analysis:?} {task:?}"
+    );
+}
+
+fn wait_for_empty_queue(cluster: &Cluster, started: Instant) {
+    loop {
+        let out = cluster
+            .command("squeue")
+            .args(["-h", "-o", "%i %T %r"])
+            .output()
+            .unwrap();
+        let queue = String::from_utf8_lossy(&out.stdout).to_string();
+        if out.status.success() && queue.trim().is_empty() {
+            return;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(420),
+            "queue not empty after 7 minutes:\n{queue}\n{}",
+            logs_of(&cluster.dir)
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
 }

@@ -363,6 +363,7 @@ pub fn submit_sweep(
         let _ = writeln!(
             sim,
             "#SBATCH --signal=B:USR1@{REQUEUE_SIGNAL_SECONDS}\n\
+             #SBATCH --open-mode=append\n\
              # N = {n}, rate = {rate:e}: one task per realization; {ranks} rank(s) started by {}",
             launch.why
         );
@@ -401,7 +402,7 @@ pub fn submit_sweep(
 # deck resumes from its last restart file.
 requeue() {{
   if [ ! -e \"$run/DONE\" ]; then
-    echo \"shearperc: walltime near: requeueing task $SLURM_ARRAY_JOB_ID_$SLURM_ARRAY_TASK_ID (job $SLURM_JOB_ID)\"
+    echo \"shearperc: walltime near: requeueing task ${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}} (job $SLURM_JOB_ID) at $(date -u +%FT%TZ)\"
     scontrol requeue \"$SLURM_JOB_ID\"
   fi
 }}
