@@ -15,13 +15,16 @@ setup:
 build:
 	$(CARGO) build --release
 
-## test: setup, then every test (unit tests and real-LAMMPS integration tests)
+## test: setup, then every test (unit tests, real-LAMMPS integration tests, and a real
+## one-node SLURM started by tests/slurm_cluster.rs after scripts/setup-slurm.sh)
 test: setup
 	$(CARGO) test --release
 
-## sweep: the paper's grid (sweeps/paper.json): SLURM arrays if sbatch exists, else local
+## sweep: the paper's grid (sweeps/paper.json): SLURM arrays if sbatch exists, else local;
+## prints the core-hour estimate and asks above 100 core-hours (YES=1: go ahead without asking;
+## SWEEP_ARGS="--only N=2048,rate=1e-3 --sbatch-option --partition=long" for more)
 sweep: build
-	$(SHEARPERC) sweep --grid sweeps/paper.json
+	$(SHEARPERC) sweep --grid sweeps/paper.json $(if $(YES),--yes) $(SWEEP_ARGS)
 
 ## sweep-small: N = 256, 512, 1024 at rate 1e-3, 4 realizations, locally (a few minutes)
 sweep-small: build
