@@ -11,7 +11,7 @@ make_run() { # name n rate configs seed
   rm -rf "$dir"
   "$bin" deck --n "$2" --rate "$3" --configs "$4" --seed "$5" --gzip --out "$dir"
   "$bin" run "$dir"
-  rm -f "$dir/restart.lmp" "$dir/lmp.out"   # restart files are only for resuming
+  rm -f "$dir/restart.lmp" "$dir/lmp.out" "$dir/lock"   # only for resuming and running
 }
 make_run N256_rate1e-3 256 1e-3 50 11
 make_run N512_rate1e-3 512 1e-3 50 13

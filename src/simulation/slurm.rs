@@ -274,13 +274,23 @@ pub fn submit_sweep(
         }
     };
     let shearperc = std::env::current_exe().context("locating this shearperc executable")?;
-    let lmp = find_on_path(&options.launcher.lmp).with_context(|| {
-        format!(
-            "`{}` is not on PATH: SLURM tasks need LAMMPS (scripts/setup.sh, or a `prologue` with `module load ...`)",
+    // lmp by absolute path when this shell finds it (jobs may start without its PATH:
+    // SBATCH_EXPORT=NONE); else by name, for a prologue that loads it (module load)
+    let lmp = match find_on_path(&options.launcher.lmp) {
+        Some(found) => absolute(&found),
+        None if !grid.prologue.lines().is_empty() => {
+            eprintln!(
+                "note: `{}` is not on PATH here; the jobs look for it after the grid's prologue",
+                options.launcher.lmp
+            );
+            PathBuf::from(&options.launcher.lmp)
+        }
+        None => bail!(
+            "`{}` is not on PATH: SLURM tasks need LAMMPS (scripts/setup.sh, --lmp PATH, or a \
+             `prologue` in the grid file that loads it, e.g. [\"module load lammps\"])",
             options.launcher.lmp
-        )
-    })?;
-    let lmp = absolute(&lmp);
+        ),
+    };
     let analyzer = absolute(&analyzer_path());
     let mpi = lmp_mpi(&lmp);
     let mpi_types = srun_mpi_types();
