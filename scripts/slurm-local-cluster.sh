@@ -33,8 +33,12 @@ stop_one() { # name: SIGTERM the recorded pid, wait up to 10 s, then SIGKILL
   rm -f "$file"
 }
 
-free_port() {
-  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+free_port() { # a port nothing listens on (bash's /dev/tcp: no python needed)
+  local port
+  while :; do
+    port=$(( 20000 + RANDOM % 40000 ))
+    if ! (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then echo "$port"; return; fi
+  done
 }
 
 wait_for_file() { # file seconds what

@@ -201,6 +201,16 @@ fn with_sbatch_on_path_the_sweep_writes_and_submits_one_array_per_group() {
         text(&out)
     );
     assert_eq!(fs::read_to_string(&calls).unwrap().lines().count(), before);
+    // --dry-run writes every script and submits nothing
+    fs::remove_file(root.join("slurm/merge.sbatch")).unwrap();
+    let out = sweep(
+        tmp.path(),
+        Some(&bin),
+        &["--grid", "grid.json", "--root", "runs", "--dry-run"],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(root.join("slurm/merge.sbatch").is_file(), "{}", text(&out));
+    assert_eq!(fs::read_to_string(&calls).unwrap().lines().count(), before);
     // above the core-hour threshold nothing is submitted without --yes
     let out = sweep(
         tmp.path(),

@@ -316,7 +316,7 @@ pub fn submit_sweep(
         }
     }
     let mut analysis_ids = Vec::new();
-    let mut submitted_any = false;
+    let mut any_group = false;
     for (n, rate) in groups {
         let group: Vec<&SweepRun> = runs
             .iter()
@@ -465,6 +465,7 @@ fi",
         );
         let ana_path = slurm_dir.join(format!("{analysis_name}.sbatch"));
         fs::write(&ana_path, &ana).with_context(|| format!("writing {}", ana_path.display()))?;
+        any_group = true;
         if options.dry_run {
             println!(
                 "wrote {} and {} (dry run: not submitted)",
@@ -518,7 +519,6 @@ fi",
             launch.why
         );
         analysis_ids.push(ana_id);
-        submitted_any = true;
     }
     if !skipped.is_empty() {
         println!(
@@ -527,7 +527,7 @@ fi",
             skipped.join("\n  ")
         );
     }
-    if !submitted_any {
+    if !any_group {
         if !options.dry_run {
             println!("nothing submitted");
         }
@@ -538,7 +538,7 @@ fi",
         job_name: "shearperc-merge".into(),
         tasks: Vec::new(),
         ntasks: 1,
-        time: slurm_time(4.0 * 3600.0_f64.min(cap_or(options))),
+        time: slurm_time((4.0 * 3600.0_f64).min(cap_or(options))),
         output: format!("{}/logs/merge_%j.out", absolute(&slurm_dir).display()),
         sbatch_options: options.sbatch_options.clone(),
     };
@@ -560,6 +560,13 @@ fi",
     );
     let merge_path = slurm_dir.join("merge.sbatch");
     fs::write(&merge_path, &merge).with_context(|| format!("writing {}", merge_path.display()))?;
+    if options.dry_run {
+        println!(
+            "wrote {} (dry run: not submitted; it would run after every analysis array)",
+            merge_path.display()
+        );
+        return Ok(());
+    }
     let dependency = format!("afterok:{}", analysis_ids.join(":"));
     let merge_id = sbatch(&merge_path, Some(&dependency))?;
     append_job(
