@@ -435,17 +435,19 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
     );
 }
 
-/// A task told that its walltime is near (the USR1 that `--signal=B:USR1@300` sends,
-/// here sent by hand) requeues itself, and the requeued task resumes the run from its
+/// A task (submitted with SBATCH_EXPORT=NONE) told that its walltime is near (the USR1
+/// that `--signal=B:USR1@300` sends, here sent by hand) requeues itself, and the requeued task resumes the run from its
 /// restart file to exactly its planned frames; its analysis task waits for it.
 fn requeue_phase(cluster: &Cluster, work: &Path, started: Instant) {
     let grid = r#"{"root": "requeued", "n_particles": [128], "rates": [1e-3], "realizations": 1,
                    "strain_discard": 1.0, "strain_between": 2.0, "configs": 6, "gzip": false,
                    "restart_every": 1}"#;
     fs::write(work.join("requeue.json"), grid).unwrap();
+    // submitted as at sites that start jobs without the submitter's environment
     let out = cluster
         .command(env!("CARGO_BIN_EXE_shearperc"))
         .args(["sweep", "--grid", "requeue.json"])
+        .env("SBATCH_EXPORT", "NONE")
         .current_dir(work)
         .output()
         .unwrap();
