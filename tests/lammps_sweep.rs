@@ -38,6 +38,22 @@ fn text(out: &Output) -> String {
     )
 }
 
+/// A stand-in `shearperc-analyze` that has `--partial` (as the lead's will): records its
+/// arguments in `calls`, one line per call.
+fn fake_analyzer(dir: &Path, calls: &Path) -> std::path::PathBuf {
+    let path = dir.join("fake-analyze");
+    fs::write(
+        &path,
+        format!(
+            "#!/bin/sh\nif [ \"$1\" = --help ]; then echo '  --partial FILE'; exit 0; fi\necho \"$@\" >> {}\n",
+            calls.display()
+        ),
+    )
+    .unwrap();
+    fs::set_permissions(&path, fs::Permissions::from_mode(0o755)).unwrap();
+    path
+}
+
 #[test]
 fn with_sbatch_on_path_the_sweep_writes_and_submits_one_array_per_group() {
     let tmp = tempfile::tempdir().unwrap();
@@ -179,6 +195,40 @@ fn with_sbatch_on_path_the_sweep_writes_and_submits_one_array_per_group() {
     let script = fs::read_to_string(&script_path).unwrap();
     assert!(script.contains("#SBATCH --array=0\n"), "{script}");
     assert!(script.contains("--ranks 1 --launcher direct"), "{script}");
+    // with an analyzer that writes partials, a DONE run without one gets an analysis
+    // task that waits for nothing, and the merge waits for it too
+    let analyzer = fake_analyzer(tmp.path(), &tmp.path().join("unused.txt"));
+    let before = fs::read_to_string(&calls).unwrap().lines().count();
+    let out = sweep(
+        tmp.path(),
+        Some(&bin),
+        &[
+            "--grid",
+            "grid.json",
+            "--root",
+            "runs",
+            "--only",
+            "N=64,rate=1e-3",
+            "--analyzer",
+            analyzer.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let submitted = fs::read_to_string(&calls).unwrap();
+    let new: Vec<&str> = submitted.lines().skip(before).collect();
+    assert_eq!(new.len(), 4, "{new:?}");
+    assert!(new[2].ends_with("reanalysis-N64_rate1e-3.sbatch") && !new[2].contains("--dependency"));
+    let reanalysis = fs::read_to_string(root.join("slurm/reanalysis-N64_rate1e-3.sbatch")).unwrap();
+    assert!(reanalysis.contains("#SBATCH --array=1\n"), "{reanalysis}");
+    assert!(
+        reanalysis.contains(&analyzer.display().to_string()),
+        "{reanalysis}"
+    );
+    let (ana, reana) = (before + 2, before + 3);
+    assert!(
+        new[3].contains(&format!("--dependency=afterok:{ana}:{reana} ")),
+        "{new:?}"
+    );
     // an explicit srun that cannot start this lmp is refused before anything is submitted
     let before = fs::read_to_string(&calls).unwrap().lines().count();
     let out = sweep(
@@ -237,6 +287,8 @@ fn local_sweep_runs_everything_once_and_refuses_a_changed_grid() {
     common::require_lmp();
     let tmp = tempfile::tempdir().unwrap();
     fs::write(tmp.path().join("grid.json"), GRID).unwrap();
+    let analyses = tmp.path().join("analyses.txt");
+    let analyzer = fake_analyzer(tmp.path(), &analyses);
     let args = [
         "--grid",
         "grid.json",
@@ -246,9 +298,19 @@ fn local_sweep_runs_everything_once_and_refuses_a_changed_grid() {
         "local",
         "--jobs",
         "2",
+        "--analyzer",
+        analyzer.to_str().unwrap(),
     ];
     let out = sweep(tmp.path(), None, &args);
     assert!(out.status.success(), "{}", text(&out));
+    // with an analyzer that writes partials: each finished run, then the merge
+    let calls = fs::read_to_string(&analyses).unwrap();
+    let lines: Vec<&str> = calls.lines().collect();
+    assert_eq!(lines.len(), 5, "{calls}");
+    assert!(lines[..4]
+        .iter()
+        .all(|l| l.contains(" --partial ") && l.ends_with("analysis.partial.h5")));
+    assert!(lines[4].ends_with("runs --out runs/analysis"), "{calls}");
     for run in [
         "N64/rate1e-3/r00",
         "N64/rate1e-3/r01",

@@ -210,6 +210,10 @@ pub struct SweepArgs {
     /// --mpirun flags), direct, srun or mpirun.
     #[arg(long = "slurm-launcher", default_value = "auto", value_parser = ["auto", "direct", "srun", "mpirun"])]
     pub slurm_launcher: String,
+    /// shearperc-analyze for the per-run analysis and the merge [default: the one next to
+    /// this shearperc].
+    #[arg(long)]
+    pub analyzer: Option<PathBuf>,
     #[command(flatten)]
     pub launch: LaunchArgs,
 }
@@ -242,6 +246,7 @@ impl SweepArgs {
             only: self.only.clone(),
             yes: self.yes,
             confirm_above_core_hours: self.confirm_above_core_hours,
+            analyzer: self.analyzer.clone(),
             launcher: self.launch.launcher(),
         };
         run_sweep(&options)

@@ -12,8 +12,8 @@
 
 use super::runner::LaunchKind;
 use super::sweep::{
-    analyzer_path, estimate_walltime_seconds, find_on_path, shell_quote, slurm_time, Grid,
-    SweepOptions, SweepRun,
+    analyzer_has_partial, analyzer_path, estimate_walltime_seconds, find_on_path, shell_quote,
+    slurm_time, Grid, SweepOptions, SweepRun,
 };
 use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
@@ -291,7 +291,7 @@ pub fn submit_sweep(
             options.launcher.lmp
         ),
     };
-    let analyzer = absolute(&analyzer_path());
+    let analyzer = absolute(&options.analyzer.clone().unwrap_or_else(analyzer_path));
     let mpi = lmp_mpi(&lmp);
     let mpi_types = srun_mpi_types();
     // one submission at a time per root: a second `shearperc sweep` started at the same
@@ -433,38 +433,22 @@ exit \"$status\"",
 
         // analysis array: task k after simulation task k
         let analysis_name = format!("analysis-{name}");
-        let analysis_header = ScriptHeader {
-            job_name: format!("shearperc-{analysis_name}"),
-            tasks: tasks.clone(),
-            ntasks: 1,
-            time: slurm_time((estimate * 0.25).clamp(1800.0, cap.max(1800.0))),
-            output: format!(
-                "{}/logs/{analysis_name}_%A_%a.out",
-                absolute(&slurm_dir).display()
-            ),
-            sbatch_options: options.sbatch_options.clone(),
-        };
-        let mut ana = analysis_header.render();
-        let _ = writeln!(
-            ana,
-            "#SBATCH --kill-on-invalid-dep=yes\n# per-run analysis of N = {n}, rate = {rate:e}: task k starts after simulation task k succeeded (aftercorr)"
-        );
-        body_start(&mut ana, &grid.prologue.lines(), &run_dirs);
-        let options_text: Vec<String> = grid.analysis.iter().map(|o| shell_quote(o)).collect();
-        let analyzer_q = shell_quote(&analyzer.display().to_string());
-        let _ = writeln!(
-            ana,
-            "\
-if [ ! -e \"$run/DONE\" ]; then echo \"shearperc: $run is not DONE: nothing to analyse\" >&2; exit 1; fi
-if {analyzer_q} --help | grep -q -- --partial; then
-  exec {analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {opts}
-else
-  echo \"shearperc: this shearperc-analyze cannot write partial results (no --partial); the merge job analyses the dumps\"
-fi",
-            opts = options_text.join(" ")
-        );
-        let ana_path = slurm_dir.join(format!("{analysis_name}.sbatch"));
-        fs::write(&ana_path, &ana).with_context(|| format!("writing {}", ana_path.display()))?;
+        let ana_path = write_analysis_script(
+            &AnalysisScript {
+                name: &analysis_name,
+                n,
+                rate,
+                tasks: &tasks,
+                time: slurm_time((estimate * 0.25).clamp(1800.0, cap.max(1800.0))),
+                after_simulation: true,
+            },
+            &slurm_dir,
+            &absolute(&slurm_dir),
+            grid,
+            &run_dirs,
+            &analyzer,
+            options,
+        )?;
         any_group = true;
         if options.dry_run {
             println!(
@@ -519,6 +503,83 @@ fi",
             launch.why
         );
         analysis_ids.push(ana_id);
+    }
+    // DONE runs without a partial result (a broken chain, runs finished before the
+    // analyzer had --partial): analysis tasks with nothing to wait for
+    if analyzer_has_partial(&analyzer) {
+        let mut groups_done: Vec<(u64, f64)> = Vec::new();
+        for run in runs {
+            let key = (run.params.n_particles, run.params.rate);
+            if !groups_done.contains(&key) {
+                groups_done.push(key);
+            }
+        }
+        for (n, rate) in groups_done {
+            let group: Vec<&SweepRun> = runs
+                .iter()
+                .filter(|r| r.params.n_particles == n && r.params.rate == rate)
+                .collect();
+            let tasks: Vec<u64> = group
+                .iter()
+                .filter(|r| {
+                    r.dir.join(super::deck::DONE_FILE).is_file()
+                        && !r.dir.join("analysis.partial.h5").is_file()
+                })
+                .map(|r| r.realization)
+                .collect();
+            if tasks.is_empty() {
+                continue;
+            }
+            let run_dirs: BTreeMap<u64, PathBuf> = group
+                .iter()
+                .map(|r| (r.realization, absolute(&r.dir)))
+                .collect();
+            let name = format!("reanalysis-N{n}_rate{rate:e}");
+            let path = write_analysis_script(
+                &AnalysisScript {
+                    name: &name,
+                    n,
+                    rate,
+                    tasks: &tasks,
+                    time: slurm_time((4.0 * 3600.0_f64).min(options.max_walltime_hours * 3600.0)),
+                    after_simulation: false,
+                },
+                &slurm_dir,
+                &absolute(&slurm_dir),
+                grid,
+                &run_dirs,
+                &analyzer,
+                options,
+            )?;
+            any_group = true;
+            if options.dry_run {
+                println!("wrote {} (dry run: not submitted)", path.display());
+                continue;
+            }
+            let id = sbatch(&path, None)?;
+            append_job(
+                root,
+                JobRecord {
+                    kind: "analysis".into(),
+                    name: name.clone(),
+                    job_id: id.clone(),
+                    tasks: tasks.clone(),
+                    runs: tasks.iter().map(|k| (*k, run_dirs[k].clone())).collect(),
+                    dependency: None,
+                    script: absolute(&path),
+                    submitted: unix_now(),
+                },
+            )?;
+            println!(
+                "{name}: analysis array job {id} for DONE runs without a partial result (tasks {})",
+                tasks
+                    .iter()
+                    .map(u64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            );
+            analysis_ids.push(id);
+        }
     }
     if !skipped.is_empty() {
         println!(
@@ -590,6 +651,72 @@ fi",
         root.display()
     );
     Ok(())
+}
+
+/// What differs between the analysis arrays of one group.
+struct AnalysisScript<'a> {
+    name: &'a str,
+    n: u64,
+    rate: f64,
+    tasks: &'a [u64],
+    time: String,
+    /// Task k waits for simulation task k (aftercorr), else it has nothing to wait for.
+    after_simulation: bool,
+}
+
+/// Writes `slurm_dir/NAME.sbatch`: per task, `shearperc-analyze RUN --partial
+/// RUN/analysis.partial.h5` with the grid's analysis options, for a DONE run only.
+#[allow(clippy::too_many_arguments)]
+fn write_analysis_script(
+    script: &AnalysisScript,
+    slurm_dir: &Path,
+    slurm_dir_absolute: &Path,
+    grid: &Grid,
+    run_dirs: &BTreeMap<u64, PathBuf>,
+    analyzer: &Path,
+    options: &SweepOptions,
+) -> anyhow::Result<PathBuf> {
+    let header = ScriptHeader {
+        job_name: format!("shearperc-{}", script.name),
+        tasks: script.tasks.to_vec(),
+        ntasks: 1,
+        time: script.time.clone(),
+        output: format!(
+            "{}/logs/{}_%A_%a.out",
+            slurm_dir_absolute.display(),
+            script.name
+        ),
+        sbatch_options: options.sbatch_options.clone(),
+    };
+    let mut ana = header.render();
+    let _ = writeln!(
+        ana,
+        "#SBATCH --kill-on-invalid-dep=yes\n# per-run analysis of N = {}, rate = {:e}{}",
+        script.n,
+        script.rate,
+        if script.after_simulation {
+            ": task k starts after simulation task k succeeded (aftercorr)"
+        } else {
+            ": DONE runs without a partial result"
+        }
+    );
+    body_start(&mut ana, &grid.prologue.lines(), run_dirs);
+    let options_text: Vec<String> = grid.analysis.iter().map(|o| shell_quote(o)).collect();
+    let analyzer_q = shell_quote(&analyzer.display().to_string());
+    let _ = writeln!(
+        ana,
+        "\
+if [ ! -e \"$run/DONE\" ]; then echo \"shearperc: $run is not DONE: nothing to analyse\" >&2; exit 1; fi
+if {analyzer_q} --help | grep -q -- --partial; then
+  exec {analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {opts}
+else
+  echo \"shearperc: this shearperc-analyze cannot write partial results (no --partial); the merge job analyses the dumps\"
+fi",
+        opts = options_text.join(" ")
+    );
+    let path = slurm_dir.join(format!("{}.sbatch", script.name));
+    fs::write(&path, &ana).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
 }
 
 /// An exclusive flock on `path`, waiting for it (released when the file is dropped).

@@ -316,6 +316,8 @@ pub struct SweepOptions {
     /// Submit or run without asking even above `confirm_above_core_hours`.
     pub yes: bool,
     pub confirm_above_core_hours: f64,
+    /// `shearperc-analyze` for the analysis and merge [default: next to this executable].
+    pub analyzer: Option<PathBuf>,
     pub launcher: Launcher,
 }
 
@@ -424,10 +426,12 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
         println!("dry run: decks written, nothing run");
         return Ok(());
     }
+    let analyzer = options.analyzer.clone().unwrap_or_else(analyzer_path);
     run_local(
         &pending,
         options.jobs,
         &options.launcher,
+        &analyzer,
         &grid.analysis,
         &root,
     )
@@ -491,11 +495,11 @@ pub fn run_local(
     runs: &[SweepRun],
     jobs: usize,
     launcher: &Launcher,
+    analyzer: &Path,
     analysis_options: &[String],
     root: &Path,
 ) -> anyhow::Result<()> {
-    let analyzer = analyzer_path();
-    let partials = analyzer_has_partial(&analyzer);
+    let partials = analyzer_has_partial(analyzer);
     let queue = Mutex::new(runs.iter().collect::<VecDeque<_>>());
     let failures = Mutex::new(Vec::new());
     let total = runs.len();
@@ -513,7 +517,7 @@ pub fn run_local(
                 };
                 let mut result = run_dir(&run.dir, &launcher).map_err(anyhow::Error::from);
                 if partials && matches!(result, Ok(RunOutcome::Finished)) {
-                    if let Err(e) = analyse_partial(&analyzer, &run.dir, analysis_options) {
+                    if let Err(e) = analyse_partial(analyzer, &run.dir, analysis_options) {
                         result = Err(e);
                     }
                 }
@@ -558,7 +562,7 @@ pub fn run_local(
     }
     if partials && total > 0 {
         let out = root.join("analysis");
-        let status = Command::new(&analyzer)
+        let status = Command::new(analyzer)
             .arg(root)
             .arg("--out")
             .arg(&out)
