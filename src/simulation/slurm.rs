@@ -85,7 +85,9 @@ fn unix_now() -> u64 {
 pub enum LmpMpi {
     OpenMpi,
     Mpich,
-    /// A serial build or an unknown MPI.
+    /// Built without MPI (LAMMPS' MPI STUBS): one rank only.
+    Serial,
+    /// An unknown MPI, or lmp did not run here.
     Other,
 }
 
@@ -96,7 +98,9 @@ pub fn lmp_mpi(lmp: &Path) -> LmpMpi {
         .map(|o| String::from_utf8_lossy(&o.stdout).to_string())
         .unwrap_or_default();
     let mpi_line = text.lines().find(|l| l.starts_with("MPI v")).unwrap_or("");
-    if mpi_line.contains("Open MPI") {
+    if mpi_line.contains("STUBS") {
+        LmpMpi::Serial
+    } else if mpi_line.contains("Open MPI") {
         LmpMpi::OpenMpi
     } else if mpi_line.contains("MPICH") || mpi_line.contains("Intel") {
         LmpMpi::Mpich
@@ -148,6 +152,13 @@ pub fn choose_launch(
     mpi: LmpMpi,
     mpi_types: &[String],
 ) -> anyhow::Result<SlurmLaunch> {
+    if mpi == LmpMpi::Serial && ranks > 1 {
+        bail!(
+            "{ranks} ranks asked for, but this lmp is built without MPI (MPI STUBS): it would run \
+             {ranks} independent copies of the same run; use --ranks 1 (or ranks 1 in the grid) or an \
+             MPI build of LAMMPS"
+        );
+    }
     let has = |t: &str| mpi_types.iter().any(|m| m == t);
     let srun_type = match mpi {
         LmpMpi::OpenMpi if has("pmix") => Some("pmix"),
@@ -342,6 +353,21 @@ pub fn submit_sweep(
         }
         let ranks = todo[0].ranks;
         let launch = choose_launch(&options.slurm_launcher, ranks, mpi, &mpi_types)?;
+        if launch.kind == LaunchKind::Mpirun {
+            let mpirun = options
+                .launcher
+                .mpirun
+                .first()
+                .map(String::as_str)
+                .unwrap_or("");
+            if find_on_path(mpirun).is_none() && grid.prologue.lines().is_empty() {
+                bail!(
+                    "N = {n}: {ranks} ranks need an MPI launcher: {}, but `{mpirun}` is not on PATH \
+                     (install openmpi-bin, pass --mpirun, or load it in the grid's prologue)",
+                    launch.why
+                );
+            }
+        }
         let speed = options
             .atom_steps_per_second
             .unwrap_or_else(|| super::params::measured_speed(n));
@@ -967,5 +993,13 @@ mod tests {
             "{err}"
         );
         assert!(choose_launch("direct", 2, LmpMpi::OpenMpi, &[]).is_err());
+        let serial = choose_launch("auto", 2, LmpMpi::Serial, &types(&["pmix"]))
+            .unwrap_err()
+            .to_string();
+        assert!(serial.contains("without MPI"), "{serial}");
+        assert_eq!(
+            choose_launch("auto", 1, LmpMpi::Serial, &[]).unwrap().kind,
+            LaunchKind::Direct
+        );
     }
 }
