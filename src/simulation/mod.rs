@@ -1,7 +1,10 @@
-//! The simulation half of the pipeline: LAMMPS decks for sheared packings
-//! ([`deck`], [`params`]), running them with resume ([`runner`]), and sweeps over
-//! (N, rate, realization) run locally or on SLURM ([`sweep`]). [`cli`] holds the
-//! `shearperc deck|run|sweep` argument structs so the binary stays thin.
+//! The simulation half of the pipeline: LAMMPS decks for sheared packings ([`deck`]:
+//! the run's variables + `lammps_inputs/in.shear`; [`params`]), running them under a
+//! per-run lock with resume and a frame check before DONE ([`runner`]), the state of
+//! every run under a root ([`check`]), and sweeps over (N, rate, realization) run
+//! locally ([`sweep`]) or as SLURM arrays with analysis and merge jobs ([`slurm`]).
+//! [`cli`] holds the `shearperc deck|run|sweep|check` argument structs so the binary
+//! stays thin.
 
 pub mod check;
 pub mod cli;
