@@ -389,15 +389,20 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
     );
     let analyzer = Path::new(shearperc).with_file_name("shearperc-analyze");
     let help = Command::new(&analyzer).arg("--help").output().unwrap();
-    // TODO(lead): unconditional once --partial lands
-    if String::from_utf8_lossy(&help.stdout).contains("--partial") {
-        for run in runs {
-            assert!(
-                root.join(run).join("analysis.partial.h5").is_file(),
-                "{run}: the analysis task wrote its partial result"
-            );
-        }
+    assert!(String::from_utf8_lossy(&help.stdout).contains("--partial"));
+    for run in runs {
+        assert!(
+            root.join(run).join("analysis.partial.h5").is_file(),
+            "{run}: the analysis task wrote its partial result"
+        );
     }
+    // The merge used the partials (their grid), not a second sweep of the dumps.
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(root.join("analysis/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["threshold_source"], "given", "{summary}");
+    assert_eq!(summary["threshold_unit"], "mean-force", "{summary}");
+    assert_eq!(summary["runs"].as_array().unwrap().len(), runs.len());
 
     // --status reads the scheduler; resubmitting a finished sweep submits nothing
     let status = cluster

@@ -166,7 +166,9 @@ impl PartialOptions {
             d.push("--rigidity");
         }
         if self.critical != other.critical {
-            d.push("g(r) options (--no-critical, --gr-bins, --gr-references, --critical-block-frames)");
+            d.push(
+                "g(r) options (--no-critical, --gr-bins, --gr-references, --critical-block-frames)",
+            );
         }
         d
     }

@@ -636,7 +636,11 @@ exit \"$status\"",
     );
     body_start(&mut merge, &grid.prologue.lines(), &BTreeMap::new());
     let out = absolute(&root.join("analysis"));
-    let options_text: Vec<String> = grid.analysis.iter().map(|o| shell_quote(o)).collect();
+    let options_text: Vec<String> = grid
+        .analysis_options()
+        .iter()
+        .map(|o| shell_quote(o))
+        .collect();
     let _ = writeln!(
         merge,
         "exec {} {} --out {} {}",
@@ -727,7 +731,11 @@ fn write_analysis_script(
         }
     );
     body_start(&mut ana, &grid.prologue.lines(), run_dirs);
-    let options_text: Vec<String> = grid.analysis.iter().map(|o| shell_quote(o)).collect();
+    let options_text: Vec<String> = grid
+        .analysis_options()
+        .iter()
+        .map(|o| shell_quote(o))
+        .collect();
     let analyzer_q = shell_quote(&analyzer.display().to_string());
     let _ = writeln!(
         ana,

@@ -358,6 +358,40 @@ pub fn analyzer_has_partial(analyzer: &Path) -> bool {
         .unwrap_or(false)
 }
 
+/// The threshold grid of the per-run analyses when the sweep file names none: in
+/// units of each frame's mean contact force, where one grid serves every rate (our
+/// runs put f_c / <f> at 1.35-1.45 for rates 1e-4 to 1e-3, N = 256-16384).
+pub const DEFAULT_ANALYSIS_GRID: [&str; 4] = [
+    "--threshold-unit",
+    "mean-force",
+    "--thresholds",
+    "lin:0.8:2.2:141",
+];
+
+impl Grid {
+    /// Options of the per-run analyses and the merge: the sweep file's `analysis`,
+    /// with [`DEFAULT_ANALYSIS_GRID`] when it gives no `--thresholds` (every partial
+    /// of a group must share one grid, so the analysis tasks cannot choose their own).
+    pub fn analysis_options(&self) -> Vec<String> {
+        let mut options = self.analysis.clone();
+        if !options
+            .iter()
+            .any(|o| o == "--thresholds" || o.starts_with("--thresholds="))
+        {
+            let given_unit = options
+                .iter()
+                .any(|o| o == "--threshold-unit" || o.starts_with("--threshold-unit="));
+            let default = if given_unit {
+                &DEFAULT_ANALYSIS_GRID[2..]
+            } else {
+                &DEFAULT_ANALYSIS_GRID[..]
+            };
+            options.extend(default.iter().map(|s| s.to_string()));
+        }
+        options
+    }
+}
+
 /// Writes missing decks, then runs (local) or submits (SLURM) every unfinished run.
 pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
     let grid = match &options.grid {
@@ -432,7 +466,7 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
         options.jobs,
         &options.launcher,
         &analyzer,
-        &grid.analysis,
+        &grid.analysis_options(),
         &root,
     )
 }
