@@ -6,6 +6,7 @@ ANALYZE := target/release/shearperc-analyze
 SMALL := out/reproduce-small
 
 .PHONY: setup build test sweep sweep-small data-small analyze-small reproduce-small \
+	campaign reproduce-rate-law \
 	bench-producer bench-data bench accuracy figures
 
 ## setup: apt-get the system packages when missing (lammps, openmpi, hdf5), build in release
@@ -71,3 +72,14 @@ bench: build
 
 bench-producer: build
 	bash scripts/bench_producer.sh bench/producer 2
+
+## campaign: the rate-law campaign (sweeps/rate-law.json) locally and resumably; each finished
+## run's partials, run.json and in.lmp are committed under results/rate-law (JOBS=2 by default)
+JOBS ?= 2
+campaign: setup
+	bash scripts/campaign.sh --grid sweeps/rate-law.json --jobs $(JOBS) --commit
+
+## reproduce-rate-law: from the committed partials only: merge, fit, draw in both threshold
+## units, out/rate-law/REPORT.md (seconds; no LAMMPS)
+reproduce-rate-law: build
+	bash scripts/reproduce_rate_law.sh results/rate-law out/rate-law
