@@ -53,8 +53,30 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         groups,
         rigid,
         block_frames: results.iter().map(block_of).collect(),
-        warnings: truncation_warnings(results),
+        warnings: truncation_warnings(results)
+            .into_iter()
+            .chain(short_run_warnings(results, options.max_frames))
+            .collect(),
     }
+}
+
+/// One warning per run with fewer frames than its run.json plans (a run still being
+/// written, killed, or cut short), unless `--max-frames` asked for fewer.
+fn short_run_warnings(results: &[RunResult], max_frames: Option<usize>) -> Vec<String> {
+    results
+        .iter()
+        .filter_map(|r| {
+            let planned = r.run.config.as_ref()?.configs? as usize;
+            let wanted = max_frames.map_or(planned, |m| m.min(planned));
+            (r.frames.len() < wanted).then(|| {
+                format!(
+                    "{}: {} frames of the {planned} that run.json plans (an unfinished, killed or cut run?)",
+                    r.run.dir.display(),
+                    r.frames.len()
+                )
+            })
+        })
+        .collect()
 }
 
 /// One warning per truncated last frame dropped from a dump.
@@ -109,6 +131,31 @@ mod tests {
         assert_eq!(sizes, vec![(64, 2), (256, 1)]);
         assert_eq!(grouped.block_frames, vec![2, 2, 2]);
         assert!(grouped.rigid.is_none() && grouped.warnings.is_empty());
+    }
+
+    #[test]
+    fn runs_short_of_their_plan_are_warned_about() {
+        let mut r = result("a", 64, &[Some(0.1), Some(0.2)], 2);
+        r.run.config = Some(crate::read::dump::RunConfig {
+            configs: Some(3),
+            ..Default::default()
+        });
+        let grouped = group_stage(
+            std::slice::from_ref(&r),
+            &grid(),
+            &AnalyzeOptions::default(),
+        );
+        assert_eq!(
+            grouped.warnings,
+            vec!["a: 2 frames of the 3 that run.json plans (an unfinished, killed or cut run?)"]
+        );
+        let limited = AnalyzeOptions {
+            max_frames: Some(2),
+            ..Default::default()
+        };
+        assert!(group_stage(std::slice::from_ref(&r), &grid(), &limited)
+            .warnings
+            .is_empty());
     }
 
     #[test]

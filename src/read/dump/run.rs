@@ -26,6 +26,9 @@ pub struct RunConfig {
     pub gamma_n: Option<f64>,
     /// Time step in tau0.
     pub dt: Option<f64>,
+    /// Configurations (frames) the deck plans.
+    #[serde(default)]
+    pub configs: Option<u64>,
     /// Column maps of the dumps.
     #[serde(default)]
     pub columns: Option<ColumnMaps>,
