@@ -307,10 +307,14 @@ fn local_sweep_runs_everything_once_and_refuses_a_changed_grid() {
     let calls = fs::read_to_string(&analyses).unwrap();
     let lines: Vec<&str> = calls.lines().collect();
     assert_eq!(lines.len(), 5, "{calls}");
-    assert!(lines[..4]
-        .iter()
-        .all(|l| l.contains(" --partial ") && l.ends_with("analysis.partial.h5")));
-    assert!(lines[4].ends_with("runs --out runs/analysis"), "{calls}");
+    // (the sweep file names no grid, so the default mean-force grid is passed)
+    assert!(
+        lines[..4].iter().all(|l| l.contains(" --partial ")
+            && l.contains("analysis.partial.h5 ")
+            && l.ends_with("--threshold-unit mean-force --thresholds lin:0.8:2.2:141")),
+        "{calls}"
+    );
+    assert!(lines[4].contains("runs --out runs/analysis "), "{calls}");
     for run in [
         "N64/rate1e-3/r00",
         "N64/rate1e-3/r01",
