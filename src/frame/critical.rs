@@ -221,30 +221,65 @@ pub fn group_critical(
         }
     }
     let pc = bins?;
-    let (g, g_err) = correlation::mean_and_error(&counts);
-    let (m, m_err) = mean_and_block_error(&largest, options.block_frames);
-    let n = largest.len();
-    Some(GroupCritical {
-        key: key.clone(),
+    let estimator = if pc.references >= key.n_particles {
+        "all pairs within L/8, interpolated between grid thresholds".into()
+    } else {
+        format!(
+            "{} sampled references, pairs within L/8, interpolated between grid thresholds",
+            pc.references
+        )
+    };
+    let per_frame = PerFrameAtCritical {
+        largest,
+        spanning,
+        counts,
+    };
+    Some(per_frame.reduce(
+        key,
         f_c,
-        f_c_source: f_c_source.to_string(),
-        frames: n,
-        m,
-        m_err,
-        largest_spanning: spanning.iter().sum::<f64>() / n.max(1) as f64,
-        r: pc.bins.centres(),
-        r_edges: pc.bins.edges.clone(),
-        g,
-        g_err,
-        g_estimator: if pc.references >= key.n_particles {
-            "all pairs within L/8, interpolated between grid thresholds".into()
-        } else {
-            format!(
-                "{} sampled references, pairs within L/8, interpolated between grid thresholds",
-                pc.references
-            )
-        },
-    })
+        f_c_source,
+        &pc.bins,
+        options.block_frames,
+        estimator,
+    ))
+}
+
+/// Per frame at f_c: the largest and the largest spanning cluster; g(r) counts per block.
+struct PerFrameAtCritical {
+    largest: Vec<f64>,
+    spanning: Vec<f64>,
+    counts: Vec<PairCounts>,
+}
+
+impl PerFrameAtCritical {
+    /// Means and block errors of a group's critical observables.
+    fn reduce(
+        self,
+        key: &GroupKey,
+        f_c: f64,
+        f_c_source: &str,
+        bins: &RadialBins,
+        block_frames: usize,
+        g_estimator: String,
+    ) -> GroupCritical {
+        let (g, g_err) = correlation::mean_and_error(&self.counts);
+        let (m, m_err) = mean_and_block_error(&self.largest, block_frames);
+        let n = self.largest.len();
+        GroupCritical {
+            key: key.clone(),
+            f_c,
+            f_c_source: f_c_source.to_string(),
+            frames: n,
+            m,
+            m_err,
+            largest_spanning: self.spanning.iter().sum::<f64>() / n.max(1) as f64,
+            r: bins.centres(),
+            r_edges: bins.edges.clone(),
+            g,
+            g_err,
+            g_estimator,
+        }
+    }
 }
 
 /// The reference estimator of the same observables: a second pass over the dumps at
@@ -303,27 +338,17 @@ pub fn group_critical_from_dumps(
             counts.push(block);
         }
     }
-    let (g, g_err) = correlation::mean_and_error(&counts);
-    let (m, m_err) = mean_and_block_error(&largest, options.block_frames);
-    let n = largest.len();
-    Ok(GroupCritical {
-        key: key.clone(),
-        f_c,
-        f_c_source: f_c_source.to_string(),
-        frames: n,
-        m,
-        m_err,
-        largest_spanning: spanning.iter().sum::<f64>() / n.max(1) as f64,
-        r: bins.centres(),
-        r_edges: bins.edges.clone(),
-        g,
-        g_err,
-        g_estimator: if key.n_particles <= options.exact_max_n {
-            "exact".into()
-        } else {
-            format!("sampled {} references", options.references)
-        },
-    })
+    let estimator = if key.n_particles <= options.exact_max_n {
+        "exact".into()
+    } else {
+        format!("sampled {} references", options.references)
+    };
+    let per_frame = PerFrameAtCritical {
+        largest,
+        spanning,
+        counts,
+    };
+    Ok(per_frame.reduce(key, f_c, f_c_source, &bins, options.block_frames, estimator))
 }
 
 /// Mean of a series and the standard error from the means of consecutive blocks.
