@@ -117,7 +117,7 @@ impl Inputs {
         let mut sources: Vec<RunSource> = Vec::new();
         for run in &self.runs {
             if !self.stands_for(run)? {
-                sources.push(RunSource::Dumps(run.clone()));
+                sources.push(RunSource::Dumps(Box::new(run.clone())));
             }
         }
         sources.extend(

@@ -18,7 +18,7 @@ use std::path::Path;
 #[derive(Clone, Debug)]
 pub enum RunSource {
     /// A run directory with atoms and pairs dumps.
-    Dumps(Run),
+    Dumps(Box<Run>),
     /// A partial result: the run's sweep data computed earlier.
     Partial(Box<Partial>),
 }

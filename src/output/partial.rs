@@ -225,14 +225,11 @@ fn json<T: Serialize>(v: &T) -> String {
 
 /// Write a compressed dataset (shuffle + deflate: the per-frame flags and sizes
 /// compress to a few bytes per value).
-fn put<'a, T: hdf5::H5Type, D: ndarray::Dimension>(
+fn put<'a, T: hdf5::H5Type + 'a, D: ndarray::Dimension>(
     g: &hdf5::Group,
     name: &str,
     data: impl Into<ndarray::ArrayView<'a, T, D>>,
-) -> hdf5::Result<()>
-where
-    T: 'a,
-{
+) -> hdf5::Result<()> {
     let view = data.into();
     if view.is_empty() {
         g.new_dataset_builder().with_data(view).create(name)?;
