@@ -277,3 +277,51 @@ fn cli_reports_errors_and_exits_nonzero() {
         "{stderr}"
     );
 }
+
+/// User errors print `error: ...` naming the file and exit 2, never a backtrace, even
+/// with RUST_BACKTRACE=1 in the environment (issue 13).
+#[test]
+fn cli_errors_print_no_backtrace() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, atoms, _) = good_run(root.path(), "bt");
+    std::fs::write(
+        dir.join("atoms.dump"),
+        atoms.replacen("ITEM: NUMBER OF ATOMS\n16", "ITEM: NUMBER OF ATOMS\nx", 1),
+    )
+    .unwrap();
+    let missing = root.path().join("no-such-results.h5");
+    let runs = [
+        (
+            env!("CARGO_BIN_EXE_shearperc-analyze"),
+            vec![
+                dir.clone().into_os_string(),
+                "--out".into(),
+                root.path().join("o").into_os_string(),
+            ],
+            "atoms.dump:4:",
+        ),
+        (
+            env!("CARGO_BIN_EXE_shearperc"),
+            vec!["fit".into(), missing.clone().into_os_string()],
+            "no-such-results.h5",
+        ),
+    ];
+    for (binary, args, names) in runs {
+        let out = std::process::Command::new(binary)
+            .args(&args)
+            .env("RUST_BACKTRACE", "1")
+            .env("RUST_LIB_BACKTRACE", "1")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{binary}: {stderr}");
+        assert!(
+            stderr.starts_with("error: ") && stderr.contains(names),
+            "{binary}: {stderr}"
+        );
+        assert!(
+            !stderr.contains("backtrace") && !stderr.contains("Backtrace"),
+            "{binary}: {stderr}"
+        );
+    }
+}

@@ -118,8 +118,12 @@ impl Progress for Bar {
     }
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+fn main() -> std::process::ExitCode {
+    shearperc::cli::exit_status(run(Args::parse()))
+}
+
+/// Analyse as `args` asks; errors go back to `main`, which prints them without a backtrace.
+fn run(args: Args) -> anyhow::Result<()> {
     if let Some(t) = args.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)

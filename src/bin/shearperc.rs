@@ -48,20 +48,5 @@ fn main() -> std::process::ExitCode {
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),
     };
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            // the error chain without anyhow's backtrace; causes that the message above
-            // already quotes are not repeated
-            let mut message = e.to_string();
-            for cause in e.chain().skip(1) {
-                let cause = cause.to_string();
-                if !message.contains(&cause) {
-                    message = format!("{message}: {cause}");
-                }
-            }
-            eprintln!("error: {message}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    shearperc::cli::exit_status(result)
 }
