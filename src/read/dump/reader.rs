@@ -75,7 +75,20 @@ pub struct DumpReader {
     line_buf: String,
     truncation: Option<Truncation>,
     frames_read: u64,
+    /// Most text bytes the file can hold (its size, or for gzip its size times deflate's
+    /// largest ratio); None for other sources. Bounds the row counts a header may claim.
+    text_bound: Option<u64>,
+    /// The file is gzip (read errors then likely mean a corrupt stream).
+    gzip: bool,
 }
+
+/// Largest pre-allocation of a frame's body (64 MiB); beyond it the body grows as rows
+/// arrive, so a header count never sizes an allocation by itself.
+const MAX_BODY_PREALLOCATION: usize = 1 << 26;
+
+/// Deflate's largest compression ratio (about 1032:1), so a gzip file of `n` bytes
+/// holds at most `n * 1032` bytes of text.
+const DEFLATE_MAX_RATIO: u64 = 1032;
 
 impl DumpReader {
     /// Open a dump, plain or gzip.
@@ -84,7 +97,9 @@ impl DumpReader {
         let mut magic = [0u8; 2];
         let n = read_prefix(&mut file, &mut magic).map_err(|e| Error::io(path, e))?;
         let file = File::open(path).map_err(|e| Error::io(path, e))?;
-        let input: Box<dyn BufRead + Send> = if n == 2 && magic == [0x1f, 0x8b] {
+        let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
+        let gzip = n == 2 && magic == [0x1f, 0x8b];
+        let input: Box<dyn BufRead + Send> = if gzip {
             Box::new(BufReader::with_capacity(
                 1 << 18,
                 flate2::read::MultiGzDecoder::new(BufReader::with_capacity(1 << 16, file)),
@@ -92,7 +107,14 @@ impl DumpReader {
         } else {
             Box::new(BufReader::with_capacity(1 << 18, file))
         };
-        Ok(DumpReader::from_reader(path, input))
+        let mut reader = DumpReader::from_reader(path, input);
+        reader.gzip = gzip;
+        reader.text_bound = Some(if gzip {
+            size.saturating_mul(DEFLATE_MAX_RATIO)
+        } else {
+            size
+        });
+        Ok(reader)
     }
 
     /// Read from any buffered source (tests, pipes); `path` names it in errors.
@@ -104,6 +126,8 @@ impl DumpReader {
             line_buf: String::new(),
             truncation: None,
             frames_read: 0,
+            text_bound: None,
+            gzip: false,
         }
     }
 
@@ -142,13 +166,30 @@ impl DumpReader {
     }
 
     fn io_error(&self, e: std::io::Error) -> Error {
+        if !self.gzip && e.kind() == std::io::ErrorKind::InvalidData {
+            return Error::parse(
+                &self.path,
+                self.line + 1,
+                "not UTF-8 text: this is neither a LAMMPS text dump nor gzip (a binary or corrupt file?)",
+            );
+        }
         Error::input(
             &self.path,
             format!(
-                "read failed after line {}: {e} (a corrupt or truncated gzip stream?)",
-                self.line
+                "read failed after line {}: {e}{}",
+                self.line,
+                self.read_hint()
             ),
         )
+    }
+
+    /// What a failed read most likely means.
+    fn read_hint(&self) -> &'static str {
+        if self.gzip {
+            " (a corrupt or truncated gzip stream?)"
+        } else {
+            ""
+        }
     }
 
     fn truncated(
@@ -228,6 +269,7 @@ impl DumpReader {
         need_line!(Some(timestep), "'ITEM: NUMBER OF ...'");
         self.expect_item("NUMBER OF")?;
         need_line!(Some(timestep), "the number of rows");
+        let count_line = self.line;
         let rows = header::integer_line(&self.line_buf)
             .filter(|&v| v >= 0)
             .ok_or_else(|| {
@@ -314,18 +356,30 @@ impl DumpReader {
                 "the column line names no columns",
             ));
         }
+        // each row holds at least one character and one separator per column
+        let least_bytes = (rows as u128) * 2 * columns.len() as u128;
+        if let Some(bound) = self.text_bound.filter(|&b| least_bytes > b as u128) {
+            return Err(Error::parse(
+                &self.path,
+                count_line,
+                format!(
+                    "the header says {rows} rows of {} columns, at least {least_bytes} bytes, \
+                     more than the file can hold ({bound} bytes); a corrupt row count?",
+                    columns.len()
+                ),
+            ));
+        }
         let body_line = self.line + 1;
-        let mut body = Vec::with_capacity(rows * 16 * columns.len());
+        let mut body = Vec::with_capacity(
+            rows.saturating_mul(16)
+                .saturating_mul(columns.len())
+                .min(MAX_BODY_PREALLOCATION),
+        );
         let mut got = 0usize;
         while got < rows {
-            let (path, line) = (&self.path, self.line + got as u64);
+            let (path, line, hint) = (&self.path, self.line + got as u64, self.read_hint());
             let buf = self.input.fill_buf().map_err(|e| {
-                Error::input(
-                    path,
-                    format!(
-                        "read failed after line {line}: {e} (a corrupt or truncated gzip stream?)"
-                    ),
-                )
+                Error::input(path, format!("read failed after line {line}: {e}{hint}"))
             })?;
             if buf.is_empty() {
                 self.line += got as u64;
@@ -435,5 +489,52 @@ mod tests {
             e.contains("mem.dump:1:") && e.contains("ITEM: TIMESTEP"),
             "{e}"
         );
+    }
+
+    /// A header count larger than the file can hold is a file:line error, not an
+    /// allocation of that size (issue 13).
+    #[test]
+    fn impossible_row_counts_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        for count in ["9223372036854775807", "2147483648"] {
+            let text = TWO_FRAMES.replacen("ATOMS\n2\n", &format!("ATOMS\n{count}\n"), 1);
+            let plain = dir.path().join("atoms.dump");
+            std::fs::write(&plain, &text).unwrap();
+            let gz = dir.path().join("atoms.dump.gz");
+            let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+            std::io::Write::write_all(&mut enc, text.as_bytes()).unwrap();
+            std::fs::write(&gz, enc.finish().unwrap()).unwrap();
+            for path in [plain, gz] {
+                let e = DumpReader::open(&path)
+                    .unwrap()
+                    .next_frame()
+                    .unwrap_err()
+                    .to_string();
+                assert!(
+                    e.contains(&format!("{}:4:", path.display()))
+                        && e.contains(count)
+                        && e.contains("more than the file can hold"),
+                    "{e}"
+                );
+            }
+        }
+    }
+
+    /// A plain file that is not text says so instead of blaming gzip.
+    #[test]
+    fn binary_files_are_not_called_gzip() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("pairs.dump");
+        std::fs::write(&path, [b'I', 0xff, 0xfe, 0x00, 0x9c, b'\n']).unwrap();
+        let e = DumpReader::open(&path)
+            .unwrap()
+            .next_frame()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("pairs.dump:1:") && e.contains("neither a LAMMPS text dump nor gzip"),
+            "{e}"
+        );
+        assert!(!e.contains("gzip stream"), "{e}");
     }
 }
