@@ -325,3 +325,40 @@ fn cli_errors_print_no_backtrace() {
         );
     }
 }
+
+/// Sizes from the command line are bounded before anything is allocated or spawned,
+/// and negative thresholds are values, not flags (issue 13).
+#[test]
+fn cli_refuses_absurd_sizes() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, _, _) = good_run(root.path(), "sizes");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--gr-bins", "0"], "--gr-bins 0"),
+        (&["--threads", "100000"], "--threads 100000"),
+        (&["--thresholds", "lin:0:1:1000000000"], "limit of 100000"),
+        (&["--threshold-count", "0"], "--threshold-count 0"),
+    ];
+    for (flags, expected) in cases {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+            .arg(&dir)
+            .arg("--out")
+            .arg(root.path().join("o"))
+            .args(flags)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}: {stderr}");
+        assert!(stderr.contains(expected), "{flags:?}: {stderr}");
+        assert!(!root.path().join("o").join("curves.csv").exists());
+    }
+    // `-5,-1` reaches the threshold parser (and passes it) instead of being a flag
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+        .arg(&dir)
+        .arg("--out")
+        .arg(root.path().join("neg"))
+        .args(["--thresholds", "-5,-1", "--no-figures", "--no-critical"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("unexpected argument"), "{stderr}");
+}

@@ -5,7 +5,7 @@ use anyhow::Context;
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use shearperc::analyze::{analyze, AnalyzeOptions, Progress};
-use shearperc::frame::analysis::parse_thresholds;
+use shearperc::frame::analysis::{parse_thresholds, MAX_THRESHOLDS};
 use shearperc::frame::critical::CriticalOptions;
 use shearperc::read::dump::PairColumns;
 use shearperc::reduce::scaling::exponents::FitOptions;
@@ -28,7 +28,7 @@ struct Args {
     out: PathBuf,
     /// Force thresholds f_t: T1,T2,... or lin:START:STOP:COUNT (default: chosen around
     /// the transition from the first spanning forces of pilot frames).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     thresholds: Option<String>,
     /// Unit of the thresholds: force (absolute f_t in Kn d0, the paper's) or mean-force
     /// (every frame's forces divided by its mean over contacts with f > 0). f_t in
@@ -104,6 +104,33 @@ struct Args {
     quiet: bool,
 }
 
+/// Most radial bins of g(r).
+const MAX_GR_BINS: usize = 10_000;
+
+/// Refuse sizes that would make no sense or exhaust the machine before anything is
+/// allocated or spawned: an empty g(r), a grid or thread count far beyond any use.
+fn check_limits(args: &Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=MAX_GR_BINS).contains(&args.gr_bins),
+        "--gr-bins {}: g(r) needs between 1 and {MAX_GR_BINS} radial bins",
+        args.gr_bins
+    );
+    anyhow::ensure!(
+        (1..=MAX_THRESHOLDS).contains(&args.threshold_count),
+        "--threshold-count {}: the grid needs between 1 and {MAX_THRESHOLDS} thresholds",
+        args.threshold_count
+    );
+    if let Some(t) = args.threads {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        anyhow::ensure!(
+            (1..=4 * cores).contains(&t),
+            "--threads {t}: this machine has {cores} cores; give between 1 and {}",
+            4 * cores
+        );
+    }
+    Ok(())
+}
+
 struct Bar(ProgressBar);
 
 impl Progress for Bar {
@@ -124,6 +151,7 @@ fn main() -> std::process::ExitCode {
 
 /// Analyse as `args` asks; errors go back to `main`, which prints them without a backtrace.
 fn run(args: Args) -> anyhow::Result<()> {
+    check_limits(&args)?;
     if let Some(t) = args.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)

@@ -438,6 +438,10 @@ pub fn linspace(a: f64, b: f64, count: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Most thresholds of one grid: every frame's curves hold one value per threshold, so a
+/// larger grid is a typo (e.g. `lin:0:1:1000000000`) rather than a wish.
+pub const MAX_THRESHOLDS: usize = 100_000;
+
 /// Parse `--thresholds`: `T1,T2,...` or `lin:START:STOP:COUNT`; returned ascending.
 pub fn parse_thresholds(spec: &str) -> Result<Vec<f64>> {
     let bad = |m: String| {
@@ -465,6 +469,11 @@ pub fn parse_thresholds(spec: &str) -> Result<Vec<f64>> {
         if n == 0 {
             return Err(bad("COUNT must be at least 1".into()));
         }
+        if n > MAX_THRESHOLDS {
+            return Err(bad(format!(
+                "COUNT {n} is above the limit of {MAX_THRESHOLDS}"
+            )));
+        }
         linspace(a, b, n)
     } else {
         spec.split(',')
@@ -477,6 +486,12 @@ pub fn parse_thresholds(spec: &str) -> Result<Vec<f64>> {
     };
     if t.iter().any(|v| !v.is_finite()) {
         return Err(bad("thresholds must be finite".into()));
+    }
+    if t.len() > MAX_THRESHOLDS {
+        return Err(bad(format!(
+            "{} thresholds are above the limit of {MAX_THRESHOLDS}",
+            t.len()
+        )));
     }
     t.sort_by(f64::total_cmp);
     t.dedup();
@@ -542,6 +557,12 @@ mod tests {
             .to_string()
             .contains("'a'"));
         assert!(parse_thresholds("lin:0:1:0").is_err());
+        // a grid too large to hold is refused before anything is allocated (issue 13)
+        let e = parse_thresholds("lin:0:1:1000000000")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1000000000") && e.contains("limit"), "{e}");
+        assert_eq!(parse_thresholds("-5,-1").unwrap(), vec![-5.0, -1.0]);
     }
 
     #[test]
