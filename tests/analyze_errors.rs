@@ -362,3 +362,39 @@ fn cli_refuses_absurd_sizes() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("unexpected argument"), "{stderr}");
 }
+
+/// Non-finite or overflowing positions and box bounds are file:line errors naming
+/// the value, with or without the critical pass (issue 13: they used to panic in g(r),
+/// or exit 0 with changed curves under --no-critical).
+#[test]
+fn non_finite_positions_and_boxes() {
+    let root = tempfile::tempdir().unwrap();
+    let (_, atoms, _) = good_run(root.path(), "probe");
+    let line = line_of(&atoms, "ITEM: ATOMS", 0) + 2;
+    let row = atoms.lines().nth(line - 1).unwrap().to_string();
+    let fields: Vec<&str> = row.split(' ').collect();
+    for value in ["nan", "inf", "3.1e400", "1e308"] {
+        let mut bad = fields.clone();
+        bad[2] = value;
+        let bad = bad.join(" ");
+        let row = row.clone();
+        expect_error(
+            value,
+            "atoms.dump",
+            move |t| t.replacen(&row, &bad, 1),
+            &[&format!("atoms.dump:{line}:"), "position"],
+        );
+    }
+    let bounds = line_of(&atoms, "ITEM: BOX BOUNDS", 0) + 1;
+    let xline = atoms.lines().nth(bounds - 1).unwrap().to_string();
+    for bad in ["0 inf", "0 nan", "4 0", "-inf 4"] {
+        let xline = xline.clone();
+        let bad = bad.to_string();
+        expect_error(
+            &bad.clone(),
+            "atoms.dump",
+            move |t| t.replacen(&xline, &bad, 1),
+            &[&format!("atoms.dump:{bounds}:"), "box"],
+        );
+    }
+}

@@ -3,6 +3,7 @@
 
 use super::reader::RawFrame;
 use super::rows;
+use crate::cell::Cell;
 use crate::error::{Error, Result};
 use crate::frame::{Contact, Frame};
 use serde::{Deserialize, Serialize};
@@ -89,6 +90,69 @@ fn check_box(path: &Path, raw: &RawFrame) -> Result<()> {
             "the box has xz/yz tilt: a 3D box; shearperc analyses 2D (dimension 2) runs",
         ));
     }
+    let cell = b.cell();
+    for (d, name, length) in [(0usize, "x", cell.lx), (1, "y", cell.ly)] {
+        let values = [b.lo_bound[d], b.hi_bound[d], b.tilt[d]];
+        if values.iter().any(|v| !v.is_finite()) || !(length > 0.0 && length.is_finite()) {
+            return Err(Error::parse(
+                path,
+                raw.first_line + 5 + d as u64,
+                format!(
+                    "the box bounds along {name} ({} {} tilt {}) give a length {length}; \
+                     box lengths must be finite and positive",
+                    b.lo_bound[d], b.hi_bound[d], b.tilt[d]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Largest distance of a position from the box, in box lengths: positions (unwrapped
+/// ones too) further out are corrupt numbers, not particles.
+const MAX_BOX_LENGTHS_AWAY: f64 = 1e6;
+
+/// Check the positions (fractional `scaled`, else Cartesian) and radii of the rows in
+/// file order: finite, within [`MAX_BOX_LENGTHS_AWAY`] box lengths of the box, radii
+/// positive and smaller than the box. `row_line` is the first row's line.
+fn check_particles(
+    path: &Path,
+    row_line: u64,
+    cell: &Cell,
+    xy: [&[f64]; 2],
+    scaled: bool,
+    radii: Option<&[f64]>,
+) -> Result<()> {
+    let size = cell.lx.max(cell.ly);
+    let extent = |v: f64, d: usize| {
+        if scaled {
+            v.abs()
+        } else {
+            (v - cell.origin[d]).abs() / size
+        }
+    };
+    for (k, (&x, &y)) in xy[0].iter().zip(xy[1]).enumerate() {
+        if !(extent(x, 0) <= MAX_BOX_LENGTHS_AWAY && extent(y, 1) <= MAX_BOX_LENGTHS_AWAY) {
+            return Err(Error::parse(
+                path,
+                row_line + k as u64,
+                format!(
+                    "position ({x}, {y}) is not finite or more than {MAX_BOX_LENGTHS_AWAY:e} \
+                     box lengths from the box: a corrupt number?"
+                ),
+            ));
+        }
+    }
+    let smallest = cell.lx.min(cell.ly);
+    for (k, &r) in radii.unwrap_or(&[]).iter().enumerate() {
+        if !(r > 0.0 && r < smallest) {
+            return Err(Error::parse(
+                path,
+                row_line + k as u64,
+                format!("radius {r} is not a positive number smaller than the box ({smallest})"),
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -151,12 +215,29 @@ pub fn assemble(
         }
     }
     let cell = atoms.bounds.cell();
+    check_particles(
+        atoms_path,
+        atoms.body_line,
+        &cell,
+        [&out[1], &out[2]],
+        kind == PositionKind::Scaled,
+        radius_col.map(|_| out[3].as_slice()),
+    )?;
     let n = atoms.rows;
     // Order particles by id (any row order is accepted).
     let mut order: Vec<usize> = (0..n).collect();
     let ids_f = &out[0];
     for (k, &v) in ids_f.iter().enumerate() {
-        if v < 0.0 || v.fract() != 0.0 || v > 9.007_199_254_740_992e15 {
+        if v > 9.007_199_254_740_992e15 {
+            return Err(Error::parse(
+                atoms_path,
+                atoms.body_line + k as u64,
+                format!(
+                    "atom id {v:e} is above 2^53 = 9007199254740992, the largest id read exactly"
+                ),
+            ));
+        }
+        if v < 0.0 || v.fract() != 0.0 {
             return Err(Error::parse(
                 atoms_path,
                 atoms.body_line + k as u64,
@@ -294,6 +375,44 @@ impl IdIndex {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Non-finite, overflowing or absurd positions and radii are file:line errors
+    /// naming the value (issue 13).
+    #[test]
+    fn absurd_particles_are_refused() {
+        let cell = Cell::tilted([0.0, 0.0], 4.0, 4.0, 0.0);
+        let check = |x: f64, scaled: bool, r: Option<f64>| {
+            let xs = [0.5, x];
+            let ys = [0.5, 0.5];
+            let radii = r.map(|r| [0.5, r]);
+            check_particles(
+                Path::new("a.dump"),
+                10,
+                &cell,
+                [&xs, &ys],
+                scaled,
+                radii.as_ref().map(|r| r.as_slice()),
+            )
+            .map_err(|e| e.to_string())
+        };
+        assert!(check(1.5, false, Some(0.7)).is_ok());
+        assert!(
+            check(-3.0e5, false, None).is_ok(),
+            "unwrapped far away is fine"
+        );
+        for x in [f64::NAN, f64::INFINITY, 1e308, 4e7] {
+            let e = check(x, false, None).unwrap_err();
+            assert!(e.starts_with("a.dump:11:") && e.contains("position"), "{e}");
+        }
+        assert!(check(2e6, true, None).is_err());
+        for r in [f64::NAN, 0.0, -1.0, 1e18, 4.0] {
+            let e = check(1.5, false, Some(r)).unwrap_err();
+            assert!(
+                e.starts_with("a.dump:11:") && e.contains(&format!("radius {r}")),
+                "{e}"
+            );
+        }
+    }
 
     #[test]
     fn pair_column_mapping() {
