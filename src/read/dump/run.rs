@@ -126,6 +126,7 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<Run>> {
 /// partial results).
 pub fn discover_any(paths: &[PathBuf]) -> Result<Vec<Run>> {
     let mut dirs = Vec::new();
+    let mut visited = std::collections::HashSet::new();
     for p in paths {
         if !p.exists() {
             return Err(Error::input(p, "no such file or directory"));
@@ -136,14 +137,27 @@ pub fn discover_any(paths: &[PathBuf]) -> Result<Vec<Run>> {
                 "expected a run directory (holding atoms.dump and pairs.dump), got a file",
             ));
         }
-        walk(p, &mut dirs)?;
+        walk(p, &mut visited, &mut dirs)?;
     }
     dirs.sort();
     dirs.dedup();
     dirs.iter().map(|d| Run::open(d)).collect()
 }
 
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+/// Collect the run directories under `dir` into `out`. Each directory is entered once,
+/// by its canonical path (`visited`): a run reached again through an alias
+/// (`latest -> run1`), given twice (`run ./run /abs/run`) or inside a symlink loop
+/// counts once, and a loop ends instead of recursing forever. The first path by which
+/// a run is reached names it.
+fn walk(
+    dir: &Path,
+    visited: &mut std::collections::HashSet<PathBuf>,
+    out: &mut Vec<PathBuf>,
+) -> Result<()> {
+    let canonical = std::fs::canonicalize(dir).map_err(|e| Error::io(dir, e))?;
+    if !visited.insert(canonical) {
+        return Ok(());
+    }
     let has_atoms = dump_in(dir, "atoms").is_some();
     let has_pairs = dump_in(dir, "pairs").is_some();
     if has_atoms || has_pairs {
@@ -156,9 +170,11 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
         .map(|e| e.path())
         .filter(|p| p.is_dir())
         .collect();
-    subdirs.sort();
+    // real directories before symlinks, so that a run is named by its own path
+    // rather than by an alias of it
+    subdirs.sort_by_key(|p| (p.is_symlink(), p.clone()));
     for d in subdirs {
-        walk(&d, out)?;
+        walk(&d, visited, out)?;
     }
     Ok(())
 }
@@ -315,5 +331,48 @@ impl Assembler {
             &raw.pairs,
             &self.roles,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    /// Aliases, repeated inputs and symlink loops count each run once and end
+    /// (issue 13: a loop and an alias counted one run 41 times; two loops hung).
+    #[cfg(unix)]
+    #[test]
+    fn runs_are_deduplicated_by_canonical_path() {
+        use crate::read::dump::writer::{write_run, WriteOptions};
+        use crate::read::lattice::{lattice_frames, LatticeKind};
+        use std::os::unix::fs::symlink;
+        let root = tempfile::tempdir().unwrap();
+        let tree = root.path().join("tree");
+        let run1 = tree.join("run1");
+        let frames = lattice_frames(LatticeKind::Square, 4, 1, 1);
+        write_run(
+            &run1,
+            &frames,
+            &WriteOptions::default(),
+            serde_json::json!({"n_particles": 16}),
+        )
+        .unwrap();
+        symlink(&run1, tree.join("latest")).unwrap();
+        std::fs::create_dir(tree.join("sub")).unwrap();
+        symlink(&tree, tree.join("sub").join("back")).unwrap();
+        symlink(tree.join("sub"), tree.join("sub").join("again")).unwrap();
+        let inputs = vec![
+            tree.clone(),
+            run1.clone(),
+            tree.join("sub").join("..").join("run1"),
+            tree.join("latest"),
+        ];
+        let runs = discover_any(&inputs).unwrap();
+        assert_eq!(
+            runs.len(),
+            1,
+            "{:?}",
+            runs.iter().map(|r| &r.dir).collect::<Vec<_>>()
+        );
+        assert_eq!(runs[0].dir, run1);
     }
 }
