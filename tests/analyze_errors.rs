@@ -382,7 +382,7 @@ fn non_finite_positions_and_boxes() {
             value,
             "atoms.dump",
             move |t| t.replacen(&row, &bad, 1),
-            &[&format!("atoms.dump:{line}:"), "position"],
+            &[&format!("atoms.dump:{line}:"), "position", value],
         );
     }
     let bounds = line_of(&atoms, "ITEM: BOX BOUNDS", 0) + 1;

@@ -108,6 +108,12 @@ fn check_box(path: &Path, raw: &RawFrame) -> Result<()> {
     Ok(())
 }
 
+/// Row `k` of a frame's body as written (numbers such as 3.1e400 read as inf).
+fn row_text(body: &[u8], k: usize) -> String {
+    let row = body.split(|&c| c == b'\n').nth(k).unwrap_or_default();
+    String::from_utf8_lossy(row).trim().to_string()
+}
+
 /// Largest distance of a position from the box, in box lengths: positions (unwrapped
 /// ones too) further out are corrupt numbers, not particles.
 const MAX_BOX_LENGTHS_AWAY: f64 = 1e6;
@@ -117,6 +123,7 @@ const MAX_BOX_LENGTHS_AWAY: f64 = 1e6;
 /// positive and smaller than the box. `row_line` is the first row's line.
 fn check_particles(
     path: &Path,
+    body: &[u8],
     row_line: u64,
     cell: &Cell,
     xy: [&[f64]; 2],
@@ -137,8 +144,9 @@ fn check_particles(
                 path,
                 row_line + k as u64,
                 format!(
-                    "position ({x}, {y}) is not finite or more than {MAX_BOX_LENGTHS_AWAY:e} \
-                     box lengths from the box: a corrupt number?"
+                    "position ({x}, {y}) of row '{}' is not finite or more than \
+                     {MAX_BOX_LENGTHS_AWAY:e} box lengths from the box: a corrupt number?",
+                    row_text(body, k)
                 ),
             ));
         }
@@ -217,6 +225,7 @@ pub fn assemble(
     let cell = atoms.bounds.cell();
     check_particles(
         atoms_path,
+        &atoms.body,
         atoms.body_line,
         &cell,
         [&out[1], &out[2]],
@@ -387,6 +396,7 @@ mod tests {
             let radii = r.map(|r| [0.5, r]);
             check_particles(
                 Path::new("a.dump"),
+                b"1 0.5 0.5\n2 x 0.5\n",
                 10,
                 &cell,
                 [&xs, &ys],
@@ -402,7 +412,10 @@ mod tests {
         );
         for x in [f64::NAN, f64::INFINITY, 1e308, 4e7] {
             let e = check(x, false, None).unwrap_err();
-            assert!(e.starts_with("a.dump:11:") && e.contains("position"), "{e}");
+            assert!(
+                e.starts_with("a.dump:11:") && e.contains("position") && e.contains("'2 x 0.5'"),
+                "{e}"
+            );
         }
         assert!(check(2e6, true, None).is_err());
         for r in [f64::NAN, 0.0, -1.0, 1e18, 4.0] {
