@@ -277,3 +277,124 @@ fn cli_reports_errors_and_exits_nonzero() {
         "{stderr}"
     );
 }
+
+/// User errors print `error: ...` naming the file and exit 2, never a backtrace, even
+/// with RUST_BACKTRACE=1 in the environment (issue 13).
+#[test]
+fn cli_errors_print_no_backtrace() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, atoms, _) = good_run(root.path(), "bt");
+    std::fs::write(
+        dir.join("atoms.dump"),
+        atoms.replacen("ITEM: NUMBER OF ATOMS\n16", "ITEM: NUMBER OF ATOMS\nx", 1),
+    )
+    .unwrap();
+    let missing = root.path().join("no-such-results.h5");
+    let runs = [
+        (
+            env!("CARGO_BIN_EXE_shearperc-analyze"),
+            vec![
+                dir.clone().into_os_string(),
+                "--out".into(),
+                root.path().join("o").into_os_string(),
+            ],
+            "atoms.dump:4:",
+        ),
+        (
+            env!("CARGO_BIN_EXE_shearperc"),
+            vec!["fit".into(), missing.clone().into_os_string()],
+            "no-such-results.h5",
+        ),
+    ];
+    for (binary, args, names) in runs {
+        let out = std::process::Command::new(binary)
+            .args(&args)
+            .env("RUST_BACKTRACE", "1")
+            .env("RUST_LIB_BACKTRACE", "1")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{binary}: {stderr}");
+        assert!(
+            stderr.starts_with("error: ") && stderr.contains(names),
+            "{binary}: {stderr}"
+        );
+        assert!(
+            !stderr.contains("backtrace") && !stderr.contains("Backtrace"),
+            "{binary}: {stderr}"
+        );
+    }
+}
+
+/// Sizes from the command line are bounded before anything is allocated or spawned,
+/// and negative thresholds are values, not flags (issue 13).
+#[test]
+fn cli_refuses_absurd_sizes() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, _, _) = good_run(root.path(), "sizes");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--gr-bins", "0"], "--gr-bins 0"),
+        (&["--threads", "100000"], "--threads 100000"),
+        (&["--thresholds", "lin:0:1:1000000000"], "limit of 100000"),
+        (&["--threshold-count", "0"], "--threshold-count 0"),
+    ];
+    for (flags, expected) in cases {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+            .arg(&dir)
+            .arg("--out")
+            .arg(root.path().join("o"))
+            .args(flags)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}: {stderr}");
+        assert!(stderr.contains(expected), "{flags:?}: {stderr}");
+        assert!(!root.path().join("o").join("curves.csv").exists());
+    }
+    // `-5,-1` reaches the threshold parser (and passes it) instead of being a flag
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+        .arg(&dir)
+        .arg("--out")
+        .arg(root.path().join("neg"))
+        .args(["--thresholds", "-5,-1", "--no-figures", "--no-critical"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("unexpected argument"), "{stderr}");
+}
+
+/// Non-finite or overflowing positions and box bounds are file:line errors naming
+/// the value, with or without the critical pass (issue 13: they used to panic in g(r),
+/// or exit 0 with changed curves under --no-critical).
+#[test]
+fn non_finite_positions_and_boxes() {
+    let root = tempfile::tempdir().unwrap();
+    let (_, atoms, _) = good_run(root.path(), "probe");
+    let line = line_of(&atoms, "ITEM: ATOMS", 0) + 2;
+    let row = atoms.lines().nth(line - 1).unwrap().to_string();
+    let fields: Vec<&str> = row.split(' ').collect();
+    for value in ["nan", "inf", "3.1e400", "1e308"] {
+        let mut bad = fields.clone();
+        bad[2] = value;
+        let bad = bad.join(" ");
+        let row = row.clone();
+        expect_error(
+            value,
+            "atoms.dump",
+            move |t| t.replacen(&row, &bad, 1),
+            &[&format!("atoms.dump:{line}:"), "position", value],
+        );
+    }
+    let bounds = line_of(&atoms, "ITEM: BOX BOUNDS", 0) + 1;
+    let xline = atoms.lines().nth(bounds - 1).unwrap().to_string();
+    for bad in ["0 inf", "0 nan", "4 0", "-inf 4"] {
+        let xline = xline.clone();
+        let bad = bad.to_string();
+        expect_error(
+            &bad.clone(),
+            "atoms.dump",
+            move |t| t.replacen(&xline, &bad, 1),
+            &[&format!("atoms.dump:{bounds}:"), "box"],
+        );
+    }
+}
