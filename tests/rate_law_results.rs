@@ -8,12 +8,17 @@ use std::path::Path;
 #[test]
 fn committed_partials_merge_in_both_units() {
     let results = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/rate-law");
+    // One analysis holds one threshold grid, and each rate has its own: merge per rate.
+    let inputs: Vec<_> = ["N2048", "N4096", "N8192", "N16384"]
+        .iter()
+        .map(|n| results.join(n).join("rate1e-3"))
+        .collect();
     let dir = tempfile::tempdir().unwrap();
     for unit in [ThresholdUnit::Force, ThresholdUnit::MeanForce] {
         let out = dir.path().join(unit.as_str());
         let outcome = analyze(
             &AnalyzeOptions {
-                inputs: vec![results.clone()],
+                inputs: inputs.clone(),
                 out: out.clone(),
                 threshold_unit: unit,
                 figures: false,
