@@ -371,11 +371,16 @@ impl GroupCurves {
         }
     }
 
-    /// The resampling units of a bootstrap: whole runs when there are at least two,
-    /// else the blocks of the single run (SPEC §4: frames of one run are correlated).
+    /// The resampling units of a bootstrap (SPEC §4): whole runs when there are at
+    /// least [`MIN_RUN_UNITS`] (realizations are independent), else the blocks of
+    /// every run pooled (each block at least 2 tau_int frames long, see
+    /// [`crate::reduce::scaling::autocorrelation::block_length`]). With few runs,
+    /// whole runs are too few units for a bootstrap: on ten replicas of a square-lattice
+    /// ensemble with 3 runs a size, run units gave error bars 2.9x (f_c) and 3.4x (nu)
+    /// smaller than the replicas' spread (tests/error_bars.rs).
     pub fn resampling_units(&self) -> Vec<ThresholdSums> {
         let n = self.thresholds.len();
-        if self.runs.len() >= 2 {
+        if self.runs.len() >= MIN_RUN_UNITS {
             self.runs.iter().map(|r| r.total(n)).collect()
         } else {
             self.runs
@@ -385,6 +390,10 @@ impl GroupCurves {
         }
     }
 }
+
+/// Fewest runs (realizations) of a group for the bootstrap to resample whole runs;
+/// with fewer, it resamples the runs' blocks pooled.
+pub const MIN_RUN_UNITS: usize = 10;
 
 #[cfg(test)]
 mod tests {

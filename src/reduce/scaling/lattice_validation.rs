@@ -9,7 +9,7 @@
 
 use crate::frame::percolation::sweep;
 use crate::read::lattice::{Lattice, LatticeKind};
-use crate::reduce::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
+use crate::reduce::curves::{GroupCurves, GroupKey, RunSums};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -33,6 +33,22 @@ pub fn square_lattice_group(
     thresholds: &[f64],
     seed: u64,
 ) -> GroupCurves {
+    square_lattice_group_in_blocks(l, samples, runs, None, thresholds, seed)
+}
+
+/// Like [`square_lattice_group`], each run cut into blocks of `block_frames` frames
+/// (`None`: one block per run). Frames are independent, so blocks of one frame are
+/// honest resampling units; the analyzer's rule
+/// ([`super::autocorrelation::block_length`] of the per-frame first spanning
+/// threshold) gives 1-2 frames here.
+pub fn square_lattice_group_in_blocks(
+    l: usize,
+    samples: usize,
+    runs: usize,
+    block_frames: Option<usize>,
+    thresholds: &[f64],
+    seed: u64,
+) -> GroupCurves {
     let lattice = Lattice::new(LatticeKind::Square, l);
     let runs = runs.clamp(1, samples.max(1));
     let per_run = samples / runs;
@@ -43,16 +59,11 @@ pub fn square_lattice_group(
             let mut rng = Pcg64::seed_from_u64(
                 seed ^ ((l as u64) << 32) ^ (r as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
             );
-            let mut sums = ThresholdSums::zeros(t);
-            for _ in 0..per_run {
-                let net = lattice.with_random_forces(&mut rng);
-                sums.add_frame(&sweep(&net, thresholds));
-            }
-            RunSums {
-                run: format!("square L={l} run {r}"),
-                block_frames: per_run,
-                blocks: vec![sums],
-            }
+            let frames: Vec<_> = (0..per_run)
+                .map(|_| sweep(&lattice.with_random_forces(&mut rng), thresholds))
+                .collect();
+            let block = block_frames.unwrap_or(per_run).clamp(1, per_run.max(1));
+            RunSums::from_frames(format!("square L={l} run {r}"), &frames, block, t)
         })
         .collect();
     GroupCurves {
@@ -125,6 +136,132 @@ pub fn validate_square_lattice(
         .map(|&l| square_lattice_group(l, samples, 100, thresholds, seed))
         .collect();
     super::exponents::fit_rate_group(&groups, opts)
+}
+
+/// One replica's fit of f_c and nu with the errors the analysis reports for them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplicaFit {
+    /// f_c and its reported (bootstrap) error.
+    pub f_c: f64,
+    /// See `f_c`.
+    pub f_c_err: f64,
+    /// nu and its reported error.
+    pub nu: f64,
+    /// See `nu`.
+    pub nu_err: f64,
+}
+
+/// Are the reported error bars honest? Independent replicas of one ensemble should
+/// scatter by about what each replica's error bar says (SPEC §4).
+#[derive(Clone, Debug)]
+pub struct ErrorBarCheck {
+    /// One fit per replica that could be fitted.
+    pub fits: Vec<ReplicaFit>,
+    /// Replicas whose fit failed.
+    pub failed: usize,
+}
+
+/// Spread of the replicas' values over the median of their reported errors, and the
+/// reported errors' max / min across replicas.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorBarRatio {
+    /// Standard deviation of the replicas' estimates.
+    pub spread: f64,
+    /// Median of the errors the replicas report.
+    pub median_error: f64,
+    /// spread / median_error (1 when the error bars are honest).
+    pub ratio: f64,
+    /// Largest over smallest reported error.
+    pub stability: f64,
+}
+
+impl ErrorBarCheck {
+    fn ratio_of(
+        &self,
+        value: impl Fn(&ReplicaFit) -> f64,
+        err: impl Fn(&ReplicaFit) -> f64,
+    ) -> ErrorBarRatio {
+        let values: Vec<f64> = self.fits.iter().map(&value).collect();
+        let mut errs: Vec<f64> = self
+            .fits
+            .iter()
+            .map(&err)
+            .filter(|e| e.is_finite())
+            .collect();
+        errs.sort_by(f64::total_cmp);
+        let spread = super::mean_and_std(&values).1;
+        let median_error = match errs.len() {
+            0 => f64::NAN,
+            n if n % 2 == 1 => errs[n / 2],
+            n => 0.5 * (errs[n / 2 - 1] + errs[n / 2]),
+        };
+        let stability = match (errs.first(), errs.last()) {
+            (Some(&lo), Some(&hi)) if lo > 0.0 => hi / lo,
+            _ => f64::INFINITY,
+        };
+        ErrorBarRatio {
+            spread,
+            median_error,
+            ratio: spread / median_error,
+            stability,
+        }
+    }
+
+    /// The check for f_c.
+    pub fn f_c(&self) -> ErrorBarRatio {
+        self.ratio_of(|f| f.f_c, |f| f.f_c_err)
+    }
+
+    /// The check for nu.
+    pub fn nu(&self) -> ErrorBarRatio {
+        self.ratio_of(|f| f.nu, |f| f.nu_err)
+    }
+}
+
+/// Fit `replicas` independent replicas of a square-lattice ensemble: per replica and
+/// size L, `runs` runs of `frames_per_run` independent frames, each run cut into
+/// blocks of `block_frames` (`None`: whole runs). The seeds of replica k are
+/// `seed + k`, so the replicas are independent and the check is reproducible.
+pub fn replica_error_check(
+    sizes: &[usize],
+    runs: usize,
+    frames_per_run: usize,
+    block_frames: Option<usize>,
+    thresholds: &[f64],
+    replicas: usize,
+    opts: &super::exponents::FitOptions,
+    seed: u64,
+) -> ErrorBarCheck {
+    let mut fits = Vec::new();
+    let mut failed = 0;
+    for k in 0..replicas {
+        let replica_seed = seed
+            .wrapping_add(k as u64)
+            .wrapping_mul(0x2545_F491_4F6C_DD1D);
+        let groups: Vec<GroupCurves> = sizes
+            .iter()
+            .map(|&l| {
+                square_lattice_group_in_blocks(
+                    l,
+                    runs * frames_per_run,
+                    runs,
+                    block_frames,
+                    thresholds,
+                    replica_seed,
+                )
+            })
+            .collect();
+        match super::exponents::fit_rate_group(&groups, opts) {
+            Ok(fit) => fits.push(ReplicaFit {
+                f_c: fit.row.f_c,
+                f_c_err: fit.row.f_c_err,
+                nu: fit.row.nu,
+                nu_err: fit.row.nu_err,
+            }),
+            Err(_) => failed += 1,
+        }
+    }
+    ErrorBarCheck { fits, failed }
 }
 
 #[cfg(test)]

@@ -1,0 +1,61 @@
+//! Are the reported error bars honest (issue 11, SPEC §4)? Ten independent replicas of
+//! a small square-lattice ensemble (L = 12, 16, 24, 32; 3 runs x 60 independent frames
+//! a size; thresholds lin:0.36:0.64:57): the spread of the replicas' f_c and nu must
+//! match the errors each replica reports, within [0.6, 1.6], and the reported errors
+//! must be stable across replicas (max / min < 4). About a minute on 2 cores.
+
+use shearperc::reduce::scaling::exponents::FitOptions;
+use shearperc::reduce::scaling::lattice_validation::{
+    linear_grid, replica_error_check, ErrorBarCheck,
+};
+
+const SIZES: [usize; 4] = [12, 16, 24, 32];
+
+fn check(block_frames: Option<usize>) -> ErrorBarCheck {
+    let grid = linear_grid(0.36, 0.64, 57);
+    replica_error_check(
+        &SIZES,
+        3,
+        60,
+        block_frames,
+        &grid,
+        10,
+        &FitOptions::default(),
+        11,
+    )
+}
+
+#[test]
+fn replicas_scatter_as_their_error_bars_say() {
+    // Blocks of 2 frames (what the analyzer's rule, 4 tau_int with tau_int = 1/2 for
+    // independent frames, gives), pooled across the 3 runs of a size: 90 units a size.
+    let c = check(Some(2));
+    assert_eq!(c.failed, 0, "every replica fits");
+    for (name, r) in [("f_c", c.f_c()), ("nu", c.nu())] {
+        eprintln!("{name}: {r:?}");
+        assert!(
+            (0.6..=1.6).contains(&r.ratio),
+            "{name}: replicas scatter by {} but report {} (ratio {})",
+            r.spread,
+            r.median_error,
+            r.ratio
+        );
+        assert!(
+            r.stability < 4.0,
+            "{name}: reported errors vary {}x across replicas",
+            r.stability
+        );
+    }
+}
+
+/// What the bootstrap did before issue 11: whole runs as units (3 a size). Its error
+/// bars are 2.9x (f_c) and 3.4x (nu) too small. Ignored: it only documents the old
+/// behaviour (`cargo test --release --test error_bars -- --ignored`).
+#[test]
+#[ignore]
+fn whole_runs_as_units_understate_the_errors() {
+    let c = check(None);
+    let (f, n) = (c.f_c(), c.nu());
+    eprintln!("f_c: {f:?}\nnu: {n:?}");
+    assert!(f.ratio > 1.6 && n.ratio > 1.6);
+}
