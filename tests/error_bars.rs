@@ -6,23 +6,21 @@
 
 use shearperc::reduce::scaling::exponents::FitOptions;
 use shearperc::reduce::scaling::lattice_validation::{
-    linear_grid, replica_error_check, ErrorBarCheck,
+    linear_grid, replica_error_check, ErrorBarCheck, LatticeEnsemble,
 };
 
 const SIZES: [usize; 4] = [12, 16, 24, 32];
 
 fn check(block_frames: Option<usize>) -> ErrorBarCheck {
     let grid = linear_grid(0.36, 0.64, 57);
-    replica_error_check(
-        &SIZES,
-        3,
-        60,
+    let ensemble = LatticeEnsemble {
+        sizes: &SIZES,
+        runs: 3,
+        frames_per_run: 60,
         block_frames,
-        &grid,
-        10,
-        &FitOptions::default(),
-        11,
-    )
+        thresholds: &grid,
+    };
+    replica_error_check(&ensemble, 10, &FitOptions::default(), 11)
 }
 
 #[test]

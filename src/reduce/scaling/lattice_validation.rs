@@ -218,16 +218,27 @@ impl ErrorBarCheck {
     }
 }
 
-/// Fit `replicas` independent replicas of a square-lattice ensemble: per replica and
-/// size L, `runs` runs of `frames_per_run` independent frames, each run cut into
-/// blocks of `block_frames` (`None`: whole runs). The seeds of replica k are
-/// `seed + k`, so the replicas are independent and the check is reproducible.
+/// A square-lattice ensemble for the error-bar check: per size L, `runs` runs of
+/// `frames_per_run` independent frames, each run cut into blocks of `block_frames`
+/// (`None`: whole runs), swept on `thresholds`.
+#[derive(Clone, Copy, Debug)]
+pub struct LatticeEnsemble<'a> {
+    /// Linear sizes L.
+    pub sizes: &'a [usize],
+    /// Runs per size.
+    pub runs: usize,
+    /// Frames per run.
+    pub frames_per_run: usize,
+    /// Frames per resampling block (`None`: one block per run).
+    pub block_frames: Option<usize>,
+    /// Threshold grid.
+    pub thresholds: &'a [f64],
+}
+
+/// Fit `replicas` independent replicas of `ensemble`. The seeds of replica k derive
+/// from `seed + k`, so the replicas are independent and the check is reproducible.
 pub fn replica_error_check(
-    sizes: &[usize],
-    runs: usize,
-    frames_per_run: usize,
-    block_frames: Option<usize>,
-    thresholds: &[f64],
+    ensemble: &LatticeEnsemble,
     replicas: usize,
     opts: &super::exponents::FitOptions,
     seed: u64,
@@ -238,15 +249,16 @@ pub fn replica_error_check(
         let replica_seed = seed
             .wrapping_add(k as u64)
             .wrapping_mul(0x2545_F491_4F6C_DD1D);
-        let groups: Vec<GroupCurves> = sizes
+        let groups: Vec<GroupCurves> = ensemble
+            .sizes
             .iter()
             .map(|&l| {
                 square_lattice_group_in_blocks(
                     l,
-                    runs * frames_per_run,
-                    runs,
-                    block_frames,
-                    thresholds,
+                    ensemble.runs * ensemble.frames_per_run,
+                    ensemble.runs,
+                    ensemble.block_frames,
+                    ensemble.thresholds,
                     replica_seed,
                 )
             })
