@@ -24,18 +24,7 @@ pub struct Grouped {
 /// what P_s is built from), see [`crate::reduce::scaling::autocorrelation::block_length`].
 /// Frames that never span count as the smallest threshold seen.
 pub fn default_block_frames(run: &RunResult) -> usize {
-    let floor = run
-        .first_spanning_force
-        .iter()
-        .flatten()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
-    let series: Vec<f64> = run
-        .first_spanning_force
-        .iter()
-        .map(|f| f.unwrap_or(if floor.is_finite() { floor } else { 0.0 }))
-        .collect();
-    crate::reduce::scaling::autocorrelation::block_length(&series)
+    crate::reduce::scaling::autocorrelation::block_length(&run.first_spanning_series())
 }
 
 /// Stage 4: group the results.

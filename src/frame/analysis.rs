@@ -266,6 +266,30 @@ impl RunResult {
             data,
         }
     }
+
+    /// The per-frame first spanning force as a series for autocorrelation times (the
+    /// frame's own critical threshold, what P_s is built from); frames that never
+    /// span count as the smallest threshold seen.
+    pub fn first_spanning_series(&self) -> Vec<f64> {
+        let floor = self
+            .first_spanning_force
+            .iter()
+            .flatten()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let floor = if floor.is_finite() { floor } else { 0.0 };
+        self.first_spanning_force
+            .iter()
+            .map(|f| f.unwrap_or(floor))
+            .collect()
+    }
+
+    /// Integrated autocorrelation time of [`RunResult::first_spanning_series`], in frames.
+    pub fn tau_int(&self) -> f64 {
+        crate::reduce::scaling::autocorrelation::integrated_autocorrelation_time(
+            &self.first_spanning_series(),
+        )
+    }
 }
 
 /// Sweep every frame of one run.

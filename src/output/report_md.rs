@@ -6,6 +6,7 @@
 use crate::error::Result;
 use crate::output::summary_json::SummaryFile;
 use crate::output::{exponents_csv, rate_law_json, write_atomic};
+use crate::reduce::scaling::exponents::ExponentsRow;
 use crate::reference::{paper, rigidity_percolation as rp};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -19,6 +20,170 @@ fn pm(v: f64, e: f64) -> String {
         format!("{v:.digits$} ± {e:.digits$}")
     } else {
         format!("{v:.4}")
+    }
+}
+
+/// `lo–hi` (or one value) of a list, with at most 2 decimals; `–` when empty.
+fn range_text(v: &[f64]) -> String {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        return "–".into();
+    }
+    let f = |x: f64| {
+        if x.fract() == 0.0 {
+            format!("{x:.0}")
+        } else {
+            format!("{x:.2}")
+        }
+    };
+    if lo == hi {
+        f(lo)
+    } else {
+        format!("{}–{}", f(lo), f(hi))
+    }
+}
+
+/// A difference and how many errors it is: `+0.12 (2.3 σ)`.
+fn sigmas(d: f64, e: f64) -> String {
+    if !d.is_finite() {
+        return "–".into();
+    }
+    if e.is_finite() && e > 0.0 {
+        format!("{d:+.3} ({:.1} σ)", d.abs() / e)
+    } else {
+        format!("{d:+.3}")
+    }
+}
+
+/// Collapse quality above which a collapse is not one within errors (S ~ 1 is).
+pub const POOR_COLLAPSE: f64 = 2.0;
+
+/// A difference is a disagreement beyond this many combined errors.
+pub const DISAGREE_SIGMAS: f64 = 3.0;
+
+fn quality_text(s: f64) -> String {
+    if !s.is_finite() {
+        "–".into()
+    } else if s > POOR_COLLAPSE {
+        format!("**{s:.2}** (> {POOR_COLLAPSE})")
+    } else {
+        format!("{s:.2}")
+    }
+}
+
+/// One line per rate group: can these sizes resolve the exponents? From the drift
+/// when the smallest size is dropped, the collapse qualities, and the cross-checks
+/// of beta/nu and gamma/nu fitted at f_c against the collapses.
+pub fn verdict(r: &ExponentsRow) -> String {
+    let mut parts = Vec::new();
+    let drift = r.nu_without_smallest - r.nu;
+    if !drift.is_finite() {
+        parts.push(format!(
+            "nu's finite-size drift is not measured ({} sizes; dropping one leaves too few)",
+            r.n_sizes
+        ));
+    } else if r.nu_err > 0.0 && drift.abs() > DISAGREE_SIGMAS * r.nu_err {
+        parts.push(format!(
+            "sizes too small to resolve nu: dropping N = {} moves it by {drift:+.2} ({:.1} σ > {DISAGREE_SIGMAS} σ)",
+            r.n_min,
+            drift.abs() / r.nu_err
+        ));
+    } else {
+        parts.push(format!(
+            "nu stable within errors when N = {} is dropped ({drift:+.2}, {:.1} σ)",
+            r.n_min,
+            drift.abs() / r.nu_err
+        ));
+    }
+    for (name, s) in [
+        ("P_s", r.quality),
+        ("P_inf", r.quality_p_inf),
+        ("chi", r.quality_chi),
+    ] {
+        if s.is_finite() && s > POOR_COLLAPSE {
+            parts.push(format!(
+                "the {name} collapse is not within errors (S = {s:.1})"
+            ));
+        }
+    }
+    for (name, a, ae, b, be) in [
+        (
+            "beta/nu",
+            r.beta_over_nu,
+            r.beta_over_nu_err,
+            r.beta_over_nu_at_f_c,
+            r.beta_over_nu_at_f_c_err,
+        ),
+        (
+            "gamma/nu",
+            r.gamma_over_nu,
+            r.gamma_over_nu_err,
+            r.gamma_over_nu_at_f_c,
+            r.gamma_over_nu_at_f_c_err,
+        ),
+    ] {
+        let e = (ae * ae + be * be).sqrt();
+        if (a - b).is_finite() && e > 0.0 && (a - b).abs() > DISAGREE_SIGMAS * e {
+            parts.push(format!(
+                "{name} from the collapse ({a:.3}) and from the fit at f_c ({b:.3}) disagree ({:.1} σ)",
+                (a - b).abs() / e
+            ));
+        }
+    }
+    parts.join("; ")
+}
+
+/// Finite-size drift, collapse quality and cross-checks per rate group, and verdicts.
+fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
+    let _ = writeln!(
+        md,
+        "\n### Finite-size drift, collapse quality and cross-checks\n"
+    );
+    let _ = writeln!(md, "| rate | nu | nu without smallest N | beta/nu (collapse) | beta/nu at f_c | gamma/nu (collapse) | gamma/nu at f_c | S (P_s) | S (P_inf) | S (chi) |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
+    for r in rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.rate,
+            pm(r.nu, r.nu_err),
+            if r.nu_without_smallest.is_finite() {
+                format!("{:.3}", r.nu_without_smallest)
+            } else {
+                "–".into()
+            },
+            pm(r.beta_over_nu, r.beta_over_nu_err),
+            pm(r.beta_over_nu_at_f_c, r.beta_over_nu_at_f_c_err),
+            pm(r.gamma_over_nu, r.gamma_over_nu_err),
+            pm(r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err),
+            quality_text(r.quality),
+            quality_text(r.quality_p_inf),
+            quality_text(r.quality_chi),
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nS is the collapse quality (Houdayer-Hartmann): about 1 for a collapse within errors. \
+         Verdicts:\n"
+    );
+    for r in rows {
+        let _ = writeln!(md, "- rate {}: {}.", r.rate, verdict(r));
+    }
+}
+
+/// What exponents_rigid.csv says of the rigid clusters' f_c, beside connectivity's.
+fn rigid_note(dir: &Path) -> String {
+    let rigid = exponents_csv::read(&dir.join("exponents_rigid.csv")).unwrap_or_default();
+    let parts: Vec<String> = rigid
+        .iter()
+        .filter(|r| r.f_c.is_finite())
+        .map(|r| format!("rate {}: rigid f_c = {}", r.rate, pm(r.f_c, r.f_c_err)))
+        .collect();
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", parts.join(", "))
     }
 }
 
@@ -42,15 +207,36 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
     );
     let _ = writeln!(
         md,
-        "## Ensembles\n\n| N | rate | runs | frames |\n|---|---|---|---|"
+        "## Ensembles\n\n| N | rate | runs | frames | tau_int (frames) | block (frames) | resampling units |\n|---|---|---|---|---|---|---|"
     );
     for g in summary.groups() {
+        let runs: Vec<&serde_json::Value> = summary
+            .runs()
+            .filter(|r| r["n_particles"] == g["n_particles"] && r["rate"] == g["rate"])
+            .collect();
+        let of_runs = |key: &str| {
+            let v: Vec<f64> = runs.iter().filter_map(|r| r[key].as_f64()).collect();
+            range_text(&v)
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} |",
-            g["n_particles"], g["rate"], g["runs"], g["frames"]
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            g["n_particles"],
+            g["rate"],
+            g["runs"],
+            g["frames"],
+            of_runs("tau_int"),
+            of_runs("block_frames"),
+            g["resampling_units"]
         );
     }
+    let _ = writeln!(
+        md,
+        "\ntau_int is the integrated autocorrelation time of each frame's first spanning force \
+         (1/2 for independent frames; range over the runs). Errors come from a bootstrap over \
+         the resampling units: whole runs when a group has 10 or more, else blocks of 4 tau_int \
+         frames pooled across its runs (SPEC §4)."
+    );
     let _ = writeln!(
         md,
         "\n## Exponents (finite-size scaling, bootstrap errors)\n"
@@ -78,17 +264,29 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
                 r.n_sizes
             );
         }
-        let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | gamma (ours) | gamma (paper's law) |\n|---|---|---|---|---|");
+        drift_section(&mut md, &rows);
+        let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | ours − paper | gamma (ours) | gamma (paper's law) | ours − paper |\n|---|---|---|---|---|---|---|");
         for r in &rows {
             let (nu_p, gamma_p) = paper::law_at(r.rate);
             let _ = writeln!(
                 md,
-                "| {} | {} | {nu_p:.3} | {} | {gamma_p:.3} |",
+                "| {} | {} | {nu_p:.3} | {} | {} | {gamma_p:.3} | {} |",
                 r.rate,
                 pm(r.nu, r.nu_err),
-                pm(r.gamma, r.gamma_err)
+                sigmas(r.nu - nu_p, r.nu_err),
+                pm(r.gamma, r.gamma_err),
+                sigmas(r.gamma - gamma_p, r.gamma_err)
             );
         }
+        let _ = writeln!(
+            md,
+            "\nWhat is compared: the paper fits its exponents to connectivity percolation of the \
+             force network (a contact is kept when its force exceeds f_t) and, in its own \
+             discussion, calls them rigidity-percolation-like. That is what these columns measure. \
+             Rigid clusters (`--rigidity`, pebble game) percolate at a much smaller f_t, where \
+             the network is far denser; their fits, when run, are in exponents_rigid.csv{}.",
+            rigid_note(dir)
+        );
         let _ = writeln!(md, "\nThe paper's law: nu − {} = {} x^{}, gamma − {} = {} x^{}, x = (rate − rc)/rc, rc = {}.", rp::NU.0, paper::A, paper::B, rp::GAMMA.0, paper::A_PRIME, paper::B, paper::RC);
         let fmt_ref = |v: &[(&str, f64, f64)]| {
             v.iter()
@@ -144,4 +342,60 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
 pub fn write(dir: &Path, accuracy_table: Option<&str>) -> Result<PathBuf> {
     let md = build(dir, accuracy_table)?;
     write_atomic(&dir.join("REPORT.md"), md.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(nu: f64, nu_err: f64, without: f64) -> ExponentsRow {
+        ExponentsRow {
+            rate: 1e-3,
+            nu,
+            nu_err,
+            nu_without_smallest: without,
+            n_sizes: 4,
+            n_min: 2048,
+            quality: 1.1,
+            quality_p_inf: 1.0,
+            quality_chi: 1.0,
+            ..ExponentsRow::default()
+        }
+    }
+
+    #[test]
+    fn verdict_flags_a_drift_beyond_three_sigma() {
+        let v = verdict(&row(0.89, 0.056, 1.39));
+        assert!(v.starts_with("sizes too small to resolve nu"), "{v}");
+        assert!(v.contains("+0.50") && v.contains("8.9 σ"), "{v}");
+        let v = verdict(&row(1.30, 0.1, 1.35));
+        assert!(v.starts_with("nu stable"), "{v}");
+        let v = verdict(&row(1.30, 0.1, f64::NAN));
+        assert!(v.contains("not measured"), "{v}");
+    }
+
+    #[test]
+    fn verdict_flags_poor_collapses_and_disagreeing_cross_checks() {
+        let mut r = row(1.3, 0.1, 1.32);
+        r.quality_chi = 11.0;
+        r.beta_over_nu = 0.41;
+        r.beta_over_nu_err = 0.02;
+        r.beta_over_nu_at_f_c = 0.29;
+        r.beta_over_nu_at_f_c_err = 0.02;
+        let v = verdict(&r);
+        assert!(
+            v.contains("chi collapse is not within errors (S = 11.0)"),
+            "{v}"
+        );
+        assert!(v.contains("beta/nu from the collapse (0.410) and from the fit at f_c (0.290) disagree (4.2 σ)"), "{v}");
+        assert!(!v.contains("P_s collapse"), "{v}");
+    }
+
+    #[test]
+    fn ranges_and_sigmas_read_plainly() {
+        assert_eq!(range_text(&[3.0, 5.0, 4.0]), "3–5");
+        assert_eq!(range_text(&[0.5]), "0.50");
+        assert_eq!(range_text(&[]), "–");
+        assert_eq!(sigmas(0.2, 0.1), "+0.200 (2.0 σ)");
+    }
 }

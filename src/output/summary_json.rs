@@ -68,6 +68,9 @@ pub struct GroupSummary {
     pub runs: usize,
     /// Frames in the group.
     pub frames: u64,
+    /// Resampling units of the bootstrap (whole runs with >= 10 runs, else their
+    /// blocks pooled; SPEC §4).
+    pub resampling_units: usize,
 }
 
 impl GroupSummary {
@@ -80,6 +83,7 @@ impl GroupSummary {
             kn: g.key.kn,
             runs: g.runs.len(),
             frames: g.frames(),
+            resampling_units: g.resampling_units().len(),
         }
     }
 }
@@ -101,6 +105,9 @@ pub struct RunSummary {
     pub mean_bonds: f64,
     /// Mean bond force over frames.
     pub mean_force: f64,
+    /// Integrated autocorrelation time of the per-frame first spanning force, in
+    /// frames (1/2 for independent frames).
+    pub tau_int: f64,
     /// Frames per block used for the errors.
     pub block_frames: usize,
     /// Dropped truncated frames.
@@ -123,6 +130,7 @@ impl RunSummary {
                 .map(|(a, b)| (*a, *b)),
             mean_bonds: r.bonds.iter().map(|&b| b as f64).sum::<f64>() / n.max(1) as f64,
             mean_force: r.mean_force.iter().sum::<f64>() / n.max(1) as f64,
+            tau_int: r.tau_int(),
             block_frames,
             truncations: r.truncations.clone(),
         }
@@ -172,6 +180,11 @@ impl SummaryFile {
     /// The groups' entries (keys of [`GroupSummary`]).
     pub fn groups(&self) -> impl Iterator<Item = &serde_json::Value> {
         self.0["groups"].as_array().into_iter().flatten()
+    }
+
+    /// The runs' entries (keys of [`RunSummary`]).
+    pub fn runs(&self) -> impl Iterator<Item = &serde_json::Value> {
+        self.0["runs"].as_array().into_iter().flatten()
     }
 
     /// Fit notes.
