@@ -20,6 +20,14 @@ for rate in $rates; do
     [ -f "$out/$unit/rate$rate/summary.json" ] && "$shearperc" report "$out/$unit/rate$rate" > /dev/null
   done
 done
+# The rate law and Figs. 3-5 across the rates, per unit (shearperc rate-law).
+for unit in force mean-force; do
+  dirs=""
+  for d in "$out/$unit"/rate*/; do
+    if [ -f "$d/exponents.csv" ]; then dirs="$dirs $d"; fi
+  done
+  [ -n "$dirs" ] && "$shearperc" rate-law $dirs --out "$out/$unit/all-rates" 2> "$out/$unit/all-rates.log" || true
+done
 python3 - "$out" <<'PY'
 import csv, json, os, sys
 out = sys.argv[1]
@@ -40,12 +48,14 @@ def law(rate, a, base, b=0.73, rc=1e-5):
 lines = ["# The rate law from our own simulations (committed partial results)", ""]
 summaries = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(out, "force", "rate*", "summary.json")))]
 lines += [f"Runs: {sum(len(s['runs']) for s in summaries)}; frames: {sum(s['frames'] for s in summaries)}. Groups:", "",
-          "| N | rate | runs | frames | resampling block, frames (from tau_int of the first spanning force) |", "|---|---|---|---|---|"]
+          "| N | rate | runs | frames | tau_int of the first spanning force (frames) | resampling block (frames) | resampling units |", "|---|---|---|---|---|---|---|"]
 for summary in summaries:
   for g in summary["groups"]:
-    blocks = sorted({r["block_frames"] for r in summary["runs"]
-                     if r["n_particles"] == g["n_particles"] and r["rate"] == g["rate"]})
-    lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {', '.join(map(str, blocks))} |")
+    runs = [r for r in summary["runs"] if r["n_particles"] == g["n_particles"] and r["rate"] == g["rate"]]
+    blocks = sorted({r["block_frames"] for r in runs})
+    taus = [r["tau_int"] for r in runs if r.get("tau_int") is not None]
+    tau = f"{min(taus):.2f}–{max(taus):.2f}" if taus else "–"
+    lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {tau} | {', '.join(map(str, blocks))} | {g.get('resampling_units', '–')} |")
 lines += ["", "## Exponents in both threshold units", "",
           "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | eta g(r) | d_f | quality S (P_s) | paper's law nu / gamma |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -57,11 +67,34 @@ for unit in ["force", "mean-force"]:
             f"| {unit} | {r['rate']} | {pm(r, 'f_c', 5)} | {pm(r, 'nu')} | {float(r['nu_without_smallest']):.3f} | "
             f"{pm(r, 'beta')} | {pm(r, 'gamma')} | {pm(r, 'eta_gr')} | {pm(r, 'd_f')} | {float(r['quality']):.2f}{flag} | "
             f"{law(rate, 0.027, 1.21):.2f} / {law(rate, 0.046, 2.06):.2f} |")
-lines += ["", "The error bars are the bootstrap's over resampling units (runs or blocks); with",
-          "few realizations they are known to be too small (issue 11), so read them as lower",
-          "bounds. Per rate and unit, reports with figures: force/rate*/REPORT.md,",
-          "mean-force/rate*/REPORT.md. One analysis holds one threshold grid, so rates are",
-          "merged one at a time and the rate law across rates is not fitted here yet."]
+lines += ["", "Error bars: a bootstrap over blocks of 4 tau_int frames pooled across each size's runs",
+          "(SPEC §4; on lattice replicas these error bars match the replicas' spread: tests/error_bars.rs).",
+          "They are statistical only: the drift when the smallest N is dropped is the finite-size",
+          "systematic, and it is larger. Per rate and unit, reports with figures and verdicts:",
+          "force/rate*/REPORT.md, mean-force/rate*/REPORT.md. One analysis holds one threshold",
+          "grid, so rates are analysed one at a time and combined by `shearperc rate-law`."]
+lines += ["", "## Verdicts (from each rate's REPORT.md)", ""]
+for unit in ["force", "mean-force"]:
+    for rep in sorted(glob.glob(os.path.join(out, unit, "rate*", "REPORT.md"))):
+        text = open(rep).read().splitlines()
+        if "Verdicts:" in "\n".join(text):
+            start = next(i for i, l in enumerate(text) if l.endswith("Verdicts:"))
+            for l in text[start + 1:]:
+                if l.startswith("- rate"):
+                    lines.append(f"- {unit}, {l[2:]}")
+                elif l.strip() and not l.startswith("- "):
+                    break
+lines += ["", "## The rate law across rates", ""]
+for unit in ["force", "mean-force"]:
+    law_path = os.path.join(out, unit, "all-rates", "rate_law.json")
+    if os.path.exists(law_path):
+        l = json.load(open(law_path))
+        lines.append(f"- {unit}: nu - 1.21 = a x^b with a = {l['a']:.4f} ± {l['a_err']:.4f}, b = {l['b']:.3f} ± {l['b_err']:.3f}; "
+                     f"a' = {l.get('a_prime', float('nan')):.4f} (paper: a = 0.027(4), b = 0.73(4), a' = 0.046(5)).")
+    else:
+        n = len(rows(unit))
+        lines.append(f"- {unit}: not fitted: {n} fitted rate(s), the law needs three above rc.")
+    lines.append(f"  Figures: {unit}/all-rates/figures/fig3_exponents.png, fig4_eta.png, fig5_rate_law.png (our points beside the paper's law).")
 open(os.path.join(out, "REPORT.md"), "w").write("\n".join(lines) + "\n")
 print(f"reproduce-rate-law: see {out}/REPORT.md")
 PY

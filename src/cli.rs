@@ -63,6 +63,51 @@ impl FitArgs {
     }
 }
 
+/// `shearperc rate-law ANALYSIS...`: the nu(rate) law and Figs. 3-5 across analyses of
+/// one rate each (each rate with its own threshold grid).
+#[derive(clap::Args, Debug)]
+pub struct RateLawArgs {
+    /// Analysis directories of shearperc-analyze (each with its exponents.csv).
+    #[arg(required = true)]
+    pub analyses: Vec<PathBuf>,
+    /// Output directory: exponents.csv (all rows), rate_law.json, figures/.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Crossover rate rc of the law.
+    #[arg(long, default_value_t = 1e-5)]
+    pub rc: f64,
+}
+
+impl RateLawArgs {
+    /// Run the subcommand.
+    pub fn run(self) -> Result<()> {
+        let c = crate::analyze::combine_rates(
+            &self.analyses,
+            &self.out,
+            &RateLawOptions {
+                rc: self.rc,
+                ..RateLawOptions::default()
+            },
+        )?;
+        for r in &c.rows {
+            eprintln!(
+                "rate {}: nu = {} +- {}, gamma = {} +- {}",
+                r.rate, r.nu, r.nu_err, r.gamma, r.gamma_err
+            );
+        }
+        if let Some(l) = &c.law {
+            eprintln!(
+                "rate law: a = {} +- {}, b = {} +- {}, a' = {} +- {}",
+                l.a, l.a_err, l.b, l.b_err, l.a_prime, l.a_prime_err
+            );
+        }
+        for n in &c.notes {
+            eprintln!("{n}");
+        }
+        Ok(())
+    }
+}
+
 /// `shearperc figures RESULTS_H5`: redraw the figures from an analysis' files alone.
 #[derive(clap::Args, Debug)]
 pub struct FiguresArgs {

@@ -61,6 +61,8 @@ pub mod paper {
     pub const A_PRIME: f64 = 0.046;
     /// Crossover rate rc (1/tau0).
     pub const RC: f64 = 1e-5;
+    /// The range of shear rates the paper simulated (1/tau0): its law is drawn there only.
+    pub const RATES: (f64, f64) = (1e-6, 1e-3);
 
     /// nu and gamma the paper's fitted law gives at `rate` (RP values below rc).
     pub fn law_at(rate: f64) -> (f64, f64) {

@@ -9,6 +9,7 @@
 //! Each stage is a function with its own input and output types; [`analyze`] only
 //! wires them. The binary parses arguments and shows progress.
 
+mod across_rates;
 mod critical_stage;
 mod draw;
 mod fit;
@@ -20,6 +21,7 @@ mod refit;
 mod sweep;
 mod write;
 
+pub use across_rates::{combine_rates, AcrossRates};
 pub use critical_stage::{critical_stage, AtCritical};
 pub use draw::{draw_stage, figure_data, Drawn};
 pub use fit::{finish_fits, fit_stage, Fits};

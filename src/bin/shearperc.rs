@@ -3,7 +3,7 @@
 //! parses arguments and dispatches.
 
 use clap::{Parser, Subcommand};
-use shearperc::cli::{FiguresArgs, FitArgs, LatticeArgs, ReportArgs};
+use shearperc::cli::{FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
 use shearperc::simulation::cli::{CheckArgs, DeckArgs, RunArgs, SweepArgs};
 
 #[derive(Parser)]
@@ -33,6 +33,8 @@ enum Command {
     Figures(FiguresArgs),
     /// Write DIR/REPORT.md from an analysis' files.
     Report(ReportArgs),
+    /// Fit the nu(rate) law and draw Figs. 3-5 across analyses of one rate each.
+    RateLaw(RateLawArgs),
     /// Write a synthetic lattice bond-percolation run (a known answer) as dumps.
     Lattice(LatticeArgs),
 }
@@ -47,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::Lattice(args) => args.run().map_err(Into::into),
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),
+        Command::RateLaw(args) => args.run().map_err(Into::into),
     };
     shearperc::cli::exit_status(result)
 }

@@ -12,6 +12,7 @@
 use super::style::{self, DrawResult, Figure, Marker, SeriesStyle, Swatch, Theme};
 use super::{random_percolation, rp, ExponentsRow, Outcome, RateLaw};
 use crate::error::Result;
+use crate::reference::paper;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -45,10 +46,21 @@ fn rate_panel<DB: DrawingBackend>(
     rates: (f64, f64),
     series: &[RateSeries],
     references: &[Reference],
+    law: Option<fn(f64) -> f64>,
     y_title: &[&str],
     letter: Option<&str>,
 ) -> DrawResult<DB> {
     let (x_lo, x_hi) = style::log_range(rates.0, rates.1);
+    let n_curve = 80;
+    // The paper's law only where the paper measured it.
+    let (c_lo, c_hi) = (x_lo.max(paper::RATES.0), x_hi.min(paper::RATES.1));
+    let curve: Vec<(f64, f64)> = law.map_or_else(Vec::new, |f| {
+        (0..=n_curve)
+            .map(|i| c_lo * (c_hi / c_lo).powf(i as f64 / n_curve as f64))
+            .map(|x| (x, f(x)))
+            .filter(|p| p.1.is_finite())
+            .collect()
+    });
     let ys = series
         .iter()
         .flat_map(|s| s.points.iter())
@@ -60,7 +72,8 @@ fn rate_panel<DB: DrawingBackend>(
             references
                 .iter()
                 .flat_map(|r| [r.value - r.band, r.value + r.band]),
-        );
+        )
+        .chain(curve.iter().map(|p| p.1));
     let (y_lo, y_hi) = style::finite_range(ys).unwrap_or((0.0, 1.0));
     let (y_lo, y_hi) = style::padded(y_lo, y_hi, 0.12);
     let mut chart = ChartBuilder::on(area)
@@ -100,6 +113,8 @@ fn rate_panel<DB: DrawingBackend>(
             style::dashed(root, (l, y), (rgt, y), &r.colour, th.line + 1)?;
         }
     }
+    let curve_pixels: Vec<(i32, i32)> = curve.iter().map(|p| map(p.0, p.1)).collect();
+    style::dashed_path(root, &curve_pixels, &PAPER_LAW, th.line + 1)?;
     for s in series {
         style::series(
             root,
@@ -122,12 +137,26 @@ fn rate_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Colour of the paper's rate law (Figs. 3 and 5).
+const PAPER_LAW: RGBColor = RGBColor(40, 140, 70);
+
+/// Colour of the refits without the smallest size (Fig. 3: the finite-size drift).
+const WITHOUT_SMALLEST: RGBColor = RGBColor(230, 120, 0);
+
 /// Value and error of one exponent of a point.
 type Getter = fn(&ExponentsRow) -> (f64, f64);
 
 /// A Fig. 3 panel: y titles (long to short), the exponent, its RP value and
-/// error, its random-percolation value.
-type PanelSpec = ([&'static str; 3], Getter, (f64, f64), f64);
+/// error, its random-percolation value, the paper's law for it (nu and gamma), its
+/// refit without the smallest size.
+type PanelSpec = (
+    [&'static str; 3],
+    Getter,
+    (f64, f64),
+    f64,
+    Option<fn(f64) -> f64>,
+    fn(&ExponentsRow) -> f64,
+);
 
 /// Points with a known, positive rate, sorted by rate.
 fn with_rate(points: &[ExponentsRow]) -> Vec<&ExponentsRow> {
@@ -139,8 +168,15 @@ fn with_rate(points: &[ExponentsRow]) -> Vec<&ExponentsRow> {
     v
 }
 
+/// The rate axis: our rates and the paper's range, so our points sit beside its law.
 fn rate_span(points: &[&ExponentsRow]) -> (f64, f64) {
-    style::finite_range(points.iter().map(|p| p.rate)).unwrap_or((1e-6, 1e-3))
+    style::finite_range(
+        points
+            .iter()
+            .map(|p| p.rate)
+            .chain([paper::RATES.0, paper::RATES.1]),
+    )
+    .unwrap_or(paper::RATES)
 }
 
 struct Fig3<'a> {
@@ -162,6 +198,10 @@ impl Figure for Fig3<'_> {
                 "finite-size scaling of our runs".to_string(),
             ),
             (
+                Swatch::Point(WITHOUT_SMALLEST, Marker::Triangle),
+                "without the smallest N".to_string(),
+            ),
+            (
                 Swatch::Band(style::BAND),
                 "rigidity percolation (RP)".to_string(),
             ),
@@ -169,6 +209,7 @@ impl Figure for Fig3<'_> {
                 Swatch::Dashed(style::RANDOM_PERC),
                 "random percolation".to_string(),
             ),
+            (Swatch::Dashed(PAPER_LAW), "the paper's law".to_string()),
         ];
         let w = self.size.0 as i32;
         let top = style::legend_height(root, &entries, w, &th);
@@ -185,6 +226,8 @@ impl Figure for Fig3<'_> {
                 |p| (p.nu, p.nu_err),
                 rp::NU,
                 random_percolation::NU,
+                Some(|r| paper::law_at(r).0),
+                |p| p.nu_without_smallest,
             ),
             (
                 [
@@ -195,6 +238,8 @@ impl Figure for Fig3<'_> {
                 |p| (p.beta, p.beta_err),
                 rp::BETA,
                 random_percolation::BETA,
+                None,
+                |p| p.beta_over_nu_without_smallest * p.nu_without_smallest,
             ),
             (
                 [
@@ -205,21 +250,37 @@ impl Figure for Fig3<'_> {
                 |p| (p.gamma, p.gamma_err),
                 rp::GAMMA,
                 random_percolation::GAMMA,
+                Some(|r| paper::law_at(r).1),
+                |p| p.gamma_over_nu_without_smallest * p.nu_without_smallest,
             ),
         ];
-        for (k, (title, get, rp_value, random)) in specs.iter().enumerate() {
-            let series = vec![RateSeries {
-                points: self
-                    .points
-                    .iter()
-                    .map(|p| {
-                        let (v, e) = get(p);
-                        (p.rate, v, e)
-                    })
-                    .collect(),
-                colour: style::DATA,
-                marker: Marker::Circle,
-            }];
+        for (k, (title, get, rp_value, random, law, without)) in specs.iter().enumerate() {
+            // The refit without the smallest N a little to the right (no error bar: it
+            // is one refit, its error is about the full fit's).
+            let series = vec![
+                RateSeries {
+                    points: self
+                        .points
+                        .iter()
+                        .map(|p| (p.rate * 10f64.powf(0.04), without(p), f64::NAN))
+                        .filter(|p| p.1.is_finite())
+                        .collect(),
+                    colour: WITHOUT_SMALLEST,
+                    marker: Marker::Triangle,
+                },
+                RateSeries {
+                    points: self
+                        .points
+                        .iter()
+                        .map(|p| {
+                            let (v, e) = get(p);
+                            (p.rate, v, e)
+                        })
+                        .collect(),
+                    colour: style::DATA,
+                    marker: Marker::Circle,
+                },
+            ];
             let refs = [
                 Reference {
                     value: rp_value.0,
@@ -239,6 +300,7 @@ impl Figure for Fig3<'_> {
                 rate_span(&self.points),
                 &series,
                 &refs,
+                *law,
                 title,
                 Some(["A", "B", "C"][k]),
             )?;
@@ -363,6 +425,7 @@ impl Figure for Fig4<'_> {
             rate_span(&self.points),
             &series,
             &refs,
+            None,
             &["exponent \u{03B7}", "\u{03B7}"],
             None,
         )
@@ -401,7 +464,10 @@ struct Fig5 {
     nu: Vec<(f64, f64, f64)>,
     /// (x, gamma - gamma_RP, err).
     gamma: Vec<(f64, f64, f64)>,
-    law: RateLaw,
+    /// Our fitted law (three or more rates above rc), else only the paper's is drawn.
+    law: Option<RateLaw>,
+    /// rc and the RP baselines the points are reduced with.
+    baseline: Baseline,
     /// Rate groups left out for rate <= rc.
     at_or_below_rc: usize,
     /// Values left out for not exceeding their RP baseline.
@@ -410,12 +476,41 @@ struct Fig5 {
     size: (u32, u32),
 }
 
+/// rc and the RP baselines of the reduced exponents of Fig. 5: our fit's when there is
+/// one, else the paper's (rc = 1e-5, nu_RP = 1.21, gamma_RP = 2.06).
+#[derive(Clone, Copy, Debug)]
+struct Baseline {
+    rc: f64,
+    nu_rp: f64,
+    gamma_rp: f64,
+}
+
+impl Baseline {
+    fn of(law: Option<&RateLaw>) -> Baseline {
+        match law {
+            Some(l) => Baseline {
+                rc: l.rc,
+                nu_rp: l.nu_rp,
+                gamma_rp: l.gamma_rp,
+            },
+            None => Baseline {
+                rc: paper::RC,
+                nu_rp: rp::NU.0,
+                gamma_rp: rp::GAMMA.0,
+            },
+        }
+    }
+}
+
 const NU_COLOUR: RGBColor = RGBColor(31, 80, 160);
 const GAMMA_COLOUR: RGBColor = RGBColor(200, 50, 40);
 
+/// `(x, fit, low, high)` along a power law and its one-error envelope.
+type Band = Vec<(f64, f64, f64, f64)>;
+
 /// Values of `amp x^b` over `xs` and the envelope of the fits with amp and b
 /// each moved by one standard error.
-fn power_band(xs: &[f64], amp: (f64, f64), b: (f64, f64)) -> Vec<(f64, f64, f64, f64)> {
+fn power_band(xs: &[f64], amp: (f64, f64), b: (f64, f64)) -> Band {
     xs.iter()
         .map(|&x| {
             let mut lo = f64::INFINITY;
@@ -441,41 +536,47 @@ impl Figure for Fig5 {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let th = self.theme;
-        let law = &self.law;
+        let base = self.baseline;
         let w = self.size.0 as i32;
-        let row1 = vec![
-            (
-                Swatch::Point(NU_COLOUR, Marker::Circle),
-                format!(
-                    "\u{03BD} \u{2212} \u{03BD}_{{RP}}, \u{03BD}_{{RP}} = {}",
-                    style::fmt_tick(law.nu_rp)
-                ),
+        let mut row1 = vec![(
+            Swatch::Point(NU_COLOUR, Marker::Circle),
+            format!(
+                "\u{03BD} \u{2212} \u{03BD}_{{RP}}, \u{03BD}_{{RP}} = {}",
+                style::fmt_tick(base.nu_rp)
             ),
-            (
+        )];
+        let mut row2 = vec![(
+            Swatch::Point(GAMMA_COLOUR, Marker::Square),
+            format!(
+                "\u{03B3} \u{2212} \u{03B3}_{{RP}}, \u{03B3}_{{RP}} = {}",
+                style::fmt_tick(base.gamma_rp)
+            ),
+        )];
+        if let Some(law) = &self.law {
+            row1.push((
                 Swatch::Fit(NU_COLOUR),
                 format!(
-                    "a x^{{b}}: a = {}, b = {}",
+                    "ours: a = {}, b = {}",
                     style::fmt_paren(law.a, law.a_err),
                     style::fmt_paren(law.b, law.b_err)
                 ),
-            ),
-        ];
-        let row2 = vec![
-            (
-                Swatch::Point(GAMMA_COLOUR, Marker::Square),
-                format!(
-                    "\u{03B3} \u{2212} \u{03B3}_{{RP}}, \u{03B3}_{{RP}} = {}",
-                    style::fmt_tick(law.gamma_rp)
-                ),
-            ),
-            (
+            ));
+            row2.push((
                 Swatch::Fit(GAMMA_COLOUR),
                 format!(
-                    "a\u{2032} x^{{b}}: a\u{2032} = {}",
+                    "ours: a\u{2032} = {}",
                     style::fmt_paren(law.a_prime, law.a_prime_err)
                 ),
-            ),
-        ];
+            ));
+        }
+        row1.push((
+            Swatch::Dashed(NU_COLOUR),
+            format!("paper: {} x^{{{}}}", paper::A, paper::B),
+        ));
+        row2.push((
+            Swatch::Dashed(GAMMA_COLOUR),
+            format!("paper: {} x^{{{}}}", paper::A_PRIME, paper::B),
+        ));
         let h1 = style::legend_height(root, &row1, w, &th);
         style::legend(root, &row1, (0, w), 0, &th)?;
         let h2 = style::legend_height(root, &row2, w, &th);
@@ -497,8 +598,29 @@ impl Figure for Fig5 {
         let grid: Vec<f64> = (0..=n_grid)
             .map(|i| x_lo * (x_hi / x_lo).powf(i as f64 / n_grid as f64))
             .collect();
-        let nu_fit = power_band(&grid, (law.a, law.a_err), (law.b, law.b_err));
-        let gamma_fit = power_band(&grid, (law.a_prime, law.a_prime_err), (law.b, law.b_err));
+        let fits: Vec<(Band, RGBColor)> = self
+            .law
+            .iter()
+            .flat_map(|law| {
+                [
+                    (
+                        power_band(&grid, (law.a, law.a_err), (law.b, law.b_err)),
+                        NU_COLOUR,
+                    ),
+                    (
+                        power_band(&grid, (law.a_prime, law.a_prime_err), (law.b, law.b_err)),
+                        GAMMA_COLOUR,
+                    ),
+                ]
+            })
+            .collect();
+        let paper_curves: [(Vec<(f64, f64)>, RGBColor); 2] =
+            [(paper::A, NU_COLOUR), (paper::A_PRIME, GAMMA_COLOUR)].map(|(amp, colour)| {
+                (
+                    grid.iter().map(|&x| (x, amp * x.powf(paper::B))).collect(),
+                    colour,
+                )
+            });
         let ys = self
             .nu
             .iter()
@@ -508,11 +630,17 @@ impl Figure for Fig5 {
                 [p.1, p.1 + e, p.1 - e]
             })
             .chain(
-                nu_fit
-                    .iter()
-                    .chain(&gamma_fit)
+                fits.iter()
+                    .flat_map(|(fit, _)| fit.iter())
                     .filter(|f| f.0 >= x_min && f.0 <= x_max)
                     .flat_map(|f| [f.2, f.3]),
+            )
+            .chain(
+                paper_curves
+                    .iter()
+                    .flat_map(|(c, _)| c.iter())
+                    .filter(|p| p.0 >= x_min && p.0 <= x_max)
+                    .map(|p| p.1),
             )
             .filter(|v| *v > 0.0);
         let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
@@ -534,7 +662,7 @@ impl Figure for Fig5 {
         let plot = style::pixel_rect(chart.plotting_area());
         // Clamped to the axes, so bands and bars never leave the plot.
         let map = |x: f64, y: f64| chart.backend_coord(&(x.clamp(x_lo, x_hi), y.clamp(y_lo, y_hi)));
-        for (fit, colour) in [(&nu_fit, NU_COLOUR), (&gamma_fit, GAMMA_COLOUR)] {
+        for (fit, colour) in fits.iter().map(|(f, c)| (f, *c)) {
             let mut band: Vec<(i32, i32)> = fit.iter().map(|f| map(f.0, f.3)).collect();
             band.extend(fit.iter().rev().map(|f| map(f.0, f.2)));
             root.draw(&Polygon::new(band, colour.mix(0.2).filled()))?;
@@ -546,6 +674,14 @@ impl Figure for Fig5 {
             if line.len() > 1 {
                 root.draw(&PathElement::new(line, colour.stroke_width(th.line)))?;
             }
+        }
+        for (c, colour) in &paper_curves {
+            let pixels: Vec<(i32, i32)> = c
+                .iter()
+                .filter(|p| p.1 >= y_lo && p.1 <= y_hi)
+                .map(|p| map(p.0, p.1))
+                .collect();
+            style::dashed_path(root, &pixels, colour, th.line + 1)?;
         }
         // nu and gamma share their x: offset them by 0.015 decade so both bars show.
         for (pts, colour, marker, dodge) in [
@@ -582,7 +718,7 @@ impl Figure for Fig5 {
         )?;
         let rc = format!(
             "\u{03B3}\u{0307}_{{c}} = {} \u{03C4}_{{0}}^{{\u{2212}1}}",
-            style::fmt_power(law.rc)
+            style::fmt_power(base.rc)
         );
         let (x0, y0, _, _) = plot;
         let rw = style::rich_width(root, &rc, th.small) as i32;
@@ -636,55 +772,57 @@ impl Fig5 {
     }
 }
 
-/// Draw Fig. 5 (the rate law) into `dir`; needs the fitted law and at least one
-/// positive deviation at a rate above rc.
+/// Draw Fig. 5 (the rate law) into `dir`: our points against the paper's law, with
+/// our fitted law when there is one; needs at least one positive deviation at a rate
+/// above rc.
 pub fn fig5_rate_law(
     points: &[ExponentsRow],
     law: Option<&RateLaw>,
     dir: &Path,
 ) -> Result<Outcome> {
-    let Some(law) = law else {
-        return Ok(Outcome::Skipped(
-            "no rate-law fit (needs at least three rate groups above rc)".into(),
-        ));
-    };
-    if !style::positive(law.rc) || !law.a.is_finite() || !law.b.is_finite() {
-        return Ok(Outcome::Skipped(format!(
-            "rate-law fit is not usable (rc = {}, a = {}, b = {})",
-            law.rc, law.a, law.b
-        )));
-    }
+    let law = law.filter(|l| style::positive(l.rc) && l.a.is_finite() && l.b.is_finite());
+    let base = Baseline::of(law);
     let pts = with_rate(points);
-    let at_or_below_rc = pts.iter().filter(|p| p.rate <= law.rc).count();
+    let at_or_below_rc = pts.iter().filter(|p| p.rate <= base.rc).count();
     let mut not_above_rp = 0;
-    let mut take = |get: fn(&ExponentsRow) -> (f64, f64), base: f64| -> Vec<(f64, f64, f64)> {
+    let mut take = |get: fn(&ExponentsRow) -> (f64, f64), rp_value: f64| -> Vec<(f64, f64, f64)> {
         let mut out = Vec::new();
-        for p in pts.iter().filter(|p| p.rate > law.rc) {
+        for p in pts.iter().filter(|p| p.rate > base.rc) {
             let (v, e) = get(p);
             if !v.is_finite() {
                 continue;
             }
-            if v - base > 0.0 {
-                out.push(((p.rate - law.rc) / law.rc, v - base, e));
+            if v - rp_value > 0.0 {
+                out.push(((p.rate - base.rc) / base.rc, v - rp_value, e));
             } else {
                 not_above_rp += 1;
             }
         }
         out
     };
-    let nu = take(|p| (p.nu, p.nu_err), law.nu_rp);
-    let gamma = take(|p| (p.gamma, p.gamma_err), law.gamma_rp);
+    let nu = take(|p| (p.nu, p.nu_err), base.nu_rp);
+    let gamma = take(|p| (p.gamma, p.gamma_err), base.gamma_rp);
     if nu.is_empty() && gamma.is_empty() {
         return Ok(Outcome::Skipped(
             "no rate group above rc with nu > nu_RP or gamma > gamma_RP".into(),
         ));
     }
     let size = (1600, 1200);
-    let note = format!("{} nu and {} gamma points above rc", nu.len(), gamma.len());
+    let note = format!(
+        "{} nu and {} gamma points above rc, {}",
+        nu.len(),
+        gamma.len(),
+        if law.is_some() {
+            "with our fitted law"
+        } else {
+            "against the paper's law (ours needs three rates above rc)"
+        }
+    );
     let fig = Fig5 {
         nu,
         gamma,
-        law: law.clone(),
+        law: law.cloned(),
+        baseline: base,
         at_or_below_rc,
         not_above_rp,
         theme: Theme::for_width(size.0),

@@ -774,6 +774,51 @@ pub(crate) fn dashed<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A dashed polyline through backend pixels; the dash pattern runs on across the
+/// vertices, so a curve drawn as many short segments stays dashed.
+pub(crate) fn dashed_path<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    points: &[(i32, i32)],
+    colour: &RGBColor,
+    width: u32,
+) -> DrawResult<DB> {
+    let (dash, space) = (6.0 * width as f64, 4.0 * width as f64);
+    let period = dash + space;
+    // Arc length at each vertex.
+    let mut at = vec![0.0];
+    for w in points.windows(2) {
+        let d = (((w[1].0 - w[0].0) as f64).powi(2) + ((w[1].1 - w[0].1) as f64).powi(2)).sqrt();
+        at.push(at[at.len() - 1] + d);
+    }
+    let total = at.last().copied().unwrap_or(0.0);
+    let point_at = |t: f64| -> (i32, i32) {
+        let k = at.partition_point(|&a| a <= t).clamp(1, points.len() - 1);
+        let (a0, a1) = (at[k - 1], at[k]);
+        let f = if a1 > a0 { (t - a0) / (a1 - a0) } else { 0.0 };
+        let (p, q) = (points[k - 1], points[k]);
+        (
+            (p.0 as f64 + f * (q.0 - p.0) as f64).round() as i32,
+            (p.1 as f64 + f * (q.1 - p.1) as f64).round() as i32,
+        )
+    };
+    let mut s = 0.0;
+    while points.len() > 1 && s < total {
+        let e = (s + dash).min(total);
+        // The dash follows the polyline: its own end points and every vertex between.
+        let mut dash_points = vec![point_at(s)];
+        dash_points.extend(
+            at.iter()
+                .zip(points)
+                .filter(|(a, _)| **a > s && **a < e)
+                .map(|(_, p)| *p),
+        );
+        dash_points.push(point_at(e));
+        area.draw(&PathElement::new(dash_points, colour.stroke_width(width)))?;
+        s += period;
+    }
+    Ok(())
+}
+
 /// A vertical error bar at pixel column `x` from `ys.0` to `ys.1`, with caps of
 /// half-width `cap`.
 fn error_bar<DB: DrawingBackend>(
