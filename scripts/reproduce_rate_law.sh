@@ -43,6 +43,11 @@ def pm(r, k, digits=3):
         return f"{float(v):.{digits}f} ± {float(e):.{digits}f}" if e else f"{float(v):.{digits}f}"
     except ValueError:
         return "–"
+def num(r, k, digits=3):
+    try:
+        return f"{float(r.get(k, '')):.{digits}f}"
+    except ValueError:
+        return "–"
 def law(rate, a, base, b=0.73, rc=1e-5):
     return base + a * ((rate - rc) / rc) ** b if rate > rc else base
 lines = ["# The rate law from our own simulations (committed partial results)", ""]
@@ -57,15 +62,15 @@ for summary in summaries:
     tau = f"{min(taus):.2f}–{max(taus):.2f}" if taus else "–"
     lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {tau} | {', '.join(map(str, blocks))} | {g.get('resampling_units', '–')} |")
 lines += ["", "## Exponents in both threshold units", "",
-          "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | eta g(r) | d_f | quality S (P_s) | paper's law nu / gamma |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | gamma, chi/(1-P_max) | eta g(r) | d_f | quality S (P_s) | paper's law nu / gamma |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for unit in ["force", "mean-force"]:
     for r in rows(unit):
         rate = float(r["rate"])
-        flag = " (S > 2)" if float(r["quality"]) > 2 else ""
+        flag = " (S > 2)" if num(r, "quality", 9) != "–" and float(r["quality"]) > 2 else ""
         lines.append(
-            f"| {unit} | {r['rate']} | {pm(r, 'f_c', 5)} | {pm(r, 'nu')} | {float(r['nu_without_smallest']):.3f} | "
-            f"{pm(r, 'beta')} | {pm(r, 'gamma')} | {pm(r, 'eta_gr')} | {pm(r, 'd_f')} | {float(r['quality']):.2f}{flag} | "
+            f"| {unit} | {r['rate']} | {pm(r, 'f_c', 5)} | {pm(r, 'nu')} | {num(r, 'nu_without_smallest')} | "
+            f"{pm(r, 'beta')} | {pm(r, 'gamma')} | {pm(r, 'gamma_stauffer')} | {pm(r, 'eta_gr')} | {pm(r, 'd_f')} | {num(r, 'quality', 2)}{flag} | "
             f"{law(rate, 0.027, 1.21):.2f} / {law(rate, 0.046, 2.06):.2f} |")
 lines += ["", "Error bars: a bootstrap over blocks of 4 tau_int frames pooled across each size's runs",
           "(SPEC §4; on lattice replicas these error bars match the replicas' spread: tests/error_bars.rs).",

@@ -12,7 +12,7 @@ use crate::reduce::scaling::exponents::ExponentsRow;
 use std::path::{Path, PathBuf};
 
 /// Column names of exponents.csv, in order (SPEC §7 columns first, then extras).
-pub const EXPONENTS_COLUMNS: [&str; 46] = [
+pub const EXPONENTS_COLUMNS: [&str; 53] = [
     "rate",
     "f_c",
     "f_c_err",
@@ -59,6 +59,13 @@ pub const EXPONENTS_COLUMNS: [&str; 46] = [
     "beta_over_nu_without_smallest",
     "gamma_over_nu_without_smallest",
     "d_f_without_smallest",
+    "gamma_stauffer",
+    "gamma_stauffer_err",
+    "gamma_over_nu_stauffer",
+    "gamma_over_nu_stauffer_err",
+    "gamma_over_nu_stauffer_at_f_c",
+    "gamma_over_nu_stauffer_at_f_c_err",
+    "quality_chi_stauffer",
 ];
 
 impl ExponentsRow {
@@ -111,6 +118,13 @@ impl ExponentsRow {
             self.beta_over_nu_without_smallest,
             self.gamma_over_nu_without_smallest,
             self.d_f_without_smallest,
+            self.gamma_stauffer,
+            self.gamma_stauffer_err,
+            self.gamma_over_nu_stauffer,
+            self.gamma_over_nu_stauffer_err,
+            self.gamma_over_nu_stauffer_at_f_c,
+            self.gamma_over_nu_stauffer_at_f_c_err,
+            self.quality_chi_stauffer,
         ]
     }
 
@@ -163,6 +177,13 @@ impl ExponentsRow {
             beta_over_nu_without_smallest: v[43],
             gamma_over_nu_without_smallest: v[44],
             d_f_without_smallest: v[45],
+            gamma_stauffer: v[46],
+            gamma_stauffer_err: v[47],
+            gamma_over_nu_stauffer: v[48],
+            gamma_over_nu_stauffer_err: v[49],
+            gamma_over_nu_stauffer_at_f_c: v[50],
+            gamma_over_nu_stauffer_at_f_c_err: v[51],
+            quality_chi_stauffer: v[52],
         }
     }
 }
@@ -240,7 +261,7 @@ mod tests {
 
     #[test]
     fn csv_round_trips_every_f64_and_missing_values() {
-        let mut v: Vec<f64> = (0..46)
+        let mut v: Vec<f64> = (0..EXPONENTS_COLUMNS.len() as i32)
             .map(|k| (k as f64 + 0.1).sqrt() * std::f64::consts::PI.powi(k % 7 - 3))
             .collect();
         v[9] = f64::NAN;

@@ -164,6 +164,21 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
     }
     let _ = writeln!(
         md,
+        "\nchi is SPEC's (sum of s² over all clusters but the largest, per particle; isolated \
+         particles add 1 each, a non-critical background). gamma from chi/(1 − P_max) uses \
+         Stauffer's normalisation per site outside the largest cluster; quality of its \
+         collapse: {}.",
+        rows.iter()
+            .map(|r| format!(
+                "rate {}: S = {}",
+                r.rate,
+                quality_text(r.quality_chi_stauffer)
+            ))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(
+        md,
         "\nS is the collapse quality (Houdayer-Hartmann): about 1 for a collapse within errors. \
          Verdicts:\n"
     );
@@ -244,17 +259,18 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
     if rows.is_empty() {
         let _ = writeln!(md, "No rate group has the three sizes the fits need.\n");
     } else {
-        let _ = writeln!(md, "| rate | f_c | nu | beta | gamma | eta from g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | sizes |");
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| rate | f_c | nu | beta | gamma | gamma from chi/(1 − P_max) | eta from g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | sizes |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
         for r in &rows {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}–{} ({}) |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}–{} ({}) |",
                 r.rate,
                 pm(r.f_c, r.f_c_err),
                 pm(r.nu, r.nu_err),
                 pm(r.beta, r.beta_err),
                 pm(r.gamma, r.gamma_err),
+                pm(r.gamma_stauffer, r.gamma_stauffer_err),
                 pm(r.eta_gr, r.eta_gr_err),
                 pm(r.eta_beta, r.eta_beta_err),
                 pm(r.eta_gamma, r.eta_gamma_err),

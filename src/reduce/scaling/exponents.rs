@@ -64,6 +64,8 @@ pub struct Estimates {
     pub strength: CollapseFit,
     /// chi collapse (kappa = gamma/nu).
     pub susceptibility: CollapseFit,
+    /// Collapse of chi_S = chi / (1 - P_max), Stauffer's normalisation (kappa = gamma/nu).
+    pub susceptibility_stauffer: CollapseFit,
     /// Crossings of consecutive sizes (NaN where two curves do not cross).
     #[serde(deserialize_with = "super::nans_from_nulls")]
     pub crossings: Vec<f64>,
@@ -81,6 +83,9 @@ pub struct Estimates {
     /// See `beta_over_nu_at_f_c`.
     #[serde(deserialize_with = "super::nan_from_null")]
     pub gamma_over_nu_at_f_c: f64,
+    /// gamma/nu from chi_S(f_c) ~ N^{gamma/(d nu)}.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub gamma_over_nu_stauffer_at_f_c: f64,
 }
 
 impl Estimates {
@@ -97,7 +102,7 @@ impl Estimates {
         mean_and_std(&self.crossings).0
     }
     /// The scalar quantities reported, by name (the bootstrap spreads are taken on these).
-    fn scalars(&self) -> [f64; 10] {
+    fn scalars(&self) -> [f64; 13] {
         let (nu, bn, gn) = (
             self.spanning.params.nu,
             self.beta_over_nu(),
@@ -114,6 +119,9 @@ impl Estimates {
             self.crossing_mean(),
             self.beta_over_nu_at_f_c,
             self.gamma_over_nu_at_f_c,
+            self.susceptibility_stauffer.params.kappa,
+            self.gamma_over_nu_stauffer_at_f_c,
+            self.susceptibility_stauffer.params.kappa * nu,
         ]
     }
 }
@@ -257,6 +265,32 @@ pub struct ExponentsRow {
     /// See `f_c_without_smallest`.
     #[serde(deserialize_with = "super::nan_from_null")]
     pub d_f_without_smallest: f64,
+    /// gamma from the collapse of chi_S = chi / (1 - P_max) (Stauffer's normalisation),
+    /// beside `gamma` from SPEC's chi; and its error.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_stauffer: f64,
+    /// See `gamma_stauffer`.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_stauffer_err: f64,
+    /// gamma/nu from the chi_S collapse.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_stauffer: f64,
+    /// See `gamma_over_nu_stauffer`.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_stauffer_err: f64,
+    /// gamma/nu from chi_S(f_c) ~ N^{gamma/(d nu)}.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_stauffer_at_f_c: f64,
+    /// See `gamma_over_nu_stauffer_at_f_c`.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_stauffer_at_f_c_err: f64,
+    /// Collapse quality of chi_S.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub quality_chi_stauffer: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// Everything one rate group's fits produced: the row plus the details for results.h5.
@@ -320,6 +354,7 @@ struct GroupSeries {
     spanning: Vec<SizeSeries>,
     strength: Vec<SizeSeries>,
     susceptibility: Vec<SizeSeries>,
+    stauffer: Vec<SizeSeries>,
     largest: Vec<SizeSeries>,
 }
 
@@ -335,6 +370,10 @@ impl GroupSeries {
             spanning: get(Observable::SpanningProbability),
             strength: get(Observable::PercolationStrength),
             susceptibility: get(Observable::Susceptibility),
+            stauffer: groups
+                .iter()
+                .map(|g| super::stauffer_series(g, &g.resampling_units()))
+                .collect(),
             largest: get(Observable::LargestFraction),
         }
     }
@@ -358,6 +397,15 @@ impl GroupSeries {
             spanning: redo(&self.spanning, Observable::SpanningProbability),
             strength: redo(&self.strength, Observable::PercolationStrength),
             susceptibility: redo(&self.susceptibility, Observable::Susceptibility),
+            stauffer: self
+                .stauffer
+                .iter()
+                .zip(totals)
+                .map(|(s, t)| SizeSeries {
+                    y: super::stauffer_means(t, s.n_particles as usize),
+                    ..s.clone()
+                })
+                .collect(),
             largest: redo(&self.largest, Observable::LargestFraction),
         }
     }
@@ -467,18 +515,27 @@ fn estimate(
         start.map(|e| e.susceptibility.params.kappa),
     )?;
 
+    let susceptibility_stauffer = amplitude(
+        &gs.stauffer,
+        (0.0, 3.0),
+        start.map(|e| e.susceptibility_stauffer.params.kappa),
+    )?;
+
     let (mass, d_f) = at_critical_point(&gs.largest, f_c, true);
     let (_, minus_beta_over_nu) = at_critical_point(&gs.strength, f_c, false);
     let (_, gamma_over_nu) = at_critical_point(&gs.susceptibility, f_c, false);
+    let (_, gamma_over_nu_stauffer) = at_critical_point(&gs.stauffer, f_c, false);
     Ok(Estimates {
         spanning,
         strength,
         susceptibility,
+        susceptibility_stauffer,
         crossings,
         mass,
         d_f,
         beta_over_nu_at_f_c: -minus_beta_over_nu,
         gamma_over_nu_at_f_c: gamma_over_nu,
+        gamma_over_nu_stauffer_at_f_c: gamma_over_nu_stauffer,
     })
 }
 
@@ -539,11 +596,12 @@ pub fn fit_rate_group(
             spanning: gs.spanning[1..].to_vec(),
             strength: gs.strength[1..].to_vec(),
             susceptibility: gs.susceptibility[1..].to_vec(),
+            stauffer: gs.stauffer[1..].to_vec(),
             largest: gs.largest[1..].to_vec(),
         };
-        estimate(&sub, opts, Some(&full), false).map_or([f64::NAN; 10], |e| e.scalars())
+        estimate(&sub, opts, Some(&full), false).map_or([f64::NAN; 13], |e| e.scalars())
     } else {
-        [f64::NAN; 10]
+        [f64::NAN; 13]
     };
     let spread = |i: usize| {
         mean_and_std(
@@ -609,6 +667,13 @@ pub fn fit_rate_group(
         beta_over_nu_without_smallest: drift[2],
         gamma_over_nu_without_smallest: drift[3],
         d_f_without_smallest: drift[6],
+        gamma_stauffer: full.susceptibility_stauffer.params.kappa * nu,
+        gamma_stauffer_err: spread(12),
+        gamma_over_nu_stauffer: full.susceptibility_stauffer.params.kappa,
+        gamma_over_nu_stauffer_err: spread(10),
+        gamma_over_nu_stauffer_at_f_c: full.gamma_over_nu_stauffer_at_f_c,
+        gamma_over_nu_stauffer_at_f_c_err: spread(11),
+        quality_chi_stauffer: full.susceptibility_stauffer.quality,
     };
     Ok(RateGroupFit {
         row,

@@ -148,6 +148,59 @@ pub fn series_from_units(
     }
 }
 
+/// Stauffer's normalisation of the mean cluster size, chi_S = <chi_sum> / (N - <largest>)
+/// = chi / (1 - P_max): the second moment over the clusters other than the largest,
+/// per site outside it (Stauffer & Aharony). Per threshold, from one set of sums.
+pub fn stauffer_means(t: &ThresholdSums, n_particles: usize) -> Vec<f64> {
+    let sites = t.frames as f64 * n_particles as f64;
+    t.chi_sum
+        .iter()
+        .zip(&t.largest)
+        .map(|(c, l)| {
+            if sites > *l {
+                c / (sites - l)
+            } else {
+                f64::NAN
+            }
+        })
+        .collect()
+}
+
+/// The series of chi_S = chi / (1 - P_max) of one size with errors from the resampling
+/// units: the ratio estimator `sum_u C_u / sum_u D_u` (D_u = frames_u N - largest_u) and
+/// its standard error `se^2 = k/(k-1) sum_u (C_u - chi_S D_u)^2 / (sum_u D_u)^2`.
+pub fn stauffer_series(group: &GroupCurves, units: &[ThresholdSums]) -> SizeSeries {
+    let n = group.key.n_particles;
+    let mut total = ThresholdSums::zeros(group.thresholds.len());
+    for u in units {
+        total.add_scaled(u, 1.0);
+    }
+    let y = stauffer_means(&total, n);
+    let k = units.len() as f64;
+    let dy: Vec<f64> = (0..y.len())
+        .map(|i| {
+            let denominator = |u: &ThresholdSums| u.frames as f64 * n as f64 - u.largest[i];
+            let d_total: f64 = units.iter().map(denominator).sum();
+            if k < 2.0 || d_total <= 0.0 {
+                return 0.0;
+            }
+            let ss: f64 = units
+                .iter()
+                .map(|u| (u.chi_sum[i] - y[i] * denominator(u)).powi(2))
+                .sum();
+            (ss * k / (k - 1.0)).sqrt() / d_total
+        })
+        .collect();
+    let (p_s, _) = mean_and_error(units, Observable::SpanningProbability, n);
+    SizeSeries {
+        n_particles: n as f64,
+        f_t: group.thresholds.clone(),
+        y,
+        dy,
+        p_s,
+    }
+}
+
 /// serde: JSON has no NaN (serde_json writes it as `null`); read `null` back as NaN so
 /// that fits with missing values round-trip through JSON.
 pub(crate) fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
