@@ -10,6 +10,27 @@
 
 use serde::{Deserialize, Serialize};
 
+/// `x.round()` (half away from zero), bit for bit, without the libm call that
+/// `f64::round` compiles to on baseline x86-64 (no SSE4.1 `roundsd`): it was a tenth of
+/// the g(r) pair search. Truncation through `i64` is exact below 2^52, where every
+/// larger float is already an integer; NaN and infinities go to `f64::round`.
+#[inline]
+fn round_half_away(x: f64) -> f64 {
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
+        return x.round();
+    }
+    let t = (x as i64) as f64;
+    let frac = x - t;
+    if frac >= 0.5 {
+        t + 1.0
+    } else if frac <= -0.5 {
+        t - 1.0
+    } else {
+        // Keeps the sign of zero: round(-0.3) is -0.
+        t.copysign(x)
+    }
+}
+
 /// An integer lattice translation `p a + q b` of the cell (an image shift or a winding).
 pub type Image = [i64; 2];
 
@@ -92,9 +113,9 @@ impl Cell {
     /// after reducing the fractional components to `[-1/2, 1/2]` the shortest
     /// vector is among the 3x3 neighbouring translations, which are all checked.
     pub fn minimum_image(&self, d: [f64; 2]) -> ([f64; 2], Image) {
-        let q0 = -(d[1] / self.ly).round();
+        let q0 = -round_half_away(d[1] / self.ly);
         let x_after_q = d[0] + q0 * self.xy;
-        let p0 = -(x_after_q / self.lx).round();
+        let p0 = -round_half_away(x_after_q / self.lx);
         let mut best = [x_after_q + p0 * self.lx, d[1] + q0 * self.ly];
         let mut best_image = [p0 as i64, q0 as i64];
         let mut best_r2 = best[0] * best[0] + best[1] * best[1];
@@ -118,6 +139,14 @@ impl Cell {
         (best, best_image)
     }
 
+    /// The largest fractional components `(|s_a|, |s_b|)` of any vector shorter than
+    /// `r`: `d = s_a a + s_b b` gives `s_b = d_y / Ly` and `s_a = (d_x - (xy / Ly) d_y) / Lx`,
+    /// bounded by Cauchy-Schwarz. Neighbour searches bin fractional coordinates with it.
+    pub fn fractional_reach(&self, r: f64) -> [f64; 2] {
+        let t = self.xy / self.ly;
+        [r * (1.0 + t * t).sqrt() / self.lx, r / self.ly]
+    }
+
     /// Squared length of the shortest nonzero lattice translation (for |xy| <= Lx/2 it
     /// is among a, b, b - a, b + a).
     pub fn shortest_translation_sq(&self) -> f64 {
@@ -135,9 +164,9 @@ impl Cell {
     /// (`shortest_sq` from [`Cell::shortest_translation_sq`]) is the unique minimum
     /// image, since any other image is at least `|t| - |d| > |d|` long.
     pub fn minimum_image_short(&self, d: [f64; 2], shortest_sq: f64) -> ([f64; 2], Image) {
-        let q0 = -(d[1] / self.ly).round();
+        let q0 = -round_half_away(d[1] / self.ly);
         let x_after_q = d[0] + q0 * self.xy;
-        let p0 = -(x_after_q / self.lx).round();
+        let p0 = -round_half_away(x_after_q / self.lx);
         let v = [x_after_q + p0 * self.lx, d[1] + q0 * self.ly];
         if 4.0 * (v[0] * v[0] + v[1] * v[1]) < shortest_sq {
             return (v, [p0 as i64, q0 as i64]);
@@ -299,6 +328,53 @@ mod tests {
         assert!((0.0..1.0).contains(&s[0]) && (0.0..1.0).contains(&s[1]));
         let t = c.translation(n);
         assert!(approx([w[0] + t[0], w[1] + t[1]], r));
+    }
+
+    #[test]
+    fn round_half_away_is_f64_round_bit_for_bit() {
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            seed
+        };
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            4503599627370495.5,
+            -4503599627370495.5,
+            4503599627370496.0,
+            9007199254740993.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+            -5e-324,
+        ];
+        for _ in 0..100_000 {
+            let r = rnd();
+            // Random bit patterns (every exponent), and small values with halves.
+            cases.push(f64::from_bits(r));
+            cases.push(((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 200.0);
+            cases.push((r % 2001) as f64 * 0.5 - 500.0);
+        }
+        for x in cases {
+            let (a, b) = (round_half_away(x), x.round());
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "{x:e}: {a} {b}"
+            );
+        }
     }
 
     /// Brute force over many images: the minimum image is the shortest.

@@ -273,26 +273,49 @@ impl MergeForest {
     /// The highest threshold at which `j` and the reference are in one cluster (None:
     /// never, they are in different clusters even at f_t -> 0+).
     pub fn merge_force(&self, j: u32) -> Option<f64> {
+        self.merge_min(j, &self.link_force, f64::INFINITY)
+    }
+
+    /// The number of `thresholds` (ascending) at or below [`MergeForest::merge_force`]:
+    /// `j` and the reference are in one cluster at exactly the first that many of them
+    /// (None: at none). The same as `thresholds.partition_point(|&t| t <= merge_force)`,
+    /// from link ranks computed once per frame ([`MergeForest::rank_links`]), since
+    /// that count is monotonic in the force and so commutes with the minimum.
+    fn merge_rank(&self, j: u32, link_rank: &[u32], n_thresholds: u32) -> Option<u32> {
+        self.merge_min(j, link_rank, n_thresholds)
+    }
+
+    /// Every node's link force as a count of thresholds at or below it.
+    fn rank_links(&self, thresholds: &[f64]) -> Vec<u32> {
+        self.link_force
+            .iter()
+            .map(|&f| thresholds.partition_point(|&t| t <= f) as u32)
+            .collect()
+    }
+
+    /// The minimum of `values` over the links just below the common ancestor of `j` and
+    /// the reference (`top` when a side has no such link).
+    fn merge_min<T: Copy + PartialOrd>(&self, j: u32, values: &[T], top: T) -> Option<T> {
         let mut x = j;
-        // The link force of the last node on j's side below the common ancestor.
-        let mut below_j = f64::INFINITY;
+        // The value of the last node on j's side below the common ancestor.
+        let mut below_j = top;
         loop {
             let mark = self.chain_mark[x as usize];
             if mark > 0 {
                 // Common ancestor at chain position mark - 1; the reference's side
-                // contributes the link force of the chain node just below it.
+                // contributes the value of the chain node just below it.
                 let below_i = if mark >= 2 {
-                    self.link_force[self.chain[mark as usize - 2] as usize]
+                    values[self.chain[mark as usize - 2] as usize]
                 } else {
-                    f64::INFINITY
+                    top
                 };
-                return Some(below_i.min(below_j));
+                return Some(if below_j < below_i { below_j } else { below_i });
             }
             let p = self.parent[x as usize];
             if p == x {
                 return None;
             }
-            below_j = self.link_force[x as usize];
+            below_j = values[x as usize];
             x = p;
         }
     }
@@ -363,13 +386,118 @@ pub fn interpolation_weight(t: &[f64], f: f64) -> Option<(usize, f64)> {
     Some((k, (f - t[k]) / (t[k + 1] - t[k])))
 }
 
+/// Particles binned by fractional coordinates into an `nx` x `ny` grid of the unit
+/// torus (the cell's own periodicity, so sheared boundaries need no special case), each
+/// grid cell at least `reach / SUBDIVISION` wide: every pair closer than `r` (whose
+/// fractional reach is `reach`, [`Cell::fractional_reach`]) lies within
+/// `SUBDIVISION` grid cells in each direction.
+struct NeighbourGrid {
+    nx: usize,
+    ny: usize,
+    /// Particles of grid cell c: `entries[start[c]..start[c + 1]]`.
+    start: Vec<u32>,
+    /// (position, particle index), grouped by grid cell.
+    entries: Vec<([f64; 2], u32)>,
+    /// Grid cell of every particle.
+    home: Vec<(u32, u32)>,
+}
+
+/// Grid cells per search radius: 2 visits 25 cells of (r/2)^2, 6.25 r^2 of area per
+/// reference (against pi r^2 inside the radius).
+const SUBDIVISION: usize = 2;
+
+impl NeighbourGrid {
+    fn new(cell: &Cell, positions: &[[f64; 2]], r: f64) -> NeighbourGrid {
+        // Widened by a hair: the distance test is exact, the grid only must not miss.
+        let reach = cell.fractional_reach(r * (1.0 + 1e-9) + 1e-12);
+        let cells_along = |h: f64| -> usize {
+            let n = (SUBDIVISION as f64 / h).floor();
+            if n.is_finite() && n >= 1.0 {
+                (n as usize).min(1 << 12)
+            } else {
+                1
+            }
+        };
+        let (nx, ny) = (cells_along(reach[0]), cells_along(reach[1]));
+        let index = |s: f64, n: usize| -> u32 {
+            // rem_euclid may round up to 1.0; NaN casts to 0.
+            ((s.rem_euclid(1.0) * n as f64) as usize).min(n - 1) as u32
+        };
+        let home: Vec<(u32, u32)> = positions
+            .iter()
+            .map(|&p| {
+                let s = cell.fractional(p);
+                (index(s[0], nx), index(s[1], ny))
+            })
+            .collect();
+        let mut start = vec![0u32; nx * ny + 1];
+        for &(cx, cy) in &home {
+            start[cy as usize * nx + cx as usize + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![([0.0; 2], 0u32); positions.len()];
+        for (i, &(cx, cy)) in home.iter().enumerate() {
+            let c = cy as usize * nx + cx as usize;
+            entries[fill[c] as usize] = (positions[i], i as u32);
+            fill[c] += 1;
+        }
+        NeighbourGrid {
+            nx,
+            ny,
+            start,
+            entries,
+            home,
+        }
+    }
+
+    /// Grid offsets to visit along a direction of `n` cells: every cell once.
+    fn offsets(n: usize) -> std::ops::Range<isize> {
+        let m = SUBDIVISION as isize;
+        if n as isize > 2 * m {
+            -m..m + 1
+        } else {
+            0..n as isize
+        }
+    }
+
+    /// Call `f` for every particle in the grid cells around particle `i`'s.
+    fn for_each_near(&self, i: usize, mut f: impl FnMut([f64; 2], u32)) {
+        let (cx, cy) = self.home[i];
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let wide_x = nx > 2 * SUBDIVISION as isize;
+        let wide_y = ny > 2 * SUBDIVISION as isize;
+        for dy in Self::offsets(self.ny) {
+            let y = if wide_y {
+                (cy as isize + dy).rem_euclid(ny)
+            } else {
+                dy
+            };
+            for dx in Self::offsets(self.nx) {
+                let x = if wide_x {
+                    (cx as isize + dx).rem_euclid(nx)
+                } else {
+                    dx
+                };
+                let c = (y * nx + x) as usize;
+                for &(p, j) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize] {
+                    f(p, j);
+                }
+            }
+        }
+    }
+}
+
 /// g(r) counts at every threshold of `thresholds` (ascending) in one pass: the pairs of
 /// `references` particles (all of them when `references >= N`, drawn without
 /// replacement otherwise) with every other particle closer than the last bin edge.
-/// Candidates come from the band |Δy| < r_max (fractional y sorted once), distances
-/// are minimum-image; whether a pair is connected at each threshold follows from its
-/// [`MergeForest::merge_force`]. Cost O(K N r_max / L_y + K N (r_max / L)^2 log N)
-/// per frame, independent of the number of thresholds.
+/// Candidates come from a grid over fractional coordinates (cells at least half the
+/// search radius wide, the 5 x 5 around the reference's), distances are minimum-image;
+/// whether a pair is connected at each threshold follows from its
+/// [`MergeForest::merge_force`]. Cost O(K N (r_max / L)^2 log N) per frame,
+/// independent of the number of thresholds.
 pub fn pair_counts_at_thresholds(
     cell: &Cell,
     positions: &[[f64; 2]],
@@ -387,17 +515,11 @@ pub fn pair_counts_at_thresholds(
         return out;
     }
     let r_max = bins.edges[n_bins];
+    let (r_min_sq, r_max_sq) = (bins.edges[0] * bins.edges[0], r_max * r_max);
     let shortest_sq = cell.shortest_translation_sq();
-    // Fractional y of every particle in [0, 1), sorted, for the band search.
-    let mut by_y: Vec<(f64, u32)> = positions
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (cell.fractional(p)[1].rem_euclid(1.0), i as u32))
-        .collect();
-    by_y.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Widened by a hair: the distance test below is exact, the band only must not miss.
-    let half_band = (r_max / cell.b()[1] * (1.0 + 1e-9) + 1e-12).min(0.5);
+    let grid = NeighbourGrid::new(cell, positions, r_max);
     let mut forest = MergeForest::new(net);
+    let link_rank = forest.rank_links(thresholds);
     // Pairs that join at a threshold index: connected at t_k for every k < p where p =
     // number of grid thresholds <= the merge force.
     let mut joined = vec![0.0; (n_thresholds + 1) * n_bins];
@@ -408,41 +530,26 @@ pub fn pair_counts_at_thresholds(
     };
     for i in refs {
         forest.set_reference(i as u32);
-        let y0 = cell.fractional(positions[i])[1].rem_euclid(1.0);
-        let mut visit = |lo: f64, hi: f64| {
-            let start = by_y.partition_point(|e| e.0 < lo);
-            for &(y, j) in &by_y[start..] {
-                if y > hi {
-                    break;
-                }
-                if j as usize == i {
-                    continue;
-                }
-                let pj = positions[j as usize];
-                let pi = positions[i];
-                let (d, _) = cell.minimum_image_short([pj[0] - pi[0], pj[1] - pi[1]], shortest_sq);
-                let Some(b) = bins.bin((d[0] * d[0] + d[1] * d[1]).sqrt()) else {
-                    continue;
-                };
-                out.pairs[b] += 1.0;
-                if let Some(f) = forest.merge_force(j) {
-                    let p = thresholds.partition_point(|&t| t <= f);
-                    joined[p * n_bins + b] += 1.0;
-                }
+        let pi = positions[i];
+        grid.for_each_near(i, |pj, j| {
+            if j as usize == i {
+                return;
             }
-        };
-        // The band [y0 - h, y0 + h] on the unit circle, as one or two intervals.
-        if half_band >= 0.5 {
-            visit(0.0, 1.0);
-        } else if y0 - half_band < 0.0 {
-            visit(0.0, y0 + half_band);
-            visit(y0 - half_band + 1.0, 1.0);
-        } else if y0 + half_band > 1.0 {
-            visit(y0 - half_band, 1.0);
-            visit(0.0, y0 + half_band - 1.0);
-        } else {
-            visit(y0 - half_band, y0 + half_band);
-        }
+            let (d, _) = cell.minimum_image_short([pj[0] - pi[0], pj[1] - pi[1]], shortest_sq);
+            let r_sq = d[0] * d[0] + d[1] * d[1];
+            // Most candidates lie outside the bins: skip them before the square root
+            // (bins.bin decides the rest exactly, on the same distance).
+            if !(r_sq >= r_min_sq * (1.0 - 1e-12) && r_sq <= r_max_sq * (1.0 + 1e-12)) {
+                return;
+            }
+            let Some(b) = bins.bin(r_sq.sqrt()) else {
+                return;
+            };
+            out.pairs[b] += 1.0;
+            if let Some(p) = forest.merge_rank(j, &link_rank, n_thresholds as u32) {
+                joined[p as usize * n_bins + b] += 1.0;
+            }
+        });
     }
     // connected[k] = pairs whose p > k: suffix sums over p.
     let mut running = vec![0.0; n_bins];
@@ -530,6 +637,17 @@ mod tests {
         for _ in 0..5 {
             let net = lat.with_random_forces(&mut rng);
             let mut forest = MergeForest::new(&net);
+            let grid = [0.1, 0.3, 0.45, 0.5, 0.5001, 0.9];
+            let ranks = forest.rank_links(&grid);
+            for i in 0..net.n_nodes {
+                forest.set_reference(i as u32);
+                for j in 0..net.n_nodes {
+                    let from_force = forest
+                        .merge_force(j as u32)
+                        .map(|f| grid.partition_point(|&t| t <= f) as u32);
+                    assert_eq!(forest.merge_rank(j as u32, &ranks, 6), from_force);
+                }
+            }
             for t in [0.05, 0.3, 0.45, 0.5, 0.55, 0.7, 0.95] {
                 let labels = clusters_at(&net, t);
                 for i in 0..net.n_nodes {
@@ -607,6 +725,49 @@ mod tests {
         assert_eq!(at.connected.iter().sum::<f64>(), 2.0);
         let at = counts.at(&[0.5, 2.0], 2.0).unwrap();
         assert_eq!(at.connected.iter().sum::<f64>(), 0.0);
+    }
+
+    /// The grid search finds exactly the pairs an all-pairs count finds, for random
+    /// particles in tilted cells from a few to many grid cells per side (grids too small
+    /// for 5 x 5 neighbours visit every cell once).
+    #[test]
+    fn grid_search_finds_every_pair_in_tilted_cells() {
+        use crate::frame::network::ForceNetwork;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
+        for (l, n, tilt) in [
+            (6.0, 40, 0.3),
+            (13.0, 150, -0.5),
+            (30.0, 600, 0.45),
+            (40.0, 900, 0.0),
+            (47.0, 1200, -0.21),
+        ] {
+            let cell = Cell::tilted([-3.0, 2.0], l, 0.8 * l, tilt * l);
+            let positions: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    // Some outside the cell: the grid wraps them.
+                    cell.absolute([rng.random::<f64>() * 1.4 - 0.2, rng.random::<f64>()])
+                })
+                .collect();
+            let net = ForceNetwork::from_bonds(n, Vec::new());
+            let labels = clusters_at(&net, 0.5);
+            for bins in [
+                RadialBins::up_to_eta_window(&cell, 5),
+                RadialBins::log(1.0, 0.45 * l, 4),
+            ] {
+                let exact = exact(&cell, &positions, &labels, &bins);
+                let all = pair_counts_at_thresholds(
+                    &cell,
+                    &positions,
+                    &net,
+                    &bins,
+                    &[0.5],
+                    usize::MAX,
+                    &mut rng,
+                );
+                let doubled: Vec<f64> = exact.pairs.iter().map(|p| 2.0 * p).collect();
+                assert_eq!(all.pairs, doubled, "L {l} n {n} tilt {tilt}");
+            }
+        }
     }
 
     #[test]
