@@ -7,7 +7,8 @@
 //! as the (sheared) parallelogram it is; a link that leaves the cell is clipped
 //! at the boundary and its periodic copy drawn entering from the opposite side,
 //! which is the Lees-Edwards image for a tilted cell. Particles are faint
-//! circles of their radius, also drawn periodically.
+//! circles of their radius, also drawn periodically, when they are at least 3 px
+//! in radius (up to N of about 10^4 at the figure's width).
 
 use super::style::{self, DrawResult, Figure, Swatch, Theme};
 use super::Outcome;
@@ -24,6 +25,8 @@ const DILUTED: RGBColor = RGBColor(175, 175, 175);
 const LARGEST: RGBColor = RGBColor(245, 190, 0);
 /// Faint particle outlines.
 const PARTICLE: RGBColor = RGBColor(215, 215, 215);
+/// Smallest particle radius, in pixels of the PNG, at which outlines are drawn.
+const MIN_RING_PX: f64 = 3.0;
 /// Colours of the other clusters: tab10 without its gray and olive (too close to
 /// the diluted links and the yellow largest cluster), plus navy and teal.
 const CLUSTER_COLOURS: [RGBColor; 10] = [
@@ -154,15 +157,22 @@ impl Fig1<'_> {
             data_max_y: y_hi,
         };
 
-        // Particles, with the periodic copies of those that straddle an edge.
+        // Particles, with the periodic copies of those that straddle an edge; only when
+        // a small disk's outline is visible as a ring at this resolution (radius of at
+        // least MIN_RING_PX pixels). Below that the faint rings merge into a gray
+        // texture under the links, and at N = 25600 they were most of the figure's
+        // cost (plus 77k SVG elements).
         let (lx, ly) = (s.cell.lx, s.cell.ly);
         let r_max = s.radii.iter().cloned().fold(0.5, f64::max);
-        let delta = [r_max * 1.5 / lx, r_max * 1.5 / ly];
-        let circle_style = PARTICLE.stroke_width(1);
-        for (p, &r) in s.positions.iter().zip(&s.radii) {
-            for c in s.cell.images_near(*p, delta) {
-                let rad = (r * scale).round().max(1.0) as i32;
-                root.draw(&Circle::new(mapping.px(c), rad, circle_style))?;
+        let r_min = s.radii.iter().cloned().fold(r_max, f64::min);
+        if r_min * scale >= MIN_RING_PX {
+            let delta = [r_max * 1.5 / lx, r_max * 1.5 / ly];
+            let circle_style = PARTICLE.stroke_width(1);
+            for (p, &r) in s.positions.iter().zip(&s.radii) {
+                for c in s.cell.images_near(*p, delta) {
+                    let rad = (r * scale).round().max(1.0) as i32;
+                    root.draw(&Circle::new(mapping.px(c), rad, circle_style))?;
+                }
             }
         }
 
