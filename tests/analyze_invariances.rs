@@ -1,6 +1,6 @@
 //! Invariances that must leave every number unchanged (issue 3, item 7): the same
 //! frames written with shuffled rows, swapped pair ids, relabelled ids, a flipped
-//! cell, or gzip analyse to identical curves.
+//! cell, gzip or zstd analyse to identical curves.
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::read::dump::writer::{write_run, WriteOptions};
@@ -39,6 +39,22 @@ fn writing_variants_leave_every_number_unchanged() {
                 "gzip",
                 WriteOptions {
                     gzip: true,
+                    ..Default::default()
+                },
+            ),
+            (
+                "zstd",
+                WriteOptions {
+                    zstd: true,
+                    ..Default::default()
+                },
+            ),
+            (
+                "zstd-flipped+1-shuffled",
+                WriteOptions {
+                    zstd: true,
+                    flips: 1,
+                    shuffle_seed: Some(5),
                     ..Default::default()
                 },
             ),

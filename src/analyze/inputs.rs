@@ -92,7 +92,7 @@ impl Inputs {
         if runs.is_empty() && partial_paths.is_empty() {
             let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
             return Err(Error::Invalid(format!(
-                "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) and no partial results (*{}) under {}",
+                "no run directories (with atoms.dump[.gz|.zst] and pairs.dump[.gz|.zst]) and no partial results (*{}) under {}",
                 partial::SUFFIX,
                 names.join(", ")
             )));

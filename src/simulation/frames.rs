@@ -20,7 +20,8 @@ pub enum FramesError {
     },
 }
 
-/// Timesteps of the frames of `path`, in file order (gzip if the name ends in `.gz`).
+/// Timesteps of the frames of `path`, in file order (gzip if the name ends in `.gz`,
+/// zstd if in `.zst`).
 pub fn frame_timesteps(path: &Path) -> Result<Vec<u64>, FramesError> {
     let io_err = |source| FramesError::Io {
         path: path.to_path_buf(),
@@ -29,6 +30,8 @@ pub fn frame_timesteps(path: &Path) -> Result<Vec<u64>, FramesError> {
     let file = File::open(path).map_err(io_err)?;
     let reader: Box<dyn Read> = if path.extension().is_some_and(|e| e == "gz") {
         Box::new(MultiGzDecoder::new(file))
+    } else if path.extension().is_some_and(|e| e == "zst") {
+        Box::new(zstd::stream::read::Decoder::new(file).map_err(io_err)?)
     } else {
         Box::new(file)
     };

@@ -78,9 +78,25 @@ pub struct DumpReader {
     /// Most text bytes the file can hold (its size, or for gzip its size times deflate's
     /// largest ratio); None for other sources. Bounds the row counts a header may claim.
     text_bound: Option<u64>,
-    /// The file is gzip (read errors then likely mean a corrupt stream).
-    gzip: bool,
+    /// The file's compression (read errors of a compressed one likely mean a corrupt
+    /// stream).
+    compression: Compression,
 }
+
+/// How a dump file is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Compression {
+    None,
+    Gzip,
+    Zstd,
+}
+
+/// The zstd frame magic number, little-endian 0xFD2FB528.
+const ZSTD_MAGIC: [u8; 4] = [0x28, 0xb5, 0x2f, 0xfd];
+
+/// A bound on zstd's compression ratio: a block of up to 128 KiB can be a 4-byte RLE
+/// block, so text is at most ~2^15 times the file; 2^16 leaves room for frame headers.
+const ZSTD_MAX_RATIO: u64 = 1 << 16;
 
 /// Largest pre-allocation of a frame's body (64 MiB); beyond it the body grows as rows
 /// arrive, so a header count never sizes an allocation by itself.
@@ -91,28 +107,38 @@ const MAX_BODY_PREALLOCATION: usize = 1 << 26;
 const DEFLATE_MAX_RATIO: u64 = 1032;
 
 impl DumpReader {
-    /// Open a dump, plain or gzip.
+    /// Open a dump: plain, gzip or zstd (told apart by their magic bytes, not the name;
+    /// multi-member gzip and multi-frame zstd streams read as one text).
     pub fn open(path: &Path) -> Result<DumpReader> {
         let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
-        let mut magic = [0u8; 2];
+        let mut magic = [0u8; 4];
         let n = read_prefix(&mut file, &mut magic).map_err(|e| Error::io(path, e))?;
         let file = File::open(path).map_err(|e| Error::io(path, e))?;
         let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
-        let gzip = n == 2 && magic == [0x1f, 0x8b];
-        let input: Box<dyn BufRead + Send> = if gzip {
-            Box::new(BufReader::with_capacity(
+        let compression = if n >= 2 && magic[..2] == [0x1f, 0x8b] {
+            Compression::Gzip
+        } else if n == 4 && magic == ZSTD_MAGIC {
+            Compression::Zstd
+        } else {
+            Compression::None
+        };
+        let input: Box<dyn BufRead + Send> = match compression {
+            Compression::Gzip => Box::new(BufReader::with_capacity(
                 1 << 18,
                 flate2::read::MultiGzDecoder::new(BufReader::with_capacity(1 << 16, file)),
-            ))
-        } else {
-            Box::new(BufReader::with_capacity(1 << 18, file))
+            )),
+            Compression::Zstd => Box::new(BufReader::with_capacity(
+                1 << 18,
+                zstd::stream::read::Decoder::new(file).map_err(|e| Error::io(path, e))?,
+            )),
+            Compression::None => Box::new(BufReader::with_capacity(1 << 18, file)),
         };
         let mut reader = DumpReader::from_reader(path, input);
-        reader.gzip = gzip;
-        reader.text_bound = Some(if gzip {
-            size.saturating_mul(DEFLATE_MAX_RATIO)
-        } else {
-            size
+        reader.compression = compression;
+        reader.text_bound = Some(match compression {
+            Compression::Gzip => size.saturating_mul(DEFLATE_MAX_RATIO),
+            Compression::Zstd => size.saturating_mul(ZSTD_MAX_RATIO),
+            Compression::None => size,
         });
         Ok(reader)
     }
@@ -127,7 +153,7 @@ impl DumpReader {
             truncation: None,
             frames_read: 0,
             text_bound: None,
-            gzip: false,
+            compression: Compression::None,
         }
     }
 
@@ -166,11 +192,11 @@ impl DumpReader {
     }
 
     fn io_error(&self, e: std::io::Error) -> Error {
-        if !self.gzip && e.kind() == std::io::ErrorKind::InvalidData {
+        if self.compression == Compression::None && e.kind() == std::io::ErrorKind::InvalidData {
             return Error::parse(
                 &self.path,
                 self.line + 1,
-                "not UTF-8 text: this is neither a LAMMPS text dump nor gzip (a binary or corrupt file?)",
+                "not UTF-8 text: this is neither a LAMMPS text dump nor gzip or zstd (a binary or corrupt file?)",
             );
         }
         Error::input(
@@ -185,10 +211,10 @@ impl DumpReader {
 
     /// What a failed read most likely means.
     fn read_hint(&self) -> &'static str {
-        if self.gzip {
-            " (a corrupt or truncated gzip stream?)"
-        } else {
-            ""
+        match self.compression {
+            Compression::Gzip => " (a corrupt or truncated gzip stream?)",
+            Compression::Zstd => " (a corrupt or truncated zstd stream?)",
+            Compression::None => "",
         }
     }
 
@@ -504,7 +530,9 @@ mod tests {
             let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
             std::io::Write::write_all(&mut enc, text.as_bytes()).unwrap();
             std::fs::write(&gz, enc.finish().unwrap()).unwrap();
-            for path in [plain, gz] {
+            let zst = dir.path().join("atoms.dump.zst");
+            std::fs::write(&zst, zstd::encode_all(text.as_bytes(), 3).unwrap()).unwrap();
+            for path in [plain, gz, zst] {
                 let e = DumpReader::open(&path)
                     .unwrap()
                     .next_frame()
@@ -518,6 +546,44 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// zstd dumps, as our decks write them (one zstd frame per dump frame, concatenated),
+    /// read as the same frames as the plain text, whatever the file is called; a cut
+    /// stream is a file error naming zstd, not a silent short read.
+    #[test]
+    fn zstd_multi_frame_streams_read_like_plain_text() {
+        let dir = tempfile::tempdir().unwrap();
+        let (one, two) = TWO_FRAMES.split_at(TWO_FRAMES.find("ITEM: TIMESTEP\n10").unwrap());
+        let mut bytes = zstd::encode_all(one.as_bytes(), 1).unwrap();
+        bytes.extend(zstd::encode_all(two.as_bytes(), 19).unwrap());
+        let (plain, zst) = (dir.path().join("a.dump"), dir.path().join("a.dump"));
+        std::fs::write(&plain, TWO_FRAMES).unwrap();
+        let frames = |path: &Path| {
+            let mut r = DumpReader::open(path).unwrap();
+            let mut out = Vec::new();
+            while let Some(f) = r.next_frame().unwrap() {
+                out.push(format!("{f:?}"));
+            }
+            out
+        };
+        let want = frames(&plain);
+        assert_eq!(want.len(), 2);
+        // The same name: detection is by the magic number.
+        std::fs::write(&zst, &bytes).unwrap();
+        assert_eq!(frames(&zst), want);
+        std::fs::write(&zst, &bytes[..bytes.len() - 7]).unwrap();
+        let mut r = DumpReader::open(&zst).unwrap();
+        let e = (|| -> Result<()> {
+            while r.next_frame()?.is_some() {}
+            Ok(())
+        })();
+        let e = e.map(|_| r.truncation().is_some());
+        assert!(
+            matches!(&e, Err(err) if err.to_string().contains("zstd"))
+                || e.as_ref().is_ok_and(|t| *t),
+            "{e:?}"
+        );
     }
 
     /// A plain file that is not text says so instead of blaming gzip.

@@ -1,4 +1,4 @@
-//! A run directory: `atoms.dump[.gz]`, `pairs.dump[.gz]` and optionally `run.json`
+//! A run directory: `atoms.dump[.gz|.zst]`, `pairs.dump[.gz|.zst]` and optionally `run.json`
 //! (SPEC §7). Runs are found recursively; their frames are matched by timestep.
 
 use super::frame::{assemble, PairColumns};
@@ -55,20 +55,30 @@ pub struct Run {
 }
 
 fn dump_in(dir: &Path, stem: &str) -> Option<PathBuf> {
-    [format!("{stem}.dump"), format!("{stem}.dump.gz")]
-        .into_iter()
-        .map(|n| dir.join(n))
-        .find(|p| p.is_file())
+    [
+        format!("{stem}.dump"),
+        format!("{stem}.dump.gz"),
+        format!("{stem}.dump.zst"),
+    ]
+    .into_iter()
+    .map(|n| dir.join(n))
+    .find(|p| p.is_file())
 }
 
 impl Run {
     /// Open the run in `dir` (which must hold both dumps).
     pub fn open(dir: &Path) -> Result<Run> {
         let atoms = dump_in(dir, "atoms").ok_or_else(|| {
-            Error::input(dir, "no atoms.dump or atoms.dump.gz in this run directory")
+            Error::input(
+                dir,
+                "no atoms.dump, atoms.dump.gz or atoms.dump.zst in this run directory",
+            )
         })?;
         let pairs = dump_in(dir, "pairs").ok_or_else(|| {
-            Error::input(dir, "no pairs.dump or pairs.dump.gz in this run directory")
+            Error::input(
+                dir,
+                "no pairs.dump, pairs.dump.gz or pairs.dump.zst in this run directory",
+            )
         })?;
         let json = dir.join("run.json");
         let config = if json.is_file() {
@@ -118,7 +128,7 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<Run>> {
     if runs.is_empty() {
         let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
         return Err(Error::Invalid(format!(
-            "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) under {}",
+            "no run directories (with atoms.dump[.gz|.zst] and pairs.dump[.gz|.zst]) under {}",
             names.join(", ")
         )));
     }

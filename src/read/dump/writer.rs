@@ -15,6 +15,9 @@ use std::path::Path;
 pub struct WriteOptions {
     /// Gzip the dumps (`.dump.gz`).
     pub gzip: bool,
+    /// Zstd the dumps (`.dump.zst`), one zstd frame per dump frame like our decks'
+    /// concatenated per-frame files (ignored with `gzip`).
+    pub zstd: bool,
     /// Permutation seed for atom and pair rows (None: in order).
     pub shuffle_seed: Option<u64>,
     /// Write each pair as (id2, id1).
@@ -143,7 +146,7 @@ pub fn frame_text(frame: &Frame, options: &WriteOptions) -> (String, String) {
     (atoms, pairs)
 }
 
-/// Write frames into a run directory as `atoms.dump[.gz]` and `pairs.dump[.gz]`,
+/// Write frames into a run directory as `atoms.dump[.gz|.zst]` and `pairs.dump[.gz|.zst]`,
 /// plus `run.json` with the column map and the given parameters.
 pub fn write_run(
     dir: &Path,
@@ -152,7 +155,14 @@ pub fn write_run(
     params: serde_json::Value,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let ext = if options.gzip { "dump.gz" } else { "dump" };
+    let zstd = options.zstd && !options.gzip;
+    let ext = if options.gzip {
+        "dump.gz"
+    } else if zstd {
+        "dump.zst"
+    } else {
+        "dump"
+    };
     let (pa, pp) = (
         dir.join(format!("atoms.{ext}")),
         dir.join(format!("pairs.{ext}")),
@@ -172,8 +182,16 @@ pub fn write_run(
     let (mut wa, mut wp) = (open(&pa)?, open(&pp)?);
     for f in frames {
         let (a, p) = frame_text(f, options);
-        wa.write_all(a.as_bytes()).map_err(|e| Error::io(&pa, e))?;
-        wp.write_all(p.as_bytes()).map_err(|e| Error::io(&pp, e))?;
+        let (a, p) = if zstd {
+            let frame = |text: &str, path: &Path| {
+                zstd::encode_all(text.as_bytes(), 1).map_err(|e| Error::io(path, e))
+            };
+            (frame(&a, &pa)?, frame(&p, &pp)?)
+        } else {
+            (a.into_bytes(), p.into_bytes())
+        };
+        wa.write_all(&a).map_err(|e| Error::io(&pa, e))?;
+        wp.write_all(&p).map_err(|e| Error::io(&pp, e))?;
     }
     wa.flush().map_err(|e| Error::io(&pa, e))?;
     wp.flush().map_err(|e| Error::io(&pp, e))?;
