@@ -1,7 +1,10 @@
-//! Analyzer throughput (issue 3, item 8): MB/s and contacts/s on plain and gzip dumps,
-//! 1 and 2 threads, beside `wc -l` and `gzip -dc | wc -l` on the same files, and
-//! against the straightforward scipy baseline (`scripts/scipy_baseline.py`) on the
-//! same frames, asserting identical curves. Prints a Markdown table.
+//! Analyzer throughput (issue 3, item 8; issue 10 C and D): MB/s and contacts/s on
+//! plain, gzip and zstd dumps, 1 and 2 threads, beside `wc -l`, `gzip -dc | wc -l` and
+//! `zstd -dc | wc -l` on the same files, against the straightforward scipy baseline
+//! (`scripts/scipy_baseline.py`) on the same frames, asserting identical curves; and
+//! the cost of each pass of the default analysis (critical observables, fits,
+//! figures) against the bare sweep on an L = 160 square lattice written as dumps
+//! (`SHEARPERC_BENCH_LATTICE_L`, 0 skips it). Prints Markdown tables.
 //!
 //! `cargo bench --bench analyze -- RUN_DIR...` (default: target/bench-data/*, made by
 //! `make bench-data`). Each run directory may hold plain or gz dumps; the other
@@ -48,16 +51,20 @@ fn run_sh(cmd: &str) {
 }
 
 fn dump_path(dir: &Path, stem: &str) -> Option<PathBuf> {
-    [format!("{stem}.dump"), format!("{stem}.dump.gz")]
-        .iter()
-        .map(|n| dir.join(n))
-        .find(|p| p.exists())
+    [
+        format!("{stem}.dump"),
+        format!("{stem}.dump.gz"),
+        format!("{stem}.dump.zst"),
+    ]
+    .iter()
+    .map(|n| dir.join(n))
+    .find(|p| p.exists())
 }
 
-/// Make `work/plain` and `work/gz` variants of a run.
-fn variants(run: &Path, work: &Path) -> (PathBuf, PathBuf) {
-    let (plain, gz) = (work.join("plain"), work.join("gz"));
-    for d in [&plain, &gz] {
+/// Make `work/plain`, `work/gz` and `work/zst` variants of a run.
+fn variants(run: &Path, work: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let (plain, gz, zst) = (work.join("plain"), work.join("gz"), work.join("zst"));
+    for d in [&plain, &gz, &zst] {
         std::fs::create_dir_all(d).unwrap();
         if run.join("run.json").exists() {
             std::fs::copy(run.join("run.json"), d.join("run.json")).unwrap();
@@ -66,26 +73,196 @@ fn variants(run: &Path, work: &Path) -> (PathBuf, PathBuf) {
     for stem in ["atoms", "pairs"] {
         let src =
             dump_path(run, stem).unwrap_or_else(|| panic!("{}: no {stem} dump", run.display()));
-        let gz_src = src.extension().is_some_and(|e| e == "gz");
-        let (p, g) = (
+        let ext = src.extension().map(|e| e.to_string_lossy().into_owned());
+        let (p, g, z) = (
             plain.join(format!("{stem}.dump")),
             gz.join(format!("{stem}.dump.gz")),
+            zst.join(format!("{stem}.dump.zst")),
         );
         if !p.exists() {
-            let cmd = if gz_src {
-                format!("gzip -dc '{}' > '{}'", src.display(), p.display())
-            } else {
-                format!("cp '{}' '{}'", src.display(), p.display())
+            let cmd = match ext.as_deref() {
+                Some("gz") => format!("gzip -dc '{}' > '{}'", src.display(), p.display()),
+                Some("zst") => format!("zstd -q -dc '{}' > '{}'", src.display(), p.display()),
+                _ => format!("cp '{}' '{}'", src.display(), p.display()),
             };
             run_sh(&cmd);
         }
         if !g.exists() {
-            // Level 1, as LAMMPS' dump */gz writes by default (dump_modify compression_level 1... 9).
+            // Level 1, as our decks' gzip at segment end (`gzip -1`).
             let cmd = format!("gzip -1 -c '{}' > '{}'", p.display(), g.display());
             run_sh(&cmd);
         }
+        if !z.exists() {
+            // Level 3, zstd's default and LAMMPS' dump */zstd default.
+            let cmd = format!("zstd -q -3 -c '{}' > '{}'", p.display(), z.display());
+            run_sh(&cmd);
+        }
     }
-    (plain, gz)
+    (plain, gz, zst)
+}
+
+/// CPU seconds (user + system) of this process so far.
+fn cpu_seconds() -> f64 {
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage writes into the struct it is given.
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
+
+/// Best of `reps` in CPU seconds (this process, all threads) and wall seconds.
+fn best_cpu_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, f64, T) {
+    let (mut cpu, mut wall) = (f64::INFINITY, f64::INFINITY);
+    let mut last = None;
+    for _ in 0..reps {
+        let (c0, t) = (cpu_seconds(), Instant::now());
+        let v = f();
+        wall = wall.min(t.elapsed().as_secs_f64());
+        cpu = cpu.min(cpu_seconds() - c0);
+        last = Some(v);
+    }
+    (cpu, wall, last.expect("reps >= 1"))
+}
+
+/// Run the scipy baseline on the first `k` frames of `plain` and the sweep on the same
+/// frames (1 thread), asserting every number equal; (scipy s, ours s), or None when
+/// scipy is missing.
+fn scipy_versus_ours(
+    name: &str,
+    plain: &Path,
+    work: &Path,
+    grid: &[f64],
+    k: usize,
+) -> Option<(f64, f64)> {
+    let spec = grid
+        .iter()
+        .map(|t| format!("{t:?}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    let start = Instant::now();
+    let py = Command::new("python3")
+        .args(["scripts/scipy_baseline.py"])
+        .arg(plain)
+        .args(["--thresholds", &spec, "--max-frames", &k.to_string()])
+        .output();
+    let Ok(py) = py.map(|o| (o.status.success(), o)).and_then(|(ok, o)| {
+        if ok {
+            Ok(o)
+        } else {
+            Err(std::io::Error::other(
+                String::from_utf8_lossy(&o.stderr).into_owned(),
+            ))
+        }
+    }) else {
+        eprintln!("scipy baseline did not run for {name} (numpy/scipy installed? `pip install numpy scipy`)");
+        return None;
+    };
+    let t_py = start.elapsed().as_secs_f64();
+    let opts = AnalyzeOptions {
+        inputs: vec![plain.to_path_buf()],
+        out: work.join("out-scipy-check"),
+        thresholds: Some(parse_thresholds(&spec).unwrap()),
+        max_frames: Some(k),
+        critical: None,
+        cache: false,
+        figures: false,
+        fit: None,
+        ..Default::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (t_ours, outcome) = best_of(3, || pool.install(|| analyze(&opts, &Quiet).unwrap()));
+    let m = outcome.groups[0].means();
+    let text = String::from_utf8_lossy(&py.stdout);
+    for (row, line) in text.lines().skip(1).enumerate() {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let ours = [
+            m.p_s[row],
+            m.r_x[row],
+            m.r_y[row],
+            m.r_both[row],
+            m.p_inf[row],
+            m.p_max[row],
+            m.chi[row],
+        ];
+        for (c, (&a, &b)) in ours.iter().zip(&v[2..]).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                "{name}: threshold {row}, column {c}: ours {a}, scipy {b}"
+            );
+        }
+    }
+    Some((t_py, t_ours))
+}
+
+/// Issue 10 C: what each pass of the default analysis costs against the bare sweep, on
+/// an L x L square lattice of 40 frames written as plain dumps (as `shearperc lattice`
+/// writes them), 41 thresholds, one thread; and the scipy peer on the same case.
+fn critical_pass_table(l: usize) {
+    use shearperc::read::dump::writer::{write_run, WriteOptions};
+    use shearperc::read::lattice::{lattice_frames, LatticeKind};
+    let frames = 40;
+    let run = Path::new("target/bench-work").join(format!("lattice-L{l}"));
+    if !run.join("pairs.dump").exists() {
+        let f = lattice_frames(LatticeKind::Square, l, frames, 1);
+        let params = serde_json::json!({"n_particles": l * l, "lattice": "square", "seed": 1});
+        write_run(&run, &f, &WriteOptions::default(), params).unwrap();
+    }
+    let grid = shearperc::frame::analysis::linspace(0.3, 0.7, 41);
+    let work = Path::new("target/bench-work").join(format!("lattice-L{l}-out"));
+    let base = AnalyzeOptions {
+        inputs: vec![run.clone()],
+        out: work.clone(),
+        thresholds: Some(grid.clone()),
+        cache: false,
+        ..Default::default()
+    };
+    let rows: Vec<(&str, &str, AnalyzeOptions)> = vec![
+        (
+            "bare sweep (`--no-critical --no-figures`)",
+            "read + threshold sweep + fits + curves.csv/results.h5",
+            AnalyzeOptions {
+                critical: None,
+                figures: false,
+                ..base.clone()
+            },
+        ),
+        (
+            "defaults without figures (`--no-figures`)",
+            "bare + g(r) pair counts in the sweep + M, g(r) at f_c + snapshot",
+            AnalyzeOptions {
+                figures: false,
+                ..base.clone()
+            },
+        ),
+        (
+            "**defaults** (no flags)",
+            "all of the above + figures (Fig. 1 at N = L^2, Fig. 2; PNG and SVG)",
+            base.clone(),
+        ),
+    ];
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    println!("\n| L = {l}, N = {}, {frames} frames, 41 thresholds, 1 thread | passes included | CPU (s) | wall (s) | CPU / bare sweep |", l * l);
+    println!("|---|---|---|---|---|");
+    let mut bare = None;
+    for (name, passes, opts) in rows {
+        let (cpu, wall, _) = best_cpu_of(3, || pool.install(|| analyze(&opts, &Quiet).unwrap()));
+        let b = *bare.get_or_insert(cpu);
+        println!(
+            "| {name} | {passes} | {cpu:.2} | {wall:.2} | {:.2}x |",
+            cpu / b
+        );
+    }
+    if let Some((t_py, t_ours)) =
+        scipy_versus_ours(&format!("lattice-L{l}"), &run, &work, &grid, frames)
+    {
+        println!("| scipy peer (`scripts/scipy_baseline.py`, percolation only, numbers asserted identical) | read + sweep per threshold | - | {t_py:.2} | (bare sweep of the same frames: {t_ours:.2} s wall) |");
+    }
 }
 
 fn bytes(dir: &Path) -> u64 {
@@ -114,19 +291,22 @@ fn main() {
     }
     if runs.is_empty() {
         eprintln!("no benchmark runs: `make bench-data` makes target/bench-data/, or pass run directories");
-        return;
     }
+    let lattice_l: usize = std::env::var("SHEARPERC_BENCH_LATTICE_L")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(160);
     let scipy_frames: usize = std::env::var("SHEARPERC_BENCH_SCIPY_FRAMES")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(3);
-    println!("| run | N | frames | contacts | format | MB | wc-l / gzip-dc\\|wc-l (s) | ours 1 thr (s) | MB/s | contacts/s | ours 2 thr (s) | MB/s | ratio to wc (2 thr) |");
+    println!("| run | N | frames | contacts | format | MB | wc-l / gzip-dc\\|wc-l / zstd-dc\\|wc-l (s) | ours 1 thr (s) | MB/s | contacts/s | ours 2 thr (s) | MB/s | ratio to reference (2 thr) |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut scipy_rows = Vec::new();
     for run in &runs {
         let name = run.file_name().unwrap().to_string_lossy().into_owned();
         let work = Path::new("target/bench-work").join(&name);
-        let (plain, gz) = variants(run, &work);
+        let (plain, gz, zst) = variants(run, &work);
         // A fixed grid of 64 thresholds around the transition, from a pilot analysis.
         let pilot = analyze(
             &AnalyzeOptions {
@@ -143,20 +323,17 @@ fn main() {
         )
         .unwrap();
         let grid = pilot.groups[0].thresholds.clone();
-        for (format, dir) in [("plain", &plain), ("gz", &gz)] {
+        for (format, dir) in [("plain", &plain), ("gz", &gz), ("zst", &zst)] {
             let mb = bytes(dir) as f64 / 1e6;
-            let text_cmd = if format == "plain" {
-                format!(
-                    "wc -l '{}' '{}' > /dev/null",
-                    dir.join("atoms.dump").display(),
-                    dir.join("pairs.dump").display()
-                )
-            } else {
-                format!(
-                    "gzip -dc '{}' '{}' | wc -l > /dev/null",
-                    dir.join("atoms.dump.gz").display(),
-                    dir.join("pairs.dump.gz").display()
-                )
+            let (atoms, pairs) = (
+                dump_path(dir, "atoms").unwrap(),
+                dump_path(dir, "pairs").unwrap(),
+            );
+            let (a, p) = (atoms.display(), pairs.display());
+            let text_cmd = match format {
+                "plain" => format!("wc -l '{a}' '{p}' > /dev/null"),
+                "gz" => format!("gzip -dc '{a}' '{p}' | wc -l > /dev/null"),
+                _ => format!("zstd -q -dc '{a}' '{p}' | wc -l > /dev/null"),
             };
             let t_ref = sh(&text_cmd);
             let mut cells = Vec::new();
@@ -193,71 +370,13 @@ fn main() {
         }
         // scipy baseline on the first frames, numbers asserted identical.
         let k = scipy_frames;
-        let spec = grid
-            .iter()
-            .map(|t| format!("{t:?}"))
-            .collect::<Vec<_>>()
-            .join(",");
-        let start = Instant::now();
-        let py = Command::new("python3")
-            .args(["scripts/scipy_baseline.py"])
-            .arg(&plain)
-            .args(["--thresholds", &spec, "--max-frames", &k.to_string()])
-            .output();
-        let Ok(py) = py.map(|o| (o.status.success(), o)).and_then(|(ok, o)| {
-            if ok {
-                Ok(o)
-            } else {
-                Err(std::io::Error::other(
-                    String::from_utf8_lossy(&o.stderr).into_owned(),
-                ))
-            }
-        }) else {
-            eprintln!("scipy baseline did not run for {name} (numpy/scipy installed? `pip install numpy scipy`)");
-            continue;
-        };
-        let t_py = start.elapsed().as_secs_f64();
-        let opts = AnalyzeOptions {
-            inputs: vec![plain.clone()],
-            out: work.join("out-scipy-check"),
-            thresholds: Some(parse_thresholds(&spec).unwrap()),
-            max_frames: Some(k),
-            critical: None,
-            cache: false,
-            figures: false,
-            fit: None,
-            ..Default::default()
-        };
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let (t_ours, outcome) = best_of(3, || pool.install(|| analyze(&opts, &Quiet).unwrap()));
-        let m = outcome.groups[0].means();
-        let text = String::from_utf8_lossy(&py.stdout);
-        for (row, line) in text.lines().skip(1).enumerate() {
-            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-            let ours = [
-                m.p_s[row],
-                m.r_x[row],
-                m.r_y[row],
-                m.r_both[row],
-                m.p_inf[row],
-                m.p_max[row],
-                m.chi[row],
-            ];
-            for (c, (&a, &b)) in ours.iter().zip(&v[2..]).enumerate() {
-                assert!(
-                    (a - b).abs() <= 1e-12 * a.abs().max(1.0),
-                    "{name}: threshold {row}, column {c}: ours {a}, scipy {b}"
-                );
-            }
+        if let Some((t_py, t_ours)) = scipy_versus_ours(&name, &plain, &work, &grid, k) {
+            scipy_rows.push(format!(
+                "| {name} | {k} | {} | {t_py:.2} | {t_ours:.4} | {:.0}x | identical |",
+                grid.len(),
+                t_py / t_ours
+            ));
         }
-        scipy_rows.push(format!(
-            "| {name} | {k} | {} | {t_py:.2} | {t_ours:.4} | {:.0}x | identical |",
-            grid.len(),
-            t_py / t_ours
-        ));
     }
     println!(
         "\n| run | frames | thresholds | scipy (s) | ours 1 thread (s) | speed-up | numbers |"
@@ -265,5 +384,8 @@ fn main() {
     println!("|---|---|---|---|---|---|---|");
     for r in scipy_rows {
         println!("{r}");
+    }
+    if lattice_l > 0 {
+        critical_pass_table(lattice_l);
     }
 }
