@@ -22,14 +22,17 @@ fn good_run(root: &Path, name: &str) -> (PathBuf, String, String) {
     (dir, atoms, pairs)
 }
 
-fn run_analysis(dir: &Path, out: &Path) -> Result<shearperc::analyze::AnalyzeOutcome, String> {
-    let options = AnalyzeOptions {
+fn options(dir: &Path, out: &Path) -> AnalyzeOptions {
+    AnalyzeOptions {
         inputs: vec![dir.to_path_buf()],
         out: out.to_path_buf(),
         thresholds: Some(vec![0.25, 0.5, 0.75]),
         ..AnalyzeOptions::default()
-    };
-    analyze(&options, &Quiet).map_err(|e| e.to_string())
+    }
+}
+
+fn run_analysis(dir: &Path, out: &Path) -> Result<shearperc::analyze::AnalyzeOutcome, String> {
+    analyze(&options(dir, out), &Quiet).map_err(|e| e.to_string())
 }
 
 /// Run on a broken copy; the error must contain every fragment, and no output file
@@ -205,12 +208,29 @@ fn truncated_last_frame_is_dropped_with_a_warning_in_summary() {
     let (dir, atoms, _) = good_run(root.path(), "trunc");
     std::fs::write(dir.join("atoms.dump"), &atoms[..atoms.len() - 10]).unwrap();
     let out = root.path().join("out");
-    let outcome = run_analysis(&dir, &out).unwrap();
+    // a frame cut short makes the run incomplete: the analysis fails, and its
+    // summary.json says so
+    let err = run_analysis(&dir, &out).unwrap_err();
+    assert!(
+        err.contains("1 of 1 runs are incomplete") && err.contains("--allow-incomplete"),
+        "{err}"
+    );
+    let summary = read_summary(&out);
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["incomplete_runs"][0]["truncated_frames"], 1);
+    assert_eq!(summary["incomplete_runs"][0]["frames"], 1);
+    let outcome = analyze(
+        &AnalyzeOptions {
+            allow_incomplete: true,
+            ..options(&dir, &out)
+        },
+        &Quiet,
+    )
+    .unwrap();
     assert_eq!(outcome.runs[0].frames.len(), 1);
-    assert_eq!(outcome.warnings.len(), 1);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["complete"], true);
+    let summary = read_summary(&out);
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["allow_incomplete"], true);
     let w = summary["warnings"][0].as_str().unwrap();
     assert!(
         w.contains("atoms.dump:26:")
@@ -220,6 +240,79 @@ fn truncated_last_frame_is_dropped_with_a_warning_in_summary() {
         "{w}"
     );
     assert_eq!(summary["runs"][0]["truncations"][0]["timestep"], 100);
+}
+
+fn read_summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Runs with fewer frames than run.json plans, or without the DONE marker run.json
+/// names, are listed as incomplete and fail the analysis (CLI: non-zero exit) unless
+/// `--allow-incomplete`; a complete run with DONE gives `"complete": true` (issue 13).
+#[test]
+fn runs_short_of_their_plan_or_without_done_are_incomplete() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, _, _) = good_run(root.path(), "short");
+    let plan = |configs: u64| {
+        std::fs::write(
+            dir.join("run.json"),
+            format!(
+                r#"{{"n_particles": 16, "configs": {configs}, "files": {{"done": "DONE"}},
+                "columns": {{"pairs": {{"id1": "c_prl[1]", "id2": "c_prl[2]", "force": "c_pl[2]"}}}}}}"#
+            ),
+        )
+        .unwrap()
+    };
+    let cli = |out: &str, extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+            .arg(&dir)
+            .args(["--thresholds", "0.25,0.5,0.75", "--no-figures", "--out"])
+            .arg(root.path().join(out))
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // every planned frame and DONE: complete
+    plan(2);
+    std::fs::write(dir.join("DONE"), "").unwrap();
+    let ok = cli("o1", &[]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert_eq!(read_summary(&root.path().join("o1"))["complete"], true);
+    // more frames planned than written
+    plan(5);
+    let short = cli("o2", &[]);
+    let stderr = String::from_utf8_lossy(&short.stderr);
+    assert_eq!(short.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("2 frames of the 5 that run.json plans"),
+        "{stderr}"
+    );
+    let summary = read_summary(&root.path().join("o2"));
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["incomplete_runs"][0]["frames"], 2);
+    assert_eq!(summary["incomplete_runs"][0]["planned_frames"], 5);
+    // all frames, no DONE
+    plan(2);
+    std::fs::remove_file(dir.join("DONE")).unwrap();
+    let undone = cli("o3", &[]);
+    let stderr = String::from_utf8_lossy(&undone.stderr);
+    assert!(
+        !undone.status.success() && stderr.contains("no DONE"),
+        "{stderr}"
+    );
+    assert_eq!(
+        read_summary(&root.path().join("o3"))["incomplete_runs"][0]["done"],
+        false
+    );
+    let allowed = cli("o4", &["--allow-incomplete"]);
+    assert!(allowed.status.success());
+    let summary = read_summary(&root.path().join("o4"));
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["runs"][0]["done"], false);
 }
 
 #[test]

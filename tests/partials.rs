@@ -262,3 +262,66 @@ fn unfinished_partials_are_refused() {
     .unwrap();
     assert_eq!(outcome.runs.len(), 1);
 }
+
+/// A partial of an incomplete run (here: a copy of a data_small run without its
+/// DONE) is written only with --allow-incomplete, records it, and a merge of it
+/// fails unless --allow-incomplete, listing the run in summary.json (issue 13).
+#[test]
+fn incompleteness_is_carried_through_partials() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = &data_small_runs()[0];
+    let run = dir.path().join("undone");
+    std::fs::create_dir_all(&run).unwrap();
+    for name in ["atoms.dump.gz", "pairs.dump.gz", "run.json"] {
+        std::fs::copy(source.join(name), run.join(name)).unwrap();
+    }
+    let dest = dir.path().join("p/undone.partial.h5");
+    let e = error_of(&AnalyzeOptions {
+        partial: Some(dest.clone()),
+        figures: false,
+        ..options(vec![run.clone()], Path::new("unused"), GRID)
+    });
+    assert!(
+        e.contains("no DONE") && e.contains("--allow-incomplete"),
+        "{e}"
+    );
+    assert!(
+        !dest.exists(),
+        "no partial of an incomplete run without the flag"
+    );
+    analyze(
+        &AnalyzeOptions {
+            partial: Some(dest.clone()),
+            figures: false,
+            allow_incomplete: true,
+            ..options(vec![run.clone()], Path::new("unused"), GRID)
+        },
+        &Quiet,
+    )
+    .unwrap();
+    let stored = shearperc::output::partial::read(&dest).unwrap();
+    assert_eq!(stored.result.run.done, Some(false));
+    // the merge, from the partial alone (the run's dumps removed)
+    std::fs::remove_dir_all(&run).unwrap();
+    let out = dir.path().join("merged");
+    let merge = AnalyzeOptions {
+        thresholds: None,
+        figures: false,
+        ..options(vec![dest.clone()], &out, GRID)
+    };
+    let e = error_of(&merge);
+    assert!(e.contains("incomplete") && e.contains("no DONE"), "{e}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["incomplete_runs"][0]["done"], false);
+    assert_eq!(summary["incomplete_runs"][0]["frames"], 50);
+    analyze(
+        &AnalyzeOptions {
+            allow_incomplete: true,
+            ..merge
+        },
+        &Quiet,
+    )
+    .unwrap();
+}

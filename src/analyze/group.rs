@@ -4,6 +4,7 @@
 
 use super::{AnalyzeOptions, Grid};
 use crate::frame::analysis::{self, RunResult};
+pub use crate::output::summary_json::IncompleteRun;
 use crate::reduce::curves::GroupCurves;
 
 /// The groups of an analysis.
@@ -15,7 +16,7 @@ pub struct Grouped {
     pub rigid: Option<Vec<GroupCurves>>,
     /// Frames per resampling block, one per run result (in result order).
     pub block_frames: Vec<usize>,
-    /// Warnings of the sweep (truncated last frames), for summary.json.
+    /// Warnings of the sweep (truncated last frames, incomplete runs), for summary.json.
     pub warnings: Vec<String>,
 }
 
@@ -46,6 +47,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
             .unwrap_or_else(|| default_block_frames(r))
     };
     let groups = analysis::group_runs(results, &grid.thresholds, block_of);
+    let incomplete = incomplete_runs(results, options.max_frames);
     let rigid = options
         .rigidity
         .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
@@ -55,27 +57,53 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         block_frames: results.iter().map(block_of).collect(),
         warnings: truncation_warnings(results)
             .into_iter()
-            .chain(short_run_warnings(results, options.max_frames))
+            .chain(incomplete_warnings(&incomplete))
             .collect(),
     }
 }
 
-/// One warning per run with fewer frames than its run.json plans (a run still being
-/// written, killed, or cut short), unless `--max-frames` asked for fewer.
-fn short_run_warnings(results: &[RunResult], max_frames: Option<usize>) -> Vec<String> {
+/// Every run that is not complete, and why: fewer frames than its run.json plans
+/// (unless `--max-frames` asked for fewer), no DONE marker where run.json names one,
+/// or a last frame cut short (dropped from the analysis).
+pub fn incomplete_runs(results: &[RunResult], max_frames: Option<usize>) -> Vec<IncompleteRun> {
     results
         .iter()
         .filter_map(|r| {
-            let planned = r.run.config.as_ref()?.configs? as usize;
-            let wanted = max_frames.map_or(planned, |m| m.min(planned));
-            (r.frames.len() < wanted).then(|| {
-                format!(
-                    "{}: {} frames of the {planned} that run.json plans (an unfinished, killed or cut run?)",
-                    r.run.dir.display(),
+            let planned = r.run.config.as_ref().and_then(|c| c.configs);
+            let wanted = planned.map(|p| max_frames.map_or(p, |m| p.min(m as u64)));
+            let mut reasons = Vec::new();
+            if let Some(w) = wanted.filter(|&w| (r.frames.len() as u64) < w) {
+                reasons.push(format!(
+                    "{} frames of the {w} that run.json plans",
                     r.frames.len()
-                )
+                ));
+            }
+            if r.run.done == Some(false) {
+                reasons.push("no DONE marker (a run being written, killed or failed)".into());
+            }
+            if !r.truncations.is_empty() {
+                reasons.push(format!(
+                    "{} frame(s) cut short and dropped",
+                    r.truncations.len()
+                ));
+            }
+            (!reasons.is_empty()).then(|| IncompleteRun {
+                run: r.run.dir.display().to_string(),
+                frames: r.frames.len(),
+                planned_frames: planned,
+                done: r.run.done,
+                truncated_frames: r.truncations.len(),
+                reasons,
             })
         })
+        .collect()
+}
+
+/// One warning per incomplete run.
+fn incomplete_warnings(incomplete: &[IncompleteRun]) -> Vec<String> {
+    incomplete
+        .iter()
+        .map(|r| format!("{}: incomplete: {}", r.run, r.reasons.join("; ")))
         .collect()
 }
 
@@ -134,7 +162,7 @@ mod tests {
     }
 
     #[test]
-    fn runs_short_of_their_plan_are_warned_about() {
+    fn runs_short_of_their_plan_or_without_done_are_incomplete() {
         let mut r = result("a", 64, &[Some(0.1), Some(0.2)], 2);
         r.run.config = Some(crate::read::dump::RunConfig {
             configs: Some(3),
@@ -147,15 +175,28 @@ mod tests {
         );
         assert_eq!(
             grouped.warnings,
-            vec!["a: 2 frames of the 3 that run.json plans (an unfinished, killed or cut run?)"]
+            vec!["a: incomplete: 2 frames of the 3 that run.json plans"]
+        );
+        let incomplete = incomplete_runs(std::slice::from_ref(&r), None);
+        assert_eq!(incomplete.len(), 1);
+        assert_eq!(
+            (incomplete[0].frames, incomplete[0].planned_frames),
+            (2, Some(3))
         );
         let limited = AnalyzeOptions {
             max_frames: Some(2),
             ..Default::default()
         };
-        assert!(group_stage(std::slice::from_ref(&r), &grid(), &limited)
-            .warnings
-            .is_empty());
+        let grouped = group_stage(std::slice::from_ref(&r), &grid(), &limited);
+        assert!(grouped.warnings.is_empty());
+        assert!(incomplete_runs(std::slice::from_ref(&r), Some(2)).is_empty());
+        // every planned frame, but no DONE where run.json names one
+        r.run.done = Some(false);
+        let incomplete = incomplete_runs(std::slice::from_ref(&r), Some(2));
+        assert_eq!(incomplete.len(), 1);
+        assert!(incomplete[0].reasons[0].contains("no DONE"));
+        r.run.done = Some(true);
+        assert!(incomplete_runs(std::slice::from_ref(&r), Some(2)).is_empty());
     }
 
     #[test]
@@ -174,7 +215,14 @@ mod tests {
         let grouped = group_stage(std::slice::from_ref(&r), &grid(), &options);
         assert_eq!(
             grouped.warnings,
-            vec!["a/atoms.dump:12: truncated last frame (timestep ?) dropped: no ITEM: ATOMS"]
+            vec![
+                "a/atoms.dump:12: truncated last frame (timestep ?) dropped: no ITEM: ATOMS",
+                "a: incomplete: 1 frame(s) cut short and dropped"
+            ]
+        );
+        assert_eq!(
+            incomplete_runs(std::slice::from_ref(&r), None)[0].truncated_frames,
+            1
         );
         assert_eq!(grouped.rigid.as_ref().map(Vec::len), Some(1));
         assert_eq!(grouped.block_frames, vec![default_block_frames(&r)]);

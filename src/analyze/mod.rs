@@ -81,6 +81,10 @@ pub struct AnalyzeOptions {
     /// Unit of the thresholds: absolute force (the paper's) or each frame's mean
     /// contact force. Partials of the other unit among the inputs are set aside.
     pub threshold_unit: crate::frame::ThresholdUnit,
+    /// Analyse incomplete runs (fewer frames than run.json plans, no DONE, frames
+    /// cut short) without failing; summary.json still lists them and says
+    /// `"complete": false`.
+    pub allow_incomplete: bool,
 }
 
 impl Default for AnalyzeOptions {
@@ -104,6 +108,7 @@ impl Default for AnalyzeOptions {
             critical: Some(crate::frame::critical::CriticalOptions::default()),
             partial: None,
             threshold_unit: crate::frame::ThresholdUnit::Force,
+            allow_incomplete: false,
         }
     }
 }
@@ -170,6 +175,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
     let mut grouped = group_stage(&results, &grid, options);
+    let incomplete = group::incomplete_runs(&results, options.max_frames);
     grouped
         .warnings
         .splice(0..0, inputs.warnings.iter().cloned());
@@ -190,10 +196,14 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         grid: &grid,
         seconds,
         figures: figures.lines,
+        incomplete: &incomplete,
     };
     written.push(write_summary(
         provenance, &results, &grouped, &fits, &critical, options,
     )?);
+    if !incomplete.is_empty() && !options.allow_incomplete {
+        return Err(incomplete_error(&incomplete, results.len()));
+    }
     Ok(AnalyzeOutcome {
         groups: grouped.groups,
         runs: results,
@@ -202,6 +212,19 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         critical: critical.groups,
         fits: fits.report,
     })
+}
+
+/// The error of an analysis that met incomplete runs without `--allow-incomplete`.
+fn incomplete_error(incomplete: &[group::IncompleteRun], runs: usize) -> crate::error::Error {
+    let list: Vec<String> = incomplete
+        .iter()
+        .map(|r| format!("{} ({})", r.run, r.reasons.join("; ")))
+        .collect();
+    crate::error::Error::Invalid(format!(
+        "{} of {runs} runs are incomplete: {}; the outputs were written with \"complete\": false in summary.json; let the runs finish, or give --allow-incomplete to analyse what they hold",
+        incomplete.len(),
+        list.join(", ")
+    ))
 }
 
 /// Small in-memory run results for the stages' unit tests.
@@ -225,6 +248,7 @@ pub(crate) mod testing {
             atoms: PathBuf::from(dir).join("atoms.dump"),
             pairs: PathBuf::from(dir).join("pairs.dump"),
             config: None,
+            done: None,
         };
         let frames = first_spanning.len();
         let data = RunData {

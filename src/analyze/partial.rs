@@ -41,6 +41,17 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
     let identity = RunIdentity::of(run)?;
     let pass = options.pass();
     let result = analysis::analyse_run(run, &thresholds, &pass, &|n| progress.advance(n))?;
+    let incomplete =
+        super::group::incomplete_runs(std::slice::from_ref(&result), options.max_frames);
+    if let Some(r) = incomplete.first().filter(|_| !options.allow_incomplete) {
+        return Err(Error::input(
+            &run.dir,
+            format!(
+                "incomplete run: {}; no partial written: let the run finish, or give --allow-incomplete (the partial records it, and a merge of it needs --allow-incomplete too)",
+                r.reasons.join("; ")
+            ),
+        ));
+    }
     let first_frame = if result.n_particles <= partial::SNAPSHOT_MAX_N {
         run.frames(options.pair_columns.as_ref())?
             .next()
@@ -65,7 +76,10 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
         groups: Vec::new(),
         runs: vec![result],
         written: vec![written],
-        warnings: Vec::new(),
+        warnings: incomplete
+            .iter()
+            .map(|r| format!("{}: incomplete: {}", r.run, r.reasons.join("; ")))
+            .collect(),
         critical: Vec::new(),
         fits: crate::reduce::fits::FitReport::default(),
     })

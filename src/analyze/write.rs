@@ -5,7 +5,7 @@ use super::{AnalyzeOptions, AtCritical, Fits, Grid, Grouped};
 use crate::error::Result;
 use crate::frame::analysis::RunResult;
 use crate::number::fmt_f64;
-use crate::output::summary_json::{self, GroupSummary, RunSummary, Summary};
+use crate::output::summary_json::{self, GroupSummary, IncompleteRun, RunSummary, Summary};
 use crate::output::{curves_csv, exponents_csv, per_frame_csv, results_h5, write_atomic};
 use crate::reduce::curves::GroupCurves;
 use std::collections::HashMap;
@@ -118,10 +118,12 @@ pub struct Provenance<'a> {
     pub seconds: f64,
     /// One line per figure drawn or skipped.
     pub figures: Vec<String>,
+    /// The runs that are not complete.
+    pub incomplete: &'a [IncompleteRun],
 }
 
 /// Stage 10: summary.json, written last (its presence with `"complete": true`
-/// marks a finished analysis).
+/// marks a finished analysis of complete runs).
 pub fn write_summary(
     provenance: Provenance,
     results: &[RunResult],
@@ -131,7 +133,9 @@ pub fn write_summary(
     options: &AnalyzeOptions,
 ) -> Result<PathBuf> {
     let summary = Summary {
-        complete: true,
+        complete: provenance.incomplete.is_empty(),
+        allow_incomplete: options.allow_incomplete,
+        incomplete_runs: provenance.incomplete,
         shearperc_version: env!("CARGO_PKG_VERSION"),
         command: provenance.command,
         threshold_source: provenance.grid.source.as_str(),

@@ -96,6 +96,11 @@ struct Args {
     /// directories, and merging them gives the outputs of one analysis of all the dumps.
     #[arg(long, value_name = "FILE")]
     partial: Option<PathBuf>,
+    /// Analyse incomplete runs (fewer frames than run.json plans, no DONE marker, a
+    /// frame cut short) instead of failing; summary.json lists them either way and
+    /// then says "complete": false.
+    #[arg(long)]
+    allow_incomplete: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -197,6 +202,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         }),
         partial: args.partial.clone(),
         threshold_unit: args.threshold_unit,
+        allow_incomplete: args.allow_incomplete,
     };
     let show = !args.quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let bar = ProgressBar::with_draw_target(

@@ -338,6 +338,13 @@ fn write_file(
     set_str(&file, "options", &json(options))?;
     set_str(&file, "identity", &json(identity))?;
     set_str(&file, "truncations", &json(&d.truncations))?;
+    if let Some(done) = r.run.done {
+        // whether the run's DONE marker existed when it was swept (absent: run.json
+        // names none, or a partial written before this attribute)
+        file.new_attr::<u8>()
+            .create("done")?
+            .write_scalar(&(done as u8))?;
+    }
     file.new_attr::<u64>()
         .create("n_particles")?
         .write_scalar(&(d.n_particles as u64))?;
@@ -560,6 +567,11 @@ fn read_body(path: &Path, file: &hdf5::File) -> hdf5::Result<Result<Partial>> {
         atoms: PathBuf::from(get_str(file, "atoms")?),
         pairs: PathBuf::from(get_str(file, "pairs")?),
         config,
+        done: file
+            .attr("done")
+            .and_then(|a| a.read_scalar::<u8>())
+            .ok()
+            .map(|v| v != 0),
     };
     let first_frame = match file.group("first_frame") {
         Ok(g) => Some(read_frame(&g)?),

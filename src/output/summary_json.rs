@@ -17,8 +17,14 @@ use std::path::{Path, PathBuf};
 /// The schema of `summary.json`, in key order.
 #[derive(Serialize)]
 pub struct Summary<'a> {
-    /// Always true: the file is written only when the analysis finished.
+    /// True when the analysis finished and every run it used is complete (no run in
+    /// `incomplete_runs`); the file is written only when the analysis finished.
     pub complete: bool,
+    /// Whether `--allow-incomplete` let incomplete runs into the analysis.
+    pub allow_incomplete: bool,
+    /// The runs that are not complete, with their frame counts and why.
+    pub incomplete_runs: &'a [IncompleteRun],
+
     /// Version of the crate that wrote it.
     pub shearperc_version: &'a str,
     /// The command line.
@@ -51,6 +57,25 @@ pub struct Summary<'a> {
     pub frames: usize,
     /// Contacts (bonds with force > 0) over all frames.
     pub contacts: u64,
+}
+
+/// A run that is not complete: fewer frames than run.json plans, no DONE marker
+/// where run.json names one, or frames cut short.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IncompleteRun {
+    /// Run directory.
+    pub run: String,
+    /// Frames analysed.
+    pub frames: usize,
+    /// Frames run.json plans (`configs`), if it says.
+    pub planned_frames: Option<u64>,
+    /// Whether the DONE marker exists (None: run.json names none, or a partial
+    /// result that did not record it).
+    pub done: Option<bool>,
+    /// Frames cut short at the end of a dump and dropped.
+    pub truncated_frames: usize,
+    /// Why the run is incomplete, one line each.
+    pub reasons: Vec<String>,
 }
 
 /// One group of runs (same N, rate, phi, Kn).
@@ -95,6 +120,11 @@ pub struct RunSummary {
     pub rate: Option<f64>,
     /// Frames analysed.
     pub frames: usize,
+    /// Frames run.json plans (`configs`), if it says.
+    pub planned_frames: Option<u64>,
+    /// Whether the DONE marker exists (None: run.json names none, or a partial
+    /// result that did not record it).
+    pub done: Option<bool>,
     /// First and last timestep.
     pub timesteps: Option<(i64, i64)>,
     /// Mean number of bonds per frame.
@@ -116,6 +146,8 @@ impl RunSummary {
             n_particles: r.key.n_particles,
             rate: r.key.rate,
             frames: n,
+            planned_frames: r.run.config.as_ref().and_then(|c| c.configs),
+            done: r.run.done,
             timesteps: r
                 .timesteps
                 .first()
