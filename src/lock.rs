@@ -164,7 +164,9 @@ mod tests {
         drop(held);
         assert!(!path.exists(), "removed on release");
         assert!(holder_of(&path).is_none());
-        let again = FileLock::try_take(&path, 1, false).unwrap().expect("free again");
+        let again = FileLock::try_take(&path, 1, false)
+            .unwrap()
+            .expect("free again");
         drop(again);
         assert!(path.exists(), "kept when asked");
     }

@@ -491,3 +491,53 @@ fn non_finite_positions_and_boxes() {
         );
     }
 }
+
+/// A re-analysis into an existing --out that fails after curves.csv (here: moving
+/// results.h5 into place fails, because a directory now stands at its name) leaves
+/// no summary.json claiming completeness beside the mix; one that succeeds lists
+/// every file it vouches for with its size and hash (issue 13).
+#[test]
+fn a_failed_reanalysis_leaves_no_summary_beside_a_mix() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, _, _) = good_run(root.path(), "again");
+    let out = root.path().join("out");
+    run_analysis(&dir, &out).unwrap();
+    let summary = read_summary(&out);
+    assert_eq!(summary["complete"], true);
+    let files = summary["files"].as_array().unwrap();
+    assert!(!files.is_empty());
+    for f in files {
+        let path = out.join(f["path"].as_str().unwrap());
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(f["bytes"], bytes.len() as u64, "{}", path.display());
+        assert_eq!(
+            f["fnv1a"],
+            format!("{:016x}", shearperc::output::partial::fnv1a(&bytes)),
+            "{}",
+            path.display()
+        );
+    }
+    std::fs::remove_file(out.join("results.h5")).unwrap();
+    std::fs::create_dir_all(out.join("results.h5").join("in-the-way")).unwrap();
+    let old_curves = std::fs::read(out.join("curves.csv")).unwrap();
+    let err = analyze(
+        &AnalyzeOptions {
+            thresholds: Some(vec![0.1, 0.9]),
+            ..options(&dir, &out)
+        },
+        &Quiet,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("results.h5"), "{err}");
+    assert_ne!(
+        std::fs::read(out.join("curves.csv")).unwrap(),
+        old_curves,
+        "new curves.csv moved in"
+    );
+    assert!(
+        !out.join("summary.json").exists(),
+        "no summary.json beside a mix"
+    );
+    assert!(!out.join(".staging").exists() && !out.join(".lock").exists());
+}

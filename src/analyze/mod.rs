@@ -34,6 +34,7 @@ pub use write::{write_outputs, write_summary, Provenance};
 use crate::error::Result;
 use crate::frame::analysis::{PassOptions, RunResult};
 use crate::frame::critical::GroupCritical;
+use crate::output::commit::{OutLock, StagedOutputs};
 use crate::read::dump::PairColumns;
 use crate::reduce::curves::GroupCurves;
 use std::path::PathBuf;
@@ -169,6 +170,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         return write_partial(options, progress);
     }
     let inputs = discover_inputs(options)?;
+    let _lock = OutLock::take(&options.out)?;
     let options = &inputs.effective_options(options);
     let pass = options.pass();
     let grid = choose_grid(&inputs, options, &pass, progress)?;
@@ -184,23 +186,38 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         &results, &sources, &grouped, &fits, &grid, options, &pass, progress,
     )?;
     let fits = finish_fits(fits, &critical, &grouped, options, progress);
-    let mut written = write_outputs(&results, &grid, &grouped, &fits, &critical, options)?;
+    // every file into OUT/.staging first, then all moved in at once, summary.json last
+    let staged = StagedOutputs::begin(&options.out)?;
+    let staged_options = AnalyzeOptions {
+        out: staged.dir().to_path_buf(),
+        ..options.clone()
+    };
+    let mut files = write_outputs(&results, &grid, &grouped, &fits, &critical, &staged_options)?;
     let seconds = start.elapsed().as_secs_f64();
     let figures = match options.figures {
-        true => draw_stage(&grouped, &fits, &critical, &options.out, progress)?,
+        true => draw_stage(&grouped, &fits, &critical, staged.dir(), progress)?,
         false => Drawn::default(),
     };
-    written.extend(figures.files);
-    let provenance = Provenance {
-        command: &options.command,
-        grid: &grid,
-        seconds,
-        figures: figures.lines,
-        incomplete: &incomplete,
-    };
-    written.push(write_summary(
-        provenance, &results, &grouped, &fits, &critical, options,
-    )?);
+    files.extend(figures.files);
+    // the figure lines name where the files will be, not where they were staged
+    let staging = staged.dir().display().to_string();
+    let final_dir = options.out.display().to_string();
+    let figure_lines = figures
+        .lines
+        .iter()
+        .map(|l| l.replace(&staging, &final_dir))
+        .collect();
+    let written = staged.commit(&files, |listed| {
+        let provenance = Provenance {
+            command: &options.command,
+            grid: &grid,
+            seconds,
+            figures: figure_lines,
+            incomplete: &incomplete,
+            files: listed,
+        };
+        write_summary(provenance, &results, &grouped, &fits, &critical, options)
+    })?;
     if !incomplete.is_empty() && !options.allow_incomplete {
         return Err(incomplete_error(&incomplete, results.len()));
     }

@@ -5,7 +5,9 @@ use super::{AnalyzeOptions, AtCritical, Fits, Grid, Grouped};
 use crate::error::Result;
 use crate::frame::analysis::RunResult;
 use crate::number::fmt_f64;
-use crate::output::summary_json::{self, GroupSummary, IncompleteRun, RunSummary, Summary};
+use crate::output::summary_json::{
+    self, GroupSummary, IncompleteRun, OutputFile, RunSummary, Summary,
+};
 use crate::output::{curves_csv, exponents_csv, per_frame_csv, results_h5, write_atomic};
 use crate::reduce::curves::GroupCurves;
 use std::collections::HashMap;
@@ -120,6 +122,8 @@ pub struct Provenance<'a> {
     pub figures: Vec<String>,
     /// The runs that are not complete.
     pub incomplete: &'a [IncompleteRun],
+    /// The output files summary.json vouches for.
+    pub files: &'a [OutputFile],
 }
 
 /// Stage 10: summary.json, written last (its presence with `"complete": true`
@@ -136,6 +140,7 @@ pub fn write_summary(
         complete: provenance.incomplete.is_empty(),
         allow_incomplete: options.allow_incomplete,
         incomplete_runs: provenance.incomplete,
+        files: provenance.files,
         shearperc_version: env!("CARGO_PKG_VERSION"),
         command: provenance.command,
         threshold_source: provenance.grid.source.as_str(),

@@ -20,6 +20,7 @@
 
 mod atomic;
 pub mod cache;
+pub mod commit;
 pub mod curves_csv;
 pub mod exponents_csv;
 pub mod partial;

@@ -96,12 +96,32 @@ impl FileIdentity {
 /// FNV-1a, 64 bit: a stable hash (unlike std's `DefaultHasher`, which may change
 /// between Rust releases) for file identities.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv1a_extend(FNV_OFFSET, bytes)
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Continue an FNV-1a 64 hash `h` over `bytes`.
+fn fnv1a_extend(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     h
+}
+
+/// FNV-1a 64 of a whole file, read in blocks.
+pub fn fnv1a_file(path: &Path) -> Result<u64> {
+    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut h = FNV_OFFSET;
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = f.read(&mut buf).map_err(|e| Error::io(path, e))?;
+        if n == 0 {
+            return Ok(h);
+        }
+        h = fnv1a_extend(h, &buf[..n]);
+    }
 }
 
 /// The identity of a run's inputs: its two dumps.

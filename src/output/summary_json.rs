@@ -24,6 +24,9 @@ pub struct Summary<'a> {
     pub allow_incomplete: bool,
     /// The runs that are not complete, with their frame counts and why.
     pub incomplete_runs: &'a [IncompleteRun],
+    /// Every output file this summary vouches for (paths relative to its
+    /// directory), with its size and hash; written with them as one set.
+    pub files: &'a [OutputFile],
 
     /// Version of the crate that wrote it.
     pub shearperc_version: &'a str,
@@ -76,6 +79,17 @@ pub struct IncompleteRun {
     pub truncated_frames: usize,
     /// Why the run is incomplete, one line each.
     pub reasons: Vec<String>,
+}
+
+/// An output file that summary.json vouches for.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OutputFile {
+    /// Path relative to the output directory.
+    pub path: String,
+    /// Size, bytes.
+    pub bytes: u64,
+    /// FNV-1a 64 of the whole file, hex.
+    pub fnv1a: String,
 }
 
 /// One group of runs (same N, rate, phi, Kn).

@@ -11,9 +11,8 @@
 use super::deck::{RunDescription, ASSEMBLED_FILE, DONE_FILE, LOCK_FILE};
 use super::frames::{frame_timesteps, FramesError};
 use serde::{Deserialize, Serialize};
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, Read, Seek, Write};
-use std::os::fd::AsRawFd;
+use std::fs::{self, OpenOptions};
+use std::io;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -190,7 +189,7 @@ pub struct DoneRecord {
 /// The held lock of a run directory (released on drop).
 #[derive(Debug)]
 pub struct RunLock {
-    file: File,
+    lock: crate::lock::FileLock,
     pub holder: String,
 }
 
@@ -199,104 +198,25 @@ impl RunLock {
     /// with the record that process wrote into the file.
     pub fn try_take(dir: &Path) -> Result<Result<RunLock, String>, RunError> {
         let path = dir.join(LOCK_FILE);
-        let io_err = |source| RunError::Io {
-            path: path.clone(),
-            source,
-        };
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(io_err)?;
-        // a `shearperc check` probing the lock holds it for microseconds: retry for a
+        // a `shearperc check` probing the lock holds it for microseconds: try for a
         // second before concluding that another run holds it
-        let mut taken = false;
-        for attempt in 0..5 {
-            if attempt > 0 {
-                std::thread::sleep(std::time::Duration::from_millis(200));
-            }
-            if try_flock(&file, libc::LOCK_EX).map_err(io_err)? {
-                taken = true;
-                break;
-            }
-        }
-        if !taken {
-            let mut holder = String::new();
-            let _ = file.read_to_string(&mut holder);
-            let holder = holder.trim();
-            return Ok(Err(if holder.is_empty() {
-                "another process (no record yet)".to_string()
-            } else {
-                holder.to_string()
-            }));
-        }
-        let holder = holder_record();
-        file.set_len(0).map_err(io_err)?;
-        file.rewind().map_err(io_err)?;
-        file.write_all(format!("{holder}\n").as_bytes())
-            .map_err(io_err)?;
-        Ok(Ok(RunLock { file, holder }))
+        let taken = crate::lock::FileLock::try_take(&path, 5, false)
+            .map_err(|source| RunError::Io { path, source })?;
+        Ok(taken.map(|lock| RunLock {
+            holder: lock.holder.clone(),
+            lock,
+        }))
     }
 
     /// Lets child processes inherit the lock (so it lasts while `lmp` lives).
     fn inheritable_fd(&self) -> i32 {
-        self.file.as_raw_fd()
+        self.lock.raw_fd()
     }
 }
 
 /// Is the run's lock held by some process right now (and by whom)?
 pub fn lock_holder(dir: &Path) -> Option<String> {
-    if !dir.join(LOCK_FILE).is_file() {
-        return None;
-    }
-    let file = File::open(dir.join(LOCK_FILE)).ok()?;
-    match try_flock(&file, libc::LOCK_SH) {
-        Ok(true) => None,
-        _ => {
-            let text = fs::read_to_string(dir.join(LOCK_FILE)).unwrap_or_default();
-            Some(text.trim().to_string())
-        }
-    }
-}
-
-/// `flock(fd, operation | LOCK_NB)`: Ok(false) when another open file holds a
-/// conflicting lock. (std's File::try_lock is newer than this crate's rust-version.)
-fn try_flock(file: &File, operation: i32) -> io::Result<bool> {
-    // SAFETY: flock on a descriptor this File owns; no memory is passed.
-    if unsafe { libc::flock(file.as_raw_fd(), operation | libc::LOCK_NB) } == 0 {
-        return Ok(true);
-    }
-    let err = io::Error::last_os_error();
-    if err.raw_os_error() == Some(libc::EWOULDBLOCK) {
-        Ok(false)
-    } else {
-        Err(err)
-    }
-}
-
-/// "pid 123 on host node7, SLURM job 4242 task 3 (array 4240_3), since 2026-..."
-fn holder_record() -> String {
-    let host = fs::read_to_string("/proc/sys/kernel/hostname")
-        .map(|h| h.trim().to_string())
-        .unwrap_or_else(|_| "?".into());
-    let mut record = format!("pid {} on host {host}", std::process::id());
-    if let Ok(job) = std::env::var("SLURM_JOB_ID") {
-        record.push_str(&format!(", SLURM job {job}"));
-        if let (Ok(array), Ok(task)) = (
-            std::env::var("SLURM_ARRAY_JOB_ID"),
-            std::env::var("SLURM_ARRAY_TASK_ID"),
-        ) {
-            record.push_str(&format!(" (array task {array}_{task})"));
-        }
-    }
-    let since = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
-    record.push_str(&format!(", since unix time {since}"));
-    record
+    crate::lock::holder_of(&dir.join(LOCK_FILE))
 }
 
 /// Reads a run directory's `run.json`.
