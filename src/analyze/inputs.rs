@@ -7,7 +7,7 @@ use super::{AnalyzeOptions, Grid, RunSource};
 use crate::error::{Error, Result};
 use crate::output::partial::{self, Partial, PartialOptions, RunIdentity};
 use crate::read::dump::{self, Run};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Run directories and partial results below the inputs.
 #[derive(Debug, Default)]
@@ -16,7 +16,10 @@ pub struct Inputs {
     pub runs: Vec<Run>,
     /// Partial results in the analysis' threshold unit.
     pub partials: Vec<Partial>,
-    /// What was set aside, for summary.json.
+    /// Directories with a run.json but no dumps yet: runs not started, incomplete
+    /// with 0 frames.
+    pub unstarted: Vec<PathBuf>,
+    /// What was set aside or counted once, for summary.json.
     pub warnings: Vec<String>,
 }
 
@@ -68,43 +71,39 @@ pub fn discover_inputs(options: &AnalyzeOptions) -> Result<Inputs> {
 }
 
 impl Inputs {
-    /// Run directories and `*.partial.h5` files under `paths` (files or trees).
+    /// Run directories and `*.partial.h5` files under `paths` (files or trees), by
+    /// the one walk of [`dump::discover_tree`] (aliases and loops counted once).
     pub fn discover(paths: &[PathBuf]) -> Result<Inputs> {
-        let mut partial_paths = Vec::new();
-        let mut dirs = Vec::new();
-        for p in paths {
-            if p.is_file() && partial::is_partial_name(p) {
-                partial_paths.push(p.clone());
-                continue;
-            }
-            if p.is_dir() {
-                find_partials(p, &mut partial_paths)?;
-            }
-            dirs.push(p.clone());
-        }
-        let runs = if dirs.is_empty() {
-            Vec::new()
-        } else {
-            dump::discover_any(&dirs)?
-        };
-        partial_paths.sort();
-        partial_paths.dedup();
-        if runs.is_empty() && partial_paths.is_empty() {
+        let tree = dump::discover_tree(paths, partial::is_partial_name)?;
+        if tree.runs.is_empty() && tree.files.is_empty() {
             let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+            let unstarted = match tree.unstarted.is_empty() {
+                true => String::new(),
+                false => format!(
+                    "; {} hold(s) a run.json but no dumps yet (a run not started or being set up)",
+                    tree.unstarted
+                        .iter()
+                        .map(|d| d.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
             return Err(Error::Invalid(format!(
-                "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) and no partial results (*{}) under {}",
+                "no run directories (with atoms.dump[.gz] and pairs.dump[.gz]) and no partial results (*{}) under {}{unstarted}",
                 partial::SUFFIX,
                 names.join(", ")
             )));
         }
-        let partials = partial_paths
+        let partials = tree
+            .files
             .iter()
             .map(|p| partial::read(p))
             .collect::<Result<Vec<_>>>()?;
         Ok(Inputs {
-            runs,
+            runs: tree.runs,
             partials,
-            warnings: Vec::new(),
+            unstarted: tree.unstarted,
+            warnings: tree.warnings,
         })
     }
 
@@ -186,20 +185,6 @@ impl Inputs {
             (None, None) => Ok(false),
         }
     }
-}
-
-fn find_partials(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
-    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
-    paths.sort();
-    for p in paths {
-        if p.is_dir() {
-            find_partials(&p, out)?;
-        } else if partial::is_partial_name(&p) {
-            out.push(p);
-        }
-    }
-    Ok(())
 }
 
 /// What a partial's content depends on, for these options and this grid.

@@ -177,7 +177,15 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
     let mut grouped = group_stage(&results, &grid, options);
-    let incomplete = group::incomplete_runs(&results, options.max_frames);
+    let mut incomplete = group::incomplete_runs(&results, options.max_frames);
+    incomplete.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {
+        run: dir.display().to_string(),
+        frames: 0,
+        planned_frames: None,
+        done: None,
+        truncated_frames: 0,
+        reasons: vec!["a run.json but no dumps yet (a run not started)".into()],
+    }));
     grouped
         .warnings
         .splice(0..0, inputs.warnings.iter().cloned());
@@ -219,7 +227,10 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         write_summary(provenance, &results, &grouped, &fits, &critical, options)
     })?;
     if !incomplete.is_empty() && !options.allow_incomplete {
-        return Err(incomplete_error(&incomplete, results.len()));
+        return Err(incomplete_error(
+            &incomplete,
+            results.len() + inputs.unstarted.len(),
+        ));
     }
     Ok(AnalyzeOutcome {
         groups: grouped.groups,

@@ -200,58 +200,136 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<Run>> {
 /// [`discover`], where finding no run is not an error (the inputs may hold only
 /// partial results).
 pub fn discover_any(paths: &[PathBuf]) -> Result<Vec<Run>> {
-    let mut dirs = Vec::new();
-    let mut visited = std::collections::HashSet::new();
+    Ok(discover_tree(paths, |_| false)?.runs)
+}
+
+/// What a walk over the inputs found.
+#[derive(Debug, Default)]
+pub struct Tree {
+    /// Run directories, sorted by path.
+    pub runs: Vec<Run>,
+    /// Files the caller asked for (`wanted`), anywhere below the inputs, also inside
+    /// run directories; sorted.
+    pub files: Vec<PathBuf>,
+    /// Directories with a run.json but no dumps yet (a run not started, or being
+    /// set up), sorted.
+    pub unstarted: Vec<PathBuf>,
+    /// Aliases counted once (a symlink to a run, a run given twice, a symlink loop).
+    pub warnings: Vec<String>,
+}
+
+/// The one walk over the inputs: run directories (each a directory holding an atoms
+/// or a pairs dump; the directories inside a run are searched for files only) and the
+/// files for which `wanted` holds. Every directory and file is taken once, by its
+/// (device, inode) and its canonical path: a run reached again through an alias
+/// (`latest -> run1`), given twice (`run ./run /abs/run`) or inside a symlink loop
+/// counts once, with a warning, and a loop ends instead of recursing forever. The
+/// first path by which a run is reached names it (real directories before symlinks).
+pub fn discover_tree(paths: &[PathBuf], wanted: impl Fn(&Path) -> bool) -> Result<Tree> {
+    let mut walk = Walk {
+        wanted: &wanted,
+        seen: std::collections::HashMap::new(),
+        run_dirs: Vec::new(),
+        tree: Tree::default(),
+    };
     for p in paths {
         if !p.exists() {
             return Err(Error::input(p, "no such file or directory"));
         }
         if p.is_file() {
+            if wanted(p) {
+                walk.file(p)?;
+                continue;
+            }
             return Err(Error::input(
                 p,
                 "expected a run directory (holding atoms.dump and pairs.dump), got a file",
             ));
         }
-        walk(p, &mut visited, &mut dirs)?;
+        walk.dir(p, false)?;
     }
-    dirs.sort();
-    dirs.dedup();
-    dirs.iter().map(|d| Run::open(d)).collect()
+    let mut tree = walk.tree;
+    walk.run_dirs.sort();
+    tree.runs = walk
+        .run_dirs
+        .iter()
+        .map(|d| Run::open(d))
+        .collect::<Result<_>>()?;
+    tree.files.sort();
+    tree.unstarted.sort();
+    Ok(tree)
 }
 
-/// Collect the run directories under `dir` into `out`. Each directory is entered once,
-/// by its canonical path (`visited`): a run reached again through an alias
-/// (`latest -> run1`), given twice (`run ./run /abs/run`) or inside a symlink loop
-/// counts once, and a loop ends instead of recursing forever. The first path by which
-/// a run is reached names it.
-fn walk(
-    dir: &Path,
-    visited: &mut std::collections::HashSet<PathBuf>,
-    out: &mut Vec<PathBuf>,
-) -> Result<()> {
-    let canonical = std::fs::canonicalize(dir).map_err(|e| Error::io(dir, e))?;
-    if !visited.insert(canonical) {
-        return Ok(());
+struct Walk<'a> {
+    wanted: &'a dyn Fn(&Path) -> bool,
+    /// (device, inode) -> the path by which it was first reached
+    seen: std::collections::HashMap<(u64, u64), PathBuf>,
+    run_dirs: Vec<PathBuf>,
+    tree: Tree,
+}
+
+impl Walk<'_> {
+    /// Whether `path` is new (not reached before by another path); warns when not.
+    fn first_visit(&mut self, path: &Path) -> Result<bool> {
+        use std::os::unix::fs::MetadataExt;
+        // (device, inode) of what the path leads to: the same for every path to it,
+        // its canonical path included, and for hard links and bind mounts too
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        let key = (meta.dev(), meta.ino());
+        let Some(first) = self.seen.get(&key).cloned() else {
+            self.seen.insert(key, path.to_path_buf());
+            return Ok(true);
+        };
+        if self.is_counted(&first) {
+            self.tree.warnings.push(format!(
+                "{} is {} again (an alias, a repeated input or a symlink loop): counted once",
+                path.display(),
+                first.display()
+            ));
+        }
+        Ok(false)
     }
-    let has_atoms = dump_in(dir, "atoms").is_some();
-    let has_pairs = dump_in(dir, "pairs").is_some();
-    if has_atoms || has_pairs {
-        out.push(dir.to_path_buf());
-        return Ok(());
+
+    /// Whether a path reached before holds something the analysis uses (only
+    /// aliases of those are worth a warning; a loop back to a plain directory is not).
+    fn is_counted(&self, first: &Path) -> bool {
+        self.run_dirs.iter().any(|d| d == first)
+            || self.tree.files.iter().any(|f| f == first)
+            || self.run_dirs.iter().any(|d| d.starts_with(first))
     }
-    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-    let mut subdirs: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.is_dir())
-        .collect();
-    // real directories before symlinks, so that a run is named by its own path
-    // rather than by an alias of it
-    subdirs.sort_by_key(|p| (p.is_symlink(), p.clone()));
-    for d in subdirs {
-        walk(&d, visited, out)?;
+
+    fn file(&mut self, path: &Path) -> Result<()> {
+        if self.first_visit(path)? {
+            self.tree.files.push(path.to_path_buf());
+        }
+        Ok(())
     }
-    Ok(())
+
+    fn dir(&mut self, dir: &Path, in_run: bool) -> Result<()> {
+        if !self.first_visit(dir)? {
+            return Ok(());
+        }
+        let is_run =
+            !in_run && (dump_in(dir, "atoms").is_some() || dump_in(dir, "pairs").is_some());
+        if is_run {
+            self.run_dirs.push(dir.to_path_buf());
+        } else if !in_run && dir.join("run.json").is_file() {
+            self.tree.unstarted.push(dir.to_path_buf());
+        }
+        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+        let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+        // real directories before symlinks, so that a run is named by its own path
+        // rather than by an alias of it
+        paths.sort_by_key(|p| (p.is_symlink(), p.clone()));
+        for p in paths {
+            if p.is_dir() {
+                self.dir(&p, in_run || is_run)?;
+            } else if p.is_file() && (self.wanted)(&p) {
+                self.file(&p)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The raw frames of one timestep from both dumps.
@@ -462,7 +540,9 @@ mod tests {
             tree.join("sub").join("..").join("run1"),
             tree.join("latest"),
         ];
-        let runs = discover_any(&inputs).unwrap();
+        let h5 = |p: &Path| p.extension().is_some_and(|e| e == "h5");
+        let found = discover_tree(&inputs, h5).unwrap();
+        let runs = &found.runs;
         assert_eq!(
             runs.len(),
             1,
@@ -470,5 +550,27 @@ mod tests {
             runs.iter().map(|r| &r.dir).collect::<Vec<_>>()
         );
         assert_eq!(runs[0].dir, run1);
+        // each alias of the run is named in a warning
+        for alias in ["latest", "sub/../run1"] {
+            assert!(
+                found
+                    .warnings
+                    .iter()
+                    .any(|w| w.contains(alias) && w.contains("counted once")),
+                "{alias}: {:?}",
+                found.warnings
+            );
+        }
+        // files inside runs and behind loops count once too, and a hard link (same
+        // device and inode, another path) is the same file
+        std::fs::write(run1.join("a.h5"), b"x").unwrap();
+        std::fs::hard_link(run1.join("a.h5"), tree.join("b.h5")).unwrap();
+        // a directory with run.json but no dumps is a run not started
+        std::fs::create_dir(tree.join("later")).unwrap();
+        std::fs::write(tree.join("later").join("run.json"), "{}").unwrap();
+        let again = discover_tree(&inputs, h5).unwrap();
+        assert_eq!(again.files.len(), 1, "{:?}", again.files);
+        assert_eq!(again.unstarted, vec![tree.join("later")]);
+        assert_eq!(again.runs.len(), 1);
     }
 }
