@@ -57,8 +57,9 @@ fn results_h5_reads_back_what_the_analysis_computed() {
     assert_eq!(summary["frames"], 120);
 }
 
-/// A finished run is reused from OUT/.cache (so a killed analysis resumes), and a
-/// changed dump is analysed afresh.
+/// A finished run is reused from OUT/.cache (so a killed analysis resumes), keyed by
+/// content: a moved copy hits, a changed dump with the same size and mtime misses,
+/// and entries no input uses are cleaned.
 #[test]
 fn finished_runs_are_resumed_from_the_cache_and_invalidated_by_changes() {
     let dir = tempfile::tempdir().unwrap();
@@ -82,7 +83,40 @@ fn finished_runs_are_resumed_from_the_cache_and_invalidated_by_changes() {
     let first = std::fs::read_to_string(out.join("curves.csv")).unwrap();
     assert_eq!(std::fs::read_dir(out.join(".cache")).unwrap().count(), 1);
 
-    // Same size and modification time but unreadable content: only the cache can answer.
+    let entry = || {
+        let entries: Vec<_> = std::fs::read_dir(out.join(".cache"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        assert_eq!(entries.len(), 1, "{entries:?}");
+        use std::os::unix::fs::MetadataExt;
+        (
+            entries[0].clone(),
+            std::fs::metadata(&entries[0]).unwrap().ino(),
+        )
+    };
+    let cached = entry();
+
+    // The same dumps elsewhere, with new modification times: the same entry answers
+    // (a miss would have rewritten it under a new inode).
+    let moved = dir.path().join("moved");
+    std::fs::create_dir_all(&moved).unwrap();
+    for name in ["atoms.dump", "pairs.dump", "run.json"] {
+        std::fs::copy(run.join(name), moved.join(name)).unwrap();
+    }
+    let moved_options = AnalyzeOptions {
+        inputs: vec![moved.clone()],
+        ..options.clone()
+    };
+    analyze(&moved_options, &Quiet).unwrap();
+    assert_eq!(entry(), cached, "answered from the cache");
+    let moved_curves = std::fs::read_to_string(out.join("curves.csv")).unwrap();
+    assert_eq!(
+        moved_curves.replace("moved", "run"),
+        first.replace("moved", "run")
+    );
+
+    // Same size and modification time, other content: never the stale entry (issue 13).
     let atoms = run.join("atoms.dump");
     let meta = std::fs::metadata(&atoms).unwrap();
     std::fs::write(&atoms, vec![b'#'; meta.len() as usize]).unwrap();
@@ -92,26 +126,19 @@ fn finished_runs_are_resumed_from_the_cache_and_invalidated_by_changes() {
         .unwrap()
         .set_modified(meta.modified().unwrap())
         .unwrap();
-    analyze(&options, &Quiet).expect("answered from the cache");
-    assert_eq!(
-        std::fs::read_to_string(out.join("curves.csv")).unwrap(),
-        first
-    );
-    let uncached = AnalyzeOptions {
-        cache: false,
-        ..options.clone()
-    };
     assert!(
-        analyze(&uncached, &Quiet).is_err(),
-        "without the cache the broken dump is read"
+        analyze(&options, &Quiet).is_err(),
+        "the changed dump is read, not the cache"
     );
 
-    // A new modification time invalidates the entry.
-    std::fs::File::options()
-        .write(true)
-        .open(&atoms)
-        .unwrap()
-        .set_modified(std::time::SystemTime::now())
-        .unwrap();
-    assert!(analyze(&options, &Quiet).is_err());
+    // Another grid: a new entry, and the one no input uses any more is removed.
+    analyze(
+        &AnalyzeOptions {
+            thresholds: Some(vec![0.3, 0.7]),
+            ..moved_options
+        },
+        &Quiet,
+    )
+    .unwrap();
+    assert_ne!(entry().0, cached.0);
 }

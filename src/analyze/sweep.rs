@@ -8,7 +8,7 @@ use crate::output::cache;
 use crate::output::partial::Partial;
 use crate::read::dump::Run;
 use rayon::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Where one run's sweep data come from. Every source yields the same
 /// [`RunResult`], so the stages after the sweep do not know which it was.
@@ -52,26 +52,32 @@ pub fn sweep_stage(
     progress: &dyn Progress,
 ) -> Result<Vec<RunResult>> {
     progress.stage("sweeping thresholds", None);
-    sources
+    let swept: Vec<(RunResult, Option<PathBuf>)> = sources
         .par_iter()
         .map(|source| match source {
             RunSource::Dumps(run) => sweep_run(run, grid, options, pass, progress),
             RunSource::Partial(p) => {
                 progress.advance(p.result.frames.len() as u64);
-                Ok(p.result.clone())
+                Ok((p.result.clone(), None))
             }
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    if options.cache {
+        let used: Vec<PathBuf> = swept.iter().filter_map(|(_, e)| e.clone()).collect();
+        cache::clean(&options.out.join(".cache"), &used)?;
+    }
+    Ok(swept.into_iter().map(|(r, _)| r).collect())
 }
 
-/// One run from its dumps, through the cache when `options.cache`.
+/// One run from its dumps, through the cache when `options.cache` (with the cache
+/// entry it used).
 fn sweep_run(
     run: &Run,
     grid: &Grid,
     options: &AnalyzeOptions,
     pass: &PassOptions,
     progress: &dyn Progress,
-) -> Result<RunResult> {
+) -> Result<(RunResult, Option<PathBuf>)> {
     let advance = |n: u64| progress.advance(n);
     let key = cache::CacheKey {
         pair_columns: &options.pair_columns,
@@ -80,16 +86,22 @@ fn sweep_run(
         critical: &options.critical,
         threshold_unit: options.threshold_unit,
     };
-    let entry = options
-        .cache
-        .then(|| cache::entry(&options.out.join(".cache"), run, &grid.thresholds, key));
+    let entry = match options.cache {
+        true => Some(cache::entry(
+            &options.out.join(".cache"),
+            run,
+            &grid.thresholds,
+            key,
+        )?),
+        false => None,
+    };
     if let Some(cached) = entry.as_deref().and_then(cache::read) {
         advance(cached.frames.len() as u64);
-        return Ok(RunResult::new(run, cached));
+        return Ok((RunResult::new(run, cached), entry));
     }
     let result = analysis::analyse_run(run, &grid.thresholds, pass, &advance)?;
     if let Some(path) = &entry {
         cache::write(path, &result.data)?;
     }
-    Ok(result)
+    Ok((result, entry))
 }

@@ -5,6 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::analysis::RunData;
+use crate::output::partial::{fnv1a, RunIdentity};
 use crate::output::write_atomic;
 use crate::read::dump::{PairColumns, Run};
 use std::path::{Path, PathBuf};
@@ -24,33 +25,55 @@ pub struct CacheKey<'a> {
     pub threshold_unit: crate::frame::ThresholdUnit,
 }
 
-/// The cache file of a run in `dir`: a hash of the dump files' paths, sizes and
-/// modification times, run.json, the grid and `key`.
-pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> PathBuf {
-    use std::hash::{Hash, Hasher};
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    env!("CARGO_PKG_VERSION").hash(&mut h);
-    for p in [&run.atoms, &run.pairs, &run.dir.join("run.json")] {
-        p.hash(&mut h);
-        if let Ok(m) = std::fs::metadata(p) {
-            m.len().hash(&mut h);
-            m.modified()
-                .ok()
-                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-                .map(|d| d.as_nanos())
-                .hash(&mut h);
+/// The cache file of a run in `dir`: a hash of the dumps' content identity (size and
+/// the hashes of their first and last 64 KiB, [`RunIdentity`], the same identity a
+/// partial result records), run.json's bytes, the grid and `key`. Neither paths nor
+/// modification times enter: a copy that keeps both (`cp -p`, `rsync -a`) but changes
+/// the content gets a new entry, and a moved run keeps its entry.
+pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> Result<PathBuf> {
+    let identity = RunIdentity::of(run)?;
+    let run_json = std::fs::read(run.dir.join("run.json")).unwrap_or_default();
+    let text = format!(
+        "{}|{}|{}|{}|{}|{:016x}|{:?}|{:?}|{:?}|{}|{:?}|{}",
+        env!("CARGO_PKG_VERSION"),
+        identity.atoms.size,
+        identity.atoms.head,
+        identity.atoms.tail,
+        format_args!(
+            "{}:{}:{}",
+            identity.pairs.size, identity.pairs.head, identity.pairs.tail
+        ),
+        fnv1a(&run_json),
+        thresholds.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
+        key.pair_columns,
+        key.critical,
+        key.threshold_unit.as_str(),
+        key.max_frames,
+        key.rigidity,
+    );
+    Ok(dir.join(format!("{PREFIX}{:016x}.json", fnv1a(text.as_bytes()))))
+}
+
+/// Remove the entries in `dir` that none of `used` is: cache files of inputs this
+/// analysis no longer has, or made with other grids or options.
+pub fn clean(dir: &Path, used: &[PathBuf]) -> Result<usize> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(0);
+    };
+    let mut removed = 0;
+    for e in entries.filter_map(|e| e.ok()) {
+        let path = e.path();
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(PREFIX) && name.ends_with(".json") && !used.contains(&path) {
+            std::fs::remove_file(&path).map_err(|e| Error::io(&path, e))?;
+            removed += 1;
         }
     }
-    for t in thresholds {
-        t.to_bits().hash(&mut h);
-    }
-    format!("{:?}", key.pair_columns).hash(&mut h);
-    format!("{:?}", key.critical).hash(&mut h);
-    key.threshold_unit.as_str().hash(&mut h);
-    key.max_frames.hash(&mut h);
-    key.rigidity.hash(&mut h);
-    dir.join(format!("run-{:016x}.json", h.finish()))
+    Ok(removed)
 }
+
+/// File-name prefix of the cache entries.
+const PREFIX: &str = "run-";
 
 /// The cached data at `path`, if it exists and parses.
 pub fn read(path: &Path) -> Option<RunData> {
@@ -80,5 +103,64 @@ mod tests {
         assert!(read(&path).is_some());
         std::fs::write(&path, b"{not json").unwrap();
         assert!(read(&path).is_none());
+    }
+
+    /// The key follows the content, not paths or modification times (issue 13: an
+    /// edit that kept size and mtime reused a stale entry); unused entries go.
+    #[test]
+    fn entries_are_keyed_by_content_and_cleaned() {
+        use crate::read::dump::writer::{write_run, WriteOptions};
+        use crate::read::lattice::{lattice_frames, LatticeKind};
+        let root = tempfile::tempdir().unwrap();
+        let make = |name: &str, seed: u64| {
+            let dir = root.path().join(name);
+            let frames = lattice_frames(LatticeKind::Square, 4, 2, seed);
+            write_run(
+                &dir,
+                &frames,
+                &WriteOptions::default(),
+                serde_json::json!({}),
+            )
+            .unwrap();
+            Run::open(&dir).unwrap()
+        };
+        let key = CacheKey {
+            pair_columns: &None,
+            max_frames: None,
+            rigidity: false,
+            critical: &None,
+            threshold_unit: crate::frame::ThresholdUnit::Force,
+        };
+        let cache = root.path().join(".cache");
+        let a = make("a", 1);
+        let moved = make("b", 1);
+        let other = make("c", 2);
+        let entry_a = entry(&cache, &a, &[0.5], key).unwrap();
+        assert_eq!(
+            entry_a,
+            entry(&cache, &moved, &[0.5], key).unwrap(),
+            "same content, same entry"
+        );
+        assert_ne!(entry_a, entry(&cache, &other, &[0.5], key).unwrap());
+        assert_ne!(entry_a, entry(&cache, &a, &[0.25], key).unwrap());
+        // same size and mtime, other content
+        let atoms = std::fs::read(&a.atoms).unwrap();
+        let mtime = std::fs::metadata(&a.atoms).unwrap().modified().unwrap();
+        let mut edited = atoms.clone();
+        let k = edited.len() - 3;
+        edited[k] = if edited[k] == b'1' { b'2' } else { b'1' };
+        std::fs::write(&a.atoms, &edited).unwrap();
+        std::fs::File::options()
+            .write(true)
+            .open(&a.atoms)
+            .unwrap()
+            .set_modified(mtime)
+            .unwrap();
+        assert_ne!(entry_a, entry(&cache, &a, &[0.5], key).unwrap());
+        write(&entry_a, &RunData::default()).unwrap();
+        let kept = entry(&cache, &other, &[0.5], key).unwrap();
+        write(&kept, &RunData::default()).unwrap();
+        assert_eq!(clean(&cache, std::slice::from_ref(&kept)).unwrap(), 1);
+        assert!(kept.is_file() && !entry_a.exists());
     }
 }
