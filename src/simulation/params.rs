@@ -96,6 +96,16 @@ pub enum ParamError {
          raise it or lower --dt"
     )]
     StrainBetweenTooSmall { strain: f64, per_step: f64 },
+    #[error(
+        "--{name} {value}: the step plan overflows: {detail}; LAMMPS takes at most \
+         {limit} here"
+    )]
+    StepOverflow {
+        name: &'static str,
+        value: String,
+        detail: String,
+        limit: u64,
+    },
     #[error("atom column {name:?} is not one the deck can dump (allowed: {allowed})")]
     UnknownAtomColumn { name: String, allowed: String },
     #[error("atom columns must include id, radius, x and y (the analysis reads them); got {got}")]
@@ -304,10 +314,48 @@ pub fn plan(p: &RunParams) -> Result<RunPlan, ParamError> {
             per_step,
         });
     }
+    // a dump's `every` is a 32-bit int in LAMMPS, a timestep a 64-bit one
+    let every_max = i32::MAX as u64;
+    let step_max = i64::MAX as u64;
+    if steps_between > every_max as f64 {
+        return Err(ParamError::StepOverflow {
+            name: if p.strain_between.is_some() { "strain-between" } else { "rate" },
+            value: if p.strain_between.is_some() {
+                crate::number::fmt_f64(strain_between_wanted)
+            } else {
+                crate::number::fmt_f64(p.rate)
+            },
+            detail: format!(
+                "a strain of {strain_between_wanted} between frames at rate*dt = {per_step:e} per step is {steps_between:e} steps between frames (raise --rate or --dt, or lower --strain-between)"
+            ),
+            limit: every_max,
+        });
+    }
     let steps_between = steps_between as u64;
-    let discard_steps = (p.strain_discard / per_step).ceil() as u64;
+    let discard_steps = (p.strain_discard / per_step).ceil();
+    if discard_steps > step_max as f64 {
+        return Err(ParamError::StepOverflow {
+            name: "strain-discard",
+            value: crate::number::fmt_f64(p.strain_discard),
+            detail: format!("discarding that strain takes {discard_steps:e} steps"),
+            limit: step_max,
+        });
+    }
+    let discard_steps = discard_steps as u64;
     let first_frame_step = discard_steps.div_ceil(steps_between) * steps_between;
-    let last_frame_step = first_frame_step + (p.configs - 1) * steps_between;
+    let last_frame_step = (p.configs - 1)
+        .checked_mul(steps_between)
+        .and_then(|s| s.checked_add(first_frame_step))
+        .filter(|&s| s <= step_max)
+        .ok_or_else(|| ParamError::StepOverflow {
+            name: "configs",
+            value: p.configs.to_string(),
+            detail: format!(
+                "{} frames {steps_between} steps apart from step {first_frame_step} end beyond the largest timestep",
+                p.configs
+            ),
+            limit: step_max,
+        })?;
     let restart_configs = match p.restart_every {
         Some(k) => k,
         None => {
@@ -438,6 +486,28 @@ mod tests {
                 "stability limit",
             ),
             (RunParams { seed: 0, ..base() }, "--seed"),
+            // issue 13: these exited 0 with an overflowed step plan
+            (
+                RunParams {
+                    rate: 1e-300,
+                    ..base()
+                },
+                "--rate 1e-300: the step plan overflows",
+            ),
+            (
+                RunParams {
+                    configs: u64::MAX,
+                    ..base()
+                },
+                "--configs 18446744073709551615: the step plan overflows",
+            ),
+            (
+                RunParams {
+                    strain_discard: 1e300,
+                    ..base()
+                },
+                "--strain-discard",
+            ),
             (
                 RunParams {
                     configs: 0,
