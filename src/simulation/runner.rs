@@ -293,18 +293,30 @@ fn run_lammps(dir: &Path, launcher: &Launcher, lock: &RunLock) -> Result<(), Run
         .stdin(Stdio::null())
         .stdout(out)
         .stderr(err);
-    // SAFETY: fcntl on a file descriptor is async-signal-safe; it only clears
-    // FD_CLOEXEC on the child's copy of the lock's descriptor, so the flock (shared by
-    // the open file description) is held until lmp and this process have both exited.
+    // SAFETY: fcntl, setpgid and prctl are async-signal-safe and pass no memory. They
+    // clear FD_CLOEXEC on the child's copy of the lock's descriptor, so the flock (shared
+    // by the open file description) is held until lmp and this process have both exited;
+    // put lmp (or the MPI launcher) in a process group of its own, which this process
+    // signals when it is interrupted or terminated; and have the kernel send it SIGTERM
+    // when this process dies in any way (SIGKILL included).
     unsafe {
         child.pre_exec(move || {
-            if libc::fcntl(lock_fd, libc::F_SETFD, 0) == -1 {
+            if libc::fcntl(lock_fd, libc::F_SETFD, 0) == -1
+                || libc::setpgid(0, 0) == -1
+                || libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) == -1
+            {
                 return Err(io::Error::last_os_error());
             }
             Ok(())
         });
     }
-    let status = child.status().map_err(|source| RunError::Spawn {
+    let mut running = child.spawn().map_err(|source| RunError::Spawn {
+        command: command.clone(),
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    let _forward = ForwardSignals::to_group(running.id() as i32);
+    let status = running.wait().map_err(|source| RunError::Spawn {
         command: command.clone(),
         dir: dir.to_path_buf(),
         source,
@@ -317,6 +329,56 @@ fn run_lammps(dir: &Path, launcher: &Launcher, lock: &RunLock) -> Result<(), Run
         });
     }
     Ok(())
+}
+
+/// The process groups that SIGINT and SIGTERM of this process are passed on to, one
+/// slot per `lmp` running (0: free); a local sweep runs several from threads.
+static CHILD_GROUPS: [std::sync::atomic::AtomicI32; 64] =
+    [const { std::sync::atomic::AtomicI32::new(0) }; 64];
+
+/// While alive, SIGINT and SIGTERM of this process first terminate the process group
+/// of the `lmp` it runs (which a terminal's Ctrl-C no longer reaches, being in a group
+/// of its own), then end this process as the signal would have.
+struct ForwardSignals(Option<usize>);
+
+extern "C" fn forward_and_die(signal: libc::c_int) {
+    for slot in &CHILD_GROUPS {
+        let group = slot.load(std::sync::atomic::Ordering::SeqCst);
+        if group > 0 {
+            // SAFETY: kill is async-signal-safe.
+            unsafe { libc::kill(-group, libc::SIGTERM) };
+        }
+    }
+    // SAFETY: signal and raise are async-signal-safe.
+    unsafe {
+        libc::signal(signal, libc::SIG_DFL);
+        libc::raise(signal);
+    }
+}
+
+impl ForwardSignals {
+    fn to_group(group: i32) -> ForwardSignals {
+        use std::sync::atomic::Ordering::SeqCst;
+        let slot = CHILD_GROUPS
+            .iter()
+            .position(|s| s.compare_exchange(0, group, SeqCst, SeqCst).is_ok());
+        let handler = forward_and_die as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        // SAFETY: installs a handler that only calls async-signal-safe functions (with
+        // no group left it ends the process as the default disposition would).
+        unsafe {
+            libc::signal(libc::SIGINT, handler);
+            libc::signal(libc::SIGTERM, handler);
+        }
+        ForwardSignals(slot)
+    }
+}
+
+impl Drop for ForwardSignals {
+    fn drop(&mut self) {
+        if let Some(k) = self.0 {
+            CHILD_GROUPS[k].store(0, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
 }
 
 /// Writes `DONE` (as DONE.tmp, then renamed) with the checked frames.
