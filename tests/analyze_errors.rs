@@ -541,3 +541,30 @@ fn a_failed_reanalysis_leaves_no_summary_beside_a_mix() {
     );
     assert!(!out.join(".staging").exists() && !out.join(".lock").exists());
 }
+
+/// Two roles mapped to one pair column, and a run holding both a plain and a gzipped
+/// dump, are refused instead of analysed (issue 13: P_s = 0 everywhere; the plain
+/// dump used without a word).
+#[test]
+fn ambiguous_columns_and_dumps_are_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let (dir, _, _) = good_run(root.path(), "ambiguous");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+        .arg(&dir)
+        .args([
+            "--pair-columns",
+            "id1=c_prl[2],id2=c_prl[2],force=c_pl[2]",
+            "--out",
+        ])
+        .arg(root.path().join("o"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("three different columns"),
+        "{stderr}"
+    );
+    std::fs::write(dir.join("atoms.dump.gz"), b"").unwrap();
+    let err = run_analysis(&dir, &root.path().join("o2")).unwrap_err();
+    assert!(err.contains("both atoms.dump and atoms.dump.gz"), "{err}");
+}

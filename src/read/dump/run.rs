@@ -130,8 +130,19 @@ fn dump_in(dir: &Path, stem: &str) -> Option<PathBuf> {
 }
 
 impl Run {
-    /// Open the run in `dir` (which must hold both dumps).
+    /// Open the run in `dir` (which must hold both dumps, each once).
     pub fn open(dir: &Path) -> Result<Run> {
+        for stem in ["atoms", "pairs"] {
+            if dir.join(format!("{stem}.dump")).is_file()
+                && dir.join(format!("{stem}.dump.gz")).is_file()
+            {
+                return Err(Error::input(
+                    dir,
+                    format!("holds both {stem}.dump and {stem}.dump.gz: remove the one that is not this run's"),
+                ));
+            }
+        }
+
         let atoms = dump_in(dir, "atoms").ok_or_else(|| {
             Error::input(dir, "no atoms.dump or atoms.dump.gz in this run directory")
         })?;
