@@ -36,6 +36,7 @@ pub use write::{write_outputs, write_summary, Provenance};
 use crate::error::Result;
 use crate::frame::analysis::{PassOptions, RunResult};
 use crate::frame::critical::GroupCritical;
+use crate::output::commit::{OutLock, StagedOutputs};
 use crate::read::dump::PairColumns;
 use crate::reduce::curves::GroupCurves;
 use std::path::PathBuf;
@@ -83,6 +84,10 @@ pub struct AnalyzeOptions {
     /// Unit of the thresholds: absolute force (the paper's) or each frame's mean
     /// contact force. Partials of the other unit among the inputs are set aside.
     pub threshold_unit: crate::frame::ThresholdUnit,
+    /// Analyse incomplete runs (fewer frames than run.json plans, no DONE, frames
+    /// cut short) without failing; summary.json still lists them and says
+    /// `"complete": false`.
+    pub allow_incomplete: bool,
 }
 
 impl Default for AnalyzeOptions {
@@ -106,6 +111,7 @@ impl Default for AnalyzeOptions {
             critical: Some(crate::frame::critical::CriticalOptions::default()),
             partial: None,
             threshold_unit: crate::frame::ThresholdUnit::Force,
+            allow_incomplete: false,
         }
     }
 }
@@ -166,12 +172,22 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         return write_partial(options, progress);
     }
     let inputs = discover_inputs(options)?;
+    let _lock = OutLock::take(&options.out)?;
     let options = &inputs.effective_options(options);
     let pass = options.pass();
     let grid = choose_grid(&inputs, options, &pass, progress)?;
     let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
     let mut grouped = group_stage(&results, &grid, options);
+    let mut incomplete = group::incomplete_runs(&results, options.max_frames);
+    incomplete.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {
+        run: dir.display().to_string(),
+        frames: 0,
+        planned_frames: None,
+        done: None,
+        truncated_frames: 0,
+        reasons: vec!["a run.json but no dumps yet (a run not started)".into()],
+    }));
     grouped
         .warnings
         .splice(0..0, inputs.warnings.iter().cloned());
@@ -180,22 +196,44 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         &results, &sources, &grouped, &fits, &grid, options, &pass, progress,
     )?;
     let fits = finish_fits(fits, &critical, &grouped, options, progress);
-    let mut written = write_outputs(&results, &grid, &grouped, &fits, &critical, options)?;
+    // every file into OUT/.staging first, then all moved in at once, summary.json last
+    let staged = StagedOutputs::begin(&options.out)?;
+    let staged_options = AnalyzeOptions {
+        out: staged.dir().to_path_buf(),
+        ..options.clone()
+    };
+    let mut files = write_outputs(&results, &grid, &grouped, &fits, &critical, &staged_options)?;
     let seconds = start.elapsed().as_secs_f64();
     let figures = match options.figures {
-        true => draw_stage(&grouped, &fits, &critical, &options.out, progress)?,
+        true => draw_stage(&grouped, &fits, &critical, staged.dir(), progress)?,
         false => Drawn::default(),
     };
-    written.extend(figures.files);
-    let provenance = Provenance {
-        command: &options.command,
-        grid: &grid,
-        seconds,
-        figures: figures.lines,
-    };
-    written.push(write_summary(
-        provenance, &results, &grouped, &fits, &critical, options,
-    )?);
+    files.extend(figures.files);
+    // the figure lines name where the files will be, not where they were staged
+    let staging = staged.dir().display().to_string();
+    let final_dir = options.out.display().to_string();
+    let figure_lines = figures
+        .lines
+        .iter()
+        .map(|l| l.replace(&staging, &final_dir))
+        .collect();
+    let written = staged.commit(&files, |listed| {
+        let provenance = Provenance {
+            command: &options.command,
+            grid: &grid,
+            seconds,
+            figures: figure_lines,
+            incomplete: &incomplete,
+            files: listed,
+        };
+        write_summary(provenance, &results, &grouped, &fits, &critical, options)
+    })?;
+    if !incomplete.is_empty() && !options.allow_incomplete {
+        return Err(incomplete_error(
+            &incomplete,
+            results.len() + inputs.unstarted.len(),
+        ));
+    }
     Ok(AnalyzeOutcome {
         groups: grouped.groups,
         runs: results,
@@ -204,6 +242,19 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         critical: critical.groups,
         fits: fits.report,
     })
+}
+
+/// The error of an analysis that met incomplete runs without `--allow-incomplete`.
+fn incomplete_error(incomplete: &[group::IncompleteRun], runs: usize) -> crate::error::Error {
+    let list: Vec<String> = incomplete
+        .iter()
+        .map(|r| format!("{} ({})", r.run, r.reasons.join("; ")))
+        .collect();
+    crate::error::Error::Invalid(format!(
+        "{} of {runs} runs are incomplete: {}; the outputs were written with \"complete\": false in summary.json; let the runs finish, or give --allow-incomplete to analyse what they hold",
+        incomplete.len(),
+        list.join(", ")
+    ))
 }
 
 /// Small in-memory run results for the stages' unit tests.
@@ -227,6 +278,7 @@ pub(crate) mod testing {
             atoms: PathBuf::from(dir).join("atoms.dump"),
             pairs: PathBuf::from(dir).join("pairs.dump"),
             config: None,
+            done: None,
         };
         let frames = first_spanning.len();
         let data = RunData {

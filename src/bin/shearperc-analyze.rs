@@ -96,6 +96,11 @@ struct Args {
     /// directories, and merging them gives the outputs of one analysis of all the dumps.
     #[arg(long, value_name = "FILE")]
     partial: Option<PathBuf>,
+    /// Analyse incomplete runs (fewer frames than run.json plans, no DONE marker, a
+    /// frame cut short) instead of failing; summary.json lists them either way and
+    /// then says "complete": false.
+    #[arg(long)]
+    allow_incomplete: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -120,6 +125,16 @@ fn check_limits(args: &Args) -> anyhow::Result<()> {
         "--threshold-count {}: the grid needs between 1 and {MAX_THRESHOLDS} thresholds",
         args.threshold_count
     );
+    if let Some(spec) = &args.pair_columns {
+        let c = PairColumns::parse(spec)?;
+        anyhow::ensure!(
+            c.id1 != c.id2 && c.id1 != c.force && c.id2 != c.force,
+            "--pair-columns {spec}: id1, id2 and force must be three different columns (id1={}, id2={}, force={})",
+            c.id1,
+            c.id2,
+            c.force
+        );
+    }
     if let Some(t) = args.threads {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         anyhow::ensure!(
@@ -197,6 +212,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         }),
         partial: args.partial.clone(),
         threshold_unit: args.threshold_unit,
+        allow_incomplete: args.allow_incomplete,
     };
     let show = !args.quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let bar = ProgressBar::with_draw_target(

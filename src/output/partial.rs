@@ -96,12 +96,32 @@ impl FileIdentity {
 /// FNV-1a, 64 bit: a stable hash (unlike std's `DefaultHasher`, which may change
 /// between Rust releases) for file identities.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv1a_extend(FNV_OFFSET, bytes)
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Continue an FNV-1a 64 hash `h` over `bytes`.
+fn fnv1a_extend(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     h
+}
+
+/// FNV-1a 64 of a whole file, read in blocks.
+pub fn fnv1a_file(path: &Path) -> Result<u64> {
+    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut h = FNV_OFFSET;
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = f.read(&mut buf).map_err(|e| Error::io(path, e))?;
+        if n == 0 {
+            return Ok(h);
+        }
+        h = fnv1a_extend(h, &buf[..n]);
+    }
 }
 
 /// The identity of a run's inputs: its two dumps.
@@ -338,6 +358,13 @@ fn write_file(
     set_str(&file, "options", &json(options))?;
     set_str(&file, "identity", &json(identity))?;
     set_str(&file, "truncations", &json(&d.truncations))?;
+    if let Some(done) = r.run.done {
+        // whether the run's DONE marker existed when it was swept (absent: run.json
+        // names none, or a partial written before this attribute)
+        file.new_attr::<u8>()
+            .create("done")?
+            .write_scalar(&(done as u8))?;
+    }
     file.new_attr::<u64>()
         .create("n_particles")?
         .write_scalar(&(d.n_particles as u64))?;
@@ -560,6 +587,11 @@ fn read_body(path: &Path, file: &hdf5::File) -> hdf5::Result<Result<Partial>> {
         atoms: PathBuf::from(get_str(file, "atoms")?),
         pairs: PathBuf::from(get_str(file, "pairs")?),
         config,
+        done: file
+            .attr("done")
+            .and_then(|a| a.read_scalar::<u8>())
+            .ok()
+            .map(|v| v != 0),
     };
     let first_frame = match file.group("first_frame") {
         Ok(g) => Some(read_frame(&g)?),

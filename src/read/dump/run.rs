@@ -32,6 +32,70 @@ pub struct RunConfig {
     /// Column maps of the dumps.
     #[serde(default)]
     pub columns: Option<ColumnMaps>,
+    /// File names of the run (the deck generator's `files`).
+    #[serde(default)]
+    pub files: Option<RunFiles>,
+}
+
+/// `files` of run.json: the names the deck gives the run's files.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunFiles {
+    /// The marker `shearperc run` writes once both dumps hold every planned frame.
+    #[serde(default)]
+    pub done: Option<String>,
+}
+
+/// A run.json number: its key, value, the test it must pass, and what is expected.
+type RangeCheck = (&'static str, Option<f64>, fn(f64) -> bool, &'static str);
+
+impl RunConfig {
+    /// Parse the text of `path` (a run.json), refusing numbers no run can have
+    /// (a negative or non-finite rate, a packing fraction outside (0, 1), a
+    /// stiffness, damping or time step that is not positive).
+    pub fn parse(path: &Path, text: &str) -> Result<RunConfig> {
+        let config: RunConfig = serde_json::from_str(text)
+            .map_err(|e| Error::parse(path, e.line() as u64, format!("invalid run.json: {e}")))?;
+        let checks: [RangeCheck; 5] = [
+            (
+                "rate",
+                config.rate,
+                |v| v >= 0.0,
+                "a shear rate >= 0 (1/tau0)",
+            ),
+            (
+                "phi",
+                config.phi,
+                |v| v > 0.0 && v < 1.0,
+                "a packing fraction between 0 and 1",
+            ),
+            ("kn", config.kn, |v| v > 0.0, "a normal stiffness > 0"),
+            (
+                "gamma_n",
+                config.gamma_n,
+                |v| v >= 0.0,
+                "a normal damping >= 0",
+            ),
+            ("dt", config.dt, |v| v > 0.0, "a time step > 0 (tau0)"),
+        ];
+        for (key, value, ok, expected) in checks {
+            if let Some(v) = value.filter(|&v| !(v.is_finite() && ok(v))) {
+                return Err(Error::parse(
+                    path,
+                    key_line(text, key),
+                    format!("\"{key}\": {v}: expected {expected}"),
+                ));
+            }
+        }
+        Ok(config)
+    }
+}
+
+/// 1-based line of the first `"key":` in a JSON text (1 when absent).
+fn key_line(text: &str, key: &str) -> u64 {
+    let quoted = format!("\"{key}\"");
+    text.lines()
+        .position(|l| l.contains(&quoted))
+        .map_or(1, |k| k as u64 + 1)
 }
 
 /// `columns` of run.json.
@@ -52,6 +116,10 @@ pub struct Run {
     pub pairs: PathBuf,
     /// run.json, if present.
     pub config: Option<RunConfig>,
+    /// Whether the DONE marker that run.json names (`files.done`) exists; None when
+    /// run.json names none (dumps not made by our decks), or, for a partial result,
+    /// when the partial did not record it.
+    pub done: Option<bool>,
 }
 
 fn dump_in(dir: &Path, stem: &str) -> Option<PathBuf> {
@@ -66,8 +134,25 @@ fn dump_in(dir: &Path, stem: &str) -> Option<PathBuf> {
 }
 
 impl Run {
-    /// Open the run in `dir` (which must hold both dumps).
+    /// Open the run in `dir` (which must hold both dumps, each once).
     pub fn open(dir: &Path) -> Result<Run> {
+        for stem in ["atoms", "pairs"] {
+            let present: Vec<String> = ["dump", "dump.gz", "dump.zst"]
+                .iter()
+                .map(|ext| format!("{stem}.{ext}"))
+                .filter(|name| dir.join(name).is_file())
+                .collect();
+            if present.len() > 1 {
+                return Err(Error::input(
+                    dir,
+                    format!(
+                        "holds both {}: remove the one(s) that are not this run's",
+                        present.join(" and ")
+                    ),
+                ));
+            }
+        }
+
         let atoms = dump_in(dir, "atoms").ok_or_else(|| {
             Error::input(
                 dir,
@@ -83,17 +168,21 @@ impl Run {
         let json = dir.join("run.json");
         let config = if json.is_file() {
             let text = std::fs::read_to_string(&json).map_err(|e| Error::io(&json, e))?;
-            Some(serde_json::from_str(&text).map_err(|e| {
-                Error::parse(&json, e.line() as u64, format!("invalid run.json: {e}"))
-            })?)
+            Some(RunConfig::parse(&json, &text)?)
         } else {
             None
         };
+        let done = config
+            .as_ref()
+            .and_then(|c| c.files.as_ref())
+            .and_then(|f| f.done.as_ref())
+            .map(|name| dir.join(name).is_file());
         Ok(Run {
             dir: dir.to_path_buf(),
             atoms,
             pairs,
             config,
+            done,
         })
     }
 
@@ -138,58 +227,136 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<Run>> {
 /// [`discover`], where finding no run is not an error (the inputs may hold only
 /// partial results).
 pub fn discover_any(paths: &[PathBuf]) -> Result<Vec<Run>> {
-    let mut dirs = Vec::new();
-    let mut visited = std::collections::HashSet::new();
+    Ok(discover_tree(paths, |_| false)?.runs)
+}
+
+/// What a walk over the inputs found.
+#[derive(Debug, Default)]
+pub struct Tree {
+    /// Run directories, sorted by path.
+    pub runs: Vec<Run>,
+    /// Files the caller asked for (`wanted`), anywhere below the inputs, also inside
+    /// run directories; sorted.
+    pub files: Vec<PathBuf>,
+    /// Directories with a run.json but no dumps yet (a run not started, or being
+    /// set up), sorted.
+    pub unstarted: Vec<PathBuf>,
+    /// Aliases counted once (a symlink to a run, a run given twice, a symlink loop).
+    pub warnings: Vec<String>,
+}
+
+/// The one walk over the inputs: run directories (each a directory holding an atoms
+/// or a pairs dump; the directories inside a run are searched for files only) and the
+/// files for which `wanted` holds. Every directory and file is taken once, by its
+/// (device, inode) and its canonical path: a run reached again through an alias
+/// (`latest -> run1`), given twice (`run ./run /abs/run`) or inside a symlink loop
+/// counts once, with a warning, and a loop ends instead of recursing forever. The
+/// first path by which a run is reached names it (real directories before symlinks).
+pub fn discover_tree(paths: &[PathBuf], wanted: impl Fn(&Path) -> bool) -> Result<Tree> {
+    let mut walk = Walk {
+        wanted: &wanted,
+        seen: std::collections::HashMap::new(),
+        run_dirs: Vec::new(),
+        tree: Tree::default(),
+    };
     for p in paths {
         if !p.exists() {
             return Err(Error::input(p, "no such file or directory"));
         }
         if p.is_file() {
+            if wanted(p) {
+                walk.file(p)?;
+                continue;
+            }
             return Err(Error::input(
                 p,
                 "expected a run directory (holding atoms.dump and pairs.dump), got a file",
             ));
         }
-        walk(p, &mut visited, &mut dirs)?;
+        walk.dir(p, false)?;
     }
-    dirs.sort();
-    dirs.dedup();
-    dirs.iter().map(|d| Run::open(d)).collect()
+    let mut tree = walk.tree;
+    walk.run_dirs.sort();
+    tree.runs = walk
+        .run_dirs
+        .iter()
+        .map(|d| Run::open(d))
+        .collect::<Result<_>>()?;
+    tree.files.sort();
+    tree.unstarted.sort();
+    Ok(tree)
 }
 
-/// Collect the run directories under `dir` into `out`. Each directory is entered once,
-/// by its canonical path (`visited`): a run reached again through an alias
-/// (`latest -> run1`), given twice (`run ./run /abs/run`) or inside a symlink loop
-/// counts once, and a loop ends instead of recursing forever. The first path by which
-/// a run is reached names it.
-fn walk(
-    dir: &Path,
-    visited: &mut std::collections::HashSet<PathBuf>,
-    out: &mut Vec<PathBuf>,
-) -> Result<()> {
-    let canonical = std::fs::canonicalize(dir).map_err(|e| Error::io(dir, e))?;
-    if !visited.insert(canonical) {
-        return Ok(());
+struct Walk<'a> {
+    wanted: &'a dyn Fn(&Path) -> bool,
+    /// (device, inode) -> the path by which it was first reached
+    seen: std::collections::HashMap<(u64, u64), PathBuf>,
+    run_dirs: Vec<PathBuf>,
+    tree: Tree,
+}
+
+impl Walk<'_> {
+    /// Whether `path` is new (not reached before by another path); warns when not.
+    fn first_visit(&mut self, path: &Path) -> Result<bool> {
+        use std::os::unix::fs::MetadataExt;
+        // (device, inode) of what the path leads to: the same for every path to it,
+        // its canonical path included, and for hard links and bind mounts too
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        let key = (meta.dev(), meta.ino());
+        let Some(first) = self.seen.get(&key).cloned() else {
+            self.seen.insert(key, path.to_path_buf());
+            return Ok(true);
+        };
+        if self.is_counted(&first) {
+            self.tree.warnings.push(format!(
+                "{} is {} again (an alias, a repeated input or a symlink loop): counted once",
+                path.display(),
+                first.display()
+            ));
+        }
+        Ok(false)
     }
-    let has_atoms = dump_in(dir, "atoms").is_some();
-    let has_pairs = dump_in(dir, "pairs").is_some();
-    if has_atoms || has_pairs {
-        out.push(dir.to_path_buf());
-        return Ok(());
+
+    /// Whether a path reached before holds something the analysis uses (only
+    /// aliases of those are worth a warning; a loop back to a plain directory is not).
+    fn is_counted(&self, first: &Path) -> bool {
+        self.run_dirs.iter().any(|d| d == first)
+            || self.tree.files.iter().any(|f| f == first)
+            || self.run_dirs.iter().any(|d| d.starts_with(first))
     }
-    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-    let mut subdirs: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.is_dir())
-        .collect();
-    // real directories before symlinks, so that a run is named by its own path
-    // rather than by an alias of it
-    subdirs.sort_by_key(|p| (p.is_symlink(), p.clone()));
-    for d in subdirs {
-        walk(&d, visited, out)?;
+
+    fn file(&mut self, path: &Path) -> Result<()> {
+        if self.first_visit(path)? {
+            self.tree.files.push(path.to_path_buf());
+        }
+        Ok(())
     }
-    Ok(())
+
+    fn dir(&mut self, dir: &Path, in_run: bool) -> Result<()> {
+        if !self.first_visit(dir)? {
+            return Ok(());
+        }
+        let is_run =
+            !in_run && (dump_in(dir, "atoms").is_some() || dump_in(dir, "pairs").is_some());
+        if is_run {
+            self.run_dirs.push(dir.to_path_buf());
+        } else if !in_run && dir.join("run.json").is_file() {
+            self.tree.unstarted.push(dir.to_path_buf());
+        }
+        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+        let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+        // real directories before symlinks, so that a run is named by its own path
+        // rather than by an alias of it
+        paths.sort_by_key(|p| (p.is_symlink(), p.clone()));
+        for p in paths {
+            if p.is_dir() {
+                self.dir(&p, in_run || is_run)?;
+            } else if p.is_file() && (self.wanted)(&p) {
+                self.file(&p)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The raw frames of one timestep from both dumps.
@@ -350,6 +517,27 @@ impl Assembler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// run.json numbers no run can have are refused naming the key and its line
+    /// (issue 13: `rate < 0` was accepted).
+    #[test]
+    fn impossible_run_json_numbers_are_refused() {
+        let path = Path::new("r/run.json");
+        let ok = RunConfig::parse(path, "{\n  \"rate\": 0.001,\n  \"phi\": 0.86\n}").unwrap();
+        assert_eq!(ok.rate, Some(0.001));
+        for (text, fragment) in [
+            (
+                "{\n  \"phi\": 0.86,\n  \"rate\": -1e-3\n}",
+                "r/run.json:3: \"rate\": -0.001",
+            ),
+            ("{\"phi\": 1.5}", "packing fraction"),
+            ("{\"dt\": 0}", "time step > 0"),
+            ("{\"kn\": -1}", "stiffness"),
+        ] {
+            let e = RunConfig::parse(path, text).unwrap_err().to_string();
+            assert!(e.contains(fragment), "{text}: {e}");
+        }
+    }
     /// Aliases, repeated inputs and symlink loops count each run once and end
     /// (issue 13: a loop and an alias counted one run 41 times; two loops hung).
     #[cfg(unix)]
@@ -379,7 +567,9 @@ mod tests {
             tree.join("sub").join("..").join("run1"),
             tree.join("latest"),
         ];
-        let runs = discover_any(&inputs).unwrap();
+        let h5 = |p: &Path| p.extension().is_some_and(|e| e == "h5");
+        let found = discover_tree(&inputs, h5).unwrap();
+        let runs = &found.runs;
         assert_eq!(
             runs.len(),
             1,
@@ -387,5 +577,27 @@ mod tests {
             runs.iter().map(|r| &r.dir).collect::<Vec<_>>()
         );
         assert_eq!(runs[0].dir, run1);
+        // each alias of the run is named in a warning
+        for alias in ["latest", "sub/../run1"] {
+            assert!(
+                found
+                    .warnings
+                    .iter()
+                    .any(|w| w.contains(alias) && w.contains("counted once")),
+                "{alias}: {:?}",
+                found.warnings
+            );
+        }
+        // files inside runs and behind loops count once too, and a hard link (same
+        // device and inode, another path) is the same file
+        std::fs::write(run1.join("a.h5"), b"x").unwrap();
+        std::fs::hard_link(run1.join("a.h5"), tree.join("b.h5")).unwrap();
+        // a directory with run.json but no dumps is a run not started
+        std::fs::create_dir(tree.join("later")).unwrap();
+        std::fs::write(tree.join("later").join("run.json"), "{}").unwrap();
+        let again = discover_tree(&inputs, h5).unwrap();
+        assert_eq!(again.files.len(), 1, "{:?}", again.files);
+        assert_eq!(again.unstarted, vec![tree.join("later")]);
+        assert_eq!(again.runs.len(), 1);
     }
 }
