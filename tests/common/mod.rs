@@ -28,22 +28,17 @@ pub fn require_lmp() {
 pub fn run_deck(dir: &Path, params: &RunParams) -> RunDescription {
     require_lmp();
     let description = write_run_dir(dir, params, "lmp", false).expect("valid test deck");
-    let out = Command::new("lmp")
-        .args(["-log", "none", "-in", "in.lmp"])
-        .current_dir(dir)
-        .output()
-        .expect("lmp starts");
-    assert!(
-        out.status.success(),
-        "lmp failed in {}:\n{}",
-        dir.display(),
-        String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .rev()
-            .take(20)
-            .collect::<Vec<_>>()
-            .join("\n")
+    // As `shearperc run` does: LAMMPS, then the frames checked and DONE written (the
+    // analyzer calls a run without DONE incomplete).
+    let outcome = shearperc::simulation::runner::run_dir(
+        dir,
+        &shearperc::simulation::runner::Launcher::default(),
     );
+    if let Err(e) = outcome {
+        let log = std::fs::read_to_string(dir.join("lmp.out")).unwrap_or_default();
+        let tail: Vec<&str> = log.lines().rev().take(20).collect();
+        panic!("lmp failed in {}: {e}\n{}", dir.display(), tail.join("\n"));
+    }
     description
 }
 
