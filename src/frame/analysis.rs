@@ -529,24 +529,38 @@ pub fn group_runs(
     thresholds: &[f64],
     block_frames: impl Fn(&RunResult) -> usize,
 ) -> Vec<GroupCurves> {
-    group_runs_of(results, thresholds, block_frames, |r| &r.frames)
+    group_frames(results, thresholds, block_frames, |r| &r.frames, true)
 }
 
-/// [`group_runs`] over any per-frame observables of the runs (e.g. the rigid ones).
+/// [`group_runs`] over any other per-frame observables of the runs (e.g. the rigid
+/// ones), without the first spanning forces (which belong to the connected clusters).
 pub fn group_runs_of(
     results: &[RunResult],
     thresholds: &[f64],
     block_frames: impl Fn(&RunResult) -> usize,
     frames_of: impl Fn(&RunResult) -> &[FrameObservables],
 ) -> Vec<GroupCurves> {
+    group_frames(results, thresholds, block_frames, frames_of, false)
+}
+
+fn group_frames(
+    results: &[RunResult],
+    thresholds: &[f64],
+    block_frames: impl Fn(&RunResult) -> usize,
+    frames_of: impl Fn(&RunResult) -> &[FrameObservables],
+    first_spanning: bool,
+) -> Vec<GroupCurves> {
     let mut groups: Vec<GroupCurves> = Vec::new();
     for r in results {
-        let sums = RunSums::from_frames(
+        let mut sums = RunSums::from_frames(
             r.run.dir.display().to_string(),
             frames_of(r),
             block_frames(r),
             thresholds.len(),
         );
+        if first_spanning {
+            sums = sums.with_first_spanning(r.first_spanning_force.clone());
+        }
         match groups.iter_mut().find(|g| g.key.same_group(&r.key)) {
             Some(g) => g.runs.push(sums),
             None => groups.push(GroupCurves {

@@ -335,10 +335,17 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
                     target.copy_from_slice(a.row(b).as_slice().unwrap_or(&a.row(b).to_vec()));
                 }
             }
+            // Each frame's first spanning force (NaN: never spans), for the exact P_s.
+            let first_spanning: Vec<Option<f64>> = rg
+                .dataset("first_spanning_force")
+                .and_then(|d| d.read_raw::<f64>())
+                .map(|v| v.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect())
+                .unwrap_or_default();
             runs.push(RunSums {
                 run: read_attr_str(&rg, "run").unwrap_or(rn.clone()),
                 block_frames: read_attr_f64(&rg, "block_frames").unwrap_or(1.0) as usize,
                 blocks,
+                first_spanning,
             });
         }
         out.push(GroupCurves {

@@ -69,6 +69,12 @@ pub struct ThresholdSums {
     pub largest_wrap: Vec<f64>,
     /// Sum of chi_sum.
     pub chi_sum: Vec<f64>,
+    /// Frames whose first spanning force is >= each threshold of the group's own
+    /// exact-P_s grid ([`GroupCurves::spanning_grid`]): the exact P_s, at any
+    /// resolution, of the summed frames. Empty when the frames' first spanning forces
+    /// are not known (then P_s exists on the threshold grid only).
+    #[serde(default)]
+    pub spans_exact: Vec<f64>,
 }
 
 impl ThresholdSums {
@@ -83,6 +89,7 @@ impl ThresholdSums {
             largest: vec![0.0; n],
             largest_wrap: vec![0.0; n],
             chi_sum: vec![0.0; n],
+            spans_exact: Vec::new(),
         }
     }
 
@@ -116,6 +123,14 @@ impl ThresholdSums {
     pub fn add_scaled(&mut self, other: &ThresholdSums, weight: f64) {
         assert_eq!(other.len(), self.len(), "threshold grids differ");
         self.frames += (other.frames as f64 * weight).round() as u64;
+        if self.spans_exact.is_empty() {
+            self.spans_exact = vec![0.0; other.spans_exact.len()];
+        }
+        assert_eq!(
+            self.spans_exact.len(),
+            other.spans_exact.len(),
+            "exact-P_s grids differ"
+        );
         let pairs = [
             (&mut self.wrap_any, &other.wrap_any),
             (&mut self.wrap_x, &other.wrap_x),
@@ -124,6 +139,7 @@ impl ThresholdSums {
             (&mut self.largest, &other.largest),
             (&mut self.largest_wrap, &other.largest_wrap),
             (&mut self.chi_sum, &other.chi_sum),
+            (&mut self.spans_exact, &other.spans_exact),
         ];
         for (mine, theirs) in pairs {
             for (m, t) in mine.iter_mut().zip(theirs) {
@@ -150,40 +166,52 @@ impl ThresholdSums {
 }
 
 /// Frame-weighted mean per frame of one summed observable over resampling units, and
-/// its standard error: the ratio estimator `m = sum_u S_u / sum_u n_u` with the usual
-/// error over `k` independent units, `se^2 = k/(k-1) sum_u (S_u - m n_u)^2 / (sum_u n_u)^2`
-/// (0 when `k < 2`). `sums` picks the per-threshold sums of a unit; the results are
-/// per frame, before any normalisation by N.
+/// its standard error ([`ratio_estimate`] with the units' frame counts as
+/// denominators). `sums` picks the per-threshold sums of a unit; the results are per
+/// frame, before any normalisation by N. Both are 0 when there are no frames.
 pub fn ratio_mean_and_error(
     units: &[ThresholdSums],
     sums: impl Fn(&ThresholdSums) -> &[f64],
 ) -> (Vec<f64>, Vec<f64>) {
-    let t = units.first().map_or(0, |u| u.len());
+    let t = units.first().map_or(0, |u| sums(u).len());
     let frames: f64 = units.iter().map(|u| u.frames as f64).sum();
-    let mut mean = vec![0.0; t];
-    let mut err = vec![0.0; t];
     if frames == 0.0 {
-        return (mean, err);
+        return (vec![0.0; t], vec![0.0; t]);
     }
-    for u in units {
-        for (m, s) in mean.iter_mut().zip(sums(u)) {
-            *m += s;
-        }
-    }
-    for m in mean.iter_mut() {
-        *m /= frames;
-    }
+    ratio_estimate(units, t, |u, i| sums(u)[i], |u, _| u.frames as f64)
+}
+
+/// The ratio estimator over `k` independent resampling units, per point `i < len`:
+/// `m = sum_u A_u / sum_u B_u` for numerators `A_u` and denominators `B_u`, with the
+/// usual standard error `se^2 = k/(k-1) sum_u (A_u - m B_u)^2 / (sum_u B_u)^2`
+/// (0 when `k < 2`). Where the denominators sum to <= 0 the mean is NaN, its error 0.
+pub fn ratio_estimate(
+    units: &[ThresholdSums],
+    len: usize,
+    numerator: impl Fn(&ThresholdSums, usize) -> f64,
+    denominator: impl Fn(&ThresholdSums, usize) -> f64,
+) -> (Vec<f64>, Vec<f64>) {
     let k = units.len() as f64;
-    if k >= 2.0 {
-        for u in units {
-            let n = u.frames as f64;
-            for ((e, s), m) in err.iter_mut().zip(sums(u)).zip(&mean) {
-                let d = s - m * n;
-                *e += d * d;
-            }
+    let mut mean = vec![0.0; len];
+    let mut err = vec![0.0; len];
+    for i in 0..len {
+        let total: f64 = units.iter().map(|u| numerator(u, i)).sum();
+        let below: f64 = units.iter().map(|u| denominator(u, i)).sum();
+        if below <= 0.0 {
+            mean[i] = f64::NAN;
+            continue;
         }
-        for e in err.iter_mut() {
-            *e = (*e * k / (k - 1.0)).sqrt() / frames;
+        let m = total / below;
+        mean[i] = m;
+        if k >= 2.0 {
+            let ss: f64 = units
+                .iter()
+                .map(|u| {
+                    let d = numerator(u, i) - m * denominator(u, i);
+                    d * d
+                })
+                .sum();
+            err[i] = (ss * k / (k - 1.0)).sqrt() / below;
         }
     }
     (mean, err)
@@ -272,6 +300,11 @@ pub struct RunSums {
     pub block_frames: usize,
     /// Block sums in frame order.
     pub blocks: Vec<ThresholdSums>,
+    /// First spanning force of every frame, in frame order (None: the frame never
+    /// spans); empty when not known. P_s(f_t) of a set of frames is exactly the
+    /// fraction with first spanning force >= f_t ([`crate::frame::percolation::first_spanning_force`]).
+    #[serde(default)]
+    pub first_spanning: Vec<Option<f64>>,
 }
 
 impl RunSums {
@@ -306,8 +339,48 @@ impl RunSums {
             run,
             block_frames,
             blocks,
+            first_spanning: Vec::new(),
         }
     }
+
+    /// The same sums with the frames' first spanning forces (frame order, one per frame).
+    pub fn with_first_spanning(mut self, forces: Vec<Option<f64>>) -> RunSums {
+        self.first_spanning = forces;
+        self
+    }
+
+    /// True when every frame's first spanning force is known.
+    fn knows_first_spanning(&self) -> bool {
+        let frames: u64 = self.blocks.iter().map(|b| b.frames).sum();
+        !self.first_spanning.is_empty() && self.first_spanning.len() as u64 == frames
+    }
+
+    /// The first spanning forces of each block (blocks hold consecutive frames).
+    fn first_spanning_by_block(&self) -> Vec<&[Option<f64>]> {
+        let mut start = 0;
+        self.blocks
+            .iter()
+            .map(|b| {
+                let end = start + b.frames as usize;
+                let part = &self.first_spanning[start..end];
+                start = end;
+                part
+            })
+            .collect()
+    }
+}
+
+/// Points of the exact-P_s grid of a group ([`GroupCurves::spanning_grid`]).
+pub const EXACT_SPANNING_POINTS: usize = 61;
+
+/// Frames of `forces` that span at each threshold of `grid`: those whose first
+/// spanning force is >= the threshold.
+pub fn spanning_counts(forces: &[Option<f64>], grid: &[f64]) -> Vec<f64> {
+    let mut f: Vec<f64> = forces.iter().flatten().copied().collect();
+    f.sort_by(f64::total_cmp);
+    grid.iter()
+        .map(|&t| (f.len() - f.partition_point(|&x| x < t)) as f64)
+        .collect()
 }
 
 /// All runs of one group on one threshold grid.
@@ -378,16 +451,64 @@ impl GroupCurves {
     /// whole runs are too few units for a bootstrap: on ten replicas of a square-lattice
     /// ensemble with 3 runs a size, run units gave error bars 2.9x (f_c) and 3.4x (nu)
     /// smaller than the replicas' spread (tests/error_bars.rs).
+    ///
+    /// When every frame's first spanning force is known, each unit also carries its
+    /// exact P_s counts on [`GroupCurves::spanning_grid`] (`spans_exact`).
     pub fn resampling_units(&self) -> Vec<ThresholdSums> {
         let n = self.thresholds.len();
+        let grid = self.spanning_grid();
+        let with_exact = |mut unit: ThresholdSums, forces: &[Option<f64>]| {
+            if let Some(g) = &grid {
+                unit.spans_exact = spanning_counts(forces, g);
+            }
+            unit
+        };
         if self.runs.len() >= MIN_RUN_UNITS {
-            self.runs.iter().map(|r| r.total(n)).collect()
+            self.runs
+                .iter()
+                .map(|r| with_exact(r.total(n), &r.first_spanning))
+                .collect()
         } else {
             self.runs
                 .iter()
-                .flat_map(|r| r.blocks.iter().cloned())
+                .flat_map(|r| {
+                    let forces = if grid.is_some() {
+                        r.first_spanning_by_block()
+                    } else {
+                        vec![&[][..]; r.blocks.len()]
+                    };
+                    r.blocks
+                        .iter()
+                        .zip(forces)
+                        .map(|(b, f)| with_exact(b.clone(), f))
+                        .collect::<Vec<_>>()
+                })
                 .collect()
         }
+    }
+
+    /// The thresholds of the exact P_s of this size: [`EXACT_SPANNING_POINTS`] evenly
+    /// spaced from the 1st to the 99th percentile of its frames' first spanning forces,
+    /// so the transition of every size is resolved however narrow it is (issue 11: a
+    /// shared grid left 4-5 points of N = 2048 inside P_s in [0.1, 0.9]). None when a
+    /// run lacks its frames' first spanning forces or they do not spread.
+    pub fn spanning_grid(&self) -> Option<Vec<f64>> {
+        if self.runs.is_empty() || !self.runs.iter().all(RunSums::knows_first_spanning) {
+            return None;
+        }
+        let mut f: Vec<f64> = self
+            .runs
+            .iter()
+            .flat_map(|r| r.first_spanning.iter().flatten().copied())
+            .collect();
+        if f.len() < 2 {
+            return None;
+        }
+        f.sort_by(f64::total_cmp);
+        let last = (f.len() - 1) as f64;
+        let lo = f[(0.01 * last).floor() as usize];
+        let hi = f[(0.99 * last).ceil() as usize];
+        (hi > lo).then(|| crate::frame::analysis::linspace(lo, hi, EXACT_SPANNING_POINTS))
     }
 }
 
@@ -425,5 +546,83 @@ mod tests {
         assert_eq!(c.p_inf, vec![10.0 / 2.0 / 20.0]);
         assert_eq!(c.p_max, vec![16.0 / 2.0 / 20.0]);
         assert_eq!(c.chi, vec![12.0 / 2.0 / 20.0]);
+    }
+
+    /// The exact P_s of a set of frames, on the threshold grid itself, is the swept
+    /// wrapping count: both say "the frame spans at f_t", one from the sweep's
+    /// clusters and one from the frame's first spanning force.
+    #[test]
+    fn exact_spanning_counts_are_the_swept_wrapping_counts_on_the_grid() {
+        use crate::frame::percolation::{first_spanning_force, sweep};
+        use crate::read::lattice::{Lattice, LatticeKind};
+        use rand::SeedableRng;
+        let lattice = Lattice::new(LatticeKind::Square, 8);
+        let grid = crate::frame::analysis::linspace(0.3, 0.7, 21);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let nets: Vec<_> = (0..60)
+            .map(|_| lattice.with_random_forces(&mut rng))
+            .collect();
+        let frames: Vec<_> = nets.iter().map(|n| sweep(n, &grid)).collect();
+        let forces: Vec<_> = nets.iter().map(first_spanning_force).collect();
+        let run = RunSums::from_frames("r".into(), &frames, 7, grid.len())
+            .with_first_spanning(forces.clone());
+        let swept = run.total(grid.len()).wrap_any;
+        assert!(swept.iter().any(|&c| c > 0.0 && c < 60.0), "{swept:?}");
+        assert_eq!(spanning_counts(&forces, &grid), swept);
+
+        // each pooled block carries the exact counts of its own frames
+        let group = GroupCurves {
+            key: GroupKey {
+                n_particles: 64,
+                rate: None,
+                phi: None,
+                kn: None,
+            },
+            thresholds: grid.clone(),
+            runs: vec![run],
+        };
+        let exact_grid = group.spanning_grid().expect("first spanning forces known");
+        assert_eq!(exact_grid.len(), EXACT_SPANNING_POINTS);
+        let units = group.resampling_units();
+        assert_eq!(units.len(), 9);
+        for (k, u) in units.iter().enumerate() {
+            let own = &forces[7 * k..(7 * k + 7).min(60)];
+            assert_eq!(u.spans_exact, spanning_counts(own, &exact_grid));
+        }
+        // the exact P_s falls from ~0.99 to ~0.01 across its grid
+        let mut all = units[0].clone();
+        for u in &units[1..] {
+            all.add_scaled(u, 1.0);
+        }
+        let first = all.spans_exact[0] / 60.0;
+        let last = all.spans_exact[EXACT_SPANNING_POINTS - 1] / 60.0;
+        assert!(first >= 0.98 && last <= 0.02, "{first} {last}");
+    }
+
+    #[test]
+    fn without_first_spanning_forces_there_is_no_exact_grid() {
+        let frames = [
+            frame(true, false, 10, 10, 4.0),
+            frame(false, false, 6, 0, 8.0),
+        ];
+        let group = GroupCurves {
+            key: GroupKey {
+                n_particles: 20,
+                rate: None,
+                phi: None,
+                kn: None,
+            },
+            thresholds: vec![0.1],
+            runs: vec![RunSums::from_frames("r".into(), &frames, 1, 1)],
+        };
+        assert!(group.spanning_grid().is_none());
+        assert!(group
+            .resampling_units()
+            .iter()
+            .all(|u| u.spans_exact.is_empty()));
+        // a run whose forces do not cover its frames is not trusted either
+        let mut partial = group.clone();
+        partial.runs[0].first_spanning = vec![Some(0.2)];
+        assert!(partial.spanning_grid().is_none());
     }
 }

@@ -367,7 +367,10 @@ impl GroupSeries {
                 .collect::<Vec<_>>()
         };
         GroupSeries {
-            spanning: get(Observable::SpanningProbability),
+            spanning: groups
+                .iter()
+                .map(|g| super::spanning_series(g, &g.resampling_units()))
+                .collect(),
             strength: get(Observable::PercolationStrength),
             susceptibility: get(Observable::Susceptibility),
             stauffer: groups
@@ -394,7 +397,25 @@ impl GroupSeries {
                 .collect()
         };
         GroupSeries {
-            spanning: redo(&self.spanning, Observable::SpanningProbability),
+            spanning: self
+                .spanning
+                .iter()
+                .zip(totals)
+                .map(|(s, t)| {
+                    if t.spans_exact.len() == s.f_t.len() {
+                        let frames = t.frames.max(1) as f64;
+                        SizeSeries {
+                            y: t.spans_exact.iter().map(|c| c / frames).collect(),
+                            ..s.clone()
+                        }
+                    } else {
+                        SizeSeries {
+                            y: t.means(s.n_particles as usize).p_s,
+                            ..s.clone()
+                        }
+                    }
+                })
+                .collect(),
             strength: redo(&self.strength, Observable::PercolationStrength),
             susceptibility: redo(&self.susceptibility, Observable::Susceptibility),
             stauffer: self
@@ -731,6 +752,7 @@ mod tests {
                     run: format!("planted {n} {r}"),
                     block_frames: frames as usize,
                     blocks: vec![s],
+                    first_spanning: Vec::new(),
                 }
             })
             .collect();

@@ -7,7 +7,7 @@
 //! Samples are independent, so each size's samples are split into `runs` runs of
 //! equal length (the bootstrap resamples runs, as for several realizations).
 
-use crate::frame::percolation::sweep;
+use crate::frame::percolation::{first_spanning_force, sweep};
 use crate::read::lattice::{Lattice, LatticeKind};
 use crate::reduce::curves::{GroupCurves, GroupKey, RunSums};
 use rand::SeedableRng;
@@ -59,11 +59,15 @@ pub fn square_lattice_group_in_blocks(
             let mut rng = Pcg64::seed_from_u64(
                 seed ^ ((l as u64) << 32) ^ (r as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
             );
-            let frames: Vec<_> = (0..per_run)
-                .map(|_| sweep(&lattice.with_random_forces(&mut rng), thresholds))
-                .collect();
+            let (frames, first_spanning): (Vec<_>, Vec<_>) = (0..per_run)
+                .map(|_| {
+                    let net = lattice.with_random_forces(&mut rng);
+                    (sweep(&net, thresholds), first_spanning_force(&net))
+                })
+                .unzip();
             let block = block_frames.unwrap_or(per_run).clamp(1, per_run.max(1));
             RunSums::from_frames(format!("square L={l} run {r}"), &frames, block, t)
+                .with_first_spanning(first_spanning)
         })
         .collect();
     GroupCurves {

@@ -26,7 +26,9 @@ pub mod exponents;
 pub mod lattice_validation;
 pub mod power_law;
 
-use crate::reduce::curves::{GroupCurves, Observable, ThresholdSums};
+use crate::reduce::curves::{
+    ratio_estimate, ratio_mean_and_error, GroupCurves, Observable, ThresholdSums,
+};
 use serde::{Deserialize, Serialize};
 
 /// Spatial dimension of the systems this crate analyses.
@@ -104,8 +106,7 @@ pub fn mean_and_error(
     observable: Observable,
     n_particles: usize,
 ) -> (Vec<f64>, Vec<f64>) {
-    let (mut mean, mut err) =
-        crate::reduce::curves::ratio_mean_and_error(units, |u| sums_of(u, observable));
+    let (mut mean, mut err) = ratio_mean_and_error(units, |u| sums_of(u, observable));
     let frames: f64 = units.iter().map(|u| u.frames as f64).sum();
     if frames == 0.0 {
         return (mean, err);
@@ -167,37 +168,43 @@ pub fn stauffer_means(t: &ThresholdSums, n_particles: usize) -> Vec<f64> {
 }
 
 /// The series of chi_S = chi / (1 - P_max) of one size with errors from the resampling
-/// units: the ratio estimator `sum_u C_u / sum_u D_u` (D_u = frames_u N - largest_u) and
-/// its standard error `se^2 = k/(k-1) sum_u (C_u - chi_S D_u)^2 / (sum_u D_u)^2`.
+/// units: the ratio estimator ([`ratio_estimate`]) of `C_u = chi_sum_u` over
+/// `D_u = frames_u N - largest_u`.
 pub fn stauffer_series(group: &GroupCurves, units: &[ThresholdSums]) -> SizeSeries {
     let n = group.key.n_particles;
-    let mut total = ThresholdSums::zeros(group.thresholds.len());
-    for u in units {
-        total.add_scaled(u, 1.0);
-    }
-    let y = stauffer_means(&total, n);
-    let k = units.len() as f64;
-    let dy: Vec<f64> = (0..y.len())
-        .map(|i| {
-            let denominator = |u: &ThresholdSums| u.frames as f64 * n as f64 - u.largest[i];
-            let d_total: f64 = units.iter().map(denominator).sum();
-            if k < 2.0 || d_total <= 0.0 {
-                return 0.0;
-            }
-            let ss: f64 = units
-                .iter()
-                .map(|u| (u.chi_sum[i] - y[i] * denominator(u)).powi(2))
-                .sum();
-            (ss * k / (k - 1.0)).sqrt() / d_total
-        })
-        .collect();
-    let (p_s, _) = mean_and_error(units, Observable::SpanningProbability, n);
+    let (y, dy) = ratio_estimate(
+        units,
+        group.thresholds.len(),
+        |u, i| u.chi_sum[i],
+        |u, i| u.frames as f64 * n as f64 - u.largest[i],
+    );
     SizeSeries {
-        n_particles: n as f64,
-        f_t: group.thresholds.clone(),
         y,
         dy,
-        p_s,
+        ..series_from_units(group, units, Observable::SpanningProbability)
+    }
+}
+
+/// The spanning probability of one size as the fits use it: exact, on the size's own
+/// grid ([`GroupCurves::spanning_grid`]), when the units carry their exact counts
+/// (`spans_exact`); else on the threshold grid. Errors as [`mean_and_error`]'s, with
+/// the same floor of 1 / frames.
+pub fn spanning_series(group: &GroupCurves, units: &[ThresholdSums]) -> SizeSeries {
+    let exact = units.first().map_or(0, |u| u.spans_exact.len());
+    match group.spanning_grid() {
+        Some(grid) if exact > 0 && grid.len() == exact => {
+            let (y, dy) = ratio_mean_and_error(units, |u| &u.spans_exact);
+            let frames: f64 = units.iter().map(|u| u.frames as f64).sum();
+            let dy = dy.into_iter().map(|e| e.max(1.0 / frames)).collect();
+            SizeSeries {
+                n_particles: group.key.n_particles as f64,
+                f_t: grid,
+                p_s: y.clone(),
+                y,
+                dy,
+            }
+        }
+        _ => series_from_units(group, units, Observable::SpanningProbability),
     }
 }
 
