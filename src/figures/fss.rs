@@ -88,6 +88,29 @@ impl Fig2 {
         (lo - 0.6 * w, hi + 0.6 * w)
     }
 
+    /// The f_t window of the main panels: where some size's P_s is strictly between
+    /// 0.02 and 0.98 (where P_s moves), widened by half its width on each side and kept
+    /// inside the grid; the whole grid when P_s never moves (issue 11: the whole grid
+    /// left the transition ~15% of the panel).
+    fn main_window(&self) -> (f64, f64) {
+        let grid = style::finite_range(self.sizes.iter().flat_map(|s| s.f_t.iter().cloned()))
+            .unwrap_or((0.0, 1.0));
+        let moving = style::finite_range(self.sizes.iter().flat_map(|s| {
+            s.f_t
+                .iter()
+                .zip(&s.mean[0])
+                .filter(|(_, p)| **p > 0.02 && **p < 0.98)
+                .map(|(f, _)| *f)
+        }));
+        match moving {
+            Some((lo, hi)) if hi > lo => {
+                let w = hi - lo;
+                ((lo - 0.5 * w).max(grid.0), (hi + 0.5 * w).min(grid.1))
+            }
+            _ => grid,
+        }
+    }
+
     fn panel<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -95,19 +118,8 @@ impl Fig2 {
         k: usize,
     ) -> DrawResult<DB> {
         let th = &self.theme;
-        let (x_lo, x_hi) =
-            style::finite_range(self.sizes.iter().flat_map(|s| s.f_t.iter().cloned()))
-                .unwrap_or((0.0, 1.0));
-        let (x_lo, x_hi) = style::padded(x_lo, x_hi, 0.03);
-        let y_hi = style::finite_range(
-            self.sizes
-                .iter()
-                .flat_map(|s| s.mean[k].iter().zip(&s.err[k]).map(|(m, e)| m + e.max(0.0))),
-        )
-        .map(|r| r.1)
-        .unwrap_or(1.0)
-        .max(if k == 0 { 1.0 } else { 1e-9 });
-        let y_hi = y_hi * 1.06;
+        let window = self.main_window();
+        let (x_lo, x_hi) = style::padded(window.0, window.1, 0.03);
         let points: Vec<Vec<(f64, f64, f64)>> = self
             .sizes
             .iter()
@@ -117,9 +129,15 @@ impl Fig2 {
                     .zip(&s.mean[k])
                     .zip(&s.err[k])
                     .map(|((x, y), e)| (*x, *y, *e))
+                    .filter(|p| (window.0..=window.1).contains(&p.0))
                     .collect()
             })
             .collect();
+        let y_hi = style::finite_range(points.iter().flatten().map(|(_, m, e)| m + e.max(0.0)))
+            .map(|r| r.1)
+            .unwrap_or(1.0)
+            .max(if k == 0 { 1.0 } else { 1e-9 });
+        let y_hi = y_hi * 1.06;
         // Room for the inset: a corner free of data, with headroom added above the
         // curves when no corner is free.
         let placement = self
@@ -289,19 +307,27 @@ impl Fig2 {
         } else {
             format!("{sym} = {}", style::fmt_tick(v))
         };
-        // Above the inset's plot, so it never covers a point.
-        // One form for all panels (the long "collapse at ..." does not fit every inset).
-        let text = format!("f_{{c}} = {}, {label}", style::fmt_sig(c.f_c, 4));
-        // Centred over the inset, but kept inside the figure when the inset sits at an
-        // edge and its title is wider than it.
-        let half = (style::rich_width(root, &text, small) / 2.0).ceil() as i32 + 4;
+        // Above the inset's plot, so it never covers a point, and inside the inset's
+        // width: the full form when it fits at >= 3/4 of the inset's text size, else
+        // the exponent alone (f_c is in panel A's title), shrunk to fit if need be.
+        let full = format!("f_{{c}} = {}, {label}", style::fmt_sig(c.f_c, 4));
+        let room = (iw - 8).max(1) as f64;
+        let fit = |t: &str| (room / style::rich_width(root, t, small)).min(1.0);
+        let (text, size) = if fit(&full) >= 0.75 || k == 0 {
+            let f = fit(&full);
+            (full, small * f)
+        } else {
+            let f = fit(&label);
+            (label, small * f)
+        };
+        let half = (style::rich_width(root, &text, size) / 2.0).ceil() as i32 + 4;
         let width = root.dim_in_pixel().0 as i32;
         let centre_x = (corner.0 + iw / 2).clamp(half, (width - half).max(half));
         style::rich(
             root,
             &text,
             (centre_x, iy0 - (0.75 * small) as i32),
-            small,
+            size,
             false,
             &BLACK,
         )
@@ -319,7 +345,8 @@ struct Placement {
     headroom: f64,
 }
 
-/// The largest corner rectangle (40-75% of the plot wide, 40-60% high) free of the curves,
+/// The largest corner rectangle (58-75% of the plot wide, 42-60% high: narrower insets
+/// crowd their tick labels and overflow their titles) free of the curves,
 /// their error bars and their markers; when none is at least half by half, the y
 /// range is extended upwards step by step until one is.
 fn place_inset(points: &[Vec<(f64, f64, f64)>], x: (f64, f64), y_hi: f64) -> Placement {
@@ -348,10 +375,10 @@ fn place_inset(points: &[Vec<(f64, f64, f64)>], x: (f64, f64), y_hi: f64) -> Pla
         }
     }
     let m = 0.025;
-    let widths = [0.75, 0.7, 0.64, 0.58, 0.52, 0.46, 0.42];
+    let widths = [0.75, 0.7, 0.64, 0.58];
     let heights = [0.6, 0.55, 0.5, 0.45, 0.42];
     let mut best: Option<(f64, Placement)> = None;
-    for headroom in [1.0, 1.15, 1.3, 1.5, 1.75, 2.0, 2.3] {
+    for headroom in [1.0, 1.15, 1.3, 1.5, 1.75, 2.0, 2.3, 2.6] {
         for &w in &widths {
             for &h in &heights {
                 for (u0, v0) in [
@@ -386,11 +413,11 @@ fn place_inset(points: &[Vec<(f64, f64, f64)>], x: (f64, f64), y_hi: f64) -> Pla
         }
     }
     best.map(|(_, p)| p).unwrap_or(Placement {
-        u0: 1.0 - 0.46 - m,
-        v0: 1.0 - 0.46 - m,
-        w: 0.46,
-        h: 0.46,
-        headroom: 2.3,
+        u0: 1.0 - 0.58 - m,
+        v0: 1.0 - 0.45 - m,
+        w: 0.58,
+        h: 0.45,
+        headroom: 2.6,
     })
 }
 
