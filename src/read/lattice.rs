@@ -4,6 +4,12 @@
 //! A bond is present at threshold `f_t` when its force `f >= f_t`, so the bond
 //! occupation probability is `p = 1 - f_t`: square bond percolation has `f_c = 1/2`,
 //! triangular bond percolation `f_c = 1 - 2 sin(pi/18)`.
+//!
+//! [`lattice_frames_scaled`] multiplies all forces of frame k by a scale `s_k` drawn
+//! per frame ([`ForceScale`]): in absolute force units the frame's threshold is then
+//! `s_k f_c`, and the ensemble's transition is smeared over the distribution of `s`,
+//! while in units of each frame's mean force (`--threshold-unit mean-force`) the
+//! threshold is again exactly known, [`critical_threshold_mean_force`].
 
 use crate::cell::Cell;
 use crate::frame::network::{Bond, ForceNetwork};
@@ -105,6 +111,71 @@ pub fn critical_threshold(kind: LatticeKind) -> f64 {
     }
 }
 
+/// Exact bond-percolation thresholds in units of each frame's mean force, the
+/// `--threshold-unit mean-force` of the analysis (infinite-size limit).
+///
+/// The frame mean is taken over the contacts with f > 0, which on a lattice are all
+/// its bonds (U(0,1) forces are never 0, and a positive scale keeps them positive).
+/// Frame k's forces are `s_k u_b` with `u_b` U(0,1), so its mean is `s_k ū_k` with
+/// `ū_k` the mean of the `u_b` over the frame's bonds, and the scale cancels:
+/// `f_b / <f> = u_b / ū_k`. Bond b is present at threshold `t` when
+/// `u_b >= t ū_k`, i.e. with probability `p = 1 - t ū_k`, so the frame percolates at
+/// `t_c = (1 - p_c) / ū_k`. As L -> infinity `ū_k -> 1/2` (standard deviation
+/// `1 / sqrt(12 n_bonds)`, i.e. `0.20 / L` on the square lattice), hence
+/// `t_c = 2 f_c`: exactly 1 on the square lattice, `2 - 4 sin(pi/18) = 1.3054` on the
+/// triangular one, whatever the distribution of the scales.
+pub fn critical_threshold_mean_force(kind: LatticeKind) -> f64 {
+    critical_threshold(kind) / 0.5
+}
+
+/// The force scale of lattice frames: every force of frame k is `s_k u` with `u`
+/// U(0,1), a model of a packing whose overall stress level fluctuates from frame to
+/// frame while the shape of its force distribution does not.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceScale {
+    /// `S >= 1`: `ln s_k` is uniform on `[-ln S, ln S]` (log-uniform on `[1/S, S]`).
+    spread: f64,
+}
+
+impl ForceScale {
+    /// Every frame keeps its U(0,1) forces (`S = 1`, [`lattice_frames`]).
+    pub const FIXED: ForceScale = ForceScale { spread: 1.0 };
+
+    /// Scales log-uniform on `[1/S, S]`, independently per frame; `S = 1` is
+    /// [`ForceScale::FIXED`]. Refuses `S < 1` and non-finite `S`.
+    pub fn log_uniform(spread: f64) -> crate::error::Result<ForceScale> {
+        if !(spread.is_finite() && spread >= 1.0) {
+            return Err(crate::error::Error::Invalid(format!(
+                "force-scale spread {spread}: expected a finite S >= 1 (scales log-uniform on [1/S, S])"
+            )));
+        }
+        Ok(ForceScale { spread })
+    }
+
+    /// The spread S.
+    pub fn spread(self) -> f64 {
+        self.spread
+    }
+
+    /// The scales `s_k` of `frames` frames drawn from `seed`. They come from a PCG
+    /// stream of their own, so the U(0,1) forces of a seed are the same whatever S,
+    /// and S = 1 gives scales exactly 1.
+    pub fn scales(self, frames: usize, seed: u64) -> Vec<f64> {
+        use rand::Rng;
+        /// Stream (odd increment) of the scale generator, distinct from the
+        /// force generator's `seed_from_u64` stream.
+        const SCALE_STREAM: u128 = 0x5ca1_e5ca_1e5c_a1e5_ca1e_5ca1_e5ca_1e51;
+        if self.spread == 1.0 {
+            return vec![1.0; frames];
+        }
+        let mut rng = rand_pcg::Pcg64::new(u128::from(seed), SCALE_STREAM);
+        let ln_s = self.spread.ln();
+        (0..frames)
+            .map(|_| (ln_s * (2.0 * rng.random::<f64>() - 1.0)).exp())
+            .collect()
+    }
+}
+
 /// Frames of independent lattice realizations, as the dump writer takes them
 /// (node k has id k + 1; contacts are the lattice bonds with their U(0,1) forces).
 pub fn lattice_frames(
@@ -113,12 +184,32 @@ pub fn lattice_frames(
     frames: usize,
     seed: u64,
 ) -> Vec<crate::frame::Frame> {
+    lattice_frames_scaled(kind, l, frames, seed, ForceScale::FIXED)
+}
+
+/// As [`lattice_frames`], with frame k's forces multiplied by the k-th of
+/// [`ForceScale::scales`] (in force units, frame k percolates near `s_k f_c`; in
+/// mean-force units at [`critical_threshold_mean_force`]). [`ForceScale::FIXED`]
+/// gives [`lattice_frames`]'s frames bit for bit.
+pub fn lattice_frames_scaled(
+    kind: LatticeKind,
+    l: usize,
+    frames: usize,
+    seed: u64,
+    scale: ForceScale,
+) -> Vec<crate::frame::Frame> {
     use rand::SeedableRng;
     let lat = Lattice::new(kind, l);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let scales = scale.scales(frames, seed);
     (0..frames)
         .map(|f| {
-            let bonds = lat.random_forces(&mut rng);
+            let mut bonds = lat.random_forces(&mut rng);
+            if scale != ForceScale::FIXED {
+                for b in &mut bonds {
+                    b.force *= scales[f];
+                }
+            }
             crate::frame::Frame {
                 timestep: f as i64 * 100,
                 cell: lat.cell,
@@ -141,6 +232,80 @@ pub fn lattice_frames(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn forces(frames: &[crate::frame::Frame]) -> Vec<Vec<u64>> {
+        frames
+            .iter()
+            .map(|f| f.contacts.iter().map(|c| c.force.to_bits()).collect())
+            .collect()
+    }
+
+    #[test]
+    fn spread_one_gives_the_unscaled_frames_bit_for_bit() {
+        let scaled = lattice_frames_scaled(
+            LatticeKind::Square,
+            6,
+            5,
+            11,
+            ForceScale::log_uniform(1.0).unwrap(),
+        );
+        let plain = lattice_frames(LatticeKind::Square, 6, 5, 11);
+        assert_eq!(forces(&scaled), forces(&plain));
+        // A pinned value: frames written before the scale existed still come out.
+        assert_eq!(
+            plain[0].contacts[0].force,
+            {
+                use rand::{Rng, SeedableRng};
+                1.0 - rand_pcg::Pcg64::seed_from_u64(11).random::<f64>()
+            },
+            "the first force of seed 11 is 1 - the first draw of Pcg64(11)"
+        );
+        assert_eq!(ForceScale::FIXED.scales(4, 3), vec![1.0; 4]);
+    }
+
+    #[test]
+    fn scales_differ_per_frame_within_the_spread_and_multiply_the_same_forces() {
+        let s = 2.0;
+        let scale = ForceScale::log_uniform(s).unwrap();
+        let scales = scale.scales(200, 5);
+        assert!(scales.iter().all(|&k| (1.0 / s..=s).contains(&k)));
+        let mut sorted = scales.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted.dedup();
+        assert_eq!(sorted.len(), 200, "every frame its own scale");
+        // log-uniform on [1/2, 2]: ln s uniform on [-ln 2, ln 2], so half the scales
+        // below 1 and mean(ln s) = 0 +- ln2 / sqrt(3 * 200) = 0.028.
+        let below = scales.iter().filter(|&&k| k < 1.0).count();
+        assert!((70..=130).contains(&below), "{below} of 200 below 1");
+        let mean_ln = scales.iter().map(|k| k.ln()).sum::<f64>() / 200.0;
+        assert!(mean_ln.abs() < 0.1, "mean ln s = {mean_ln}");
+        assert!(sorted[0] < 0.6 && sorted[199] > 1.7, "{sorted:?}");
+        // Same seed: same scales; the forces are the unscaled ones times s_k.
+        assert_eq!(scale.scales(200, 5), scales);
+        let scaled = lattice_frames_scaled(LatticeKind::Triangular, 4, 3, 5, scale);
+        let plain = lattice_frames(LatticeKind::Triangular, 4, 3, 5);
+        for (k, (a, b)) in scaled.iter().zip(&plain).enumerate() {
+            for (ca, cb) in a.contacts.iter().zip(&b.contacts) {
+                assert_eq!((ca.i, ca.j), (cb.i, cb.j));
+                assert_eq!(ca.force, cb.force * scales[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn spreads_below_one_or_not_finite_are_refused() {
+        for s in [0.5, 0.0, -2.0, f64::NAN, f64::INFINITY] {
+            assert!(ForceScale::log_uniform(s).is_err(), "S = {s}");
+        }
+    }
+
+    #[test]
+    fn mean_force_thresholds_are_twice_the_force_thresholds() {
+        assert_eq!(critical_threshold_mean_force(LatticeKind::Square), 1.0);
+        let tri = critical_threshold_mean_force(LatticeKind::Triangular);
+        assert!((tri - (2.0 - 4.0 * (std::f64::consts::PI / 18.0).sin())).abs() < 1e-15);
+        assert!((tri - 1.3054).abs() < 1e-4);
+    }
 
     #[test]
     fn images_agree_with_minimum_image_of_positions() {
