@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::read::dump::writer::{write_run, WriteOptions};
-use crate::read::lattice::{lattice_frames, LatticeKind};
+use crate::read::lattice::{lattice_frames_scaled, ForceScale, LatticeKind};
 use crate::reduce::scaling::exponents::FitOptions;
 use crate::reduce::scaling::power_law::RateLawOptions;
 use std::path::PathBuf;
@@ -178,6 +178,12 @@ pub struct LatticeArgs {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Per-frame force scale spread S >= 1: every force of frame k is multiplied by
+    /// s_k, log-uniform on [1/S, S] (a fluctuating stress level; in force units the
+    /// transition is smeared, in mean-force units it stays at 2 f_c). 1: no scaling,
+    /// the U(0,1) forces.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale_spread: f64,
     /// A rate to record in run.json (groups lattices like a rate group).
     #[arg(long)]
     pub rate: Option<f64>,
@@ -207,8 +213,19 @@ impl LatticeArgs {
                 self.l
             )));
         }
-        let frames = lattice_frames(kind, self.l, self.frames, self.seed);
-        let mut params = serde_json::json!({"n_particles": self.l * self.l, "lattice": self.kind, "seed": self.seed});
+        let scale = ForceScale::log_uniform(self.scale_spread).map_err(|_| {
+            Error::Invalid(format!(
+                "--scale-spread {}: expected a finite S >= 1 (scales log-uniform on [1/S, S])",
+                self.scale_spread
+            ))
+        })?;
+        let frames = lattice_frames_scaled(kind, self.l, self.frames, self.seed, scale);
+        let mut params = serde_json::json!({
+            "n_particles": self.l * self.l,
+            "lattice": self.kind,
+            "seed": self.seed,
+            "scale_spread": scale.spread(),
+        });
         if let Some(r) = self.rate {
             params["rate"] = serde_json::json!(r);
         }
