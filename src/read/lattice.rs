@@ -293,6 +293,30 @@ mod tests {
     }
 
     #[test]
+    fn mean_force_units_do_not_see_the_scale() {
+        // Same seed, hence the same U(0,1) draws: in mean-force units every frame's
+        // network and first-spanning force are those of the unscaled frame (to rounding).
+        use crate::frame::percolation::first_spanning_force;
+        use crate::frame::ThresholdUnit;
+        let scale = ForceScale::log_uniform(3.0).unwrap();
+        let scaled = lattice_frames_scaled(LatticeKind::Square, 8, 6, 9, scale);
+        let plain = lattice_frames(LatticeKind::Square, 8, 6, 9);
+        for (a, b) in scaled.iter().zip(&plain) {
+            let (na, mean_a) = a.network_in(ThresholdUnit::MeanForce);
+            let (nb, mean_b) = b.network_in(ThresholdUnit::MeanForce);
+            assert!(mean_a != mean_b, "the absolute means differ by the scale");
+            for (x, y) in na.bonds.iter().zip(&nb.bonds) {
+                assert!((x.force - y.force).abs() < 1e-12, "{x:?} {y:?}");
+            }
+            let (fa, fb) = (
+                first_spanning_force(&na).unwrap(),
+                first_spanning_force(&nb).unwrap(),
+            );
+            assert!((fa - fb).abs() < 1e-12, "{fa} {fb}");
+        }
+    }
+
+    #[test]
     fn spreads_below_one_or_not_finite_are_refused() {
         for s in [0.5, 0.0, -2.0, f64::NAN, f64::INFINITY] {
             assert!(ForceScale::log_uniform(s).is_err(), "S = {s}");
