@@ -245,6 +245,22 @@ impl WrappingClusters {
         (self.sum_sq - self.largest as u64 * self.largest as u64) as f64
     }
 
+    /// Isolated nodes (clusters of one node).
+    pub fn singletons(&self) -> u32 {
+        self.size_histogram[0]
+    }
+
+    /// Sum of s^2 over all clusters of two or more nodes except one largest: [`Self::chi_sum`]
+    /// without the isolated nodes, each of which adds 1 to it (issue 11: about half of
+    /// all particles at f_c, a non-critical background of chi). 0 when no bond exists.
+    pub fn chi_sum_without_singletons(&self) -> f64 {
+        if self.largest >= 2 {
+            self.chi_sum() - self.singletons() as f64
+        } else {
+            0.0
+        }
+    }
+
     /// Clusters per log2 size bin (see [`SIZE_BINS`]).
     pub fn size_histogram(&self) -> &[u32; SIZE_BINS] {
         &self.size_histogram
@@ -361,6 +377,7 @@ fn sweep_with(
     );
     let mut clusters = WrappingClusters::new(net.n_nodes);
     let mut obs = FrameObservables::with_len(thresholds.len());
+    obs.chi_ns_sum = vec![0.0; thresholds.len()];
     let mut next = 0usize;
     for k in (0..thresholds.len()).rev() {
         let t = thresholds[k];
@@ -374,6 +391,7 @@ fn sweep_with(
         obs.largest[k] = clusters.largest();
         obs.largest_wrap[k] = clusters.largest_spanning();
         obs.chi_sum[k] = clusters.chi_sum();
+        obs.chi_ns_sum[k] = clusters.chi_sum_without_singletons();
         at_threshold(k, &clusters);
     }
     obs
@@ -455,6 +473,26 @@ mod tests {
             (obs.largest[0], obs.largest_wrap[0], obs.chi_sum[0]),
             (3, 3, 18.0)
         );
+    }
+
+    /// chi without isolated nodes, by hand: 6 nodes, bonds 0-1 (f = 3), 2-3 (2), 3-4 (1).
+    #[test]
+    fn chi_without_singletons_by_hand() {
+        let bond = |i, j, force| Bond {
+            i,
+            j,
+            image: [0, 0],
+            force,
+        };
+        let net =
+            ForceNetwork::from_bonds(6, vec![bond(0, 1, 3.0), bond(2, 3, 2.0), bond(3, 4, 1.0)]);
+        let obs = sweep(&net, &[0.5, 1.5, 2.5, 4.0]);
+        // f_t = 4: no bond, 6 isolated nodes: chi_sum = 6 - 1, nothing without them.
+        // f_t = 2.5: {0,1} + 4 isolated: chi_sum = 4, all of it isolated nodes.
+        // f_t = 1.5: {0,1}, {2,3}, 2 isolated: one pair is the largest, the other adds 4.
+        // f_t = 0.5: {2,3,4} largest, {0,1} adds 4, node 5 adds 1 to chi_sum only.
+        assert_eq!(obs.chi_sum, vec![5.0, 6.0, 4.0, 5.0]);
+        assert_eq!(obs.chi_ns_sum, vec![4.0, 4.0, 0.0, 0.0]);
     }
 
     /// A chain along the diagonal of a square torus winds (1, 1): it wraps y, not x.

@@ -12,7 +12,7 @@ use crate::reduce::scaling::exponents::ExponentsRow;
 use std::path::{Path, PathBuf};
 
 /// Column names of exponents.csv, in order (SPEC §7 columns first, then extras).
-pub const EXPONENTS_COLUMNS: [&str; 53] = [
+pub const EXPONENTS_COLUMNS: [&str; 60] = [
     "rate",
     "f_c",
     "f_c_err",
@@ -66,6 +66,13 @@ pub const EXPONENTS_COLUMNS: [&str; 53] = [
     "gamma_over_nu_stauffer_at_f_c",
     "gamma_over_nu_stauffer_at_f_c_err",
     "quality_chi_stauffer",
+    "gamma_ns",
+    "gamma_ns_err",
+    "gamma_over_nu_ns",
+    "gamma_over_nu_ns_err",
+    "gamma_over_nu_ns_at_f_c",
+    "gamma_over_nu_ns_at_f_c_err",
+    "quality_chi_ns",
 ];
 
 impl ExponentsRow {
@@ -125,6 +132,13 @@ impl ExponentsRow {
             self.gamma_over_nu_stauffer_at_f_c,
             self.gamma_over_nu_stauffer_at_f_c_err,
             self.quality_chi_stauffer,
+            self.gamma_ns,
+            self.gamma_ns_err,
+            self.gamma_over_nu_ns,
+            self.gamma_over_nu_ns_err,
+            self.gamma_over_nu_ns_at_f_c,
+            self.gamma_over_nu_ns_at_f_c_err,
+            self.quality_chi_ns,
         ]
     }
 
@@ -184,6 +198,13 @@ impl ExponentsRow {
             gamma_over_nu_stauffer_at_f_c: v[50],
             gamma_over_nu_stauffer_at_f_c_err: v[51],
             quality_chi_stauffer: v[52],
+            gamma_ns: v[53],
+            gamma_ns_err: v[54],
+            gamma_over_nu_ns: v[55],
+            gamma_over_nu_ns_err: v[56],
+            gamma_over_nu_ns_at_f_c: v[57],
+            gamma_over_nu_ns_at_f_c_err: v[58],
+            quality_chi_ns: v[59],
         }
     }
 }

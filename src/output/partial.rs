@@ -286,6 +286,15 @@ fn write_observables(g: &hdf5::Group, frames: &[FrameObservables], k: usize) -> 
         "chi_sum",
         &Array2::from_shape_fn((f, k), |(i, t)| frames[i].chi_sum[t]),
     )?;
+    // Optional (added after schema version 1 was fixed; older partials lack it and
+    // their groups then have no chi_ns): only when every frame measured it.
+    if f > 0 && frames.iter().all(|o| o.chi_ns_sum.len() == k) {
+        put(
+            g,
+            "chi_ns_sum",
+            &Array2::from_shape_fn((f, k), |(i, t)| frames[i].chi_ns_sum[t]),
+        )?;
+    }
     Ok(())
 }
 
@@ -295,7 +304,19 @@ fn read_observables(g: &hdf5::Group, k: usize) -> hdf5::Result<Vec<FrameObservab
     let largest = g.dataset("largest")?.read_2d::<u32>()?;
     let largest_wrap = g.dataset("largest_wrap")?.read_2d::<u32>()?;
     let chi = g.dataset("chi_sum")?.read_2d::<f64>()?;
+    let chi_ns = match g.dataset("chi_ns_sum") {
+        Ok(d) => Some(d.read_2d::<f64>()?),
+        Err(_) => None,
+    };
     let f = wx.nrows();
+    if let Some(a) = &chi_ns {
+        if a.dim() != (f, k) {
+            return Err(hdf5::Error::from(format!(
+                "chi_ns_sum of shape {:?}, expected ({f}, {k})",
+                a.dim()
+            )));
+        }
+    }
     for a in [
         wy.dim(),
         wb.dim(),
@@ -317,6 +338,7 @@ fn read_observables(g: &hdf5::Group, k: usize) -> hdf5::Result<Vec<FrameObservab
             largest: largest.row(i).to_vec(),
             largest_wrap: largest_wrap.row(i).to_vec(),
             chi_sum: chi.row(i).to_vec(),
+            chi_ns_sum: chi_ns.as_ref().map_or(Vec::new(), |a| a.row(i).to_vec()),
         })
         .collect())
 }

@@ -166,13 +166,16 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
         md,
         "\nchi is SPEC's (sum of s² over all clusters but the largest, per particle; isolated \
          particles add 1 each, a non-critical background). gamma from chi/(1 − P_max) uses \
-         Stauffer's normalisation per site outside the largest cluster; quality of its \
-         collapse: {}.",
+         Stauffer's normalisation per site outside the largest cluster; gamma from chi \
+         without isolated particles (chi_ns) drops that background (empty where the runs \
+         were analysed before chi_ns was measured). Collapse quality S of chi/(1 − P_max) \
+         and of chi_ns: {}.",
         rows.iter()
             .map(|r| format!(
-                "rate {}: S = {}",
+                "rate {}: S = {} and {}",
                 r.rate,
-                quality_text(r.quality_chi_stauffer)
+                quality_text(r.quality_chi_stauffer),
+                quality_text(r.quality_chi_ns)
             ))
             .collect::<Vec<_>>()
             .join(", ")
@@ -259,18 +262,19 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
     if rows.is_empty() {
         let _ = writeln!(md, "No rate group has the three sizes the fits need.\n");
     } else {
-        let _ = writeln!(md, "| rate | f_c | nu | beta | gamma | gamma from chi/(1 − P_max) | eta from g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | sizes |");
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| rate | f_c | nu | beta | gamma | gamma from chi/(1 − P_max) | gamma from chi without isolated particles | eta from g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | sizes |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
         for r in &rows {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}–{} ({}) |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}–{} ({}) |",
                 r.rate,
                 pm(r.f_c, r.f_c_err),
                 pm(r.nu, r.nu_err),
                 pm(r.beta, r.beta_err),
                 pm(r.gamma, r.gamma_err),
                 pm(r.gamma_stauffer, r.gamma_stauffer_err),
+                pm(r.gamma_ns, r.gamma_ns_err),
                 pm(r.eta_gr, r.eta_gr_err),
                 pm(r.eta_beta, r.eta_beta_err),
                 pm(r.eta_gamma, r.eta_gamma_err),

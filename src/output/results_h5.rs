@@ -127,6 +127,7 @@ pub fn write_group(
         ("P_inf", &m.p_inf, &e.p_inf),
         ("P_max", &m.p_max, &e.p_max),
         ("chi", &m.chi, &e.chi),
+        ("chi_ns", &m.chi_ns, &e.chi_ns),
     ] {
         curves.new_dataset_builder().with_data(&v[..]).create(n)?;
         curves
@@ -154,6 +155,13 @@ pub fn write_group(
                 }
             }
             blocks.new_dataset_builder().with_data(&a).create(*name)?;
+        }
+        if run.blocks.iter().all(ThresholdSums::knows_chi_ns) {
+            let a = ndarray::Array2::from_shape_fn((nb, nt), |(b, t)| run.blocks[b].chi_ns_sum[t]);
+            blocks
+                .new_dataset_builder()
+                .with_data(&a)
+                .create("chi_ns_sum")?;
         }
         if let Some(x) = extras.get(r_idx) {
             rg.new_dataset_builder()
@@ -333,6 +341,13 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
                         _ => &mut s.chi_sum,
                     };
                     target.copy_from_slice(a.row(b).as_slice().unwrap_or(&a.row(b).to_vec()));
+                }
+            }
+            // Optional: chi without isolated nodes (absent in older files).
+            if let Ok(d) = blocks_grp.dataset("chi_ns_sum") {
+                let a: ndarray::Array2<f64> = d.read_2d().map_err(&e)?;
+                for (b, s) in blocks.iter_mut().enumerate() {
+                    s.chi_ns_sum = a.row(b).to_vec();
                 }
             }
             // Each frame's first spanning force (NaN: never spans), for the exact P_s.

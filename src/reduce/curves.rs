@@ -23,6 +23,10 @@ pub struct FrameObservables {
     pub largest_wrap: Vec<u32>,
     /// Sum of s^2 over all clusters except one largest.
     pub chi_sum: Vec<f64>,
+    /// `chi_sum` without isolated nodes (clusters of >= 2 nodes except one largest);
+    /// empty when not measured (the rigid clusters).
+    #[serde(default)]
+    pub chi_ns_sum: Vec<f64>,
 }
 
 impl FrameObservables {
@@ -35,6 +39,7 @@ impl FrameObservables {
             largest: vec![0; n],
             largest_wrap: vec![0; n],
             chi_sum: vec![0.0; n],
+            chi_ns_sum: Vec::new(),
         }
     }
 
@@ -69,6 +74,9 @@ pub struct ThresholdSums {
     pub largest_wrap: Vec<f64>,
     /// Sum of chi_sum.
     pub chi_sum: Vec<f64>,
+    /// Sum of chi_ns_sum; empty unless every summed frame has it.
+    #[serde(default)]
+    pub chi_ns_sum: Vec<f64>,
     /// Frames whose first spanning force is >= each threshold of the group's own
     /// exact-P_s grid ([`GroupCurves::spanning_grid`]): the exact P_s, at any
     /// resolution, of the summed frames. Empty when the frames' first spanning forces
@@ -89,6 +97,7 @@ impl ThresholdSums {
             largest: vec![0.0; n],
             largest_wrap: vec![0.0; n],
             chi_sum: vec![0.0; n],
+            chi_ns_sum: Vec::new(),
             spans_exact: Vec::new(),
         }
     }
@@ -106,6 +115,13 @@ impl ThresholdSums {
     /// Add one frame.
     pub fn add_frame(&mut self, f: &FrameObservables) {
         assert_eq!(f.len(), self.len(), "threshold grids differ");
+        self.chi_ns_sum = merge_known(
+            std::mem::take(&mut self.chi_ns_sum),
+            self.frames,
+            &f.chi_ns_sum,
+            self.len(),
+            1.0,
+        );
         self.frames += 1;
         for k in 0..self.len() {
             let (x, y) = (f.wrap_x[k], f.wrap_y[k]);
@@ -122,6 +138,13 @@ impl ThresholdSums {
     /// Add `weight` copies of another set of sums (weight is a bootstrap multiplicity).
     pub fn add_scaled(&mut self, other: &ThresholdSums, weight: f64) {
         assert_eq!(other.len(), self.len(), "threshold grids differ");
+        self.chi_ns_sum = merge_known(
+            std::mem::take(&mut self.chi_ns_sum),
+            self.frames,
+            &other.chi_ns_sum,
+            self.len(),
+            weight,
+        );
         self.frames += (other.frames as f64 * weight).round() as u64;
         if self.spans_exact.is_empty() {
             self.spans_exact = vec![0.0; other.spans_exact.len()];
@@ -148,6 +171,11 @@ impl ThresholdSums {
         }
     }
 
+    /// True when the sums hold chi without singletons.
+    pub fn knows_chi_ns(&self) -> bool {
+        !self.is_empty() && self.chi_ns_sum.len() == self.len()
+    }
+
     /// Means over the summed frames, normalised by `n_particles` as SPEC §4 says.
     pub fn means(&self, n_particles: usize) -> Curves {
         let f = self.frames.max(1) as f64;
@@ -161,8 +189,35 @@ impl ThresholdSums {
             p_inf: avg(&self.largest_wrap, n),
             p_max: avg(&self.largest, n),
             chi: avg(&self.chi_sum, n),
+            chi_ns: if self.knows_chi_ns() {
+                avg(&self.chi_ns_sum, n)
+            } else {
+                vec![f64::NAN; self.len()]
+            },
         }
     }
+}
+
+/// A sum that exists only when every summand has it: `mine` (the sum over
+/// `frames_so_far` frames) plus `weight` x `theirs`. Starts from `theirs` when nothing
+/// has been summed yet; empty (not known) as soon as one side lacks it.
+fn merge_known(
+    mut mine: Vec<f64>,
+    frames_so_far: u64,
+    theirs: &[f64],
+    len: usize,
+    weight: f64,
+) -> Vec<f64> {
+    if theirs.len() != len || (mine.len() != len && frames_so_far > 0) {
+        return Vec::new();
+    }
+    if mine.len() != len {
+        mine = vec![0.0; len];
+    }
+    for (m, t) in mine.iter_mut().zip(theirs) {
+        *m += weight * t;
+    }
+    mine
 }
 
 /// Frame-weighted mean per frame of one summed observable over resampling units, and
@@ -234,6 +289,9 @@ pub struct Curves {
     pub p_max: Vec<f64>,
     /// chi = <chi_sum> / N.
     pub chi: Vec<f64>,
+    /// chi without isolated nodes, <chi_ns_sum> / N (NaN where not measured).
+    #[serde(default)]
+    pub chi_ns: Vec<f64>,
 }
 
 /// Which observable of [`Curves`] a fit or figure uses.
@@ -247,6 +305,8 @@ pub enum Observable {
     LargestFraction,
     /// Mean cluster size chi.
     Susceptibility,
+    /// Mean cluster size without isolated nodes, chi_ns.
+    SusceptibilityWithoutSingletons,
 }
 
 impl Curves {
@@ -257,6 +317,7 @@ impl Curves {
             Observable::PercolationStrength => &self.p_inf,
             Observable::LargestFraction => &self.p_max,
             Observable::Susceptibility => &self.chi,
+            Observable::SusceptibilityWithoutSingletons => &self.chi_ns,
         }
     }
 }
@@ -441,6 +502,11 @@ impl GroupCurves {
             p_inf: se(|u| &u.largest_wrap, n),
             p_max: se(|u| &u.largest, n),
             chi: se(|u| &u.chi_sum, n),
+            chi_ns: if units.iter().all(ThresholdSums::knows_chi_ns) {
+                se(|u| &u.chi_ns_sum, n)
+            } else {
+                vec![f64::NAN; self.thresholds.len()]
+            },
         }
     }
 
@@ -528,6 +594,7 @@ mod tests {
             largest: vec![largest],
             largest_wrap: vec![lw],
             chi_sum: vec![chi],
+            chi_ns_sum: Vec::new(),
         }
     }
 

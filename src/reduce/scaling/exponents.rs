@@ -86,6 +86,13 @@ pub struct Estimates {
     /// gamma/nu from chi_S(f_c) ~ N^{gamma/(d nu)}.
     #[serde(deserialize_with = "super::nan_from_null")]
     pub gamma_over_nu_stauffer_at_f_c: f64,
+    /// Collapse of chi_ns, chi without isolated nodes (kappa = gamma/nu); None when a
+    /// size's runs did not measure it.
+    #[serde(default)]
+    pub susceptibility_ns: Option<CollapseFit>,
+    /// gamma/nu from chi_ns(f_c) ~ N^{gamma/(d nu)}.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_ns_at_f_c: f64,
 }
 
 impl Estimates {
@@ -102,7 +109,7 @@ impl Estimates {
         mean_and_std(&self.crossings).0
     }
     /// The scalar quantities reported, by name (the bootstrap spreads are taken on these).
-    fn scalars(&self) -> [f64; 13] {
+    fn scalars(&self) -> [f64; 16] {
         let (nu, bn, gn) = (
             self.spanning.params.nu,
             self.beta_over_nu(),
@@ -122,7 +129,17 @@ impl Estimates {
             self.susceptibility_stauffer.params.kappa,
             self.gamma_over_nu_stauffer_at_f_c,
             self.susceptibility_stauffer.params.kappa * nu,
+            self.gamma_over_nu_ns(),
+            self.gamma_over_nu_ns_at_f_c,
+            self.gamma_over_nu_ns() * nu,
         ]
+    }
+
+    /// gamma/nu from the chi_ns collapse (NaN without one).
+    pub fn gamma_over_nu_ns(&self) -> f64 {
+        self.susceptibility_ns
+            .as_ref()
+            .map_or(f64::NAN, |c| c.params.kappa)
     }
 }
 
@@ -287,6 +304,28 @@ pub struct ExponentsRow {
     /// Collapse quality of chi_S.
     #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
     pub quality_chi_stauffer: f64,
+    /// gamma from the collapse of chi_ns, chi without isolated nodes (each adds 1 to
+    /// chi: a non-critical background); NaN when a size's runs did not measure chi_ns.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_ns: f64,
+    /// See `gamma_ns`.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_ns_err: f64,
+    /// gamma/nu from the chi_ns collapse.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_ns: f64,
+    /// See `gamma_over_nu_ns`.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_ns_err: f64,
+    /// gamma/nu from chi_ns(f_c) ~ N^{gamma/(d nu)}.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_ns_at_f_c: f64,
+    /// See `gamma_over_nu_ns_at_f_c`.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub gamma_over_nu_ns_at_f_c_err: f64,
+    /// Collapse quality of chi_ns.
+    #[serde(deserialize_with = "super::nan_from_null", default = "nan")]
+    pub quality_chi_ns: f64,
 }
 
 fn nan() -> f64 {
@@ -355,6 +394,8 @@ struct GroupSeries {
     strength: Vec<SizeSeries>,
     susceptibility: Vec<SizeSeries>,
     stauffer: Vec<SizeSeries>,
+    /// chi_ns of every size; None when some size did not measure it.
+    without_singletons: Option<Vec<SizeSeries>>,
     largest: Vec<SizeSeries>,
 }
 
@@ -377,6 +418,10 @@ impl GroupSeries {
                 .iter()
                 .map(|g| super::stauffer_series(g, &g.resampling_units()))
                 .collect(),
+            without_singletons: groups
+                .iter()
+                .all(|g| g.resampling_units().iter().all(ThresholdSums::knows_chi_ns))
+                .then(|| get(Observable::SusceptibilityWithoutSingletons)),
             largest: get(Observable::LargestFraction),
         }
     }
@@ -427,6 +472,10 @@ impl GroupSeries {
                     ..s.clone()
                 })
                 .collect(),
+            without_singletons: self
+                .without_singletons
+                .as_ref()
+                .map(|s| redo(s, Observable::SusceptibilityWithoutSingletons)),
             largest: redo(&self.largest, Observable::LargestFraction),
         }
     }
@@ -542,6 +591,20 @@ fn estimate(
         start.map(|e| e.susceptibility_stauffer.params.kappa),
     )?;
 
+    // chi without isolated nodes: a failed collapse leaves it out, not the whole fit.
+    let susceptibility_ns = gs.without_singletons.as_ref().and_then(|series| {
+        amplitude(
+            series,
+            (0.0, 3.0),
+            start.and_then(|e| e.susceptibility_ns.as_ref().map(|c| c.params.kappa)),
+        )
+        .ok()
+    });
+    let gamma_over_nu_ns_at_f_c = gs
+        .without_singletons
+        .as_ref()
+        .map_or(f64::NAN, |series| at_critical_point(series, f_c, false).1);
+
     let (mass, d_f) = at_critical_point(&gs.largest, f_c, true);
     let (_, minus_beta_over_nu) = at_critical_point(&gs.strength, f_c, false);
     let (_, gamma_over_nu) = at_critical_point(&gs.susceptibility, f_c, false);
@@ -557,6 +620,8 @@ fn estimate(
         beta_over_nu_at_f_c: -minus_beta_over_nu,
         gamma_over_nu_at_f_c: gamma_over_nu,
         gamma_over_nu_stauffer_at_f_c: gamma_over_nu_stauffer,
+        susceptibility_ns,
+        gamma_over_nu_ns_at_f_c,
     })
 }
 
@@ -618,11 +683,12 @@ pub fn fit_rate_group(
             strength: gs.strength[1..].to_vec(),
             susceptibility: gs.susceptibility[1..].to_vec(),
             stauffer: gs.stauffer[1..].to_vec(),
+            without_singletons: gs.without_singletons.as_ref().map(|s| s[1..].to_vec()),
             largest: gs.largest[1..].to_vec(),
         };
-        estimate(&sub, opts, Some(&full), false).map_or([f64::NAN; 13], |e| e.scalars())
+        estimate(&sub, opts, Some(&full), false).map_or([f64::NAN; 16], |e| e.scalars())
     } else {
-        [f64::NAN; 13]
+        [f64::NAN; 16]
     };
     let spread = |i: usize| {
         mean_and_std(
@@ -695,6 +761,16 @@ pub fn fit_rate_group(
         gamma_over_nu_stauffer_at_f_c: full.gamma_over_nu_stauffer_at_f_c,
         gamma_over_nu_stauffer_at_f_c_err: spread(11),
         quality_chi_stauffer: full.susceptibility_stauffer.quality,
+        gamma_ns: full.gamma_over_nu_ns() * nu,
+        gamma_ns_err: spread(15),
+        gamma_over_nu_ns: full.gamma_over_nu_ns(),
+        gamma_over_nu_ns_err: spread(13),
+        gamma_over_nu_ns_at_f_c: full.gamma_over_nu_ns_at_f_c,
+        gamma_over_nu_ns_at_f_c_err: spread(14),
+        quality_chi_ns: full
+            .susceptibility_ns
+            .as_ref()
+            .map_or(f64::NAN, |c| c.quality),
     };
     Ok(RateGroupFit {
         row,

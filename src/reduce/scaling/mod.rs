@@ -83,6 +83,7 @@ fn sums_of(s: &ThresholdSums, observable: Observable) -> &[f64] {
         Observable::PercolationStrength => &s.largest_wrap,
         Observable::LargestFraction => &s.largest,
         Observable::Susceptibility => &s.chi_sum,
+        Observable::SusceptibilityWithoutSingletons => &s.chi_ns_sum,
     }
 }
 
