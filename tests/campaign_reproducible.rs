@@ -67,7 +67,20 @@ fn cheapest_committed_run_regenerates_its_partial() {
     };
     let again = analyse_run(&runs[0], &stored.thresholds(), &pass, &|_| {}).unwrap();
     assert_eq!(again.timesteps, stored.result.timesteps[..FRAMES]);
-    assert_eq!(again.frames, stored.result.frames[..FRAMES]);
+    // Partials committed before chi_ns was measured lack it: compare what they hold.
+    let again_frames: Vec<_> = again
+        .frames
+        .iter()
+        .zip(&stored.result.frames)
+        .map(|(a, s)| {
+            let mut a = a.clone();
+            if s.chi_ns_sum.is_empty() {
+                a.chi_ns_sum.clear();
+            }
+            a
+        })
+        .collect();
+    assert_eq!(again_frames, stored.result.frames[..FRAMES]);
     assert_eq!(
         again.first_spanning_force,
         stored.result.first_spanning_force[..FRAMES]
