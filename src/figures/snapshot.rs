@@ -27,6 +27,12 @@ const LARGEST: RGBColor = RGBColor(245, 190, 0);
 const PARTICLE: RGBColor = RGBColor(215, 215, 215);
 /// Smallest particle radius, in pixels of the PNG, at which outlines are drawn.
 const MIN_RING_PX: f64 = 3.0;
+/// Cells wider than this (in d0; N of about 10^4 and more) get a second row of
+/// panels: a window of [`ZOOM_SIDE`] at the cell's centre, where links keep widths that
+/// can be read as forces (at N = 65536 a whole-cell link is 1-2 px wide).
+const ZOOM_ABOVE: f64 = 90.0;
+/// Side of the zoomed window, in d0 (about 40 particle diameters).
+const ZOOM_SIDE: f64 = 40.0;
 /// Colours of the other clusters: tab10 without its gray and olive (too close to
 /// the diluted links and the yellow largest cluster), plus navy and teal.
 const CLUSTER_COLOURS: [RGBColor; 10] = [
@@ -63,6 +69,15 @@ struct Fig1<'a> {
     snap: &'a Snapshot,
     theme: Theme,
     size: (u32, u32),
+    /// The zoomed window `[x0, y0, x1, y1]` (d0) of the second row, for large cells.
+    window: Option<[f64; 4]>,
+}
+
+/// What one panel shows: the whole cell, or a window of it.
+#[derive(Clone, Copy)]
+enum View {
+    Whole,
+    Window([f64; 4]),
 }
 
 /// Pixel mapping of one panel: data (d0) to backend pixels with equal aspect.
@@ -135,15 +150,28 @@ impl Fig1<'_> {
         k: usize,
         bx: (i32, i32, i32, i32),
         f_ref: f64,
+        view: View,
     ) -> DrawResult<DB> {
         let s = self.snap;
         let corners = self.corners();
-        let pad = 1.0;
-        let xs = corners.iter().map(|c| c[0]);
-        let ys = corners.iter().map(|c| c[1]);
-        let (x_lo, x_hi) = style::finite_range(xs).unwrap_or((0.0, 1.0));
-        let (y_lo, y_hi) = style::finite_range(ys).unwrap_or((0.0, 1.0));
-        let (x_lo, x_hi, y_lo, y_hi) = (x_lo - pad, x_hi + pad, y_lo - pad, y_hi + pad);
+        let (x_lo, x_hi, y_lo, y_hi) = match view {
+            View::Whole => {
+                let pad = 1.0;
+                let xs = corners.iter().map(|c| c[0]);
+                let ys = corners.iter().map(|c| c[1]);
+                let (x_lo, x_hi) = style::finite_range(xs).unwrap_or((0.0, 1.0));
+                let (y_lo, y_hi) = style::finite_range(ys).unwrap_or((0.0, 1.0));
+                (x_lo - pad, x_hi + pad, y_lo - pad, y_hi + pad)
+            }
+            View::Window(w) => (w[0], w[2], w[1], w[3]),
+        };
+        // Whether a point (d0) can show in this panel (everything, for the whole cell).
+        let near = |p: [f64; 2], margin: f64| {
+            p[0] >= x_lo - margin
+                && p[0] <= x_hi + margin
+                && p[1] >= y_lo - margin
+                && p[1] <= y_hi + margin
+        };
         let (bw, bh) = ((bx.2 - bx.0) as f64, (bx.3 - bx.1) as f64);
         let scale = (bw / (x_hi - x_lo)).min(bh / (y_hi - y_lo));
         let used = ((x_hi - x_lo) * scale, (y_hi - y_lo) * scale);
@@ -170,6 +198,9 @@ impl Fig1<'_> {
             let circle_style = PARTICLE.stroke_width(1);
             for (p, &r) in s.positions.iter().zip(&s.radii) {
                 for c in s.cell.images_near(*p, delta) {
+                    if !near(c, 2.0 * r_max) {
+                        continue;
+                    }
                     let rad = (r * scale).round().max(1.0) as i32;
                     root.draw(&Circle::new(mapping.px(c), rad, circle_style))?;
                 }
@@ -180,8 +211,19 @@ impl Fig1<'_> {
         for link in self.links(k, &mapping, f_ref) {
             let st = link.colour.stroke_width(link.width);
             for (a, b) in &link.pieces {
+                if let View::Window(_) = view {
+                    // A piece (at most a contact, r_i + r_j <= 1.4 d0, long) that shows
+                    // in the window has both ends within 1.45 d0 of it; skipping the
+                    // others keeps what spills past the window inside the panel gap.
+                    if !near(*a, 1.45) || !near(*b, 1.45) {
+                        continue;
+                    }
+                }
                 root.draw(&PathElement::new(vec![mapping.px(*a), mapping.px(*b)], st))?;
             }
+        }
+        if let View::Window(w) = view {
+            return self.window_frame(root, bx, &mapping, w, r_max);
         }
 
         // Mask what lies outside the parallelogram (particle copies, line caps).
@@ -205,6 +247,13 @@ impl Fig1<'_> {
         let mut outline = px.clone();
         outline.push(px[0]);
         root.draw(&PathElement::new(outline, BLACK.stroke_width(2)))?;
+        // Where the zoomed panel below looks.
+        if let Some(w) = self.window {
+            root.draw(&Rectangle::new(
+                [mapping.px([w[0], w[3]]), mapping.px([w[2], w[1]])],
+                BLACK.stroke_width(2),
+            ))?;
+        }
 
         // Panel title above the cell.
         let letter = ["A", "B", "C"][k];
@@ -227,6 +276,32 @@ impl Fig1<'_> {
             style::font(self.theme.text * 1.1).pos(Pos::new(HPos::Left, VPos::Center)),
         ))?;
         style::rich(root, &title, (cx, ty), self.theme.text, false, &BLACK)
+    }
+}
+
+impl Fig1<'_> {
+    /// Mask around a zoomed window and frame it.
+    fn window_frame<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        bx: (i32, i32, i32, i32),
+        mapping: &Mapping,
+        w: [f64; 4],
+        r_max: f64,
+    ) -> DrawResult<DB> {
+        let (x0, y1) = mapping.px([w[0], w[1]]);
+        let (x1, y0) = mapping.px([w[2], w[3]]);
+        // Up to the neighbouring panels (one gap away), never over them.
+        let gap = self.theme.text as i32;
+        let reach = ((2.5 * r_max * mapping.scale) as i32 + 4).min(gap - 1);
+        let (l, t, r, b) = (bx.0 - reach, bx.1 - reach, bx.2 + reach, bx.3 + reach);
+        let white = WHITE.filled();
+        root.draw(&Rectangle::new([(l, t), (x0, b)], white))?;
+        root.draw(&Rectangle::new([(x1, t), (r, b)], white))?;
+        root.draw(&Rectangle::new([(l, t), (r, y0)], white))?;
+        root.draw(&Rectangle::new([(l, y1), (r, b)], white))?;
+        root.draw(&Rectangle::new([(x0, y0), (x1, y1)], BLACK.stroke_width(2)))?;
+        Ok(())
     }
 }
 
@@ -256,9 +331,27 @@ impl Figure for Fig1<'_> {
         let bottom = (3.6 * th.text) as i32;
         let gap = (1.0 * th.text) as i32;
         let panel_w = (w as i32 - 4 * gap) / 3;
+        // With a zoomed row, it takes a square panel_w x panel_w above the legend.
+        let zoom_h = self.window.map_or(0, |_| panel_w + gap);
         for k in 0..3 {
             let x0 = gap + k as i32 * (panel_w + gap);
-            self.panel(root, k, (x0, top, x0 + panel_w, h as i32 - bottom), f_ref)?;
+            let whole_bottom = h as i32 - bottom - zoom_h;
+            self.panel(
+                root,
+                k,
+                (x0, top, x0 + panel_w, whole_bottom),
+                f_ref,
+                View::Whole,
+            )?;
+            if let Some(win) = self.window {
+                let bx = (
+                    x0,
+                    whole_bottom + gap,
+                    x0 + panel_w,
+                    whole_bottom + gap + panel_w,
+                );
+                self.panel(root, k, bx, f_ref, View::Window(win))?;
+            }
         }
         let entries = vec![
             (Swatch::Lines(vec![LARGEST]), "largest cluster".to_string()),
@@ -287,8 +380,17 @@ impl Figure for Fig1<'_> {
                 )
             })
             .unwrap_or_default();
+        let zoom = self
+            .window
+            .map(|w| {
+                format!(
+                    "; below, the {:.0} d_{{0}} square framed above",
+                    w[2] - w[0]
+                )
+            })
+            .unwrap_or_default();
         let caption = format!(
-            "N = {}{rate}, timestep {}; link width \u{221D} force, forces in K_{{n}}d_{{0}}",
+            "N = {}{rate}, timestep {}; link width \u{221D} force, forces in K_{{n}}d_{{0}}{zoom}",
             s.key.n_particles, s.timestep
         );
         style::rich(
@@ -315,9 +417,20 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
     let c = &snap.cell;
     let aspect = (c.lx + c.xy.abs() + 2.0) / (c.ly + 2.0);
     let panel_w = (width as f64 - 4.0 * theme.text) / 3.0;
+    let window = (c.lx > ZOOM_ABOVE && c.ly > ZOOM_ABOVE).then(|| {
+        let m = c.absolute([0.5, 0.5]);
+        let h = ZOOM_SIDE / 2.0;
+        [m[0] - h, m[1] - h, m[0] + h, m[1] + h]
+    });
+    let zoom_h = window.map_or(0.0, |_| panel_w + theme.text);
     let height = (2.2 + 3.6) * theme.text + panel_w / aspect.max(0.2);
-    let size = (width, height.clamp(600.0, 2400.0) as u32);
-    let fig = Fig1 { snap, theme, size };
+    let size = (width, (height.clamp(600.0, 2400.0) + zoom_h) as u32);
+    let fig = Fig1 {
+        snap,
+        theme,
+        size,
+        window,
+    };
     let (png, svg) = style::render(&fig, dir, "fig1_snapshots")?;
     Ok(Outcome::Drawn {
         png,
