@@ -40,7 +40,8 @@ analyze-small: build
 
 ## reproduce-small (the README's main job): setup; N = 256..2048 at rates 1e-3 and 1e-4,
 ## 3 realizations x 100 configurations (sweeps/reproduce-small.json); analysis, fits,
-## figures; the square-lattice speed-vs-error table; REPORT.md in out/reproduce-small/
+## figures; the square-lattice speed-vs-error table; REPORT.md in out/reproduce-small/, with
+## the same runs in mean-force threshold units beside (out/reproduce-small-mean-force/)
 reproduce-small: setup
 	$(SHEARPERC) sweep --grid sweeps/reproduce-small.json --scheduler local --jobs 2
 	$(ANALYZE) runs/reproduce-small --out $(SMALL)
@@ -49,6 +50,9 @@ reproduce-small: setup
 	  echo "This run's granular data, first K frames of every run:"; echo; \
 	  bash scripts/frames_vs_error.sh runs/reproduce-small $(SMALL)/frames-vs-error 25 50 100; } > $(SMALL)/accuracy.md
 	$(SHEARPERC) report $(SMALL) --accuracy $(SMALL)/accuracy.md
+	$(ANALYZE) runs/reproduce-small --out $(SMALL)-mean-force --threshold-unit mean-force
+	$(SHEARPERC) report $(SMALL)-mean-force
+	python3 scripts/units_side_by_side.py $(SMALL) $(SMALL)-mean-force >> $(SMALL)/REPORT.md
 	@echo "reproduce-small: see $(SMALL)/REPORT.md and $(SMALL)/figures/"
 
 ## figures: redraw the figures of out/reproduce-small from its results.h5
