@@ -568,3 +568,52 @@ fn ambiguous_columns_and_dumps_are_refused() {
     let err = run_analysis(&dir, &root.path().join("o2")).unwrap_err();
     assert!(err.contains("both atoms.dump and atoms.dump.gz"), "{err}");
 }
+
+/// A middle row of a dump with a field more (or less) than the column line names is
+/// an error naming the file, the row's line and both counts (issue 13: only the first
+/// and last rows were counted, so a middle row's extra field was read silently).
+#[test]
+fn a_middle_row_with_a_field_more_or_less_is_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let (_, atoms, pairs) = good_run(root.path(), "probe");
+    for (file, text, header) in [
+        ("pairs.dump", pairs, "ITEM: ENTRIES"),
+        ("atoms.dump", atoms, "ITEM: ATOMS"),
+    ] {
+        let header_line = line_of(&text, header, 0);
+        let columns = text
+            .lines()
+            .nth(header_line - 1)
+            .unwrap()
+            .split_whitespace()
+            .count()
+            - 2;
+        // the second frame's second row: neither a frame's first nor its last
+        let line = line_of(&text, header, header_line) + 2;
+        let row = text.lines().nth(line - 1).unwrap().to_string();
+        let longer = format!("{} 7", row.trim_end());
+        let shorter = row.trim_end()[..row.trim_end().rfind(' ').unwrap()].to_string();
+        for (name, bad, found) in [
+            ("more", longer, columns + 1),
+            ("less", shorter, columns - 1),
+        ] {
+            let (row, bad) = (row.clone(), bad.clone());
+            let nth = text.lines().take(line - 1).filter(|l| **l == row).count();
+            expect_error(
+                &format!("{file}-{name}"),
+                file,
+                move |t| {
+                    let mut lines: Vec<&str> = t.lines().collect();
+                    assert_eq!(lines[line - 1], row, "nth {nth}");
+                    lines[line - 1] = &bad;
+                    lines.join("\n") + "\n"
+                },
+                &[
+                    &format!("{file}:{line}:"),
+                    &format!("row has {found} fields"),
+                    &format!("the header names {columns} columns"),
+                ],
+            );
+        }
+    }
+}

@@ -1,6 +1,12 @@
 //! Fast scanning of a frame's rows: whitespace-separated numbers, only the wanted
-//! columns parsed (fast-float2), the others skipped. This is the hot loop of the
-//! whole analysis, so it works on bytes and allocates nothing per row.
+//! columns converted, the others skipped without conversion, and every row's fields
+//! counted against the header's column line. This is the hot loop of the whole
+//! analysis, so it works on bytes, finds field ends eight bytes at a time, and
+//! allocates nothing per row.
+//!
+//! Numbers are read exactly as `str::parse::<f64>` reads them (correctly rounded):
+//! plain integers (atom ids) and short decimals such as LAMMPS' `%.9g` output take
+//! exact fast paths (below); everything else goes to fast-float2.
 
 /// A problem at one row of a frame body.
 #[derive(Debug, PartialEq)]
@@ -11,8 +17,127 @@ pub struct RowError {
     pub message: String,
 }
 
-/// Parse one field: a fast path for plain non-negative integers (atom ids), else
-/// fast-float2 (which also reads `nan`/`inf`; the caller decides what is valid).
+/// 10^k for k = 0..=22: every one is exactly representable in an f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Whether the eight bytes of `v` are all ASCII digits.
+#[inline]
+fn is_8digits(v: u64) -> bool {
+    let a = v.wrapping_add(0x4646_4646_4646_4646);
+    let b = v.wrapping_sub(0x3030_3030_3030_3030);
+    (a | b) & HIGHS == 0
+}
+
+/// The value of eight ASCII digits loaded little-endian (first digit lowest), in three
+/// multiplications (the SWAR step of fast_float and simdjson).
+#[inline]
+fn parse_8digits(v: u64) -> u64 {
+    const MASK: u64 = 0x0000_00FF_0000_00FF;
+    const MUL1: u64 = 0x000F_4240_0000_0064; // 100 + (1000000 << 32)
+    const MUL2: u64 = 0x0000_2710_0000_0001; // 1 + (10000 << 32)
+    let v = v.wrapping_sub(0x3030_3030_3030_3030);
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    (v & MASK)
+        .wrapping_mul(MUL1)
+        .wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2))
+        >> 32
+}
+
+/// The digits of `s` from `i` on appended to `m`: (index after them, new m), or None
+/// when m would overflow a u64.
+#[inline]
+fn digits(s: &[u8], mut i: usize, mut m: u64) -> Option<(usize, u64)> {
+    while let Some(chunk) = s.get(i..).and_then(|t| t.first_chunk::<8>()) {
+        let v = u64::from_le_bytes(*chunk);
+        if !is_8digits(v) {
+            break;
+        }
+        m = m.checked_mul(100_000_000)?.checked_add(parse_8digits(v))?;
+        i += 8;
+    }
+    while let Some(&b) = s.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.checked_mul(10)?.checked_add(d as u64)?;
+        i += 1;
+    }
+    Some((i, m))
+}
+
+/// The exact fast path for a decimal `[+-]?D+(.D+)?([eE][+-]?D+)?` whose digits, as
+/// an integer m, are at most 2^53: m and a power of ten 10^k with |k| <= 22 are both
+/// exact f64s, so one IEEE multiplication or division gives the correctly rounded
+/// value (Clinger's fast path), the same number every correct parser gives. None when
+/// the field is not of that shape or out of that range (the caller then asks
+/// fast-float2, which also decides what is not a number).
+#[inline]
+fn parse_short_decimal(field: &[u8]) -> Option<f64> {
+    let (negative, s) = match field.first()? {
+        b'-' => (true, &field[1..]),
+        b'+' => (false, &field[1..]),
+        _ => (false, field),
+    };
+    let (mut i, mut m) = digits(s, 0, 0)?;
+    if i == 0 {
+        return None;
+    }
+    let mut exp10: i64 = 0;
+    if s.get(i) == Some(&b'.') {
+        let start = i + 1;
+        (i, m) = digits(s, start, m)?;
+        if i == start {
+            return None;
+        }
+        exp10 -= (i - start) as i64;
+    }
+    if matches!(s.get(i), Some(b'e' | b'E')) {
+        i += 1;
+        let exp_negative = match s.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let start = i;
+        let mut e: i64 = 0;
+        while let Some(&b) = s.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 || i - start >= 4 {
+                break;
+            }
+            e = e * 10 + d as i64;
+            i += 1;
+        }
+        if i == start {
+            return None;
+        }
+        exp10 += if exp_negative { -e } else { e };
+    }
+    if i != s.len() || m > 1 << 53 || !(-22..=22).contains(&exp10) {
+        return None;
+    }
+    let v = m as f64;
+    let v = if exp10 < 0 {
+        v / POW10[(-exp10) as usize]
+    } else {
+        v * POW10[exp10 as usize]
+    };
+    Some(if negative { -v } else { v })
+}
+
+/// Parse one field: a fast path for plain non-negative integers (atom ids), the exact
+/// short-decimal path, else fast-float2 (which also reads `nan`/`inf`; the caller
+/// decides what is valid).
 #[inline]
 fn parse_field(field: &[u8]) -> Option<f64> {
     if !field.is_empty() && field.len() <= 15 && field.iter().all(u8::is_ascii_digit) {
@@ -22,20 +147,56 @@ fn parse_field(field: &[u8]) -> Option<f64> {
         }
         return Some(v as f64);
     }
-    fast_float2::parse::<f64, _>(field).ok()
+    parse_short_decimal(field).or_else(|| fast_float2::parse::<f64, _>(field).ok())
 }
 
+/// Bytes between fields (a newline ends the row).
 #[inline]
 fn is_blank(b: u8) -> bool {
     b == b' ' || b == b'\t' || b == b'\r'
 }
 
+/// A byte that ends a field.
+#[inline]
+fn ends_field(b: u8) -> bool {
+    is_blank(b) || b == b'\n'
+}
+
+const ONES: u64 = 0x0101_0101_0101_0101;
+const HIGHS: u64 = 0x8080_8080_8080_8080;
+
+/// The end of the field starting at `i` (the index of its first blank or newline, or
+/// the body's end). Eight bytes at a time: a byte <= 0x20 is flagged by
+/// `(w - 0x21..) & !w & 0x80..` (the lowest flagged byte is always a true one, since a
+/// borrow only runs upwards from one), and checked to be a separator (a stray control
+/// byte stays inside the field, as the byte-wise test had it).
+#[inline]
+fn field_end(body: &[u8], mut i: usize) -> usize {
+    while let Some(chunk) = body.get(i..).and_then(|s| s.first_chunk::<8>()) {
+        let w = u64::from_le_bytes(*chunk);
+        let flagged = w.wrapping_sub(0x21 * ONES) & !w & HIGHS;
+        if flagged == 0 {
+            i += 8;
+            continue;
+        }
+        let k = i + (flagged.trailing_zeros() / 8) as usize;
+        if ends_field(body[k]) {
+            return k;
+        }
+        i = k + 1;
+    }
+    while i < body.len() && !ends_field(body[i]) {
+        i += 1;
+    }
+    i
+}
+
 /// Parse `n_rows` rows of `n_cols` fields from `body`, writing the fields listed in
 /// `wanted` (column indices, any order) into `out[k]` for `wanted[k]`.
 ///
-/// Every row must hold all wanted columns. The full field count is checked on the
-/// first and the last row of the body; on the rows between, the columns after the
-/// last wanted one are skipped with one memchr to the newline (they are never read).
+/// Every row must hold exactly `n_cols` fields (the header's column count): a row
+/// with a field more or less is an error naming the row and both counts. Fields not
+/// wanted are counted and skipped, never converted.
 pub fn scan(
     body: &[u8],
     n_rows: usize,
@@ -44,9 +205,8 @@ pub fn scan(
     out: &mut [Vec<f64>],
 ) -> Result<(), RowError> {
     debug_assert_eq!(wanted.len(), out.len());
-    let last_wanted = wanted.iter().copied().max().unwrap_or(0);
-    // slot[c] = which output receives column c.
-    let mut slot = vec![usize::MAX; last_wanted + 1];
+    // slot[c] = which output receives column c (usize::MAX: none).
+    let mut slot = vec![usize::MAX; n_cols.max(wanted.iter().map(|&c| c + 1).max().unwrap_or(0))];
     for (k, &c) in wanted.iter().enumerate() {
         slot[c] = k;
     }
@@ -54,28 +214,22 @@ pub fn scan(
         o.clear();
         o.reserve(n_rows);
     }
-    let mut pos = 0usize;
+    let mut i = 0usize;
     for row in 0..n_rows {
-        let check_all = row == 0 || row + 1 == n_rows;
-        let mut i = pos;
         let mut col = 0usize;
-        let line_end;
         loop {
             while i < body.len() && is_blank(body[i]) {
                 i += 1;
             }
             if i >= body.len() || body[i] == b'\n' {
-                line_end = i;
                 break;
             }
             let start = i;
-            while i < body.len() && !is_blank(body[i]) && body[i] != b'\n' {
-                i += 1;
-            }
-            if col <= last_wanted && slot[col] != usize::MAX {
+            i = field_end(body, i);
+            if let Some(&k) = slot.get(col).filter(|&&k| k != usize::MAX) {
                 let field = &body[start..i];
                 match parse_field(field) {
-                    Some(v) => out[slot[col]].push(v),
+                    Some(v) => out[k].push(v),
                     None => {
                         return Err(RowError {
                             row,
@@ -89,18 +243,15 @@ pub fn scan(
                 }
             }
             col += 1;
-            if col > last_wanted && !check_all {
-                line_end = memchr::memchr(b'\n', &body[i..]).map_or(body.len(), |e| i + e);
-                break;
-            }
         }
-        if col <= last_wanted || (check_all && col != n_cols) {
+        if col != n_cols {
             return Err(RowError {
                 row,
                 message: format!("row has {col} fields, the header names {n_cols} columns"),
             });
         }
-        pos = line_end + 1;
+        // past the newline
+        i += 1;
     }
     Ok(())
 }
@@ -130,9 +281,130 @@ mod tests {
         let e = scan(b"1 2 3\n1\n1 2 3\n", 3, 3, &[1], &mut out).unwrap_err();
         assert_eq!(e.row, 1);
         assert!(e.message.contains("1 fields"));
+        // A middle row with a field more is caught too (issue 13: it was accepted).
+        let e = scan(b"1 2 3\n1 2 3 4\n1 2 3\n", 3, 3, &[0], &mut out).unwrap_err();
+        assert_eq!(e.row, 1);
+        assert!(e.message.contains("4 fields") && e.message.contains("3 columns"));
         // Ids take the integer fast path; other numbers fast-float.
         let mut two = vec![Vec::new(), Vec::new()];
         scan(b"123456789 2.5e-3\n7 -0.5\n", 2, 2, &[0, 1], &mut two).unwrap();
         assert_eq!(two, vec![vec![123456789.0, 7.0], vec![2.5e-3, -0.5]]);
+    }
+
+    /// Tabs, carriage returns, trailing blanks and fields longer than a word split as
+    /// single spaces do; a stray control byte stays inside its field (and is then not
+    /// a number).
+    #[test]
+    fn fields_split_on_blanks_only() {
+        let body = b"12345678901234 \t-0.000123456789e+02  7\r\n\t1 2.5 3 \n";
+        let mut out = vec![Vec::new(), Vec::new(), Vec::new()];
+        scan(body, 2, 3, &[0, 1, 2], &mut out).unwrap();
+        assert_eq!(out[0], vec![12345678901234.0, 1.0]);
+        assert_eq!(out[1], vec![-0.0123456789, 2.5]);
+        assert_eq!(out[2], vec![7.0, 3.0]);
+        let e = scan(b"1 0.5\x0b7 3\n", 1, 3, &[1], &mut out[..1]).unwrap_err();
+        assert!(e.message.contains("column 2"), "{}", e.message);
+        let e = scan(b"1 2 3", 1, 2, &[0], &mut out[..1]).unwrap_err();
+        assert!(e.message.contains("3 fields"), "{}", e.message);
+    }
+
+    /// The fast paths read every number as the standard library's correctly rounded
+    /// parser does (an independent implementation), bit for bit, and refuse what it
+    /// refuses.
+    #[test]
+    fn numbers_read_as_the_standard_parser_reads_them() {
+        for s in [
+            "0",
+            "-0",
+            "-0.0",
+            "+1.5",
+            "1e22",
+            "1e23",
+            "9007199254740993",
+            "0.1",
+            "1.",
+            ".5",
+            "5e",
+            "e5",
+            "-",
+            "",
+            "1e-05",
+            "2.22507385850720138e-308",
+            "1.7976931348623157e308",
+            "0.0190419075",
+            "-5.0000000000000000e-01",
+            "nan",
+            "inf",
+            "-infinity",
+            "1_0",
+            "0x10",
+            "12345678901234567890123",
+            "123456789012345678.9",
+            "9.999999999999999999e22",
+        ] {
+            let ours = parse_field(s.as_bytes());
+            let std = s.parse::<f64>().ok();
+            match (ours, std) {
+                (Some(a), Some(b)) => assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "{s}: {a} vs {b}"
+                ),
+                (None, None) => {}
+                (a, b) => {
+                    // fast-float2 alone may accept or refuse forms std spells otherwise
+                    // ("1.", ".5"); the fast path itself never decides those
+                    assert_eq!(
+                        parse_short_decimal(s.as_bytes()),
+                        None,
+                        "{s}: {a:?} vs {b:?}"
+                    )
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eight_digits_at_once() {
+        for text in ["00000000", "12345678", "99999999", "00000001", "10000000"] {
+            let v = u64::from_le_bytes(text.as_bytes().try_into().unwrap());
+            assert!(is_8digits(v));
+            assert_eq!(parse_8digits(v), text.parse::<u64>().unwrap());
+        }
+        for text in ["1234567.", "/2345678", ":2345678", "1234567 ", "-1234567"] {
+            let v = u64::from_le_bytes(text.as_bytes().try_into().unwrap());
+            assert!(!is_8digits(v), "{text}");
+        }
+    }
+
+    proptest::proptest! {
+        /// Random decimals as LAMMPS' %g and %.Ng, and as printed by Rust, read back to the
+        /// same bits as the standard library reads them.
+        #[test]
+        fn random_decimals_match_std(
+            mantissa in 0u64..=u64::MAX,
+            digits in 1usize..=20,
+            exp in -40i32..=40,
+            negative in proptest::bool::ANY,
+            form in 0u8..3,
+        ) {
+            let m = mantissa % 10u64.pow(digits.min(19) as u32);
+            let sign = if negative { "-" } else { "" };
+            let text = match form {
+                0 => format!("{sign}{m}e{exp}"),
+                1 => {
+                    let t = m.to_string();
+                    let cut = (t.len() / 2).max(1);
+                    format!("{sign}{}.{}e{exp:+03}", &t[..cut], format!("{}0", &t[cut..]))
+                }
+                _ => {
+                    let v = f64::from_bits(mantissa);
+                    let v = if v.is_finite() { v } else { m as f64 };
+                    format!("{}", if negative { -v } else { v })
+                }
+            };
+            let std = text.parse::<f64>().ok();
+            let ours = parse_field(text.as_bytes());
+            proptest::prop_assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{}", text);
+        }
     }
 }
