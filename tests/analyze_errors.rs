@@ -617,3 +617,52 @@ fn a_middle_row_with_a_field_more_or_less_is_refused() {
         }
     }
 }
+
+/// The atoms and pairs dumps of one frame must give the same box (to 1e-9 relative):
+/// a frame whose two boxes disagree is refused naming both files, the timestep and
+/// both boxes; a difference in the last digits is not a disagreement.
+#[test]
+fn atoms_and_pairs_boxes_must_agree() {
+    let root = tempfile::tempdir().unwrap();
+    let (_, _, pairs) = good_run(root.path(), "probe");
+    // the second frame's first box line: "lo hi tilt"
+    let second = line_of(&pairs, "ITEM: TIMESTEP", 1);
+    let line = line_of(&pairs, "ITEM: BOX BOUNDS", second) + 1;
+    let timestep = pairs.lines().nth(second).unwrap().trim().to_string();
+    let original = pairs.lines().nth(line - 1).unwrap().to_string();
+    let v: Vec<f64> = original
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let with_hi = |hi: f64| format!("{} {} {}", v[0], hi, v[2]);
+    let edit = |bad: String| {
+        let original = original.clone();
+        move |t: &str| {
+            let mut lines: Vec<&str> = t.lines().collect();
+            assert_eq!(lines[line - 1], original);
+            lines[line - 1] = &bad;
+            lines.join("\n") + "\n"
+        }
+    };
+    expect_error(
+        "boxes-disagree",
+        "pairs.dump",
+        edit(with_hi(v[1] * (1.0 + 1e-6))),
+        &[
+            &format!("pairs.dump:{}:", line - 1),
+            &format!("timestep {timestep}"),
+            "atoms.dump:",
+            "disagree",
+            &format!("x [{}, {}]", v[0], v[1] * (1.0 + 1e-6)),
+            &format!("x [{}, {}]", v[0], v[1]),
+        ],
+    );
+    // within the tolerance: the analysis runs
+    let dir = root.path().join("probe");
+    std::fs::write(
+        dir.join("pairs.dump"),
+        edit(with_hi(v[1] * (1.0 + 1e-12)))(&pairs),
+    )
+    .unwrap();
+    run_analysis(&dir, &root.path().join("out-close")).unwrap();
+}

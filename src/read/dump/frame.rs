@@ -108,6 +108,64 @@ fn check_box(path: &Path, raw: &RawFrame) -> Result<()> {
     Ok(())
 }
 
+/// Relative tolerance within which the atoms and pairs dumps of one frame must give
+/// the same box: both are written by one LAMMPS at one step, so they agree to the
+/// digit; a larger difference means dumps of different runs or steps.
+pub const BOX_AGREEMENT: f64 = 1e-9;
+
+/// `x [lo, hi] y [lo, hi] tilt xy` of a bounding box, as the dump gives it (d0).
+fn box_text(b: &super::reader::BoxBounds) -> String {
+    format!(
+        "x [{}, {}] y [{}, {}] tilt {}",
+        b.lo_bound[0], b.hi_bound[0], b.lo_bound[1], b.hi_bound[1], b.tilt[0]
+    )
+}
+
+/// Refuse a frame whose atoms and pairs dumps describe different boxes: any bound or
+/// tilt (x, y and the xy tilt; the z extent of a 2D run is immaterial) apart by more
+/// than [`BOX_AGREEMENT`] times the larger box length.
+fn check_boxes_agree(
+    atoms_path: &Path,
+    atoms: &RawFrame,
+    pairs_path: &Path,
+    pairs: &RawFrame,
+) -> Result<()> {
+    let (a, p) = (&atoms.bounds, &pairs.bounds);
+    let scale = (0..2)
+        .flat_map(|d| [a.hi_bound[d] - a.lo_bound[d], p.hi_bound[d] - p.lo_bound[d]])
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let values = |b: &super::reader::BoxBounds| {
+        [
+            b.lo_bound[0],
+            b.hi_bound[0],
+            b.lo_bound[1],
+            b.hi_bound[1],
+            b.tilt[0],
+        ]
+    };
+    let apart = values(a)
+        .iter()
+        .zip(values(p))
+        .any(|(&x, y)| !((x - y).abs() <= BOX_AGREEMENT * scale));
+    if apart {
+        return Err(Error::parse(
+            pairs_path,
+            pairs.first_line + 4,
+            format!(
+                "timestep {}: the box of {} ({}) and the box of {}:{} ({}) disagree \
+                 beyond {BOX_AGREEMENT:e} relative; the two dumps are not of the same run and step",
+                pairs.timestep,
+                pairs_path.display(),
+                box_text(p),
+                atoms_path.display(),
+                atoms.first_line + 4,
+                box_text(a),
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Row `k` of a frame's body as written (numbers such as 3.1e400 read as inf).
 fn row_text(body: &[u8], k: usize) -> String {
     let row = body.split(|&c| c == b'\n').nth(k).unwrap_or_default();
@@ -281,6 +339,7 @@ pub fn assemble(
 
     // Pairs.
     check_box(pairs_path, pairs)?;
+    check_boxes_agree(atoms_path, atoms, pairs_path, pairs)?;
     let pcols = &pairs.columns;
     let find = |name: &str, role: &str| {
         column(pcols, name).ok_or_else(|| {
