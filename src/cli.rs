@@ -131,8 +131,55 @@ impl FiguresArgs {
         let options = crate::figures::FigureOptions {
             fig2_rate: self.fig2_rate,
         };
-        let report = crate::figures::draw_from_results(&self.results, &fits, &out, &options)?;
-        for line in report.lines() {
+        // Into an analysis directory (the default, figures/ beside results.h5) the
+        // figures are committed as the analysis commits them: under its lock, staged,
+        // summary.json last with their hashes and lines (crate::output::commit).
+        let same = |a: &std::path::Path, b: &std::path::Path| {
+            a == b
+                || a.canonicalize()
+                    .ok()
+                    .is_some_and(|a| b.canonicalize().ok() == Some(a))
+        };
+        let (root, sub) = match same(&out, &dir.join("figures")) {
+            true => (dir.clone(), PathBuf::from("figures")),
+            false => (out.clone(), PathBuf::new()),
+        };
+        let owned: Vec<PathBuf> = crate::output::FIGURE_NAMES
+            .iter()
+            .flat_map(|name| ["png", "svg"].map(|ext| sub.join(format!("{name}.{ext}"))))
+            .collect();
+        let lines = std::cell::RefCell::new(Vec::new());
+        crate::output::commit::rewrite_outputs(
+            &root,
+            &owned,
+            |staging| {
+                let report = crate::figures::draw_from_results(
+                    &self.results,
+                    &fits,
+                    &staging.join(&sub),
+                    &options,
+                )?;
+                // the lines name where the files will be, not where they were staged
+                let (from, to) = (staging.display().to_string(), root.display().to_string());
+                *lines.borrow_mut() = report
+                    .lines()
+                    .iter()
+                    .map(|l| l.replace(&from, &to))
+                    .collect();
+                Ok(report
+                    .drawn
+                    .iter()
+                    .flat_map(|d| [d.png.clone(), d.svg.clone()])
+                    .collect())
+            },
+            || {
+                Ok(vec![(
+                    "figures",
+                    crate::output::commit::summary_value(&*lines.borrow())?,
+                )])
+            },
+        )?;
+        for line in lines.borrow().iter() {
             eprintln!("{line}");
         }
         Ok(())

@@ -2,6 +2,7 @@
 //! results.h5, writing exponents.csv and rate_law.json.
 
 use crate::error::{Error, Result};
+use crate::output::commit::{rewrite_outputs, summary_value};
 use crate::output::{exponents_csv, rate_law_json, results_h5};
 use crate::reduce::fits::{fit_all, FitReport};
 use crate::reduce::scaling::exponents::FitOptions;
@@ -26,7 +27,10 @@ pub fn write_fit_files(report: &FitReport, dir: &Path) -> Result<Vec<PathBuf>> {
 
 /// Rerun only the fits from an existing results.h5 (its groups and g(r)), writing
 /// exponents.csv and rate_law.json into `out`. g(r) stays at the f_c of the original
-/// analysis.
+/// analysis. When `out` holds an analysis' summary.json, the two files are replaced
+/// as the analysis commits its outputs (under its lock, staged, summary.json last),
+/// and the summary's hashes of them, its `exponents`, `rate_law` and `fit_notes` are
+/// those of the new fit.
 pub fn refit(
     results_h5: &Path,
     out: &Path,
@@ -39,6 +43,21 @@ pub fn refit(
     report.add_eta_from_gr(&critical);
     report.add_rate_law(law);
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    write_fit_files(&report, out)?;
+    let owned = [
+        PathBuf::from("exponents.csv"),
+        PathBuf::from("rate_law.json"),
+    ];
+    rewrite_outputs(
+        out,
+        &owned,
+        |staging| write_fit_files(&report, staging),
+        || {
+            Ok(vec![
+                ("fit_notes", summary_value(&report.notes)?),
+                ("exponents", summary_value(&report.rows())?),
+                ("rate_law", summary_value(&report.rate_law)?),
+            ])
+        },
+    )?;
     Ok(report)
 }

@@ -150,6 +150,196 @@ impl StagedOutputs {
     }
 }
 
+/// `value` as pretty JSON at the depth of a top-level value of summary.json: every
+/// line after the first indented by two spaces, as serde_json's pretty writer does
+/// (JSON strings hold no raw newline), struct fields in their declared order.
+pub fn summary_value<T: serde::Serialize + ?Sized>(value: &T) -> Result<String> {
+    Ok(serde_json::to_string_pretty(value)
+        .map_err(|e| Error::Invalid(format!("summary.json: {e}")))?
+        .replace('\n', "\n  "))
+}
+
+/// The top-level entries of a summary.json in file order, each value as its text.
+struct OrderedEntries(Vec<(String, Box<serde_json::value::RawValue>)>);
+
+impl<'de> serde::Deserialize<'de> for OrderedEntries {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = OrderedEntries;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<M: serde::de::MapAccess<'de>>(
+                self,
+                mut map: M,
+            ) -> std::result::Result<OrderedEntries, M::Error> {
+                let mut entries = Vec::new();
+                while let Some(entry) = map.next_entry()? {
+                    entries.push(entry);
+                }
+                Ok(OrderedEntries(entries))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
+/// A summary.json edited in place: keys keep their order and every value not
+/// replaced keeps its text, so the file reads as the analyzer wrote it.
+struct SummaryText {
+    path: PathBuf,
+    entries: Vec<(String, String)>,
+}
+
+impl SummaryText {
+    fn read(path: &Path) -> Result<SummaryText> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let OrderedEntries(raw) = serde_json::from_str(&text).map_err(|e| {
+            Error::parse(path, e.line() as u64, format!("invalid summary.json: {e}"))
+        })?;
+        Ok(SummaryText {
+            path: path.to_path_buf(),
+            entries: raw
+                .into_iter()
+                .map(|(k, v)| (k, v.get().to_string()))
+                .collect(),
+        })
+    }
+
+    /// The value of `key`, parsed.
+    fn get<T: serde::de::DeserializeOwned>(&self, key: &str) -> Result<Option<T>> {
+        self.entries
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| {
+                serde_json::from_str(v)
+                    .map_err(|e| Error::input(&self.path, format!("summary.json \"{key}\": {e}")))
+            })
+            .transpose()
+    }
+
+    /// Set `key` to `value` (in its place, or appended), spelled as the analyzer's
+    /// writer spells it.
+    fn set<T: serde::Serialize + ?Sized>(&mut self, key: &str, value: &T) -> Result<()> {
+        let text = summary_value(value)?;
+        match self.entries.iter_mut().find(|(k, _)| k == key) {
+            Some((_, v)) => *v = text,
+            None => self.entries.push((key.to_string(), text)),
+        }
+        Ok(())
+    }
+
+    fn text(&self) -> String {
+        let body: Vec<String> = self
+            .entries
+            .iter()
+            .map(|(k, v)| format!("  {}: {v}", serde_json::Value::from(k.as_str())))
+            .collect();
+        format!("{{\n{}\n}}", body.join(",\n"))
+    }
+}
+
+/// Rewrite some outputs of a committed analysis (`shearperc fit`, `shearperc
+/// figures`) as one step, the way an analysis commits its set: under `OUT/.lock`,
+/// written into `OUT/.staging` by `write` (which returns the staged paths), then the
+/// old summary.json removed, the files of `owned` (paths relative to `OUT`) that
+/// `write` did not write again removed, the new ones moved in, and summary.json
+/// written last with the sizes and hashes of these files replaced (the other files'
+/// entries kept) and the keys `edit` returns set. Without a summary.json in `OUT`
+/// (not an analysis directory) the files are moved in and no summary is written.
+/// Returns the files' final paths.
+pub fn rewrite_outputs(
+    out: &Path,
+    owned: &[PathBuf],
+    write: impl FnOnce(&Path) -> Result<Vec<PathBuf>>,
+    edit: impl FnOnce() -> Result<Vec<(&'static str, String)>>,
+) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let _lock = OutLock::take(out)?;
+    let summary_path = out.join("summary.json");
+    let summary = match summary_path.exists() {
+        true => Some(SummaryText::read(&summary_path)?),
+        false => None,
+    };
+    let staged = StagedOutputs::begin(out)?;
+    let files = write(staged.dir())?;
+    let edits = edit()?;
+    let mut finals = Vec::new();
+    let mut listed = Vec::new();
+    let mut relative = Vec::new();
+    for f in &files {
+        let rel = f
+            .strip_prefix(&staged.dir)
+            .map(Path::to_path_buf)
+            .map_err(|_| Error::Invalid(format!("{} was not staged", f.display())))?;
+        let bytes = std::fs::metadata(f).map_err(|e| Error::io(f, e))?.len();
+        listed.push(OutputFile {
+            path: rel.display().to_string(),
+            bytes,
+            fnv1a: format!("{:016x}", fnv1a_file(f)?),
+        });
+        if let Some(parent) = out.join(&rel).parent() {
+            std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+        }
+        relative.push(rel);
+    }
+    let new_summary = match &summary {
+        Some(old) => {
+            let mut entries: Vec<OutputFile> = old.get("files")?.unwrap_or_default();
+            let stale: Vec<String> = owned.iter().map(|p| p.display().to_string()).collect();
+            // a replaced file keeps its place in the list; a new one is appended
+            entries.retain(|e| !stale.contains(&e.path) || listed.iter().any(|f| f.path == e.path));
+            for f in &listed {
+                match entries.iter_mut().find(|e| e.path == f.path) {
+                    Some(e) => *e = f.clone(),
+                    None => entries.push(f.clone()),
+                }
+            }
+            let mut new = SummaryText {
+                path: old.path.clone(),
+                entries: old.entries.clone(),
+            };
+            new.set("files", &entries)?;
+            for (key, text) in edits {
+                match new.entries.iter_mut().find(|(k, _)| k == key) {
+                    Some((_, v)) => *v = text,
+                    None => new.entries.push((key.to_string(), text)),
+                }
+            }
+            Some(new)
+        }
+        None => None,
+    };
+    // from here on the old summary.json is gone until the new one is written
+    if summary.is_some() {
+        std::fs::remove_file(&summary_path).map_err(|e| Error::io(&summary_path, e))?;
+    }
+    for old in owned {
+        if !relative.contains(old) {
+            let path = out.join(old);
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::io(&path, e))
+                }
+                _ => {}
+            }
+        }
+    }
+    for (staged_file, rel) in files.iter().zip(&relative) {
+        let dest = out.join(rel);
+        std::fs::rename(staged_file, &dest).map_err(|e| Error::io(&dest, e))?;
+        finals.push(dest);
+    }
+    if let Some(new) = new_summary {
+        finals.push(crate::output::write_atomic(
+            &summary_path,
+            new.text().as_bytes(),
+        )?);
+    }
+    Ok(finals)
+}
+
 impl Drop for StagedOutputs {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.dir);
@@ -159,6 +349,45 @@ impl Drop for StagedOutputs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// summary.json edited in place reads back as serde_json's pretty writer would
+    /// write the edited value: untouched values keep their text and the keys their
+    /// order.
+    #[test]
+    fn summary_text_edits_keep_order_and_spelling() {
+        #[derive(serde::Serialize)]
+        struct S {
+            zeta: u32,
+            files: Vec<OutputFile>,
+            alpha: Vec<f64>,
+            nested: Option<Vec<Vec<u8>>>,
+        }
+        let file = |p: &str| OutputFile {
+            path: p.into(),
+            bytes: 3,
+            fnv1a: "00ff".into(),
+        };
+        let mut s = S {
+            zeta: 1,
+            files: vec![file("a")],
+            alpha: vec![0.1, 1e-5],
+            nested: Some(vec![vec![1], vec![]]),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("summary.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+        let mut text = SummaryText::read(&path).unwrap();
+        assert_eq!(text.text(), serde_json::to_string_pretty(&s).unwrap());
+        s.files.push(file("b/c.svg"));
+        s.nested = None;
+        text.set("files", &s.files).unwrap();
+        text.set("nested", &s.nested).unwrap();
+        assert_eq!(text.text(), serde_json::to_string_pretty(&s).unwrap());
+        assert_eq!(
+            text.get::<Vec<OutputFile>>("files").unwrap().unwrap(),
+            s.files
+        );
+    }
 
     #[test]
     fn a_commit_replaces_the_old_set_and_lists_the_new() {

@@ -82,7 +82,7 @@ pub struct IncompleteRun {
 }
 
 /// An output file that summary.json vouches for.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct OutputFile {
     /// Path relative to the output directory.
     pub path: String,
