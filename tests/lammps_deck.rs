@@ -5,7 +5,7 @@
 mod common;
 
 use common::{read_dump, require_lmp, run_deck, Frame};
-use shearperc::simulation::params::RunParams;
+use shearperc::simulation::params::{Compression, RunParams};
 use shearperc::simulation::runner::{run_dir, Launcher};
 use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
@@ -18,7 +18,7 @@ fn tiny(n: u64, rate: f64) -> RunParams {
         strain_discard: 0.05,
         strain_between: Some(0.01),
         configs: 3,
-        gzip: false,
+        compression: Compression::None,
         atom_columns: ["id", "type", "radius", "x", "y", "vx", "vy", "mass"]
             .map(String::from)
             .to_vec(),
@@ -299,7 +299,7 @@ fn a_killed_run_resumes_with_exactly_its_frames() {
     let dir = tempfile::tempdir().unwrap();
     let params = RunParams {
         n_particles: 256,
-        gzip: true,
+        compression: Compression::Gzip,
         strain_discard: 0.2,
         strain_between: Some(0.02),
         configs: 60,

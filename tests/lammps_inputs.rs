@@ -6,7 +6,7 @@ mod common;
 
 use common::require_lmp;
 use shearperc::simulation::deck::{deck_variables, write_run_dir};
-use shearperc::simulation::params::{plan, RunParams};
+use shearperc::simulation::params::{plan, Compression, RunParams};
 use shearperc::simulation::runner::{run_dir, Launcher};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -49,7 +49,7 @@ fn the_template_run_by_hand_gives_the_dumps_of_shearperc_deck() {
         strain_discard: 0.05,
         strain_between: Some(0.01),
         configs: 4,
-        gzip: false,
+        compression: Compression::None,
         restart_every: Some(2),
         ..RunParams::paper(128, 1e-3, 41)
     };

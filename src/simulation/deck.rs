@@ -10,7 +10,9 @@
 //! `ASSEMBLED` is written after that. `DONE` is written by `shearperc run`
 //! ([`super::runner`]) once both dumps hold exactly the planned frames.
 
-use super::params::{plan, ParamError, RunParams, RunPlan, RADIUS_LARGE, RADIUS_SMALL};
+use super::params::{
+    plan, Compression, ParamError, RunParams, RunPlan, RADIUS_LARGE, RADIUS_SMALL,
+};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::fs;
@@ -77,8 +79,8 @@ fn assembled_name() -> String {
 }
 
 impl RunFiles {
-    pub fn new(gzip: bool) -> RunFiles {
-        let ext = if gzip { ".dump.gz" } else { ".dump" };
+    pub fn new(compression: Compression) -> RunFiles {
+        let ext = compression.dump_ext();
         RunFiles {
             atoms: format!("atoms{ext}"),
             pairs: format!("pairs{ext}"),
@@ -136,7 +138,7 @@ impl RunDescription {
             box_lx: plan.box_side,
             box_ly: plan.box_side,
             plan: plan.clone(),
-            files: RunFiles::new(params.gzip),
+            files: RunFiles::new(params.compression),
             columns: Columns {
                 atoms: params.atom_columns.clone(),
                 pairs,
@@ -316,7 +318,7 @@ pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, Strin
         ),
         (
             "gzip",
-            u8::from(p.gzip).to_string(),
+            u8::from(p.compression == Compression::Gzip).to_string(),
             "1: gzipped dumps".into(),
         ),
         (
@@ -337,9 +339,41 @@ pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, Strin
     ]
 }
 
+/// The lines of [`DECK_TEMPLATE`] a zstd run writes otherwise: its dumps through
+/// LAMMPS' `custom/zstd` and `local/zstd` (zstd level 3, in the time step loop) into
+/// `frames/*.dump.zst`, which the template's finish concatenates like any other
+/// extension. The template itself stays as it is, so that the decks of plain and
+/// gzip runs are byte for byte those written before zstd was offered.
+pub const ZSTD_EDITS: &[(&str, &str)] = &[
+    (
+        "variable        dump_ext string .dump\n",
+        "variable        dump_ext string .dump.zst\n",
+    ),
+    (
+        "dump            atoms all custom ${steps_between} frames/atoms.*.dump ${atom_columns}\n",
+        "dump            atoms all custom/zstd ${steps_between} frames/atoms.*.dump.zst ${atom_columns}\n",
+    ),
+    (
+        "dump            pairs all local ${steps_between} frames/pairs.*.dump c_prl",
+        "dump            pairs all local/zstd ${steps_between} frames/pairs.*.dump.zst c_prl",
+    ),
+];
+
+/// The template text of a run: [`DECK_TEMPLATE`] verbatim, or with [`ZSTD_EDITS`]
+/// for zstd (each edited text occurs exactly once in the template: a unit test).
+pub fn deck_template(compression: Compression) -> String {
+    let mut t = DECK_TEMPLATE.to_string();
+    if compression == Compression::Zstd {
+        for (from, to) in ZSTD_EDITS {
+            t = t.replacen(from, to, 1);
+        }
+    }
+    t
+}
+
 /// The deck text: a header naming the run, the run's values of the template's
 /// variables (`index` variables: the first definition wins over the template's
-/// defaults), then [`DECK_TEMPLATE`] verbatim.
+/// defaults), then [`DECK_TEMPLATE`] verbatim (for zstd, with [`ZSTD_EDITS`]).
 pub fn render_deck(p: &RunParams, plan: &RunPlan) -> String {
     let mut d = String::new();
     let w = &mut d;
@@ -366,11 +400,20 @@ pub fn render_deck(p: &RunParams, plan: &RunPlan) -> String {
     for (name, value, comment) in deck_variables(p, plan) {
         let _ = writeln!(w, "variable        {name} index {value:<24} # {comment}");
     }
-    let _ = writeln!(
-        w,
-        "\n# ---- lammps_inputs/in.shear, verbatim ------------------------------------------"
-    );
-    d.push_str(DECK_TEMPLATE);
+    if p.compression == Compression::Zstd {
+        let _ = writeln!(
+            w,
+            "\n# ---- lammps_inputs/in.shear, verbatim but for its dump lines, which write zstd\n\
+             # (custom/zstd, local/zstd into frames/*.dump.zst; dump_ext .dump.zst): the template\n\
+             # run by hand writes plain or gzip dumps only ---------------------------------------"
+        );
+    } else {
+        let _ = writeln!(
+            w,
+            "\n# ---- lammps_inputs/in.shear, verbatim ------------------------------------------"
+        );
+    }
+    d.push_str(&deck_template(p.compression));
     d
 }
 
@@ -468,7 +511,7 @@ mod tests {
         let root = tempfile::tempdir().unwrap();
         let out = root.path().join("run");
         let mut p = params();
-        p.gzip = true;
+        p.compression = Compression::Gzip;
         write_run_dir(&out, &p, "lmp-not-installed", false).unwrap();
         let json: serde_json::Value =
             serde_json::from_str(&fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
@@ -501,5 +544,74 @@ mod tests {
         ] {
             assert!(deck.contains(line), "deck lacks {line:?}");
         }
+    }
+
+    /// zstd is offered through the deck: each edited template text occurs exactly once,
+    /// and the deck of a zstd run differs from the plain run's only in those lines and
+    /// the header note; plain and gzip decks hold the template verbatim.
+    #[test]
+    fn zstd_decks_edit_only_the_dump_lines() {
+        for (from, to) in ZSTD_EDITS {
+            assert_eq!(DECK_TEMPLATE.matches(from).count(), 1, "{from:?}");
+            assert!(!DECK_TEMPLATE.contains(to), "{to:?}");
+        }
+        let p = |compression| RunParams {
+            compression,
+            ..params()
+        };
+        let plan = plan(&p(Compression::None)).unwrap();
+        let plain = render_deck(&p(Compression::None), &plan);
+        let zstd = render_deck(&p(Compression::Zstd), &plan);
+        assert!(plain.ends_with(DECK_TEMPLATE));
+        assert!(render_deck(&p(Compression::Gzip), &plan).ends_with(DECK_TEMPLATE));
+        assert!(zstd.ends_with(&deck_template(Compression::Zstd)));
+        let (pl, zl): (Vec<&str>, Vec<&str>) = (plain.lines().collect(), zstd.lines().collect());
+        let changed: Vec<&str> = zl.iter().filter(|l| !pl.contains(l)).copied().collect();
+        assert_eq!(changed.len(), ZSTD_EDITS.len() + 3, "{changed:#?}");
+        for line in ["custom/zstd", "local/zstd", "dump_ext string .dump.zst"] {
+            assert!(changed.iter().any(|l| l.contains(line)), "{line}");
+        }
+        assert_eq!(RunFiles::new(Compression::Zstd).pairs, "pairs.dump.zst");
+    }
+
+    /// run.json files written before `compression` existed (`"gzip": true|false`) read
+    /// as gzip|none and give the deck they gave; the new key reads too.
+    #[test]
+    fn old_gzip_run_json_reads_as_compression() {
+        let root = tempfile::tempdir().unwrap();
+        for (compression, old_key) in [
+            (Compression::Gzip, "\"gzip\": true"),
+            (Compression::None, "\"gzip\": false"),
+        ] {
+            let out = root.path().join(format!("{compression:?}"));
+            let p = RunParams {
+                compression,
+                ..params()
+            };
+            write_run_dir(&out, &p, "lmp-not-installed", false).unwrap();
+            let text = fs::read_to_string(out.join("run.json")).unwrap();
+            let new_key = format!(
+                "\"compression\": \"{}\"",
+                format!("{compression:?}").to_lowercase()
+            );
+            assert!(text.contains(&new_key), "{text}");
+            let old = text.replace(&new_key, old_key);
+            let read: RunDescription = serde_json::from_str(&old).unwrap();
+            assert_eq!(read.params, p);
+            // the plan from the parameters: run.json's stored plan reads back one ulp
+            // off (serde_json without float_roundtrip: box_side ...479 -> ...48)
+            assert_eq!(
+                render_deck(&read.params, &plan(&read.params).unwrap()),
+                fs::read_to_string(out.join("in.lmp")).unwrap()
+            );
+        }
+        let bad = serde_json::from_str::<RunParams>(
+            r#"{"n_particles": 64, "rate": 1e-3, "phi": 0.86, "seed": 1, "kn": 1, "gamma_n": 1,
+                "dt": 0.05, "strain_discard": 1, "strain_between": null, "configs": 3,
+                "compression": "lz4", "restart_every": null, "atom_columns": ["id"]}"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(bad.contains("\"zstd\""), "{bad}");
     }
 }

@@ -147,9 +147,15 @@ pub struct RunParams {
     /// Number of frames (configurations) sampled.
     #[arg(long, default_value_t = 100)]
     pub configs: u64,
-    /// Write gzipped dumps (`atoms.dump.gz`, `pairs.dump.gz`).
-    #[arg(long)]
-    pub gzip: bool,
+    /// Compression of the dumps: none (`atoms.dump`), gzip (`.dump.gz`, frames
+    /// compressed with `gzip -1` at each segment end) or zstd (`.dump.zst`, LAMMPS'
+    /// `custom/zstd` and `local/zstd` at zstd's default level 3). `--gzip` is an alias
+    /// of `--compression gzip`; run.json and grid files with `"gzip": true|false` read
+    /// as gzip|none.
+    #[arg(long, value_enum, default_value_t = Compression::None, alias = "gzip",
+          num_args = 0..=1, default_missing_value = "gzip")]
+    #[serde(alias = "gzip", deserialize_with = "compression_or_gzip_flag")]
+    pub compression: Compression,
     /// Configurations between restart files [default: about ten minutes of wall time].
     #[arg(long = "restart-every")]
     pub restart_every: Option<u64>,
@@ -158,6 +164,55 @@ pub struct RunParams {
     #[arg(long = "atom-columns", value_delimiter = ',',
           default_values_t = ATOM_COLUMNS_DEFAULT.iter().map(|s| s.to_string()))]
     pub atom_columns: Vec<String>,
+}
+
+/// How a run's dumps are stored.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Compression {
+    /// Plain text (`atoms.dump`, `pairs.dump`).
+    #[default]
+    None,
+    /// gzip (`.dump.gz`): frames written plain and compressed with `gzip -1` at every
+    /// segment end (a multi-member gzip stream once concatenated).
+    Gzip,
+    /// zstd (`.dump.zst`): LAMMPS' `dump custom/zstd` and `local/zstd` (zstd level 3),
+    /// one zstd frame per dump frame, concatenated into one stream.
+    Zstd,
+}
+
+impl Compression {
+    /// The dumps' file name ending.
+    pub fn dump_ext(self) -> &'static str {
+        match self {
+            Compression::None => ".dump",
+            Compression::Gzip => ".dump.gz",
+            Compression::Zstd => ".dump.zst",
+        }
+    }
+}
+
+/// `"compression": "none"|"gzip"|"zstd"`, or the older `"gzip": true|false`.
+pub fn compression_or_gzip_flag<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Compression, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Either {
+        Flag(bool),
+        Name(Compression),
+    }
+    Ok(
+        match Either::deserialize(d).map_err(|_| {
+            serde::de::Error::custom(
+            "expected \"compression\": \"none\", \"gzip\" or \"zstd\" (or \"gzip\": true|false)",
+        )
+        })? {
+            Either::Flag(true) => Compression::Gzip,
+            Either::Flag(false) => Compression::None,
+            Either::Name(c) => c,
+        },
+    )
 }
 
 impl RunParams {
@@ -174,7 +229,7 @@ impl RunParams {
             strain_discard: 1.0,
             strain_between: None,
             configs: 1500,
-            gzip: true,
+            compression: Compression::Gzip,
             restart_every: None,
             atom_columns: ATOM_COLUMNS_DEFAULT.iter().map(|s| s.to_string()).collect(),
         }

@@ -477,7 +477,7 @@ mod tests {
     fn deck(dir: &Path) -> RunDescription {
         let params = RunParams {
             configs: 3,
-            gzip: false,
+            compression: crate::simulation::params::Compression::None,
             ..RunParams::paper(64, 1e-3, 5)
         };
         write_run_dir(dir, &params, "lmp-not-installed", false).unwrap()

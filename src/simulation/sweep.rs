@@ -92,7 +92,12 @@ pub struct Grid {
     pub strain_discard: f64,
     pub strain_between: Option<f64>,
     pub configs: u64,
-    pub gzip: bool,
+    /// Dump compression: "none", "gzip" or "zstd" (`"gzip": true|false` also reads).
+    #[serde(
+        alias = "gzip",
+        deserialize_with = "super::params::compression_or_gzip_flag"
+    )]
+    pub compression: super::params::Compression,
     pub restart_every: Option<u64>,
     /// MPI ranks per run (one number, or per N).
     pub ranks: Ranks,
@@ -123,7 +128,7 @@ impl Default for Grid {
             strain_discard: paper.strain_discard,
             strain_between: paper.strain_between,
             configs: paper.configs,
-            gzip: paper.gzip,
+            compression: paper.compression,
             restart_every: paper.restart_every,
             ranks: Ranks::default(),
             prologue: Lines::default(),
@@ -249,7 +254,7 @@ impl Grid {
                         strain_discard: self.strain_discard,
                         strain_between: self.strain_between,
                         configs: self.configs,
-                        gzip: self.gzip,
+                        compression: self.compression,
                         restart_every: self.restart_every,
                         atom_columns: ATOM_COLUMNS_DEFAULT.iter().map(|s| s.to_string()).collect(),
                     };
