@@ -4,7 +4,7 @@
 mod common;
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::simulation::params::RunParams;
+use shearperc::simulation::params::{Compression, RunParams};
 use std::path::PathBuf;
 
 fn check_curves(outcome: &shearperc::analyze::AnalyzeOutcome) {
@@ -39,7 +39,7 @@ fn a_tiny_lammps_run_is_analysed_without_flags() {
         strain_discard: 0.05,
         strain_between: Some(0.01),
         configs: 6,
-        gzip: true,
+        compression: Compression::Gzip,
         ..RunParams::paper(128, 1e-3, 3)
     };
     common::run_deck(&run, &params);

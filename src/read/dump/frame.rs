@@ -146,7 +146,7 @@ fn check_boxes_agree(
     let apart = values(a)
         .iter()
         .zip(values(p))
-        .any(|(&x, y)| !((x - y).abs() <= BOX_AGREEMENT * scale));
+        .any(|(&x, y)| (x - y).abs() > BOX_AGREEMENT * scale || (x - y).is_nan());
     if apart {
         return Err(Error::parse(
             pairs_path,

@@ -394,7 +394,7 @@ mod tests {
                 1 => {
                     let t = m.to_string();
                     let cut = (t.len() / 2).max(1);
-                    format!("{sign}{}.{}e{exp:+03}", &t[..cut], format!("{}0", &t[cut..]))
+                    format!("{sign}{}.{}0e{exp:+03}", &t[..cut], &t[cut..])
                 }
                 _ => {
                     let v = f64::from_bits(mantissa);
