@@ -12,7 +12,7 @@ use std::path::PathBuf;
 /// `shearperc fit RESULTS_H5`: rerun only the scaling fits of an existing analysis.
 #[derive(clap::Args, Debug)]
 pub struct FitArgs {
-    /// results.h5 written by shearperc-analyze.
+    /// results.h5 written by shearperc-analyze, or the directory holding it.
     pub results: PathBuf,
     /// Output directory for exponents.csv and rate_law.json (default: beside results.h5).
     #[arg(long)]
@@ -28,9 +28,28 @@ pub struct FitArgs {
     pub fit_rc: bool,
 }
 
+/// The results.h5 an argument names: the file itself, or `DIR/results.h5` for an
+/// analysis directory; an error saying what was expected when there is none (HDF5's
+/// own message for a directory is an errno dump).
+pub fn results_file(given: &std::path::Path) -> Result<PathBuf> {
+    let file = if given.is_dir() {
+        given.join("results.h5")
+    } else {
+        given.to_path_buf()
+    };
+    if !file.is_file() {
+        return Err(Error::Invalid(format!(
+            "{}: no such file; expected the results.h5 written by shearperc-analyze, or its output directory",
+            file.display()
+        )));
+    }
+    Ok(file)
+}
+
 impl FitArgs {
     /// Run the subcommand.
-    pub fn run(self) -> Result<()> {
+    pub fn run(mut self) -> Result<()> {
+        self.results = results_file(&self.results)?;
         let out = self
             .out
             .clone()
@@ -111,7 +130,7 @@ impl RateLawArgs {
 /// `shearperc figures RESULTS_H5`: redraw the figures from an analysis' files alone.
 #[derive(clap::Args, Debug)]
 pub struct FiguresArgs {
-    /// results.h5 written by shearperc-analyze (exponents.csv and rate_law.json are
+    /// results.h5 written by shearperc-analyze, or the directory holding it (exponents.csv and rate_law.json are
     /// read from the same directory when present).
     pub results: PathBuf,
     /// Output directory (default: figures/ beside results.h5).
@@ -124,7 +143,8 @@ pub struct FiguresArgs {
 
 impl FiguresArgs {
     /// Run the subcommand.
-    pub fn run(self) -> Result<()> {
+    pub fn run(mut self) -> Result<()> {
+        self.results = results_file(&self.results)?;
         let dir = self.results.parent().map(PathBuf::from).unwrap_or_default();
         let out = self.out.clone().unwrap_or_else(|| dir.join("figures"));
         let fits = crate::figures::FitInputs::read(&dir)?;
@@ -331,6 +351,25 @@ pub fn error_message(error: &anyhow::Error) -> String {
 mod exit_tests {
     use super::*;
     use anyhow::Context;
+
+    #[test]
+    fn a_results_argument_may_be_the_analysis_directory() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = results_file(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("results.h5")
+                && e.contains("no such file")
+                && e.contains("output directory"),
+            "{e}"
+        );
+        std::fs::write(dir.path().join("results.h5"), b"").unwrap();
+        assert_eq!(
+            results_file(dir.path()).unwrap(),
+            dir.path().join("results.h5")
+        );
+        let file = dir.path().join("results.h5");
+        assert_eq!(results_file(&file).unwrap(), file);
+    }
 
     #[test]
     fn causes_are_joined_once() {
