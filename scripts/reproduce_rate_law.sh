@@ -37,12 +37,8 @@ def rows(unit):
     for p in sorted(glob.glob(os.path.join(out, unit, "rate*", "exponents.csv"))):
         out_rows += list(csv.DictReader(open(p)))
     return out_rows
-def pm(r, k, digits=3):
-    v, e = r.get(k, ""), r.get(k + "_err", "")
-    try:
-        return f"{float(v):.{digits}f} ± {float(e):.{digits}f}" if e else f"{float(v):.{digits}f}"
-    except ValueError:
-        return "–"
+sys.path.insert(0, "scripts")
+from units_side_by_side import cell as pm  # value ± error of a CSV row's column
 def num(r, k, digits=3):
     try:
         return f"{float(r.get(k, '')):.{digits}f}"

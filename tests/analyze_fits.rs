@@ -3,27 +3,9 @@
 //! f_c near the exact 1/2, and `shearperc fit results.h5` reproduces it exactly.
 
 use std::path::Path;
-use std::process::Command;
 
-fn run(bin: &str, args: &[&str]) {
-    let out = Command::new(bin).args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{bin} {args:?}:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn column(csv: &str, name: &str) -> f64 {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header
-        .iter()
-        .position(|h| *h == name)
-        .unwrap_or_else(|| panic!("no column {name}"));
-    row[k].parse().unwrap()
-}
+mod common;
+use common::{first_row_column as column, run_tool as run};
 
 #[test]
 fn lattice_sizes_give_exponents_and_the_refit_matches() {

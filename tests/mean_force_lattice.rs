@@ -18,25 +18,8 @@ const RUNS_PER_SIZE: usize = 2;
 const FRAMES_PER_RUN: usize = 200;
 const SPREAD: &str = "2";
 
-fn run(bin: &str, args: &[&str]) {
-    let out = Command::new(bin).args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{bin} {args:?}:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn column(csv: &str, name: &str) -> f64 {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header
-        .iter()
-        .position(|h| *h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    row[k].parse().unwrap()
-}
+mod common;
+use common::{first_row_column as column, run_tool as run};
 
 /// Per-frame first-spanning forces by N, from per_frame.csv (one value per run and
 /// timestep; the file repeats it on every threshold row).

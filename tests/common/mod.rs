@@ -1,4 +1,4 @@
-//! Helpers of the LAMMPS integration tests: find `lmp`, write and run a deck, and read
+//! Helpers of the integration tests: run a binary, read a CSV column, find `lmp`, write and run a deck, and read
 //! its dumps with a minimal multi-frame text-dump parser (the project's own reader
 //! lives in `src/dump/`; these tests check the producer against LAMMPS independently).
 #![allow(dead_code)]
@@ -10,6 +10,28 @@ use shearperc::simulation::params::RunParams;
 use std::io::Read;
 use std::path::Path;
 use std::process::Command;
+
+/// Run one of the crate's binaries (or any tool) and fail with its stderr unless it succeeds.
+pub fn run_tool(bin: &str, args: &[&str]) {
+    let out = Command::new(bin).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{bin} {args:?}:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The value of column `name` in the first data row of a CSV text (exponents.csv).
+pub fn first_row_column(csv: &str, name: &str) -> f64 {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    row[k].parse().unwrap()
+}
 
 /// Fails (never skips) when LAMMPS is missing: CI installs it with scripts/setup.sh.
 pub fn require_lmp() {
