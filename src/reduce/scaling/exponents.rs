@@ -18,7 +18,7 @@
 use super::bootstrap::Resampler;
 use super::collapse::{self, CollapseFit, CollapseParams, Free, Window};
 use super::eta::{weighted_line, EtaFit};
-use super::{interpolate, mean_and_std, observable_series, ScalingError, SizeSeries, DIMENSION};
+use super::{interpolate, mean_and_std, series_from_units, ScalingError, SizeSeries, DIMENSION};
 use crate::reduce::curves::{GroupCurves, Observable, ThresholdSums};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
@@ -400,27 +400,25 @@ struct GroupSeries {
 }
 
 impl GroupSeries {
-    fn of(groups: &[GroupCurves]) -> GroupSeries {
-        let get = |o| {
+    /// The series of every size, from the resampling units the bootstrap draws from
+    /// (computed once per size: each carries its exact P_s counts).
+    fn of(groups: &[GroupCurves], resampler: &Resampler) -> GroupSeries {
+        let each = |series: &dyn Fn(&GroupCurves, &[ThresholdSums]) -> SizeSeries| {
             groups
                 .iter()
-                .map(|g| observable_series(g, o))
+                .enumerate()
+                .map(|(i, g)| series(g, resampler.units(i)))
                 .collect::<Vec<_>>()
         };
+        let get = |o| each(&|g, u| series_from_units(g, u, o));
+        let chi_ns_known =
+            (0..groups.len()).all(|i| resampler.units(i).iter().all(ThresholdSums::knows_chi_ns));
         GroupSeries {
-            spanning: groups
-                .iter()
-                .map(|g| super::spanning_series(g, &g.resampling_units()))
-                .collect(),
+            spanning: each(&super::spanning_series),
             strength: get(Observable::PercolationStrength),
             susceptibility: get(Observable::Susceptibility),
-            stauffer: groups
-                .iter()
-                .map(|g| super::stauffer_series(g, &g.resampling_units()))
-                .collect(),
-            without_singletons: groups
-                .iter()
-                .all(|g| g.resampling_units().iter().all(ThresholdSums::knows_chi_ns))
+            stauffer: each(&super::stauffer_series),
+            without_singletons: chi_ns_known
                 .then(|| get(Observable::SusceptibilityWithoutSingletons)),
             largest: get(Observable::LargestFraction),
         }
@@ -667,7 +665,7 @@ pub fn fit_rate_group(
             g.resampling_units().len()
         )));
     }
-    let gs = GroupSeries::of(&groups);
+    let gs = GroupSeries::of(&groups, &resampler);
     let full = estimate(&gs, opts, None, true)?;
     let replicates: Vec<Estimates> = (0..opts.bootstrap)
         .into_par_iter()
