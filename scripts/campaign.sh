@@ -63,11 +63,15 @@ def rust_e(x):
     m, e = f"{x:.15e}".split("e")
     m = m.rstrip("0").rstrip(".")
     return f"{m}e{int(e)}"
+seen = set()  # a phase may repeat an earlier one with more realizations
 for phase in g["phases"]:
     for r in range(phase["realizations"]):
         for rate in phase["rates"]:
             for n in phase["n_particles"]:
                 name = f"N{n}/rate{rust_e(rate)}/r{r:02d}"
+                if name in seen:
+                    continue
+                seen.add(name)
                 print(name, n, repr(rate), r, phase["configs"],
                       g["runs_root"] + "/" + name, g["results_root"] + "/" + name)
 PY
