@@ -666,3 +666,95 @@ fn atoms_and_pairs_boxes_must_agree() {
     .unwrap();
     run_analysis(&dir, &root.path().join("out-close")).unwrap();
 }
+
+/// The "unclear messages" of issue 13, each now naming what was wrong.
+#[test]
+fn unclear_messages_now_name_what_was_wrong() {
+    // A wrong row count in the first frame: the next frame's header is not where the
+    // count puts it, and the message names the count and the line that gave it.
+    for (name, delta) in [("count-low", -1i64), ("count-high", 1)] {
+        let edit = move |t: &str| {
+            let mut lines: Vec<String> = t.lines().map(str::to_string).collect();
+            let k = lines
+                .iter()
+                .position(|l| l.starts_with("ITEM: NUMBER OF"))
+                .unwrap();
+            let n: i64 = lines[k + 1].trim().parse().unwrap();
+            lines[k + 1] = (n + delta).to_string();
+            lines.join("\n") + "\n"
+        };
+        let root = tempfile::tempdir().unwrap();
+        let (_, _, pairs) = good_run(root.path(), "probe");
+        let k = line_of(&pairs, "ITEM: NUMBER OF", 0);
+        let n: i64 = pairs.lines().nth(k).unwrap().trim().parse().unwrap();
+        // one row short: the next header is late, named with the count's line; one row
+        // over: the next header is read as a row, named with the count
+        let said = match delta {
+            -1 => format!("after the {} rows that line {} announced", n + delta, k + 1),
+            _ => format!("a frame header, as row {0} of the {0} rows", n + delta),
+        };
+        expect_error(
+            name,
+            "pairs.dump",
+            edit,
+            &["pairs.dump:", &said, "count wrong"],
+        );
+    }
+    // Old-Mac line ends: the whole file is one line.
+    expect_error(
+        "cr-only",
+        "atoms.dump",
+        |t| t.replace('\n', "\r"),
+        &["atoms.dump:1:", "carriage return", "CR alone"],
+    );
+    // An id above 2^53 is printed as the integer it is, not rounded in e notation.
+    expect_error(
+        "id-2-62",
+        "atoms.dump",
+        |t| {
+            let k = line_of(t, "ITEM: ATOMS", 0);
+            let mut lines: Vec<String> = t.lines().map(str::to_string).collect();
+            let rest: Vec<&str> = lines[k].split_whitespace().skip(1).collect();
+            lines[k] = format!("4611686018427387904 {}", rest.join(" "));
+            lines.join("\n") + "\n"
+        },
+        &["atoms.dump:", "4611686018427387904 is above 2^53"],
+    );
+}
+
+#[test]
+fn a_gzip_corrupt_from_its_start_names_line_one_and_an_output_file_is_named() {
+    let root = tempfile::tempdir().unwrap();
+    let frames = lattice_frames(LatticeKind::Square, 8, 4, 1);
+    let dir = root.path().join("gz");
+    let gz = WriteOptions {
+        gzip: true,
+        ..Default::default()
+    };
+    write_run(&dir, &frames, &gz, serde_json::json!({})).unwrap();
+    let path = dir.join("pairs.dump.gz");
+    let mut bytes = std::fs::read(&path).unwrap();
+    // past the 10-byte gzip header: the first deflate block is damaged
+    for b in &mut bytes[12..60] {
+        *b ^= 0x5a;
+    }
+    std::fs::write(&path, bytes).unwrap();
+    let err = run_analysis(&dir, &root.path().join("out")).unwrap_err();
+    assert!(
+        err.contains("pairs.dump.gz")
+            && err.contains("read failed at line 1:")
+            && err.contains("gzip"),
+        "{err}"
+    );
+    assert!(!err.contains("after line 0"), "{err}");
+
+    // --out naming an existing file
+    let (good, _, _) = good_run(root.path(), "good");
+    let file = root.path().join("a-file");
+    std::fs::write(&file, b"").unwrap();
+    let err = run_analysis(&good, &file).unwrap_err();
+    assert!(
+        err.contains("a-file") && err.contains("is a file, expected a directory"),
+        "{err}"
+    );
+}

@@ -79,7 +79,7 @@ pub fn combine_rates(
             }
         }
     };
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::output::create_out_dir(out)?;
     exponents_csv::write(&out.join("exponents.csv"), &rows)?;
     let law_path = out.join("rate_law.json");
     match &law {

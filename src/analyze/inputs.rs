@@ -65,7 +65,7 @@ pub fn discover_inputs(options: &AnalyzeOptions) -> Result<Inputs> {
             unit.as_str()
         )));
     }
-    std::fs::create_dir_all(&options.out).map_err(|e| Error::io(&options.out, e))?;
+    crate::output::create_out_dir(&options.out)?;
     crate::output::probe_writable(&options.out)?;
     Ok(inputs)
 }

@@ -42,7 +42,7 @@ pub fn refit(
     let mut report = fit_all(&groups, options);
     report.add_eta_from_gr(&critical);
     report.add_rate_law(law);
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::output::create_out_dir(out)?;
     let owned = [
         PathBuf::from("exponents.csv"),
         PathBuf::from("rate_law.json"),

@@ -55,6 +55,19 @@ pub fn write_atomic(dest: &Path, bytes: &[u8]) -> Result<PathBuf> {
     staged.commit()
 }
 
+/// Create an output directory (and its parents). A path that exists and is not a
+/// directory is named as such, where the bare OS error would say only "File exists".
+pub fn create_out_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Invalid(format!(
+            "{}: the output path is a file, expected a directory (an earlier analysis' \
+             directory, or a path that does not exist yet)",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
+}
+
 /// Fail early, naming `dir`, when a file cannot be created in it.
 pub fn probe_writable(dir: &Path) -> Result<()> {
     let probe = dir.join(format!(".shearperc-write-test-{}", std::process::id()));

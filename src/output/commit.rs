@@ -255,7 +255,7 @@ pub fn rewrite_outputs(
     write: impl FnOnce(&Path) -> Result<Vec<PathBuf>>,
     edit: impl FnOnce() -> Result<Vec<(&'static str, String)>>,
 ) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::output::create_out_dir(out)?;
     let _lock = OutLock::take(out)?;
     let summary_path = out.join("summary.json");
     let summary = match summary_path.exists() {

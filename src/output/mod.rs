@@ -30,7 +30,7 @@ pub mod report_md;
 pub mod results_h5;
 pub mod summary_json;
 
-pub use atomic::{probe_writable, write_atomic, Staged};
+pub use atomic::{create_out_dir, probe_writable, write_atomic, Staged};
 
 /// Base names of the figures in `OUT/figures/` (SPEC §7), each as `.png` and `.svg`.
 pub const FIGURE_NAMES: [&str; 5] = [

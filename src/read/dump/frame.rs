@@ -300,7 +300,7 @@ pub fn assemble(
                 atoms_path,
                 atoms.body_line + k as u64,
                 format!(
-                    "atom id {v:e} is above 2^53 = 9007199254740992, the largest id read exactly"
+                    "atom id {v:.0} is above 2^53 = 9007199254740992, the largest id read exactly"
                 ),
             ));
         }

@@ -81,6 +81,9 @@ pub struct DumpReader {
     /// The file's compression (read errors of a compressed one likely mean a corrupt
     /// stream).
     compression: Compression,
+    /// The last frame's row count and the line that gave it: a frame header that is
+    /// not where that count puts it most likely means the count is wrong.
+    last_count: Option<(usize, u64)>,
 }
 
 /// How a dump file is stored.
@@ -154,6 +157,7 @@ impl DumpReader {
             frames_read: 0,
             text_bound: None,
             compression: Compression::None,
+            last_count: None,
         }
     }
 
@@ -188,6 +192,14 @@ impl DumpReader {
         while self.line_buf.ends_with('\n') || self.line_buf.ends_with('\r') {
             self.line_buf.pop();
         }
+        if self.line_buf.contains('\r') {
+            return Err(Error::parse(
+                &self.path,
+                self.line,
+                "a carriage return (CR) inside a line: the file's lines end in CR alone, \
+                 expected LF or CR LF (convert it with `tr '\\r' '\\n'`)",
+            ));
+        }
         Ok(Some(complete))
     }
 
@@ -202,8 +214,8 @@ impl DumpReader {
         Error::input(
             &self.path,
             format!(
-                "read failed after line {}: {e}{}",
-                self.line,
+                "read failed at line {}: {e}{}",
+                self.line + 1,
                 self.read_hint()
             ),
         )
@@ -272,7 +284,26 @@ impl DumpReader {
             }
         }
         let first_line = self.line;
-        self.expect_item("TIMESTEP")?;
+        if let Err(e) = self.expect_item("TIMESTEP") {
+            return Err(match (self.last_count, e) {
+                (
+                    Some((rows, count_line)),
+                    Error::Parse {
+                        path,
+                        line,
+                        message,
+                    },
+                ) => Error::parse(
+                    path,
+                    line,
+                    format!(
+                        "{message}, after the {rows} rows that line {count_line} announced \
+                         (is that count wrong?)"
+                    ),
+                ),
+                (_, e) => e,
+            });
+        }
         macro_rules! need_line {
             ($ts:expr, $what:expr) => {
                 if self.header_line()?.is_none() {
@@ -405,7 +436,7 @@ impl DumpReader {
         while got < rows {
             let (path, line, hint) = (&self.path, self.line + got as u64, self.read_hint());
             let buf = self.input.fill_buf().map_err(|e| {
-                Error::input(path, format!("read failed after line {line}: {e}{hint}"))
+                Error::input(path, format!("read failed at line {}: {e}{hint}", line + 1))
             })?;
             if buf.is_empty() {
                 self.line += got as u64;
@@ -430,6 +461,7 @@ impl DumpReader {
         }
         self.line += rows as u64;
         self.frames_read += 1;
+        self.last_count = Some((rows, count_line));
         Ok(Some(RawFrame {
             timestep,
             rows,

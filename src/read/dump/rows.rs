@@ -216,6 +216,7 @@ pub fn scan(
     }
     let mut i = 0usize;
     for row in 0..n_rows {
+        let row_start = i;
         let mut col = 0usize;
         loop {
             while i < body.len() && is_blank(body[i]) {
@@ -230,6 +231,9 @@ pub fn scan(
                 let field = &body[start..i];
                 match parse_field(field) {
                     Some(v) => out[k].push(v),
+                    None if body[row_start..].starts_with(b"ITEM:") => {
+                        return Err(header_as_row(body, row_start, row, n_rows))
+                    }
                     None => {
                         return Err(RowError {
                             row,
@@ -244,6 +248,9 @@ pub fn scan(
             }
             col += 1;
         }
+        if col != n_cols && body[row_start..].starts_with(b"ITEM:") {
+            return Err(header_as_row(body, row_start, row, n_rows));
+        }
         if col != n_cols {
             return Err(RowError {
                 row,
@@ -254,6 +261,20 @@ pub fn scan(
         i += 1;
     }
     Ok(())
+}
+
+/// A frame header met where a row should be: the header's row count is too large.
+fn header_as_row(body: &[u8], start: usize, row: usize, n_rows: usize) -> RowError {
+    let end = memchr::memchr(b'\n', &body[start..]).map_or(body.len(), |k| start + k);
+    RowError {
+        row,
+        message: format!(
+            "found '{}', a frame header, as row {} of the {n_rows} rows the header announced \
+             (is that count wrong?)",
+            String::from_utf8_lossy(&body[start..end]),
+            row + 1
+        ),
+    }
 }
 
 #[cfg(test)]
@@ -277,6 +298,12 @@ mod tests {
         assert!(e.message.contains("'x'"));
         let e = scan(b"1 2\n1 2 3\n", 2, 2, &[1], &mut out).unwrap_err();
         assert!(e.message.contains("3 fields"));
+        // A header where a row should be: the row count was too large.
+        let e = scan(b"1 2\nITEM: TIMESTEP\n", 2, 2, &[1], &mut out).unwrap_err();
+        assert_eq!(e.row, 1);
+        assert!(e
+            .message
+            .contains("'ITEM: TIMESTEP', a frame header, as row 2 of the 2 rows"));
         // A middle row missing a wanted column is caught too.
         let e = scan(b"1 2 3\n1\n1 2 3\n", 3, 3, &[1], &mut out).unwrap_err();
         assert_eq!(e.row, 1);
