@@ -598,12 +598,16 @@ mod tests {
             let old = text.replace(&new_key, old_key);
             let read: RunDescription = serde_json::from_str(&old).unwrap();
             assert_eq!(read.params, p);
-            // the plan from the parameters: run.json's stored plan reads back one ulp
-            // off (serde_json without float_roundtrip: box_side ...479 -> ...48)
+            // both the plan made again from the parameters and run.json's stored plan
+            // render the deck that was written: floats read back to the same bits
+            // (serde_json's float_roundtrip; without it box_side ...479 read as ...48)
+            let deck = fs::read_to_string(out.join("in.lmp")).unwrap();
+            assert_eq!(read.plan, plan(&read.params).unwrap());
             assert_eq!(
                 render_deck(&read.params, &plan(&read.params).unwrap()),
-                fs::read_to_string(out.join("in.lmp")).unwrap()
+                deck
             );
+            assert_eq!(render_deck(&read.params, &read.plan), deck);
         }
         let bad = serde_json::from_str::<RunParams>(
             r#"{"n_particles": 64, "rate": 1e-3, "phi": 0.86, "seed": 1, "kn": 1, "gamma_n": 1,
