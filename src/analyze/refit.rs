@@ -1,7 +1,7 @@
 //! `shearperc fit`: the fit stages again, on the groups and g(r) of an existing
 //! results.h5, writing exponents.csv and rate_law.json.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::output::commit::{rewrite_outputs, summary_value};
 use crate::output::{exponents_csv, rate_law_json, results_h5};
 use crate::reduce::fits::{fit_all, FitReport};
