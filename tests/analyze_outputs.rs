@@ -50,7 +50,11 @@ fn results_h5_reads_back_what_the_analysis_computed() {
         .unwrap()
         .lines()
         .count();
-    assert_eq!(rows, 1 + 4 * 30 * 64);
+    // The automatic grid: 64 points over the pilot range and 30 over the largest
+    // size's window (one rate here); per_frame.csv has a row per threshold.
+    let grid = outcome.groups[0].thresholds.len();
+    assert!(grid > 64 && grid <= 64 + 30, "{grid} thresholds");
+    assert_eq!(rows, 1 + 4 * 30 * grid);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["threshold_source"], "auto");

@@ -1,5 +1,13 @@
 //! Stage 2: the threshold grid, given on the command line or chosen around the
 //! transition from the first spanning forces of a few pilot frames per run.
+//!
+//! The automatic grid is one grid for every group (so curves of all sizes share their
+//! f_t), made of two parts: `--threshold-count` points over the whole range of the
+//! pilot's first spanning forces f*, which the smallest size's wide transition sets,
+//! and, per rate (per ensemble without N), [`DENSE_POINTS`] more over the central
+//! 90% of the largest size's pilot f*. P_s(f_t) is the fraction of frames with f* >= f_t,
+//! so that window holds the largest size's P_s in about [0.05, 0.95]; its P_inf and
+//! chi collapses get at least 20 points there instead of the 4-5 an even grid left.
 
 use super::{AnalyzeOptions, Inputs, Progress};
 use crate::error::{Error, Result};
@@ -62,13 +70,25 @@ pub fn choose_grid(
         (None, None) => {
             progress.stage("choosing thresholds from pilot frames", None);
             let pilot = pilot_forces(runs, options, pass)?;
+            let all: Vec<_> = pilot
+                .iter()
+                .flat_map(|p| p.forces.iter().copied())
+                .collect();
+            let mut thresholds = grid_from_pilot(&all, options.threshold_count, options.rigidity)?;
+            thresholds.extend(dense_windows(&pilot, DENSE_POINTS));
+            thresholds.sort_by(f64::total_cmp);
+            thresholds.dedup();
             Ok(Grid {
-                thresholds: grid_from_pilot(&pilot, options.threshold_count, options.rigidity)?,
+                thresholds,
                 source: GridSource::Auto,
             })
         }
     }
 }
+
+/// Points added over the central 90% of the largest size's pilot first spanning
+/// forces, per rate.
+pub const DENSE_POINTS: usize = 30;
 
 /// Per pilot frame: the first spanning force of connected and (with --rigidity)
 /// of rigid clusters.
@@ -78,7 +98,8 @@ struct FirstSpanning {
 }
 
 impl FrameAnalysis for FirstSpanning {
-    type Output = (Option<f64>, Option<f64>);
+    /// (connected, rigid, N)
+    type Output = (Option<f64>, Option<f64>, usize);
     fn analyse(&self, frame: &Frame) -> Result<Self::Output> {
         let (net, _) = frame.network_in(self.unit);
         let rigid = if self.rigidity {
@@ -86,7 +107,11 @@ impl FrameAnalysis for FirstSpanning {
         } else {
             None
         };
-        Ok((percolation::first_spanning_force(&net), rigid))
+        Ok((
+            percolation::first_spanning_force(&net),
+            rigid,
+            frame.ids.len(),
+        ))
     }
 }
 
@@ -95,22 +120,32 @@ struct Pilot {
     rigidity: bool,
     unit: crate::frame::ThresholdUnit,
     forces: Vec<(Option<f64>, Option<f64>)>,
+    n_particles: usize,
+}
+
+/// One run's pilot: its ensemble (N from the dump) and the first spanning forces
+/// (connected, rigid) of its pilot frames.
+struct RunPilot {
+    key: crate::reduce::curves::GroupKey,
+    forces: Vec<(Option<f64>, Option<f64>)>,
 }
 
 impl RunAnalysis for Pilot {
     type PerFrame = FirstSpanning;
-    type Output = Vec<(Option<f64>, Option<f64>)>;
+    /// (N, the first spanning forces of each frame)
+    type Output = (usize, Vec<(Option<f64>, Option<f64>)>);
     fn prepare(&mut self) -> FirstSpanning {
         FirstSpanning {
             rigidity: self.rigidity,
             unit: self.unit,
         }
     }
-    fn accumulate(&mut self, _: i64, forces: (Option<f64>, Option<f64>)) {
-        self.forces.push(forces);
+    fn accumulate(&mut self, _: i64, (connected, rigid, n): (Option<f64>, Option<f64>, usize)) {
+        self.forces.push((connected, rigid));
+        self.n_particles = n;
     }
     fn conclude(self, _: Vec<Truncation>) -> Result<Self::Output> {
-        Ok(self.forces)
+        Ok((self.n_particles, self.forces))
     }
 }
 
@@ -119,23 +154,68 @@ fn pilot_forces(
     runs: &[Run],
     options: &AnalyzeOptions,
     pass: &PassOptions,
-) -> Result<Vec<(Option<f64>, Option<f64>)>> {
+) -> Result<Vec<RunPilot>> {
     let pilot = PassOptions {
         max_frames: Some(options.pilot_frames.max(1)),
         ..pass.clone()
     };
-    let per_run: Vec<Vec<_>> = runs
-        .par_iter()
+    runs.par_iter()
         .map(|run| {
             let analysis = Pilot {
                 rigidity: options.rigidity,
                 unit: options.threshold_unit,
                 forces: Vec::new(),
+                n_particles: 0,
             };
-            analysis::run_analysis(run.frames(pilot.pair_columns.as_ref())?, &pilot, analysis)
+            let (n, forces) =
+                analysis::run_analysis(run.frames(pilot.pair_columns.as_ref())?, &pilot, analysis)?;
+            Ok(RunPilot {
+                key: analysis::group_key(run, n),
+                forces,
+            })
         })
-        .collect::<Result<_>>()?;
-    Ok(per_run.into_iter().flatten().collect())
+        .collect()
+}
+
+/// Per rate (runs whose keys agree but for N): `points` thresholds evenly over the
+/// 5th to 95th percentile of the largest size's pilot first spanning forces.
+fn dense_windows(pilot: &[RunPilot], points: usize) -> Vec<f64> {
+    let same_rate = |a: &RunPilot, b: &RunPilot| a.key.same_rate_group(&b.key);
+    let mut out = Vec::new();
+    let mut done: Vec<&RunPilot> = Vec::new();
+    for p in pilot {
+        if done.iter().any(|d| same_rate(d, p)) {
+            continue;
+        }
+        done.push(p);
+        let rate: Vec<&RunPilot> = pilot.iter().filter(|q| same_rate(p, q)).collect();
+        let largest = rate.iter().map(|q| q.key.n_particles).max().unwrap_or(0);
+        let mut f: Vec<f64> = rate
+            .iter()
+            .filter(|q| q.key.n_particles == largest)
+            .flat_map(|q| q.forces.iter().filter_map(|x| x.0))
+            .filter(|x| x.is_finite())
+            .collect();
+        if f.len() < 2 {
+            continue;
+        }
+        f.sort_by(f64::total_cmp);
+        let (lo, hi) = (quantile(&f, 0.05), quantile(&f, 0.95));
+        if hi > lo {
+            out.extend(analysis::linspace(lo, hi, points.max(2)));
+        }
+    }
+    out
+}
+
+/// The `q` quantile of sorted `x` (linear between order statistics).
+fn quantile(x: &[f64], q: f64) -> f64 {
+    let h = q * (x.len() - 1) as f64;
+    let (k, t) = (h.floor() as usize, h - h.floor());
+    match x.get(k + 1) {
+        Some(&next) => x[k] + t * (next - x[k]),
+        None => x[k],
+    }
 }
 
 /// `count` points around the connected transition and, with `rigidity`, half as
@@ -177,6 +257,64 @@ mod tests {
         assert_eq!(grid.source.as_str(), "given");
         options.thresholds = Some(Vec::new());
         assert!(choose_grid(&Inputs::default(), &options, &pass, &super::super::Quiet).is_err());
+    }
+
+    fn run_pilot(n: usize, rate: f64, forces: &[f64]) -> RunPilot {
+        RunPilot {
+            key: crate::reduce::curves::GroupKey {
+                n_particles: n,
+                rate: Some(rate),
+                phi: None,
+                kn: None,
+            },
+            forces: forces.iter().map(|&f| (Some(f), None)).collect(),
+        }
+    }
+
+    /// Each rate's largest size gets its own points over its narrow transition: at
+    /// least 20 inside the central 80% of its first spanning forces (P_s in
+    /// [0.1, 0.9]), where the even grid over all sizes has a handful.
+    #[test]
+    fn the_largest_size_of_each_rate_gets_a_dense_window() {
+        // small: f* spread over [1, 3]; large: over [1.9, 2.1]; another rate at [5, 5.2]
+        let spread = |a: f64, b: f64| {
+            (0..40)
+                .map(|k| a + (b - a) * k as f64 / 39.0)
+                .collect::<Vec<_>>()
+        };
+        let pilot = [
+            run_pilot(256, 1e-3, &spread(1.0, 3.0)),
+            run_pilot(4096, 1e-3, &spread(1.9, 2.1)),
+            run_pilot(4096, 1e-3, &spread(1.92, 2.08)),
+            run_pilot(1024, 1e-4, &spread(4.0, 6.0)),
+            run_pilot(8192, 1e-4, &spread(5.0, 5.2)),
+        ];
+        let all: Vec<_> = pilot
+            .iter()
+            .flat_map(|p| p.forces.iter().copied())
+            .collect();
+        let even = grid_from_pilot(&all, 64, false).unwrap();
+        let dense = dense_windows(&pilot, DENSE_POINTS);
+        assert_eq!(dense.len(), 2 * DENSE_POINTS);
+        for (large, a, b) in [(&pilot[1..3], 1.9, 2.1), (&pilot[4..5], 5.0, 5.2)] {
+            let mut f: Vec<f64> = large
+                .iter()
+                .flat_map(|p| p.forces.iter().filter_map(|x| x.0))
+                .collect();
+            f.sort_by(f64::total_cmp);
+            let (q10, q90) = (quantile(&f, 0.1), quantile(&f, 0.9));
+            let inside = |g: &[f64]| g.iter().filter(|&&t| t >= q10 && t <= q90).count();
+            assert!(inside(&even) <= 6, "the even grid alone: {}", inside(&even));
+            assert!(inside(&dense) >= 20, "{}", inside(&dense));
+            assert!(
+                dense
+                    .iter()
+                    .filter(|&&t| t >= a - 0.01 && t <= b + 0.01)
+                    .count()
+                    >= DENSE_POINTS
+            );
+        }
+        assert!(dense_windows(&[run_pilot(64, 1e-3, &[1.0])], 30).is_empty());
     }
 
     #[test]

@@ -36,7 +36,8 @@ struct Args {
     /// among the inputs are set aside.
     #[arg(long, default_value = "force")]
     threshold_unit: shearperc::frame::ThresholdUnit,
-    /// Points of the automatic threshold grid.
+    /// Points of the automatic threshold grid over the whole pilot range; each rate adds 30
+    /// more over its largest size's transition (docs/analyze.md).
     #[arg(long, default_value_t = 64)]
     threshold_count: usize,
     /// Pilot frames per run for the automatic grid.

@@ -338,6 +338,12 @@ pub struct GroupKey {
 impl GroupKey {
     /// Keys compare equal when N matches exactly and the floats agree to 1e-9 relative.
     pub fn same_group(&self, other: &GroupKey) -> bool {
+        self.n_particles == other.n_particles && self.same_rate_group(other)
+    }
+
+    /// Keys of one rate group: equal but for N (rate, phi and Kn agree to 1e-9
+    /// relative); the sizes of a finite-size-scaling fit.
+    pub fn same_rate_group(&self, other: &GroupKey) -> bool {
         fn close(a: Option<f64>, b: Option<f64>) -> bool {
             match (a, b) {
                 (None, None) => true,
@@ -345,10 +351,7 @@ impl GroupKey {
                 _ => false,
             }
         }
-        self.n_particles == other.n_particles
-            && close(self.rate, other.rate)
-            && close(self.phi, other.phi)
-            && close(self.kn, other.kn)
+        close(self.rate, other.rate) && close(self.phi, other.phi) && close(self.kn, other.kn)
     }
 }
 

@@ -32,14 +32,7 @@ pub const ETA_WINDOW_FRACTION: f64 = 1.0;
 pub fn rate_groups(groups: &[GroupCurves]) -> Vec<Vec<GroupCurves>> {
     let mut out: Vec<Vec<GroupCurves>> = Vec::new();
     for g in groups {
-        let probe = |k: &GroupKey| {
-            GroupKey {
-                n_particles: g.key.n_particles,
-                ..k.clone()
-            }
-            .same_group(&g.key)
-        };
-        match out.iter_mut().find(|rg| probe(&rg[0].key)) {
+        match out.iter_mut().find(|rg| rg[0].key.same_rate_group(&g.key)) {
             Some(rg) => rg.push(g.clone()),
             None => out.push(vec![g.clone()]),
         }
