@@ -82,6 +82,64 @@ impl FitArgs {
     }
 }
 
+/// `shearperc drift RESULTS_H5 --out DIR`: the scaling fits again on subsets of each
+/// rate's sizes (every tail from N_min up with >= 3 sizes, every window of `--window`
+/// consecutive sizes), into drift.csv and one figure per rate.
+#[derive(clap::Args, Debug)]
+pub struct DriftArgs {
+    /// results.h5 written by shearperc-analyze, or the directory holding it.
+    pub results: PathBuf,
+    /// Output directory for drift.csv and fig_drift_rate*.png/svg.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Sizes per window of consecutive sizes (>= 3).
+    #[arg(long, default_value_t = 3)]
+    pub window: usize,
+    /// Bootstrap replicates of each fit.
+    #[arg(long, default_value_t = 200)]
+    pub bootstrap: usize,
+}
+
+impl DriftArgs {
+    /// Run the subcommand.
+    pub fn run(self) -> Result<()> {
+        if self.window < 3 {
+            return Err(Error::Invalid(format!(
+                "--window {}: a scaling fit needs at least three sizes",
+                self.window
+            )));
+        }
+        let results = results_file(&self.results)?;
+        let d = crate::analyze::drift(
+            &results,
+            &self.out,
+            &FitOptions {
+                bootstrap: self.bootstrap,
+                ..FitOptions::default()
+            },
+            self.window,
+        )?;
+        for n in d.notes.iter().chain(&d.skipped) {
+            eprintln!("note: {n}");
+        }
+        for p in &d.points {
+            let r = &p.row;
+            eprintln!(
+                "rate {} N = {}..{} ({} sizes, {}): nu = {} +- {}",
+                r.rate,
+                r.n_min,
+                r.n_max,
+                r.n_sizes,
+                p.set.as_str(),
+                r.nu,
+                r.nu_err
+            );
+        }
+        eprintln!("wrote {} files into {}", d.files.len(), self.out.display());
+        Ok(())
+    }
+}
+
 /// `shearperc rate-law ANALYSIS...`: the nu(rate) law and Figs. 3-5 across analyses of
 /// one rate each (each rate with its own threshold grid).
 #[derive(clap::Args, Debug)]

@@ -53,3 +53,88 @@ fn committed_partials_merge_in_both_units() {
         assert_eq!(summary["threshold_source"], "partial results");
     }
 }
+
+/// `shearperc drift` on the committed rate-1e-3 results: the tail from the smallest
+/// size is the analysis' own fit (the same groups and bootstrap seeds) and the tail
+/// from the next size its refit without the smallest, every window of three
+/// consecutive sizes is there, and the figure is drawn.
+#[test]
+fn drift_tails_reproduce_the_full_fit_and_its_refit_without_the_smallest() {
+    let results = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/rate-law");
+    let mut inputs: Vec<_> = std::fs::read_dir(&results)
+        .unwrap()
+        .map(|e| e.unwrap().path().join("rate1e-3"))
+        .filter(|p| p.is_dir())
+        .collect();
+    inputs.sort();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("merged");
+    let outcome = analyze(
+        &AnalyzeOptions {
+            inputs,
+            out: out.clone(),
+            figures: false,
+            ..AnalyzeOptions::default()
+        },
+        &Quiet,
+    )
+    .unwrap();
+    let full = &outcome
+        .fits
+        .fits
+        .iter()
+        .find(|f| f.row.rate == 1e-3)
+        .unwrap()
+        .row;
+    let mut sizes: Vec<usize> = outcome.groups.iter().map(|g| g.key.n_particles).collect();
+    sizes.sort_unstable();
+    let drift_dir = dir.path().join("drift");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc"))
+        .arg("drift")
+        .arg(&out)
+        .arg("--out")
+        .arg(&drift_dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let text = std::fs::read_to_string(drift_dir.join("drift.csv")).unwrap();
+    let rows = shearperc::output::exponents_csv::parse(&text).unwrap();
+    let sets: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    let tail = |n: usize| {
+        rows.iter()
+            .zip(&sets)
+            .find(|(r, s)| **s == "from" && r.n_min == n)
+            .map(|(r, _)| r)
+            .unwrap()
+    };
+    let all = tail(sizes[0]);
+    assert_eq!(
+        (all.nu, all.f_c, all.n_sizes),
+        (full.nu, full.f_c, sizes.len())
+    );
+    if sizes.len() >= 4 {
+        // the analysis' refit starts its minimiser from the full fit, drift from
+        // scratch: the same minimum to the minimiser's tolerance (seen: 5e-7 relative)
+        let without = tail(sizes[1]);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * b.abs();
+        assert!(
+            close(without.nu, full.nu_without_smallest),
+            "{} {}",
+            without.nu,
+            full.nu_without_smallest
+        );
+        assert!(
+            close(without.f_c, full.f_c_without_smallest),
+            "{} {}",
+            without.f_c,
+            full.f_c_without_smallest
+        );
+        let windows = sets.iter().filter(|s| **s == "window").count();
+        assert_eq!(windows, sizes.len() - 3, "{sets:?}");
+    }
+    assert!(drift_dir.join("fig_drift_rate1e-3.png").is_file());
+}

@@ -3,7 +3,7 @@
 //! parses arguments and dispatches.
 
 use clap::{Parser, Subcommand};
-use shearperc::cli::{FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
+use shearperc::cli::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
 use shearperc::simulation::cli::{CheckArgs, DeckArgs, RunArgs, SweepArgs};
 
 #[derive(Parser)]
@@ -29,6 +29,8 @@ enum Command {
     Check(CheckArgs),
     /// Rerun only the scaling fits from an existing results.h5.
     Fit(FitArgs),
+    /// The finite-size drift: the fits on subsets of each rate's sizes (drift.csv, figure).
+    Drift(DriftArgs),
     /// Redraw the figures from an existing results.h5 (and exponents.csv, rate_law.json).
     Figures(FiguresArgs),
     /// Write DIR/REPORT.md from an analysis' files.
@@ -46,6 +48,7 @@ fn main() -> std::process::ExitCode {
         Command::Sweep(args) => args.run(),
         Command::Check(args) => args.run(),
         Command::Fit(args) => args.run().map_err(Into::into),
+        Command::Drift(args) => args.run().map_err(Into::into),
         Command::Lattice(args) => args.run().map_err(Into::into),
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),

@@ -23,23 +23,25 @@ const RATE_TITLE: [&str; 2] = [
     "\u{03B3}\u{0307} (\u{03C4}_{0}^{\u{2212}1})",
 ];
 
-/// A series on a rate axis: `(rate, value, error)` points and their look.
-struct RateSeries {
-    points: Vec<(f64, f64, f64)>,
-    colour: RGBColor,
-    marker: Marker,
+/// A series on a log x axis (the rate, or N): `(x, value, error)` points and their look.
+pub(super) struct RateSeries {
+    pub(super) points: Vec<(f64, f64, f64)>,
+    pub(super) colour: RGBColor,
+    pub(super) marker: Marker,
 }
 
 /// A horizontal reference: value, half-width of its band (0: no band), colour, label.
-struct Reference {
-    value: f64,
-    band: f64,
-    colour: RGBColor,
+pub(super) struct Reference {
+    pub(super) value: f64,
+    pub(super) band: f64,
+    pub(super) colour: RGBColor,
 }
 
-/// One panel of value against rate (log x), with references and series.
+/// One panel of value against a log x axis (the rate in Figs. 3-4, the smallest N in
+/// the drift figure), with references, series and, given a law of the rate, the
+/// paper's law over the rates it measured.
 #[allow(clippy::too_many_arguments)]
-fn rate_panel<DB: DrawingBackend>(
+pub(super) fn value_panel<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     area: &DrawingArea<DB, Shift>,
     th: &Theme,
@@ -47,6 +49,7 @@ fn rate_panel<DB: DrawingBackend>(
     series: &[RateSeries],
     references: &[Reference],
     law: Option<fn(f64) -> f64>,
+    x_title: &[&str],
     y_title: &[&str],
     letter: Option<&str>,
 ) -> DrawResult<DB> {
@@ -130,15 +133,15 @@ fn rate_panel<DB: DrawingBackend>(
     }
     style::frame(root, plot)?;
     let area_rect = style::pixel_rect(area);
-    style::axis_titles(root, area_rect, plot, &RATE_TITLE, y_title, th.text)?;
+    style::axis_titles(root, area_rect, plot, x_title, y_title, th.text)?;
     if let Some(l) = letter {
         style::panel_letter(root, area_rect, l, th)?;
     }
     Ok(())
 }
 
-/// Colour of the paper's rate law (Figs. 3 and 5).
-const PAPER_LAW: RGBColor = RGBColor(40, 140, 70);
+/// Colour of the paper's rate law (Figs. 3 and 5, the drift figure).
+pub(super) const PAPER_LAW: RGBColor = RGBColor(40, 140, 70);
 
 /// Colour of the refits without the smallest size (Fig. 3: the finite-size drift).
 const WITHOUT_SMALLEST: RGBColor = RGBColor(230, 120, 0);
@@ -293,7 +296,7 @@ impl Figure for Fig3<'_> {
                     colour: style::RANDOM_PERC,
                 },
             ];
-            rate_panel(
+            value_panel(
                 root,
                 &panels[k],
                 &th,
@@ -301,6 +304,7 @@ impl Figure for Fig3<'_> {
                 &series,
                 &refs,
                 *law,
+                &RATE_TITLE,
                 title,
                 Some(["A", "B", "C"][k]),
             )?;
@@ -418,7 +422,7 @@ impl Figure for Fig4<'_> {
             band: rp::ETA.1,
             colour: style::BAND,
         }];
-        rate_panel(
+        value_panel(
             root,
             &body,
             &th,
@@ -426,6 +430,7 @@ impl Figure for Fig4<'_> {
             &series,
             &refs,
             None,
+            &RATE_TITLE,
             &["exponent \u{03B7}", "\u{03B7}"],
             None,
         )

@@ -4,7 +4,9 @@
 //! - `fig2_fss`: P_s, P_inf, chi against f_t for each N, with the collapses as insets ([`fss`]);
 //! - `fig3_exponents`: nu, beta, gamma against the shear rate ([`exponents`]);
 //! - `fig4_eta`: eta direct, from hyperscaling, and 2(2 - d_f) against the rate;
-//! - `fig5_rate_law`: nu - nu_RP and gamma - gamma_RP against the reduced rate.
+//! - `fig5_rate_law`: nu - nu_RP and gamma - gamma_RP against the reduced rate;
+//! - `fig_drift`: nu, beta/nu, gamma/nu fitted on subsets of one rate's sizes, against
+//!   the smallest N of the subset ([`drift`]; `shearperc drift`).
 //!
 //! Figures 1-2 come from `results.h5` alone; Figs 3-5 and the insets of Fig. 2
 //! need the scaling fits, passed in as the plain structs [`ExponentsRow`],
@@ -12,6 +14,7 @@
 //! data are missing is skipped, and [`FigureReport::skipped`] says why.
 //! Units: forces in Kn·d0, lengths in d0, rates in 1/tau0.
 
+pub mod drift;
 pub mod exponents;
 pub mod fss;
 pub mod snapshot;
