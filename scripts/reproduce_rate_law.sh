@@ -18,6 +18,9 @@ for rate in $rates; do
   for unit in force mean-force; do
     "$analyze" $inputs --out "$out/$unit/rate$rate" --threshold-unit "$unit" --quiet 2>&1 | grep -v '^wrote ' || true
     [ -f "$out/$unit/rate$rate/summary.json" ] && "$shearperc" report "$out/$unit/rate$rate" > /dev/null
+    # the finite-size drift: the fits on every tail and window of this rate's sizes
+    [ -f "$out/$unit/rate$rate/results.h5" ] &&
+      "$shearperc" drift "$out/$unit/rate$rate" --out "$out/$unit/rate$rate/drift" 2> "$out/$unit/rate$rate/drift.log" || true
   done
 done
 # The rate law and Figs. 3-5 across the rates, per unit (shearperc rate-law).
@@ -74,6 +77,19 @@ lines += ["", "Error bars: a bootstrap over blocks of 4 tau_int frames pooled ac
           "systematic, and it is larger. Per rate and unit, reports with figures and verdicts:",
           "force/rate*/REPORT.md, mean-force/rate*/REPORT.md. One analysis holds one threshold",
           "grid, so rates are analysed one at a time and combined by `shearperc rate-law`."]
+lines += ["", "## Finite-size drift: the fits on subsets of each rate's sizes (`shearperc drift`)", "",
+          "Tails (all sizes from N_min up) and windows of three consecutive sizes; the paper's",
+          "law gives nu = 1.98 at 1e-3 and 1.60 at 4e-4, RP 1.21, random percolation 4/3.", "",
+          "| unit | rate | sizes | N | f_c | nu | beta/nu | gamma/nu | S (P_s, P_inf, chi) |",
+          "|---|---|---|---|---|---|---|---|---|"]
+for unit in ["force", "mean-force"]:
+    for p in sorted(glob.glob(os.path.join(out, unit, "rate*", "drift", "drift.csv"))):
+        for r in csv.DictReader(open(p)):
+            kind = "from" if r["size_set"] == "from" else "window"
+            lines.append(
+                f"| {unit} | {r['rate']} | {kind} | {r['n_min']}-{r['n_max']} ({r['n_sizes']}) | {pm(r, 'f_c', 5)} | {pm(r, 'nu')} | "
+                f"{pm(r, 'beta_over_nu')} | {pm(r, 'gamma_over_nu')} | {num(r, 'quality', 1)}, {num(r, 'quality_p_inf', 1)}, {num(r, 'quality_chi', 1)} |")
+lines += ["", "Figures: UNIT/rate*/drift/fig_drift_rate*.png.", ""]
 lines += ["", "## Verdicts (from each rate's REPORT.md)", ""]
 for unit in ["force", "mean-force"]:
     for rep in sorted(glob.glob(os.path.join(out, unit, "rate*", "REPORT.md"))):
