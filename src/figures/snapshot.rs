@@ -91,9 +91,15 @@ struct Mapping {
 
 impl Mapping {
     fn px(&self, p: [f64; 2]) -> (i32, i32) {
+        let (x, y) = self.px_exact(p);
+        (x.round() as i32, y.round() as i32)
+    }
+
+    /// The pixel position before rounding (for anti-aliased lines).
+    fn px_exact(&self, p: [f64; 2]) -> (f64, f64) {
         (
-            (self.origin.0 + (p[0] - self.data_min.0) * self.scale).round() as i32,
-            (self.origin.1 + (self.data_max_y - p[1]) * self.scale).round() as i32,
+            self.origin.0 + (p[0] - self.data_min.0) * self.scale,
+            self.origin.1 + (self.data_max_y - p[1]) * self.scale,
         )
     }
 }
@@ -244,9 +250,13 @@ impl Fig1<'_> {
         ))?;
         root.draw(&Rectangle::new([(l, px[0].1), (r, b)], white))?;
         root.draw(&Rectangle::new([(l, t), (r, px[3].1)], white))?;
-        let mut outline = px.clone();
-        outline.push(px[0]);
-        root.draw(&PathElement::new(outline, BLACK.stroke_width(2)))?;
+        // The cell's edges anti-aliased: its tilted sides are nearly vertical, and a
+        // plain bitmap line shows them as 1-px jogs. 3 px wide, so they also cover
+        // the mask's own stepped boundary.
+        for k in 0..4 {
+            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+            style::smooth_line(root, mapping.px_exact(a), mapping.px_exact(b), 3.0, &BLACK)?;
+        }
         // Where the zoomed panel below looks.
         if let Some(w) = self.window {
             root.draw(&Rectangle::new(

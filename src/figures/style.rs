@@ -881,6 +881,60 @@ pub(crate) fn series<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Whether `DB` draws pixels (the PNG) rather than vector shapes (the SVG).
+fn is_raster<DB: DrawingBackend>() -> bool {
+    std::any::type_name::<DB>().contains("BitMapBackend")
+}
+
+/// A straight line `width` px wide between sub-pixel points, anti-aliased on
+/// bitmaps: each pixel takes the colour at the fraction of its area the line covers
+/// (row by row for a steep line, column by column for a flat one; square caps).
+/// Plotters draws bitmap lines without anti-aliasing, so a nearly vertical line
+/// shows 1-px jogs. Vector backends get a plain path.
+pub(crate) fn smooth_line<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    a: (f64, f64),
+    b: (f64, f64),
+    width: f64,
+    colour: &RGBColor,
+) -> DrawResult<DB> {
+    if !is_raster::<DB>() {
+        let p = |q: (f64, f64)| (q.0.round() as i32, q.1.round() as i32);
+        return root.draw(&PathElement::new(
+            vec![p(a), p(b)],
+            colour.stroke_width(width.round().max(1.0) as u32),
+        ));
+    }
+    let steep = (b.1 - a.1).abs() >= (b.0 - a.0).abs();
+    // (u, v): v runs along the line's longer extent, u = u0 + slope (v - v0)
+    let swap = |q: (f64, f64)| if steep { q } else { (q.1, q.0) };
+    let (mut p0, mut p1) = (swap(a), swap(b));
+    if p1.1 < p0.1 {
+        std::mem::swap(&mut p0, &mut p1);
+    }
+    let slope = if p1.1 > p0.1 {
+        (p1.0 - p0.0) / (p1.1 - p0.1)
+    } else {
+        0.0
+    };
+    let half = 0.5 * width * (1.0 + slope * slope).sqrt();
+    let (v_lo, v_hi) = (p0.1 - 0.5 * width, p1.1 + 0.5 * width);
+    let overlap = |lo: f64, hi: f64, k: i64| (hi.min(k as f64 + 1.0) - lo.max(k as f64)).max(0.0);
+    for v in v_lo.floor() as i64..v_hi.ceil() as i64 {
+        let v_cover = overlap(v_lo, v_hi, v);
+        let u = p0.0 + slope * ((v as f64 + 0.5).clamp(p0.1, p1.1) - p0.1);
+        let (u_lo, u_hi) = (u - half, u + half);
+        for k in u_lo.floor() as i64..u_hi.ceil() as i64 {
+            let alpha = (overlap(u_lo, u_hi, k) * v_cover).min(1.0);
+            if alpha > 0.0 {
+                let pixel = if steep { (k, v) } else { (v, k) };
+                root.draw_pixel((pixel.0 as i32, pixel.1 as i32), &colour.mix(alpha))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A figure that can draw itself on any plotters backend.
 pub(crate) trait Figure {
     /// Size in pixels (width, height).
@@ -935,6 +989,42 @@ pub(crate) fn render(figure: &impl Figure, dir: &Path, name: &str) -> Result<(Pa
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A nearly vertical anti-aliased line: every row holds the line's full width of
+    /// ink, centred where the exact line is to within 0.05 px (a plain bitmap line is
+    /// off by up to half a pixel, the jogs of Fig. 1's tilted cell edges).
+    #[test]
+    fn smooth_lines_have_no_jogs() {
+        let (w, h) = (40u32, 200u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            smooth_line(&root, (10.0, 10.0), (17.0, 190.0), 3.0, &BLACK).unwrap();
+            root.present().unwrap();
+        }
+        let slope = 7.0 / 180.0;
+        for y in 20..180 {
+            let ink: Vec<f64> = (0..w as usize)
+                .map(|x| 1.0 - buf[(y * w as usize + x) * 3] as f64 / 255.0)
+                .collect();
+            let total: f64 = ink.iter().sum();
+            let centre = ink
+                .iter()
+                .enumerate()
+                .map(|(x, i)| (x as f64 + 0.5) * i)
+                .sum::<f64>()
+                / total;
+            let exact = 10.0 + slope * (y as f64 + 0.5 - 10.0);
+            assert!(
+                (total - 3.0 * (1.0 + slope * slope).sqrt()).abs() < 0.05,
+                "row {y}: {total}"
+            );
+            assert!(
+                (centre - exact).abs() < 0.05,
+                "row {y}: {centre} vs {exact}"
+            );
+        }
+    }
 
     #[test]
     fn ticks_are_compact() {
