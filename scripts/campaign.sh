@@ -3,7 +3,7 @@
 # each finished run into a small committed result under results/.../N*/rate*/r*/:
 # analysis.partial.h5 (the per-run partial result that `shearperc-analyze` merges),
 # run.json and in.lmp (enough to regenerate the dumps bit for bit with the same LAMMPS
-# build and one rank). Dumps stay in runs/ and are never committed.
+# build and one rank), and log.lammps.gz (the measured cost and rank count). Dumps stay in runs/ and are never committed.
 #
 #   scripts/campaign.sh [--grid sweeps/rate-law.json] [--jobs K] [--commit] [--simulate-only]
 #                       [--partials-only] [--list]
@@ -134,6 +134,9 @@ make_partials() {
       --threshold-unit "$unit" --critical-block-frames 50 --quiet >/dev/null
   done
   cp "$dir/run.json" "$dir/in.lmp" "$res/"
+  # LAMMPS' log (gzipped, ~20 kB): the measured cost ("Loop time of T on P procs") and
+  # the rank count of every segment
+  [ -f "$dir/log.lammps" ] && gzip -9c "$dir/log.lammps" > "$res/log.lammps.gz"
   if [ "$commit" = 1 ]; then
     (
       flock 9
