@@ -325,15 +325,6 @@ impl Walk<'_> {
             || self.run_dirs.iter().any(|d| d.starts_with(first))
     }
 
-    /// Whether `dir` directly holds a file the walk collects (e.g. a partial result).
-    fn holds_wanted_file(&self, dir: &Path) -> bool {
-        std::fs::read_dir(dir).is_ok_and(|entries| {
-            entries
-                .filter_map(|e| e.ok())
-                .any(|e| e.path().is_file() && (self.wanted)(&e.path()))
-        })
-    }
-
     fn file(&mut self, path: &Path) -> Result<()> {
         if self.first_visit(path)? {
             self.tree.files.push(path.to_path_buf());
@@ -347,15 +338,18 @@ impl Walk<'_> {
         }
         let is_run =
             !in_run && (dump_in(dir, "atoms").is_some() || dump_in(dir, "pairs").is_some());
+        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+        let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
         if is_run {
             self.run_dirs.push(dir.to_path_buf());
-        } else if !in_run && dir.join("run.json").is_file() && !self.holds_wanted_file(dir) {
+        } else if !in_run
+            && dir.join("run.json").is_file()
+            && !paths.iter().any(|p| p.is_file() && (self.wanted)(p))
+        {
             // A run.json beside a partial result is a finished run kept as its partial
             // (the campaign's results layout), not a run not started.
             self.tree.unstarted.push(dir.to_path_buf());
         }
-        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-        let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
         // real directories before symlinks, so that a run is named by its own path
         // rather than by an alias of it
         paths.sort_by_key(|p| (p.is_symlink(), p.clone()));
