@@ -5,7 +5,9 @@
 //! paper's law at this rate (dashed green; beta/nu has none, the paper's law is for
 //! nu and gamma only).
 
-use super::exponents::{value_panel, RateSeries, Reference, PAPER_LAW};
+use super::exponents::{
+    class_references, value_panel, RateSeries, Reference, NU_TITLES, PAPER_LAW,
+};
 use super::style::{self, DrawResult, Figure, Marker, Swatch, Theme};
 use super::{random_percolation, rp, ExponentsRow, Outcome};
 use crate::error::Result;
@@ -109,33 +111,21 @@ impl Figure for FigDrift<'_> {
         };
         let specs: [Panel; 3] = [
             (
-                [
-                    "correlation-length exponent \u{03BD}",
-                    "exponent \u{03BD}",
-                    "\u{03BD}",
-                ],
+                NU_TITLES,
                 |p| (p.nu, p.nu_err),
                 rp::NU,
                 random_percolation::NU,
                 Some(law_nu),
             ),
             (
-                [
-                    "\u{03B2}/\u{03BD}",
-                    "\u{03B2}/\u{03BD}",
-                    "\u{03B2}/\u{03BD}",
-                ],
+                ["\u{03B2}/\u{03BD}"; 3],
                 |p| (p.beta_over_nu, p.beta_over_nu_err),
                 ratio(rp::BETA, rp::NU),
                 random_percolation::BETA_OVER_NU,
                 None,
             ),
             (
-                [
-                    "\u{03B3}/\u{03BD}",
-                    "\u{03B3}/\u{03BD}",
-                    "\u{03B3}/\u{03BD}",
-                ],
+                ["\u{03B3}/\u{03BD}"; 3],
                 |p| (p.gamma_over_nu, p.gamma_over_nu_err),
                 ratio(rp::GAMMA, rp::NU),
                 random_percolation::GAMMA_OVER_NU,
@@ -172,18 +162,7 @@ impl Figure for FigDrift<'_> {
                 colour,
                 marker,
             });
-            let mut refs = vec![
-                Reference {
-                    value: rp_value.0,
-                    band: rp_value.1,
-                    colour: style::BAND,
-                },
-                Reference {
-                    value: *random,
-                    band: 0.0,
-                    colour: style::RANDOM_PERC,
-                },
-            ];
+            let mut refs = class_references(*rp_value, *random);
             if let Some(v) = law {
                 refs.push(Reference {
                     value: *v,

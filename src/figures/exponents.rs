@@ -37,6 +37,23 @@ pub(super) struct Reference {
     pub(super) colour: RGBColor,
 }
 
+/// The two classes' references of an exponent panel: the RP value with its error band
+/// and random percolation's exact value.
+pub(super) fn class_references(rp_value: (f64, f64), random: f64) -> Vec<Reference> {
+    vec![
+        Reference {
+            value: rp_value.0,
+            band: rp_value.1,
+            colour: style::BAND,
+        },
+        Reference {
+            value: random,
+            band: 0.0,
+            colour: style::RANDOM_PERC,
+        },
+    ]
+}
+
 /// One panel of value against a log x axis (the rate in Figs. 3-4, the smallest N in
 /// the drift figure), with references, series and, given a law of the rate, the
 /// paper's law over the rates it measured.
@@ -140,6 +157,13 @@ pub(super) fn value_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// y titles of a nu panel, long to short (Fig. 3, the drift figure).
+pub(super) const NU_TITLES: [&str; 3] = [
+    "correlation-length exponent \u{03BD}",
+    "exponent \u{03BD}",
+    "\u{03BD}",
+];
+
 /// Colour of the paper's rate law (Figs. 3 and 5, the drift figure).
 pub(super) const PAPER_LAW: RGBColor = RGBColor(40, 140, 70);
 
@@ -221,11 +245,7 @@ impl Figure for Fig3<'_> {
         let panels = body.split_evenly((1, 3));
         let specs: [PanelSpec; 3] = [
             (
-                [
-                    "correlation-length exponent \u{03BD}",
-                    "exponent \u{03BD}",
-                    "\u{03BD}",
-                ],
+                NU_TITLES,
                 |p| (p.nu, p.nu_err),
                 rp::NU,
                 random_percolation::NU,
@@ -284,18 +304,7 @@ impl Figure for Fig3<'_> {
                     marker: Marker::Circle,
                 },
             ];
-            let refs = [
-                Reference {
-                    value: rp_value.0,
-                    band: rp_value.1,
-                    colour: style::BAND,
-                },
-                Reference {
-                    value: *random,
-                    band: 0.0,
-                    colour: style::RANDOM_PERC,
-                },
-            ];
+            let refs = class_references(*rp_value, *random);
             value_panel(
                 root,
                 &panels[k],
