@@ -42,15 +42,17 @@ pub fn size_sets(sizes: &[usize], window: usize) -> Vec<(SizeSet, Vec<usize>)> {
     out
 }
 
-/// The fits of every size set of every rate group in `groups`, with the notes of
-/// the sets that could not be fitted.
+/// The fits of every size set of every rate group in `groups`, one list per rate
+/// group (in the order of [`rate_groups`]), with the notes of the sets that could not
+/// be fitted.
 pub fn drift_fits(
     groups: &[GroupCurves],
     options: &FitOptions,
     window: usize,
-) -> (Vec<DriftPoint>, Vec<String>) {
-    let mut jobs: Vec<(SizeSet, Vec<GroupCurves>)> = Vec::new();
-    for rg in rate_groups(groups) {
+) -> (Vec<Vec<DriftPoint>>, Vec<String>) {
+    let mut jobs: Vec<(usize, SizeSet, Vec<GroupCurves>)> = Vec::new();
+    let rates = rate_groups(groups);
+    for (r, rg) in rates.iter().enumerate() {
         let mut sizes: Vec<usize> = rg.iter().map(|g| g.key.n_particles).collect();
         sizes.sort_unstable();
         sizes.dedup();
@@ -60,23 +62,23 @@ pub fn drift_fits(
                 .filter(|g| chosen.contains(&g.key.n_particles))
                 .cloned()
                 .collect();
-            jobs.push((set, subset));
+            jobs.push((r, set, subset));
         }
     }
-    let fitted: Vec<(SizeSet, crate::reduce::fits::FitReport)> = jobs
+    let fitted: Vec<(usize, SizeSet, crate::reduce::fits::FitReport)> = jobs
         .par_iter()
-        .map(|(set, subset)| (*set, fit_all(subset, options)))
+        .map(|(r, set, subset)| (*r, *set, fit_all(subset, options)))
         .collect();
-    let mut points = Vec::new();
+    let mut points: Vec<Vec<DriftPoint>> = rates.iter().map(|_| Vec::new()).collect();
     let mut notes = Vec::new();
-    for (set, report) in fitted {
+    for (r, set, report) in fitted {
         notes.extend(
             report
                 .notes
                 .iter()
                 .map(|n| format!("{}: {n}", set.as_str())),
         );
-        points.extend(report.rows().into_iter().map(|row| DriftPoint { set, row }));
+        points[r].extend(report.rows().into_iter().map(|row| DriftPoint { set, row }));
     }
     (points, notes)
 }
@@ -123,25 +125,18 @@ pub fn drift(
     window: usize,
 ) -> Result<DriftOutcome> {
     let groups = results_h5::read_groups(results_h5)?;
-    let (points, notes) = drift_fits(&groups, options, window);
+    let (per_rate, notes) = drift_fits(&groups, options, window);
+    let points: Vec<DriftPoint> = per_rate.iter().flatten().cloned().collect();
     crate::output::create_out_dir(out)?;
     let mut files = vec![write_atomic(
         &out.join("drift.csv"),
         drift_csv(&points).as_bytes(),
     )?];
     let mut skipped = Vec::new();
-    let mut rates: Vec<f64> = points.iter().map(|p| p.row.rate).collect();
-    rates.sort_by(f64::total_cmp);
-    rates.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * a.abs().max(b.abs()));
-    for rate in rates {
-        let of_rate: Vec<DriftPoint> = points
-            .iter()
-            .filter(|p| (p.row.rate - rate).abs() <= 1e-9 * rate.abs().max(p.row.rate.abs()))
-            .cloned()
-            .collect();
-        match fig_drift(&of_rate, out)? {
+    for of_rate in per_rate.iter().filter(|p| !p.is_empty()) {
+        match fig_drift(of_rate, out)? {
             Outcome::Drawn { png, svg, .. } => files.extend([png, svg]),
-            Outcome::Skipped(why) => skipped.push(format!("rate {rate}: {why}")),
+            Outcome::Skipped(why) => skipped.push(format!("rate {}: {why}", of_rate[0].row.rate)),
         }
     }
     Ok(DriftOutcome {

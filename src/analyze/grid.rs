@@ -180,15 +180,8 @@ fn pilot_forces(
 /// Per rate (runs whose keys agree but for N): `points` thresholds evenly over the
 /// 5th to 95th percentile of the largest size's pilot first spanning forces.
 fn dense_windows(pilot: &[RunPilot], points: usize) -> Vec<f64> {
-    let same_rate = |a: &RunPilot, b: &RunPilot| a.key.same_rate_group(&b.key);
     let mut out = Vec::new();
-    let mut done: Vec<&RunPilot> = Vec::new();
-    for p in pilot {
-        if done.iter().any(|d| same_rate(d, p)) {
-            continue;
-        }
-        done.push(p);
-        let rate: Vec<&RunPilot> = pilot.iter().filter(|q| same_rate(p, q)).collect();
+    for rate in crate::reduce::curves::by_rate_group(pilot, |p| &p.key) {
         let largest = rate.iter().map(|q| q.key.n_particles).max().unwrap_or(0);
         let mut f: Vec<f64> = rate
             .iter()

@@ -355,6 +355,22 @@ impl GroupKey {
     }
 }
 
+/// Partition `items` into rate groups by their keys ([`GroupKey::same_rate_group`]), in
+/// order of first appearance: the sizes a finite-size-scaling fit takes together.
+pub fn by_rate_group<T>(items: &[T], key: impl Fn(&T) -> &GroupKey) -> Vec<Vec<&T>> {
+    let mut out: Vec<Vec<&T>> = Vec::new();
+    for item in items {
+        match out
+            .iter_mut()
+            .find(|rg| key(rg[0]).same_rate_group(key(item)))
+        {
+            Some(rg) => rg.push(item),
+            None => out.push(vec![item]),
+        }
+    }
+    out
+}
+
 /// Sums of one run (realization), kept as consecutive blocks of frames.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunSums {

@@ -30,14 +30,10 @@ pub const ETA_WINDOW_FRACTION: f64 = 1.0;
 
 /// Partition groups into rate groups: same rate, phi and Kn, any N.
 pub fn rate_groups(groups: &[GroupCurves]) -> Vec<Vec<GroupCurves>> {
-    let mut out: Vec<Vec<GroupCurves>> = Vec::new();
-    for g in groups {
-        match out.iter_mut().find(|rg| rg[0].key.same_rate_group(&g.key)) {
-            Some(rg) => rg.push(g.clone()),
-            None => out.push(vec![g.clone()]),
-        }
-    }
-    out
+    crate::reduce::curves::by_rate_group(groups, |g| &g.key)
+        .into_iter()
+        .map(|rg| rg.into_iter().cloned().collect())
+        .collect()
 }
 
 fn describe(key: &GroupKey) -> String {
