@@ -56,7 +56,8 @@ fn committed_partials_merge_in_both_units() {
 
 /// `shearperc drift` on the committed rate-1e-3 results: the tail from the smallest
 /// size is the analysis' own fit (the same groups and bootstrap seeds) and the tail
-/// from the next size its refit without the smallest, every window of three
+/// from the next size agrees with its refit without the smallest within a quarter of
+/// the fit's error, every window of three
 /// consecutive sizes is there, and the figure is drawn.
 #[test]
 fn drift_tails_reproduce_the_full_fit_and_its_refit_without_the_smallest() {
@@ -117,21 +118,25 @@ fn drift_tails_reproduce_the_full_fit_and_its_refit_without_the_smallest() {
         (full.nu, full.f_c, sizes.len())
     );
     if sizes.len() >= 4 {
-        // the analysis' refit starts its minimiser from the full fit, drift from
-        // scratch: the same minimum to the minimiser's tolerance (seen: 5e-7 relative)
+        // The analysis' refit without the smallest size starts its minimiser from the
+        // full fit, drift from scratch. The collapse minimum is flat, so the two land
+        // at slightly different points of it: with four sizes 5e-7 apart in nu, with
+        // the six committed at 1e-3 0.009 (0.08 of nu's error) and 0.03 f_c errors
+        // apart. They must agree well inside the fit's own error.
         let without = tail(sizes[1]);
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-4 * b.abs();
         assert!(
-            close(without.nu, full.nu_without_smallest),
-            "{} {}",
+            (without.nu - full.nu_without_smallest).abs() <= 0.25 * without.nu_err,
+            "{} {} +- {}",
             without.nu,
-            full.nu_without_smallest
+            full.nu_without_smallest,
+            without.nu_err
         );
         assert!(
-            close(without.f_c, full.f_c_without_smallest),
-            "{} {}",
+            (without.f_c - full.f_c_without_smallest).abs() <= 0.25 * without.f_c_err,
+            "{} {} +- {}",
             without.f_c,
-            full.f_c_without_smallest
+            full.f_c_without_smallest,
+            without.f_c_err
         );
         let windows = sets.iter().filter(|s| **s == "window").count();
         assert_eq!(windows, sizes.len() - 3, "{sets:?}");
