@@ -6,7 +6,7 @@
 # build and one rank), and log.lammps.gz (the measured cost and rank count). Dumps stay in runs/ and are never committed.
 #
 #   scripts/campaign.sh [--grid sweeps/rate-law.json] [--jobs K] [--commit] [--simulate-only]
-#                       [--partials-only] [--list]
+#                       [--partials-only] [--delete-dumps] [--list]
 #
 # - A run whose analysis.partial.h5 is in results/ is skipped: a fresh clone continues
 #   from what is committed. An interrupted run resumes from its restart file.
@@ -23,6 +23,10 @@
 #   run of that rate, on any machine, shares it.
 # - --commit: git-commit each finished run's results directory at once (under a lock).
 # - --partials-only: make the partials of runs already simulated (DONE), simulate none.
+# - --delete-dumps: once a run's partials are written (and committed, with --commit),
+#   delete its dumps with `shearperc prune`, which first verifies that the partials hold
+#   every frame of exactly those dumps. Default: keep them (~5 GB per N = 65536 run;
+#   re-analysing with new options needs them).
 # - ANALYZE=path overrides the analyzer binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,6 +37,7 @@ commit=0
 simulate_only=0
 partials_only=0
 list_only=0
+delete_dumps=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --grid) grid="$2"; shift 2 ;;
@@ -43,7 +48,8 @@ while [ $# -gt 0 ]; do
     --simulate-only) simulate_only=1; shift ;;
     --partials-only) partials_only=1; shift ;;
     --list) list_only=1; shift ;;
-    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
+    --delete-dumps) delete_dumps=1; shift ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "campaign: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -145,6 +151,9 @@ make_partials() {
     ) 9>".git/campaign.lock"
   fi
   echo "campaign: $name: partials written to $res ($(du -sh "$res" | cut -f1))"
+  if [ "$delete_dumps" = 1 ]; then
+    "$shearperc" prune "$dir" --partials "$res" | sed "s|^|campaign: |"
+  fi
 }
 
 all_partials() {

@@ -145,6 +145,8 @@ fn with_sbatch_on_path_the_sweep_writes_and_submits_one_array_per_group() {
         analysis.contains("--partial \"$run/analysis.partial.h5\" --threshold-unit mean-force"),
         "{analysis}"
     );
+    // the dumps are kept unless asked: no prune in the analysis task
+    assert!(!analysis.contains(" prune "), "{analysis}");
     let merge = fs::read_to_string(root.join("slurm/merge.sbatch")).unwrap();
     assert!(
         merge.contains(&format!(
@@ -343,5 +345,92 @@ fn local_sweep_runs_everything_once_and_refuses_a_changed_grid() {
         !changed.status.success() && text(&changed).contains("other parameters"),
         "{}",
         text(&changed)
+    );
+}
+
+/// `--delete-dumps`, with the real analyzer and real LAMMPS: each run's partial is
+/// written, verified and its dumps deleted; the merge runs on the partials alone; the
+/// SLURM analysis task does the same (its script, with a fake sbatch).
+#[test]
+fn delete_dumps_keeps_the_partials_and_the_merge() {
+    common::require_lmp();
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(
+        tmp.path().join("grid.json"),
+        GRID.replace("\"rates\": [1e-3, 5e-4]", "\"rates\": [1e-3]")
+            .replace("\"configs\": 2", "\"configs\": 4"),
+    )
+    .unwrap();
+    let analyzer = env!("CARGO_BIN_EXE_shearperc-analyze");
+    let args = [
+        "--grid",
+        "grid.json",
+        "--root",
+        "runs",
+        "--scheduler",
+        "local",
+        "--analyzer",
+        analyzer,
+        "--delete-dumps",
+    ];
+    let out = sweep(tmp.path(), None, &args);
+    assert!(out.status.success(), "{}", text(&out));
+    for run in ["N64/rate1e-3/r00", "N64/rate1e-3/r01"] {
+        let dir = tmp.path().join("runs").join(run);
+        assert!(dir.join("analysis.partial.h5").is_file(), "{run}");
+        assert!(dir.join("DUMPS_DELETED").is_file(), "{run}");
+        assert!(
+            !dir.join("atoms.dump").exists() && !dir.join("pairs.dump").exists(),
+            "{run}"
+        );
+    }
+    let merged = tmp.path().join("runs/analysis/curves.csv");
+    assert!(merged.is_file(), "{}", text(&out));
+    let check = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+        .args(["check", "runs"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(
+        text(&check).contains("2 runs: 0 done, 2 pruned"),
+        "{}",
+        text(&check)
+    );
+    // a second sweep finds both DONE and runs nothing
+    let again = sweep(tmp.path(), None, &args);
+    assert!(
+        text(&again).contains("2 done, 0 to run"),
+        "{}",
+        text(&again)
+    );
+
+    // the SLURM analysis task: partial, then prune, only if the partial was written
+    let bin = tmp.path().join("fakebin");
+    fs::create_dir(&bin).unwrap();
+    fs::write(bin.join("sbatch"), "#!/bin/sh\necho 1\n").unwrap();
+    fs::set_permissions(bin.join("sbatch"), fs::Permissions::from_mode(0o755)).unwrap();
+    let out = sweep(
+        tmp.path(),
+        Some(&bin),
+        &[
+            "--grid",
+            "grid.json",
+            "--root",
+            "slurm-runs",
+            "--dry-run",
+            "--delete-dumps",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let script = fs::read_to_string(
+        tmp.path()
+            .join("slurm-runs/slurm/analysis-N64_rate1e-3.sbatch"),
+    )
+    .unwrap();
+    assert!(
+        script.contains("--partial \"$run/analysis.partial.h5\"")
+            && script.contains(" || exit $?\n  exec ")
+            && script.contains(" prune \"$run\""),
+        "{script}"
     );
 }

@@ -300,7 +300,8 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
         .output()
         .unwrap();
     assert!(
-        text(&check).contains("4 runs: 4 done, 0 running, 0 partial, 0 planned, 0 corrupt"),
+        text(&check)
+            .contains("4 runs: 4 done, 0 pruned, 0 running, 0 partial, 0 planned, 0 corrupt"),
         "{}",
         text(&check)
     );

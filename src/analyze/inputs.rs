@@ -5,7 +5,7 @@
 
 use super::{AnalyzeOptions, Grid, RunSource};
 use crate::error::{Error, Result};
-use crate::output::partial::{self, Partial, PartialOptions, RunIdentity};
+use crate::output::partial::{self, DumpsDeleted, Partial, PartialOptions, RunIdentity};
 use crate::read::dump::{self, Run};
 use std::path::PathBuf;
 
@@ -19,6 +19,8 @@ pub struct Inputs {
     /// Directories with a run.json but no dumps yet: runs not started, incomplete
     /// with 0 frames.
     pub unstarted: Vec<PathBuf>,
+    /// Run directories whose dumps were deleted (`shearperc prune`), with their record.
+    pub pruned: Vec<(PathBuf, DumpsDeleted)>,
     /// What was set aside or counted once, for summary.json.
     pub warnings: Vec<String>,
 }
@@ -75,7 +77,27 @@ impl Inputs {
     /// the one walk of [`dump::discover_tree`] (aliases and loops counted once).
     pub fn discover(paths: &[PathBuf]) -> Result<Inputs> {
         let tree = dump::discover_tree(paths, partial::is_partial_name)?;
+        let pruned = tree
+            .pruned
+            .iter()
+            .map(|dir| {
+                DumpsDeleted::read(dir).and_then(|r| {
+                    r.map(|r| (dir.clone(), r)).ok_or_else(|| {
+                        Error::input(dir, "its DUMPS_DELETED record vanished during the walk")
+                    })
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
         if tree.runs.is_empty() && tree.files.is_empty() {
+            if let Some((dir, record)) = pruned.first() {
+                return Err(Error::Invalid(format!(
+                    "no dumps and no partial results under {}: the dumps of {} run(s) were deleted after partial results were verified (e.g. {}: {}); give those partial results as inputs",
+                    paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "),
+                    pruned.len(),
+                    dir.display(),
+                    record.partials.join(", ")
+                )));
+            }
             let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
             let unstarted = match tree.unstarted.is_empty() {
                 true => String::new(),
@@ -103,6 +125,7 @@ impl Inputs {
             runs: tree.runs,
             partials,
             unstarted: tree.unstarted,
+            pruned,
             warnings: tree.warnings,
         })
     }
@@ -156,6 +179,22 @@ impl Inputs {
             }
         }
         Ok(())
+    }
+
+    /// Run directories whose dumps were deleted and for which no partial among the
+    /// inputs stands (none made from the deleted dumps): incomplete, with the reason
+    /// naming the partials their record lists.
+    pub fn pruned_without_partial(&self) -> Vec<(PathBuf, &DumpsDeleted)> {
+        self.pruned
+            .iter()
+            .filter(|(_, record)| {
+                !self
+                    .partials
+                    .iter()
+                    .any(|p| p.identity.same_content(&record.dumps))
+            })
+            .map(|(dir, record)| (dir.clone(), record))
+            .collect()
     }
 
     /// Whether a partial stands for `run` (one inside the run directory, made from

@@ -190,6 +190,24 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         truncated_frames: 0,
         reasons: vec!["a run.json but no dumps yet (a run not started)".into()],
     }));
+    let pruned = inputs.pruned_without_partial();
+    incomplete.extend(pruned.iter().map(|(dir, record)| group::IncompleteRun {
+        run: dir.display().to_string(),
+        frames: 0,
+        planned_frames: Some(record.frames),
+        done: Some(true),
+        truncated_frames: 0,
+        reasons: vec![format!(
+            "its dumps were deleted after partial result(s) {} were verified (DUMPS_DELETED); give one among the inputs{}",
+            record.partials.join(", "),
+            if inputs.partials.is_empty() {
+                String::new()
+            } else {
+                " (the partials given are of other runs or another threshold unit)".to_string()
+            }
+        )],
+    }));
+    let not_swept = inputs.unstarted.len() + pruned.len();
     grouped
         .warnings
         .splice(0..0, inputs.warnings.iter().cloned());
@@ -231,10 +249,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         write_summary(provenance, &results, &grouped, &fits, &critical, options)
     })?;
     if !incomplete.is_empty() && !options.allow_incomplete {
-        return Err(incomplete_error(
-            &incomplete,
-            results.len() + inputs.unstarted.len(),
-        ));
+        return Err(incomplete_error(&incomplete, results.len() + not_swept));
     }
     Ok(AnalyzeOutcome {
         groups: grouped.groups,

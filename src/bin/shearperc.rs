@@ -4,7 +4,7 @@
 
 use clap::{Parser, Subcommand};
 use shearperc::cli::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
-use shearperc::simulation::cli::{CheckArgs, DeckArgs, RunArgs, SweepArgs};
+use shearperc::simulation::cli::{CheckArgs, DeckArgs, PruneArgs, RunArgs, SweepArgs};
 
 #[derive(Parser)]
 #[command(
@@ -25,8 +25,10 @@ enum Command {
     Run(RunArgs),
     /// Write and run (locally or as SLURM arrays) every run of a grid.
     Sweep(SweepArgs),
-    /// List every run under a root as planned/running/partial/done/corrupt with frame counts.
+    /// List every run under a root as planned/running/partial/done/pruned/corrupt with frame counts.
     Check(CheckArgs),
+    /// Delete DONE runs' dumps once partial results verified to hold all their frames exist.
+    Prune(PruneArgs),
     /// Rerun only the scaling fits from an existing results.h5.
     Fit(FitArgs),
     /// The finite-size drift: the fits on subsets of each rate's sizes (drift.csv, figure).
@@ -47,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::Run(args) => args.run(),
         Command::Sweep(args) => args.run(),
         Command::Check(args) => args.run(),
+        Command::Prune(args) => args.run(),
         Command::Fit(args) => args.run().map_err(Into::into),
         Command::Drift(args) => args.run().map_err(Into::into),
         Command::Lattice(args) => args.run().map_err(Into::into),

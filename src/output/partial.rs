@@ -148,6 +148,40 @@ impl RunIdentity {
     }
 }
 
+pub use crate::read::dump::run::DUMPS_DELETED_FILE;
+
+/// What `DUMPS_DELETED` records (JSON): the deleted dumps as they were, and the
+/// partial results that were checked to hold every one of their frames.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DumpsDeleted {
+    /// The atoms and pairs dumps, as identified before deletion.
+    pub dumps: RunIdentity,
+    /// The verified partial results, as absolute paths when they were checked.
+    pub partials: Vec<String>,
+    /// Frames of the run (every planned frame, checked in each partial).
+    pub frames: u64,
+    /// Bytes deleted.
+    pub bytes: u64,
+    /// Which program deleted them, and when (seconds since the Unix epoch).
+    pub deleted_by: String,
+    pub unix_time: u64,
+}
+
+impl DumpsDeleted {
+    /// The record in `dir`, if there is one; an unreadable record is an error naming it.
+    pub fn read(dir: &Path) -> Result<Option<DumpsDeleted>> {
+        let path = dir.join(DUMPS_DELETED_FILE);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(Error::io(&path, e)),
+        };
+        serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| Error::input(&path, format!("not a readable DUMPS_DELETED record: {e}")))
+    }
+}
+
 /// Everything a partial's content depends on besides the dumps; partials merge only
 /// when these agree exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -5,10 +5,13 @@
 //! - partial: stopped (killed, timed out) with a restart file or frames, resumable;
 //! - done: DONE, and both dumps hold exactly the planned frames (DONE's record of the
 //!   dumps' sizes is trusted when the sizes still match, else the dumps are re-read);
-//! - corrupt: DONE or ASSEMBLED, but the dumps do not hold the planned frames.
+//! - corrupt: DONE or ASSEMBLED, but the dumps do not hold the planned frames;
+//! - pruned: done, and its dumps deleted after partial results that hold every frame
+//!   were verified (`shearperc prune`; the `DUMPS_DELETED` record names them).
 
 use super::deck::{RunDescription, ASSEMBLED_FILE, DONE_FILE, RESTART_FILE};
 use super::runner::{check_frames, lock_holder, read_description, read_done};
+use crate::output::partial::{DumpsDeleted, DUMPS_DELETED_FILE};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -20,6 +23,7 @@ pub enum RunState {
     Partial,
     Done,
     Corrupt,
+    Pruned,
 }
 
 impl RunState {
@@ -30,6 +34,7 @@ impl RunState {
             RunState::Partial => "partial",
             RunState::Done => "done",
             RunState::Corrupt => "corrupt",
+            RunState::Pruned => "pruned",
         }
     }
 }
@@ -69,6 +74,16 @@ fn frame_files(dir: &Path) -> u64 {
 /// The state of one run directory. `verify`: re-read the dumps of DONE runs even when
 /// DONE's record of their sizes matches.
 pub fn run_status(dir: &Path, verify: bool) -> RunStatus {
+    status_of(dir, verify, true)
+}
+
+/// [`run_status`] for a caller that holds the run's lock itself (so the lock says
+/// nothing about another process).
+pub fn run_status_under_lock(dir: &Path, verify: bool) -> RunStatus {
+    status_of(dir, verify, false)
+}
+
+fn status_of(dir: &Path, verify: bool, probe_lock: bool) -> RunStatus {
     let mut status = RunStatus {
         dir: dir.to_path_buf(),
         state: RunState::Planned,
@@ -85,13 +100,32 @@ pub fn run_status(dir: &Path, verify: bool) -> RunStatus {
         }
     };
     status.planned = description.plan.frames();
-    if let Some(holder) = lock_holder(dir) {
+    if let Some(holder) = lock_holder(dir).filter(|_| probe_lock) {
         status.state = RunState::Running;
         status.frames = frame_files(dir);
         status.note = holder;
         return status;
     }
     let done = dir.join(DONE_FILE).exists();
+    match DumpsDeleted::read(dir) {
+        Ok(Some(record)) if done => {
+            status.state = RunState::Pruned;
+            status.frames = record.frames;
+            status.note = format!("dumps deleted; kept as {}", record.partials.join(", "));
+            return status;
+        }
+        Ok(Some(_)) => {
+            status.state = RunState::Corrupt;
+            status.note = format!("a {DUMPS_DELETED_FILE} record but no DONE");
+            return status;
+        }
+        Ok(None) => {}
+        Err(e) => {
+            status.state = RunState::Corrupt;
+            status.note = e.to_string();
+            return status;
+        }
+    }
     if done || dir.join(ASSEMBLED_FILE).exists() {
         if done && !verify {
             if let Some(record) = read_done(dir) {
@@ -172,10 +206,11 @@ pub fn format_statuses(root: &Path, statuses: &[RunStatus]) -> String {
     }
     let count = |state| statuses.iter().filter(|s| s.state == state).count();
     text.push_str(&format!(
-        "{}: {} runs: {} done, {} running, {} partial, {} planned, {} corrupt\n",
+        "{}: {} runs: {} done, {} pruned, {} running, {} partial, {} planned, {} corrupt\n",
         root.display(),
         statuses.len(),
         count(RunState::Done),
+        count(RunState::Pruned),
         count(RunState::Running),
         count(RunState::Partial),
         count(RunState::Planned),

@@ -163,6 +163,37 @@ impl CheckArgs {
     }
 }
 
+/// `shearperc prune`: delete finished runs' dumps once partial results are verified to
+/// hold every frame of them (see [`super::prune`]).
+#[derive(Debug, Args)]
+pub struct PruneArgs {
+    /// Run directories or roots (every directory below holding a run.json is a run).
+    #[arg(required = true)]
+    pub roots: Vec<PathBuf>,
+    /// Partial results, or directories holding them, that may stand for the runs
+    /// (besides the partials inside each run directory), e.g. a campaign's results/.
+    #[arg(long, num_args = 1..)]
+    pub partials: Vec<PathBuf>,
+    /// Verify and report what would be deleted, delete nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+impl PruneArgs {
+    pub fn run(&self) -> anyhow::Result<()> {
+        let (lines, kept) = super::prune::prune_all(&self.roots, &self.partials, self.dry_run)?;
+        for line in &lines {
+            println!("{line}");
+        }
+        if kept > 0 {
+            anyhow::bail!(
+                "{kept} DONE run(s) kept: no verified partial result stands for them (see above)"
+            );
+        }
+        Ok(())
+    }
+}
+
 /// `shearperc sweep`: every (N, rate, realization) of a grid file.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -214,6 +245,11 @@ pub struct SweepArgs {
     /// this shearperc].
     #[arg(long)]
     pub analyzer: Option<PathBuf>,
+    /// Delete each run's dumps once its partial result (RUN/analysis.partial.h5) is
+    /// written and verified to hold every frame (`shearperc prune`). Default: keep them
+    /// (a later analysis with other options needs them).
+    #[arg(long)]
+    pub delete_dumps: bool,
     #[command(flatten)]
     pub launch: LaunchArgs,
 }
@@ -248,6 +284,7 @@ impl SweepArgs {
             confirm_above_core_hours: self.confirm_above_core_hours,
             analyzer: self.analyzer.clone(),
             launcher: self.launch.launcher(),
+            delete_dumps: self.delete_dumps,
         };
         run_sweep(&options)
     }

@@ -3,7 +3,8 @@
 //! per-run lock with resume and a frame check before DONE ([`runner`]), the state of
 //! every run under a root ([`check`]), and sweeps over (N, rate, realization) run
 //! locally ([`sweep`]) or as SLURM arrays with analysis and merge jobs ([`slurm`]).
-//! [`cli`] holds the `shearperc deck|run|sweep|check` argument structs so the binary
+//! [`prune`] deletes a finished run's dumps once verified partial results stand for
+//! them. [`cli`] holds the `shearperc deck|run|sweep|check` argument structs so the binary
 //! stays thin.
 
 pub mod check;
@@ -11,6 +12,7 @@ pub mod cli;
 pub mod deck;
 pub mod frames;
 pub mod params;
+pub mod prune;
 pub mod runner;
 pub mod slurm;
 pub mod sweep;

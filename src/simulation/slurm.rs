@@ -695,7 +695,8 @@ struct AnalysisScript<'a> {
 }
 
 /// Writes `slurm_dir/NAME.sbatch`: per task, `shearperc-analyze RUN --partial
-/// RUN/analysis.partial.h5` with the grid's analysis options, for a DONE run only.
+/// RUN/analysis.partial.h5` with the grid's analysis options, for a DONE run only;
+/// with `--delete-dumps`, then `shearperc prune RUN`.
 #[allow(clippy::too_many_arguments)]
 fn write_analysis_script(
     script: &AnalysisScript,
@@ -737,16 +738,31 @@ fn write_analysis_script(
         .map(|o| shell_quote(o))
         .collect();
     let analyzer_q = shell_quote(&analyzer.display().to_string());
+    // with --delete-dumps the dumps go once the partial is written and verified
+    let analyse = match options.delete_dumps {
+        false => format!(
+            "exec {analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {}",
+            options_text.join(" ")
+        ),
+        true => {
+            let shearperc =
+                std::env::current_exe().context("locating this shearperc executable")?;
+            format!(
+                "{analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {} || exit $?\n  exec {} prune \"$run\"",
+                options_text.join(" "),
+                shell_quote(&shearperc.display().to_string())
+            )
+        }
+    };
     let _ = writeln!(
         ana,
         "\
 if [ ! -e \"$run/DONE\" ]; then echo \"shearperc: $run is not DONE: nothing to analyse\" >&2; exit 1; fi
 if {analyzer_q} --help | grep -q -- --partial; then
-  exec {analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {opts}
+  {analyse}
 else
   echo \"shearperc: this shearperc-analyze cannot write partial results (no --partial); the merge job analyses the dumps\"
-fi",
-        opts = options_text.join(" ")
+fi"
     );
     let path = slurm_dir.join(format!("{}.sbatch", script.name));
     fs::write(&path, &ana).with_context(|| format!("writing {}", path.display()))?;

@@ -324,6 +324,9 @@ pub struct SweepOptions {
     /// `shearperc-analyze` for the analysis and merge [default: next to this executable].
     pub analyzer: Option<PathBuf>,
     pub launcher: Launcher,
+    /// Delete each run's dumps once its partial result is written and verified
+    /// (`shearperc prune`); the default keeps them.
+    pub delete_dumps: bool,
 }
 
 /// Is `program` an executable file on PATH?
@@ -468,12 +471,25 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
     let analyzer = options.analyzer.clone().unwrap_or_else(analyzer_path);
     run_local(
         &pending,
+        &LocalAnalysis {
+            analyzer: &analyzer,
+            options: &grid.analysis_options(),
+            delete_dumps: options.delete_dumps,
+        },
         options.jobs,
         &options.launcher,
-        &analyzer,
-        &grid.analysis_options(),
         &root,
     )
+}
+
+/// How `run_local` analyses each finished run.
+pub struct LocalAnalysis<'a> {
+    /// `shearperc-analyze`.
+    pub analyzer: &'a Path,
+    /// Options of the per-run analyses and the merge.
+    pub options: &'a [String],
+    /// Delete a run's dumps once its partial is written and verified.
+    pub delete_dumps: bool,
 }
 
 /// Asks before spending more than `confirm_above_core_hours` (the estimate is printed
@@ -529,15 +545,17 @@ fn prepare_run(run: &SweepRun, lmp: &str) -> anyhow::Result<bool> {
 
 /// Runs `runs` on this machine, `jobs` at a time; reports every failure at the end.
 /// When this `shearperc-analyze` writes partial results, each finished run is analysed
-/// into `RUN/analysis.partial.h5` and the root merged into `ROOT/analysis` at the end.
+/// into `RUN/analysis.partial.h5` (then, with `delete_dumps`, its dumps deleted once
+/// the partial is verified) and the root merged into `ROOT/analysis` at the end.
 pub fn run_local(
     runs: &[SweepRun],
+    analysis: &LocalAnalysis,
     jobs: usize,
     launcher: &Launcher,
-    analyzer: &Path,
-    analysis_options: &[String],
     root: &Path,
 ) -> anyhow::Result<()> {
+    let analyzer = analysis.analyzer;
+    let analysis_options = analysis.options;
     let partials = analyzer_has_partial(analyzer);
     let queue = Mutex::new(runs.iter().collect::<VecDeque<_>>());
     let failures = Mutex::new(Vec::new());
@@ -558,6 +576,10 @@ pub fn run_local(
                 if partials && matches!(result, Ok(RunOutcome::Finished)) {
                     if let Err(e) = analyse_partial(analyzer, &run.dir, analysis_options) {
                         result = Err(e);
+                    } else if analysis.delete_dumps {
+                        if let Err(e) = super::prune::prune_run(&run.dir, &[], false) {
+                            result = Err(e);
+                        }
                     }
                 }
                 let mut count = finished.lock().expect("count lock");

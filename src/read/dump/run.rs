@@ -241,9 +241,16 @@ pub struct Tree {
     /// Directories with a run.json but no dumps yet (a run not started, or being
     /// set up), sorted.
     pub unstarted: Vec<PathBuf>,
+    /// Run directories whose dumps were deleted once partial results stood for them
+    /// (a [`DUMPS_DELETED_FILE`] record, no dumps), sorted.
+    pub pruned: Vec<PathBuf>,
     /// Aliases counted once (a symlink to a run, a run given twice, a symlink loop).
     pub warnings: Vec<String>,
 }
+
+/// The record a run directory keeps once `shearperc prune` deleted its dumps (JSON;
+/// `output::partial::DumpsDeleted`).
+pub const DUMPS_DELETED_FILE: &str = "DUMPS_DELETED";
 
 /// The one walk over the inputs: run directories (each a directory holding an atoms
 /// or a pairs dump; the directories inside a run are searched for files only) and the
@@ -284,6 +291,7 @@ pub fn discover_tree(paths: &[PathBuf], wanted: impl Fn(&Path) -> bool) -> Resul
         .collect::<Result<_>>()?;
     tree.files.sort();
     tree.unstarted.sort();
+    tree.pruned.sort();
     Ok(tree)
 }
 
@@ -342,6 +350,8 @@ impl Walk<'_> {
         let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
         if is_run {
             self.run_dirs.push(dir.to_path_buf());
+        } else if !in_run && dir.join(DUMPS_DELETED_FILE).is_file() {
+            self.tree.pruned.push(dir.to_path_buf());
         } else if !in_run
             && dir.join("run.json").is_file()
             && !paths.iter().any(|p| p.is_file() && (self.wanted)(p))

@@ -1,0 +1,303 @@
+//! `shearperc prune`: delete a finished run's dumps once partial results that stand
+//! for them are verified, keeping the run directory (run.json, in.lmp, log, DONE) and
+//! a `DUMPS_DELETED` record. At the paper's scale the dumps are ~5 GB per N = 65536
+//! run and the partial a few MB, so a campaign that keeps only partials fits a disk.
+//!
+//! A partial stands for a run when, read back, it
+//! - is complete (its writer finished; `partial::read` refuses anything else),
+//! - was made from exactly these dumps (size and the hashes of both ends of each file,
+//!   [`RunIdentity::same_content`]),
+//! - holds every planned frame: its timesteps equal the plan's frame timesteps, so a
+//!   partial made with `--max-frames` or of a run stopped early never qualifies.
+//!
+//! The run must be DONE, with dumps of the sizes DONE recorded, and nobody may hold its
+//! lock. The record is written (atomically) before anything is deleted, so a deletion
+//! cut short is finished by the next `prune`, and `shearperc check` reports the run as
+//! `pruned`. The analyzer takes such a directory for the partials it names (a run
+//! without them among the inputs is listed as incomplete, naming them).
+
+use super::check::{find_runs, run_status, run_status_under_lock, RunState};
+use super::deck::LOCK_FILE;
+use super::runner::read_description;
+use crate::lock::FileLock;
+use crate::output::partial::{self, DumpsDeleted, FileIdentity, Partial, RunIdentity};
+use crate::output::write_atomic;
+use crate::read::dump::Run;
+use anyhow::{bail, Context};
+use std::path::{Path, PathBuf};
+
+/// What `prune_run` did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PruneOutcome {
+    /// Dumps deleted (or, with `dry_run`, verified and deletable): bytes freed.
+    Pruned { bytes: u64, partials: Vec<PathBuf> },
+    /// A DUMPS_DELETED record and no dumps left: nothing to do.
+    AlreadyPruned,
+}
+
+/// A candidate partial, read once: the file and what reading it gave.
+pub struct Candidate {
+    pub path: PathBuf,
+    pub read: crate::error::Result<Partial>,
+}
+
+/// Read every `*.partial.h5` under `paths` (files or directories, recursively).
+pub fn read_candidates(paths: &[PathBuf]) -> anyhow::Result<Vec<Candidate>> {
+    let mut files = Vec::new();
+    for path in paths {
+        if path.is_file() {
+            files.push(path.clone());
+        } else if path.is_dir() {
+            let tree = crate::read::dump::discover_tree(
+                std::slice::from_ref(path),
+                partial::is_partial_name,
+            )?;
+            files.extend(tree.files);
+        } else {
+            bail!("{}: no such file or directory (expected partial results or a directory holding them)", path.display());
+        }
+    }
+    files.sort();
+    files.dedup();
+    Ok(files
+        .into_iter()
+        .map(|path| Candidate {
+            read: partial::read(&path),
+            path,
+        })
+        .collect())
+}
+
+/// Why `partial` does not stand for a run with dumps `identity` and frame timesteps
+/// `steps`; `None` when it does.
+fn mismatch(partial: &Partial, identity: &RunIdentity, steps: &[i64]) -> Option<String> {
+    if !partial.identity.same_content(identity) {
+        return Some("made from other dumps (size or content of their ends differ)".into());
+    }
+    let got = &partial.result.data.timesteps;
+    if got.as_slice() != steps {
+        return Some(format!(
+            "holds {} frames, the run has {} (made with --max-frames, or before the run ended?)",
+            got.len(),
+            steps.len()
+        ));
+    }
+    None
+}
+
+/// Delete the dumps of the run in `dir` after checking that some of `candidates`
+/// (plus the partials inside `dir`) stand for them; every verified partial is named in
+/// the record. `dry_run`: verify only.
+pub fn prune_run(
+    dir: &Path,
+    candidates: &[Candidate],
+    dry_run: bool,
+) -> anyhow::Result<PruneOutcome> {
+    if let Some(record) = DumpsDeleted::read(dir)? {
+        let _lock = take_lock(dir)?;
+        return finish_deletion(dir, &record, dry_run);
+    }
+    let lock = take_lock(dir)?;
+    let status = run_status_under_lock(dir, false);
+    if status.state != RunState::Done {
+        bail!(
+            "{}: {} ({}/{} frames){}; only a DONE run is pruned",
+            dir.display(),
+            status.state.name(),
+            status.frames,
+            status.planned,
+            if status.note.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", status.note)
+            }
+        );
+    }
+    let description = read_description(dir)?;
+    let steps: Vec<i64> = description.plan.frame_steps().map(|s| s as i64).collect();
+    let run = Run::open(dir)?;
+    let identity = RunIdentity::of(&run)?;
+    let inside = read_candidates(&[dir.to_path_buf()])?;
+    let mut verified = Vec::new();
+    let mut refused = Vec::new();
+    for c in inside.iter().chain(candidates) {
+        match &c.read {
+            Ok(p) => match mismatch(p, &identity, &steps) {
+                None => verified.push(absolute(&c.path)),
+                // a partial of another run among the candidates is no news; one of
+                // these dumps that misses frames, or any inside the run, is
+                Some(why) if c.path.starts_with(dir) || p.identity.same_content(&identity) => {
+                    refused.push(format!("{}: {why}", c.path.display()))
+                }
+                Some(_) => {}
+            },
+            Err(e) if c.path.starts_with(dir) => refused.push(e.to_string()),
+            Err(_) => {}
+        }
+    }
+    verified.sort();
+    verified.dedup();
+    if verified.is_empty() {
+        bail!(
+            "{}: no partial result stands for its dumps, so they are kept (make one with \
+             `shearperc-analyze {} --partial FILE`, or name where they are with --partials){}",
+            dir.display(),
+            dir.display(),
+            if refused.is_empty() {
+                String::new()
+            } else {
+                format!("; checked and refused: {}", refused.join("; "))
+            }
+        );
+    }
+    let bytes = identity.atoms.size + identity.pairs.size;
+    if dry_run {
+        return Ok(PruneOutcome::Pruned {
+            bytes,
+            partials: verified,
+        });
+    }
+    let record = DumpsDeleted {
+        dumps: identity,
+        partials: verified.iter().map(|p| p.display().to_string()).collect(),
+        frames: steps.len() as u64,
+        bytes,
+        deleted_by: format!("shearperc {}", env!("CARGO_PKG_VERSION")),
+        unix_time: std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0),
+    };
+    let json = serde_json::to_string_pretty(&record)? + "\n";
+    write_atomic(&dir.join(partial::DUMPS_DELETED_FILE), json.as_bytes())?;
+    let outcome = finish_deletion(dir, &record, false)?;
+    drop(lock);
+    Ok(match outcome {
+        PruneOutcome::AlreadyPruned => PruneOutcome::Pruned {
+            bytes,
+            partials: verified,
+        },
+        other => other,
+    })
+}
+
+/// Delete what is left of the dumps a record names (a deletion cut short), each only
+/// if it is still the file that was verified.
+fn finish_deletion(
+    dir: &Path,
+    record: &DumpsDeleted,
+    dry_run: bool,
+) -> anyhow::Result<PruneOutcome> {
+    let mut left = Vec::new();
+    for recorded in [&record.dumps.atoms, &record.dumps.pairs] {
+        let name = Path::new(&recorded.path)
+            .file_name()
+            .map(PathBuf::from)
+            .unwrap_or_default();
+        let path = dir.join(name);
+        if !path.is_file() {
+            continue;
+        }
+        if !FileIdentity::of(&path)?.same_content(recorded) {
+            bail!(
+                "{}: {} is not the dump that DUMPS_DELETED records as deleted; move it away or remove the record",
+                dir.display(),
+                path.display()
+            );
+        }
+        left.push(path);
+    }
+    if left.is_empty() {
+        return Ok(PruneOutcome::AlreadyPruned);
+    }
+    let mut bytes = 0;
+    for path in left {
+        bytes += std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        if !dry_run {
+            std::fs::remove_file(&path).with_context(|| format!("deleting {}", path.display()))?;
+        }
+    }
+    Ok(PruneOutcome::Pruned {
+        bytes,
+        partials: record.partials.iter().map(PathBuf::from).collect(),
+    })
+}
+
+/// The run's lock, so that no `shearperc run` starts on it meanwhile; a lock file
+/// made here is removed again (a committed run directory is left as it was). Tried
+/// for 5 s: a run that just finished may still have its lock held for a moment by a
+/// child of `lmp` that inherited it (Open MPI's `orted` outlives `lmp` briefly).
+fn take_lock(dir: &Path) -> anyhow::Result<FileLock> {
+    let path = dir.join(LOCK_FILE);
+    let made_here = !path.exists();
+    match FileLock::try_take(&path, 25, made_here)
+        .with_context(|| format!("locking {}", path.display()))?
+    {
+        Ok(lock) => Ok(lock),
+        Err(holder) => bail!("{}: being run by {holder}; not pruned", dir.display()),
+    }
+}
+
+fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// `shearperc prune` over run directories and roots: every run found is tried; the
+/// lines to print and whether any DONE run had to be kept.
+pub fn prune_all(
+    roots: &[PathBuf],
+    partials: &[PathBuf],
+    dry_run: bool,
+) -> anyhow::Result<(Vec<String>, usize)> {
+    let candidates = read_candidates(partials)?;
+    let mut lines = Vec::new();
+    let mut kept = 0;
+    let mut freed = 0u64;
+    let mut pruned = 0;
+    for root in roots {
+        let runs = find_runs(root);
+        if runs.is_empty() {
+            bail!(
+                "{}: no run directories (holding run.json) there",
+                root.display()
+            );
+        }
+        for dir in runs {
+            let state = run_status(&dir, false).state;
+            if !matches!(state, RunState::Done | RunState::Pruned) {
+                lines.push(format!("{}: {}, kept", dir.display(), state.name()));
+                continue;
+            }
+            match prune_run(&dir, &candidates, dry_run) {
+                Ok(PruneOutcome::AlreadyPruned) => {
+                    lines.push(format!("{}: dumps already deleted", dir.display()))
+                }
+                Ok(PruneOutcome::Pruned { bytes, partials }) => {
+                    pruned += 1;
+                    freed += bytes;
+                    lines.push(format!(
+                        "{}: {} {:.1} MB of dumps; verified partial(s): {}",
+                        dir.display(),
+                        if dry_run { "would delete" } else { "deleted" },
+                        bytes as f64 / 1e6,
+                        partials
+                            .iter()
+                            .map(|p| p.display().to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
+                }
+                Err(e) => {
+                    kept += 1;
+                    lines.push(format!("{e:#}"));
+                }
+            }
+        }
+    }
+    lines.push(format!(
+        "{} {pruned} run(s)' dumps ({:.2} GB), kept {kept} DONE run(s) that no partial stands for",
+        if dry_run { "would delete" } else { "deleted" },
+        freed as f64 / 1e9
+    ));
+    Ok((lines, kept))
+}
