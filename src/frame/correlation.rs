@@ -75,6 +75,60 @@ impl RadialBins {
     }
 }
 
+/// [`RadialBins::bin`] through a table over uniform cells of r at least as fine as
+/// the narrowest bin, so that a distance needs a table read and one or two edge
+/// comparisons instead of a binary search; the same bin, bit for bit (the edges decide).
+struct BinLookup<'a> {
+    edges: &'a [f64],
+    lo: f64,
+    /// Table cells per unit of r.
+    scale: f64,
+    /// The bin of each table cell's lower end.
+    first_bin: Vec<u32>,
+}
+
+impl<'a> BinLookup<'a> {
+    fn new(bins: &'a RadialBins) -> BinLookup<'a> {
+        let edges = &bins.edges[..];
+        let (lo, hi) = (edges[0], edges[edges.len() - 1]);
+        let narrowest = edges
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let cells = ((2.0 * (hi - lo) / narrowest).ceil() as usize).clamp(1, 1 << 16);
+        let scale = cells as f64 / (hi - lo);
+        let first_bin = (0..cells)
+            .map(|c| {
+                let r = lo + c as f64 / scale;
+                (edges.partition_point(|&e| e <= r).max(1) - 1).min(edges.len() - 2) as u32
+            })
+            .collect();
+        BinLookup {
+            edges,
+            lo,
+            scale,
+            first_bin,
+        }
+    }
+
+    fn bin(&self, r: f64) -> Option<usize> {
+        let e = self.edges;
+        if !(r >= e[0] && r < e[e.len() - 1]) {
+            return None;
+        }
+        let c = (((r - self.lo) * self.scale) as usize).min(self.first_bin.len() - 1);
+        let mut b = self.first_bin[c] as usize;
+        while b > 0 && e[b] > r {
+            b -= 1;
+        }
+        // r < the last edge, so this stops at the last bin at the latest
+        while e[b + 1] <= r {
+            b += 1;
+        }
+        Some(b)
+    }
+}
+
 /// Pair counts of one frame (or sums over frames).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PairCounts {
@@ -214,7 +268,18 @@ pub struct MergeForest {
     /// Scratch: position of a node on the current reference's ancestor chain + 1.
     chain_mark: Vec<u32>,
     chain: Vec<u32>,
+    /// Scratch of [`MergeForest::merge_rank`]: per node, the reference count at which
+    /// `memo_rank` was set, and the answer for that node (`NEVER`: none).
+    memo_reference: Vec<u32>,
+    memo_rank: Vec<u32>,
+    /// References set so far (+1), the stamp of the memo entries.
+    reference_count: u32,
+    walk: Vec<u32>,
 }
+
+/// `memo_rank` of a node that is in another cluster than the reference at every
+/// threshold.
+const NEVER: u32 = u32::MAX;
 
 impl MergeForest {
     /// Build from a network (bonds strongest first, forces > 0).
@@ -226,6 +291,10 @@ impl MergeForest {
             link_force: vec![f64::NAN; n],
             chain_mark: vec![0; n],
             chain: Vec::new(),
+            memo_reference: vec![0; n],
+            memo_rank: vec![NEVER; n],
+            reference_count: 0,
+            walk: Vec::new(),
         };
         for b in &net.bonds {
             let (ri, rj) = (f.root(b.i), f.root(b.j));
@@ -255,6 +324,12 @@ impl MergeForest {
 
     /// Make `i` the reference of the following [`MergeForest::merge_force`] calls.
     pub fn set_reference(&mut self, i: u32) {
+        self.reference_count += 1;
+        if self.reference_count == u32::MAX {
+            // stamps wrap: forget every memo entry
+            self.memo_reference.fill(0);
+            self.reference_count = 1;
+        }
         for &c in &self.chain {
             self.chain_mark[c as usize] = 0;
         }
@@ -281,8 +356,54 @@ impl MergeForest {
     /// (None: at none). The same as `thresholds.partition_point(|&t| t <= merge_force)`,
     /// from link ranks computed once per frame ([`MergeForest::rank_links`]), since
     /// that count is monotonic in the force and so commutes with the minimum.
-    fn merge_rank(&self, j: u32, link_rank: &[u32], n_thresholds: u32) -> Option<u32> {
-        self.merge_min(j, link_rank, n_thresholds)
+    ///
+    /// Memoised per reference: every node on `j`'s path up to the reference's chain has
+    /// the same lowest common ancestor with the reference, and the same node just below
+    /// it, hence the same answer; nearby candidates share most of their paths, so each
+    /// node is walked once per reference instead of once per candidate below it.
+    fn merge_rank(&mut self, j: u32, link_rank: &[u32], n_thresholds: u32) -> Option<u32> {
+        let stamp = self.reference_count;
+        self.walk.clear();
+        let mut x = j;
+        let answer = loop {
+            let xi = x as usize;
+            if self.memo_reference[xi] == stamp {
+                break self.memo_rank[xi];
+            }
+            let mark = self.chain_mark[xi];
+            if mark > 0 {
+                // x is the common ancestor; the walked node just below it (if any) and
+                // the reference's chain node just below it give the two links
+                let below_i = if mark >= 2 {
+                    link_rank[self.chain[mark as usize - 2] as usize]
+                } else {
+                    n_thresholds
+                };
+                let below_j = match self.walk.last() {
+                    Some(&w) => link_rank[w as usize],
+                    None => n_thresholds,
+                };
+                let r = below_i.min(below_j);
+                // only the walked nodes share this answer; the common ancestor itself
+                // (on the chain) is answered from its mark
+                for &w in &self.walk {
+                    self.memo_reference[w as usize] = stamp;
+                    self.memo_rank[w as usize] = r;
+                }
+                return Some(r);
+            }
+            let p = self.parent[xi];
+            if p == x {
+                break NEVER;
+            }
+            self.walk.push(x);
+            x = p;
+        };
+        for &w in &self.walk {
+            self.memo_reference[w as usize] = stamp;
+            self.memo_rank[w as usize] = answer;
+        }
+        (answer != NEVER).then_some(answer)
     }
 
     /// Every node's link force as a count of thresholds at or below it.
@@ -400,6 +521,12 @@ struct NeighbourGrid {
     entries: Vec<([f64; 2], u32)>,
     /// Grid cell of every particle.
     home: Vec<(u32, u32)>,
+    /// Per entry (same order): the lattice translation `n` that brings the particle into
+    /// the unit cell (`floor` of its fractional coordinates), which places it in its
+    /// grid cell.
+    entry_wrap: Vec<[i32; 2]>,
+    /// The same per particle.
+    wrap: Vec<[i32; 2]>,
 }
 
 /// Grid cells per search radius: 2 visits 25 cells of (r/2)^2, 6.25 r^2 of area per
@@ -423,12 +550,16 @@ impl NeighbourGrid {
             // rem_euclid may round up to 1.0; NaN casts to 0.
             ((s.rem_euclid(1.0) * n as f64) as usize).min(n - 1) as u32
         };
-        let home: Vec<(u32, u32)> = positions
+        let fractional: Vec<[f64; 2]> = positions.iter().map(|&p| cell.fractional(p)).collect();
+        let home: Vec<(u32, u32)> = fractional
             .iter()
-            .map(|&p| {
-                let s = cell.fractional(p);
-                (index(s[0], nx), index(s[1], ny))
-            })
+            .map(|s| (index(s[0], nx), index(s[1], ny)))
+            .collect();
+        // rem_euclid above = s - floor(s) (NaN and huge values only ever take the
+        // general path, which does not use this)
+        let wrap: Vec<[i32; 2]> = fractional
+            .iter()
+            .map(|s| [s[0].floor() as i32, s[1].floor() as i32])
             .collect();
         let mut start = vec![0u32; nx * ny + 1];
         for &(cx, cy) in &home {
@@ -439,9 +570,11 @@ impl NeighbourGrid {
         }
         let mut fill = start.clone();
         let mut entries = vec![([0.0; 2], 0u32); positions.len()];
+        let mut entry_wrap = vec![[0i32; 2]; positions.len()];
         for (i, &(cx, cy)) in home.iter().enumerate() {
             let c = cy as usize * nx + cx as usize;
             entries[fill[c] as usize] = (positions[i], i as u32);
+            entry_wrap[fill[c] as usize] = wrap[i];
             fill[c] += 1;
         }
         NeighbourGrid {
@@ -450,6 +583,50 @@ impl NeighbourGrid {
             start,
             entries,
             home,
+            entry_wrap,
+            wrap,
+        }
+    }
+
+    /// Whether [`NeighbourGrid::for_each_image_near`] applies: at least `2 SUBDIVISION
+    /// + 1` grid cells along both directions, so that each visited grid cell is one
+    /// image of the neighbourhood, with one lattice translation.
+    fn visits_single_images(&self) -> bool {
+        self.nx > 2 * SUBDIVISION && self.ny > 2 * SUBDIVISION
+    }
+
+    /// Call `f(position, j, (p, q))` for every particle `j` in the grid cells around
+    /// particle `i`'s, with the lattice translation `p a + q b` that takes `j` to the
+    /// image of it in the visited grid cell, relative to `i`'s own image: the
+    /// separation `r_j - r_i + p a + q b` is the minimum image whenever it is shorter
+    /// than half the shortest lattice translation. Only when
+    /// [`NeighbourGrid::visits_single_images`].
+    fn for_each_image_near(&self, i: usize, mut f: impl FnMut([f64; 2], u32, [i32; 2])) {
+        let (cx, cy) = self.home[i];
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let m = SUBDIVISION as isize;
+        let wrap_i = self.wrap[i];
+        for dy in -m..=m {
+            let y_unwrapped = cy as isize + dy;
+            let (y, qy) = (
+                y_unwrapped.rem_euclid(ny),
+                y_unwrapped.div_euclid(ny) as i32,
+            );
+            for dx in -m..=m {
+                let x_unwrapped = cx as isize + dx;
+                let (x, qx) = (
+                    x_unwrapped.rem_euclid(nx),
+                    x_unwrapped.div_euclid(nx) as i32,
+                );
+                let c = (y * nx + x) as usize;
+                let range = self.start[c] as usize..self.start[c + 1] as usize;
+                for (&(p, j), w) in self.entries[range.clone()]
+                    .iter()
+                    .zip(&self.entry_wrap[range])
+                {
+                    f(p, j, [qx - w[0] + wrap_i[0], qy - w[1] + wrap_i[1]]);
+                }
+            }
         }
     }
 
@@ -528,28 +705,47 @@ pub fn pair_counts_at_thresholds(
     } else {
         sample(rng, n, references).into_vec()
     };
+    // With one image per visited grid cell and the search radius under half the
+    // shortest translation, each candidate's translation comes from the grid and its
+    // separation needs no rounding; it is the same arithmetic (and bits) as the
+    // minimum image's fast path, which finds the same translation.
+    let single_images = grid.visits_single_images() && 4.0 * r_max_sq * (1.0 + 1e-9) < shortest_sq;
+    let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
+    let lookup = BinLookup::new(bins);
     for i in refs {
         forest.set_reference(i as u32);
         let pi = positions[i];
-        grid.for_each_near(i, |pj, j| {
+        let mut visit = |pj: [f64; 2], j: u32, translation: Option<[i32; 2]>| {
             if j as usize == i {
                 return;
             }
-            let (d, _) = cell.minimum_image_short([pj[0] - pi[0], pj[1] - pi[1]], shortest_sq);
+            let raw = [pj[0] - pi[0], pj[1] - pi[1]];
+            let d = match translation {
+                Some([p, q]) => {
+                    let (p, q) = (p as f64, q as f64);
+                    [raw[0] + q * xy + p * lx, raw[1] + q * ly]
+                }
+                None => cell.minimum_image_short(raw, shortest_sq).0,
+            };
             let r_sq = d[0] * d[0] + d[1] * d[1];
             // Most candidates lie outside the bins: skip them before the square root
             // (bins.bin decides the rest exactly, on the same distance).
             if !(r_sq >= r_min_sq * (1.0 - 1e-12) && r_sq <= r_max_sq * (1.0 + 1e-12)) {
                 return;
             }
-            let Some(b) = bins.bin(r_sq.sqrt()) else {
+            let Some(b) = lookup.bin(r_sq.sqrt()) else {
                 return;
             };
             out.pairs[b] += 1.0;
             if let Some(p) = forest.merge_rank(j, &link_rank, n_thresholds as u32) {
                 joined[p as usize * n_bins + b] += 1.0;
             }
-        });
+        };
+        if single_images {
+            grid.for_each_image_near(i, |pj, j, t| visit(pj, j, Some(t)));
+        } else {
+            grid.for_each_near(i, |pj, j| visit(pj, j, None));
+        }
     }
     // connected[k] = pairs whose p > k: suffix sums over p.
     let mut running = vec![0.0; n_bins];
@@ -778,6 +974,35 @@ mod tests {
         assert_eq!(interpolation_weight(&t, 4.0), Some((2, 0.0)));
         assert_eq!(interpolation_weight(&t, 0.5), None);
         assert_eq!(interpolation_weight(&t, f64::NAN), None);
+    }
+
+    /// The table lookup gives the binary search's bin for every distance, at the edges
+    /// and one ulp either side of them included.
+    #[test]
+    fn bin_lookup_equals_the_binary_search() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        for (lo, hi, count) in [
+            (1.0, 20.0, 16),
+            (1.0, 2.0, 1),
+            (1.0, 400.0, 40),
+            (0.5, 3.0, 7),
+        ] {
+            let bins = RadialBins::log(lo, hi, count);
+            let lookup = BinLookup::new(&bins);
+            let mut rs: Vec<f64> = Vec::new();
+            for &e in &bins.edges {
+                rs.extend([e, e.next_up(), e.next_down()]);
+            }
+            rs.extend((0..20_000).map(|_| rng.random_range(0.0..hi * 1.1)));
+            rs.extend([0.0, -1.0, f64::NAN, f64::INFINITY, hi * 2.0]);
+            for r in rs {
+                assert_eq!(
+                    lookup.bin(r),
+                    bins.bin(r),
+                    "r = {r:e}, bins {lo}..{hi} x {count}"
+                );
+            }
+        }
     }
 
     #[test]
