@@ -588,9 +588,9 @@ impl NeighbourGrid {
         }
     }
 
-    /// Whether [`NeighbourGrid::for_each_image_near`] applies: at least `2 SUBDIVISION
-    /// + 1` grid cells along both directions, so that each visited grid cell is one
-    /// image of the neighbourhood, with one lattice translation.
+    /// Whether [`NeighbourGrid::for_each_image_near`] applies: more than
+    /// `2 SUBDIVISION` grid cells along both directions, so that each visited grid
+    /// cell is one image of the neighbourhood, with one lattice translation.
     fn visits_single_images(&self) -> bool {
         self.nx > 2 * SUBDIVISION && self.ny > 2 * SUBDIVISION
     }
