@@ -61,7 +61,8 @@ pub fn cluster_colour(label: u32) -> RGBColor {
 struct Link {
     pieces: Vec<([f64; 2], [f64; 2])>,
     colour: RGBColor,
-    width: u32,
+    /// The contact force (its width follows from the panel's scale).
+    force: f64,
     layer: u8,
 }
 
@@ -71,6 +72,9 @@ struct Fig1<'a> {
     size: (u32, u32),
     /// The zoomed window `[x0, y0, x1, y1]` (d0) of the second row, for large cells.
     window: Option<[f64; 4]>,
+    /// Each panel's links, made once and drawn in the whole cell and the zoomed
+    /// window, into the PNG and the SVG.
+    links: [std::cell::OnceCell<Vec<Link>>; 3],
 }
 
 /// What one panel shows: the whole cell, or a window of it.
@@ -115,10 +119,13 @@ impl Fig1<'_> {
         ]
     }
 
-    fn links(&self, k: usize, mapping: &Mapping, f_ref: f64) -> Vec<Link> {
+    fn links(&self, k: usize) -> &[Link] {
+        self.links[k].get_or_init(|| self.make_links(k))
+    }
+
+    fn make_links(&self, k: usize) -> Vec<Link> {
         let s = self.snap;
         let t = s.thresholds[k];
-        let w_max = (0.42 * mapping.scale).clamp(2.0, 16.0);
         let mut links: Vec<Link> = s
             .bonds
             .iter()
@@ -127,7 +134,6 @@ impl Fig1<'_> {
                 let (ri, rj) = (*s.positions.get(i)?, *s.positions.get(j)?);
                 let tr = s.cell.translation(b.image);
                 let vector = [rj[0] - ri[0] + tr[0], rj[1] - ri[1] + tr[1]];
-                let width = (w_max * b.force / f_ref).clamp(1.0, w_max).round() as u32;
                 let (colour, layer) = if b.force < t {
                     (DILUTED, 0)
                 } else {
@@ -141,7 +147,7 @@ impl Fig1<'_> {
                 Some(Link {
                     pieces: s.cell.segment_pieces(ri, vector),
                     colour,
-                    width,
+                    force: b.force,
                     layer,
                 })
             })
@@ -214,8 +220,10 @@ impl Fig1<'_> {
         }
 
         // Links, each clipped to the cell with its periodic copies.
-        for link in self.links(k, &mapping, f_ref) {
-            let st = link.colour.stroke_width(link.width);
+        let w_max = (0.42 * mapping.scale).clamp(2.0, 16.0);
+        for link in self.links(k) {
+            let width = (w_max * link.force / f_ref).clamp(1.0, w_max).round() as u32;
+            let st = link.colour.stroke_width(width);
             for (a, b) in &link.pieces {
                 if let View::Window(_) = view {
                     // A piece (at most a contact, r_i + r_j <= 1.4 d0, long) that shows
@@ -440,6 +448,7 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
         theme,
         size,
         window,
+        links: Default::default(),
     };
     let (png, svg) = style::render(&fig, dir, "fig1_snapshots")?;
     Ok(Outcome::Drawn {
