@@ -8,8 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 results=${1:-results/rate-law}
 out=${2:-out/rate-law}
-analyze=target/release/shearperc-analyze
-shearperc=target/release/shearperc
+analyze=${ANALYZE:-target/release/shearperc-analyze}
+shearperc=${SHEARPERC:-target/release/shearperc}
 # One analysis holds one threshold grid and each rate has its own (results/.../rate*/
 # thresholds-*.txt), so every rate is merged on its own, in both units.
 rates=$(cd "$results" && ls -d rate* 2>/dev/null | sed 's/^rate//')
@@ -31,7 +31,39 @@ for unit in force mean-force; do
   done
   [ -n "$dirs" ] && "$shearperc" rate-law $dirs --out "$out/$unit/all-rates" 2> "$out/$unit/all-rates.log" || true
 done
-python3 - "$out" <<'PY'
+# The rate law on a common size set: the fitted nu drifts with the sizes (see the drift
+# section), and the rates have different size ranges (1e-3 reaches 65536), so the law is
+# fitted again with every rate restricted to the sizes that all rates with >= 3 sizes
+# share (out/rate-law/UNIT/common/).
+common=$(cd "$results" && python3 - <<'PY'
+import glob
+sizes = {}
+for d in glob.glob("N*/rate*"):
+    n, rate = d.split("/")
+    sizes.setdefault(rate, set()).add(int(n[1:]))
+full = [s for s in sizes.values() if len(s) >= 3]
+common = set.intersection(*full) if full else set()
+print(" ".join(f"N{n}" for n in sorted(common)) if len(common) >= 3 and len(full) >= 2 else "")
+PY
+)
+if [ -n "$common" ]; then
+  for rate in $rates; do
+    inputs=""
+    for n in $common; do [ -d "$results/$n/rate$rate" ] && inputs="$inputs $results/$n/rate$rate"; done
+    [ "$(echo $inputs | wc -w)" -ge 3 ] || continue
+    for unit in force mean-force; do
+      "$analyze" $inputs --out "$out/$unit/common/rate$rate" --threshold-unit "$unit" --quiet --no-figures 2>&1 | grep -v '^wrote ' || true
+    done
+  done
+  for unit in force mean-force; do
+    dirs=""
+    for d in "$out/$unit"/common/rate*/; do
+      if [ -f "$d/exponents.csv" ]; then dirs="$dirs $d"; fi
+    done
+    [ -n "$dirs" ] && "$shearperc" rate-law $dirs --out "$out/$unit/common/all-rates" 2> "$out/$unit/common/all-rates.log" || true
+  done
+fi
+python3 - "$out" "$results" "$common" <<'PY'
 import csv, json, os, sys
 out = sys.argv[1]
 import glob
@@ -106,12 +138,80 @@ for unit in ["force", "mean-force"]:
     law_path = os.path.join(out, unit, "all-rates", "rate_law.json")
     if os.path.exists(law_path):
         l = json.load(open(law_path))
-        lines.append(f"- {unit}: nu - 1.21 = a x^b with a = {l['a']:.4f} ± {l['a_err']:.4f}, b = {l['b']:.3f} ± {l['b_err']:.3f}; "
-                     f"a' = {l.get('a_prime', float('nan')):.4f} (paper: a = 0.027(4), b = 0.73(4), a' = 0.046(5)).")
+        lines.append(f"- {unit}: nu - 1.21 = a x^b with a = {l['a']:.3g} ± {l['a_err']:.3g}, b = {l['b']:.3f} ± {l['b_err']:.3f}; "
+                     f"a' = {l.get('a_prime', float('nan')):.3g} (paper: a = 0.027(4), b = 0.73(4), a' = 0.046(5)).")
     else:
         n = len(rows(unit))
         lines.append(f"- {unit}: not fitted: {n} fitted rate(s), the law needs three above rc.")
     lines.append(f"  Figures: {unit}/all-rates/figures/fig3_exponents.png, fig4_eta.png, fig5_rate_law.png (our points beside the paper's law).")
+common = sys.argv[3].split() if len(sys.argv) > 3 else []
+if common:
+    lines += ["", f"## The rate law on the sizes every rate has ({', '.join(common)})", "",
+              "The same fits with each rate restricted to these sizes, so that every rate's nu",
+              "carries the same finite-size bias (out/rate-law/UNIT/common/).", "",
+              "| unit | rate | nu | beta | gamma | paper's law nu / gamma |", "|---|---|---|---|---|---|"]
+    for unit in ["force", "mean-force"]:
+        for p in sorted(glob.glob(os.path.join(out, unit, "common", "rate*", "exponents.csv"))):
+            for r in csv.DictReader(open(p)):
+                rate = float(r["rate"])
+                lines.append(f"| {unit} | {r['rate']} | {pm(r, 'nu')} | {pm(r, 'beta')} | {pm(r, 'gamma')} | "
+                             f"{law(rate, 0.027, 1.21):.2f} / {law(rate, 0.046, 2.06):.2f} |")
+    lines.append("")
+    for unit in ["force", "mean-force"]:
+        law_path = os.path.join(out, unit, "common", "all-rates", "rate_law.json")
+        if os.path.exists(law_path):
+            l = json.load(open(law_path))
+            lines.append(f"- {unit}: nu - 1.21 = a x^b with a = {l['a']:.3g} ± {l['a_err']:.3g}, b = {l['b']:.3f} ± {l['b_err']:.3f} "
+                         f"(chi^2/dof {l.get('chi2_per_dof', float('nan')):.2f}); Fig. 5: {unit}/common/all-rates/figures/fig5_rate_law.png.")
+        else:
+            lines.append(f"- {unit}: not fitted (fewer than three rates above rc on these sizes).")
+
+# What the LAMMPS runs cost, from the committed logs (log.lammps.gz): per segment LAMMPS
+# prints "Loop time of T on P procs" (wall) and "C% CPU use"; CPU = T * P * C / 100.
+# Runs committed before the logs were (earlier sessions) have atom-steps only.
+import gzip, re
+results = sys.argv[2] if len(sys.argv) > 2 else "results/rate-law"
+cost_rows, measured_cpu, measured_atom_steps, unmeasured_atom_steps = [], 0.0, 0.0, 0.0
+for run_json in sorted(glob.glob(os.path.join(results, "N*", "rate*", "r*", "run.json"))):
+    d = os.path.dirname(run_json)
+    params = json.load(open(run_json))
+    plan = params.get("plan", {})
+    steps = plan.get("last_frame_step", 0) + plan.get("relax_limited_steps", 0) + plan.get("relax_damped_steps", 0)
+    atom_steps = params["n_particles"] * steps
+    log = os.path.join(d, "log.lammps.gz")
+    name = os.path.relpath(d, results)
+    if os.path.exists(log):
+        text = gzip.open(log, "rt", errors="replace").read()
+        # each "Loop time" line, with the "CPU use" line after it (none after a 0-step run)
+        loops, cpus = [], []
+        text_lines = text.splitlines()
+        for i, line in enumerate(text_lines):
+            m = re.match(r"Loop time of ([0-9.eE+-]+) on (\d+) procs", line)
+            if m:
+                loops.append((float(m.group(1)), int(m.group(2))))
+                use = [re.match(r"([0-9.]+)% CPU use", l) for l in text_lines[i + 1:i + 5]]
+                cpus.append(next((float(u.group(1)) for u in use if u), 0.0))
+        if loops:
+            cpu = sum(t * p * c / 100 for (t, p), c in zip(loops, cpus)) / 3600
+            wall_ranks = sum(t * p for t, p in loops) / 3600
+            ranks = sorted({p for _, p in loops})
+            measured_cpu += cpu
+            measured_atom_steps += atom_steps
+            cost_rows.append(f"| {name} | {atom_steps:.3e} | {cpu:.3f} | {wall_ranks:.3f} | {', '.join(map(str, ranks))} |")
+            continue
+    unmeasured_atom_steps += atom_steps
+    cost_rows.append(f"| {name} | {atom_steps:.3e} | not measured (no log committed) | – | – |")
+lines += ["", "## What the campaign cost (LAMMPS, measured from the committed logs)", "",
+          "CPU-hours = sum over segments of LAMMPS' loop time x ranks x its CPU use; wall x ranks",
+          "is larger on a shared machine. Runs committed before their logs were have only their",
+          "atom-steps (N x all MD steps, exact from run.json).", "",
+          "| run | atom-steps | CPU-hours | wall-hours x ranks | ranks |", "|---|---|---|---|---|"] + cost_rows
+if measured_atom_steps > 0:
+    per = measured_cpu / measured_atom_steps
+    lines += ["", f"Measured: {measured_cpu:.2f} CPU-hours for {measured_atom_steps:.3e} atom-steps "
+              f"({1 / (per * 3600):.3e} atom-steps per CPU-second). The runs without a log hold "
+              f"{unmeasured_atom_steps:.3e} atom-steps: about {unmeasured_atom_steps * per:.1f} CPU-hours "
+              "at that speed (an estimate, not a measurement)."]
 open(os.path.join(out, "REPORT.md"), "w").write("\n".join(lines) + "\n")
 print(f"reproduce-rate-law: see {out}/REPORT.md")
 PY

@@ -143,3 +143,55 @@ fn drift_tails_reproduce_the_full_fit_and_its_refit_without_the_smallest() {
     }
     assert!(drift_dir.join("fig_drift_rate1e-3.png").is_file());
 }
+
+/// `make reproduce-rate-law` itself (scripts/reproduce_rate_law.sh) on the committed
+/// partials: its REPORT.md holds every section the issue asks for, with numbers.
+#[test]
+fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rate-law");
+    let status = std::process::Command::new("bash")
+        .arg(root.join("scripts/reproduce_rate_law.sh"))
+        .arg(root.join("results/rate-law"))
+        .arg(&out)
+        .env("ANALYZE", env!("CARGO_BIN_EXE_shearperc-analyze"))
+        .env("SHEARPERC", env!("CARGO_BIN_EXE_shearperc"))
+        .current_dir(root)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    for section in [
+        "## Exponents in both threshold units",
+        "## Finite-size drift",
+        "## The rate law across rates",
+        "## What the campaign cost",
+    ] {
+        assert!(report.contains(section), "no {section:?} in\n{report}");
+    }
+    // three rates above rc are committed: the law is fitted in both units
+    for unit in ["force", "mean-force"] {
+        assert!(
+            report.contains(&format!("- {unit}: nu - 1.21 = a x^b with a = ")),
+            "{unit}: law not fitted\n{report}"
+        );
+        assert!(out
+            .join(unit)
+            .join("all-rates/figures/fig5_rate_law.png")
+            .is_file());
+    }
+    // the cost comes from the committed LAMMPS logs, in CPU-hours
+    let measured = report
+        .lines()
+        .find(|l| l.starts_with("Measured: "))
+        .unwrap_or_else(|| panic!("no measured cost in\n{report}"));
+    let cpu_hours: f64 = measured["Measured: ".len()..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(cpu_hours > 1.0, "{measured}");
+}
