@@ -152,7 +152,14 @@ impl Fig1<'_> {
                 })
             })
             .collect();
-        links.sort_by_key(|l| l.layer);
+        // Layers bottom to top; inside a layer by colour, then force (so the SVG can
+        // merge runs of links of one colour and width into one path). Links of one
+        // colour overlap only in that colour, so their order does not show; links of
+        // two clusters share no particle.
+        links.sort_by(|a, b| {
+            let key = |l: &Link| (l.layer, l.colour.0, l.colour.1, l.colour.2);
+            key(a).cmp(&key(b)).then(a.force.total_cmp(&b.force))
+        });
         links
     }
 
