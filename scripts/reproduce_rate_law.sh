@@ -166,6 +166,35 @@ if common:
         else:
             lines.append(f"- {unit}: not fitted (fewer than three rates above rc on these sizes).")
 
+# The force scale against the rate (issue 14): at N = 2048, the only size every rate has,
+# the threshold where P_s crosses 1/2 (linear between grid points), the mean contact
+# force <f> of the frames, and their ratio; with the extrapolated f_c where a fit exists.
+fs_rows = []
+for summary_path in sorted(glob.glob(os.path.join(out, "force", "rate*", "summary.json")), key=lambda p: -float(os.path.basename(os.path.dirname(p))[4:])):
+    d = os.path.dirname(summary_path)
+    summary = json.load(open(summary_path))
+    runs = [r for r in summary["runs"] if r["n_particles"] == 2048]
+    if not runs:
+        continue
+    rate = runs[0]["rate"]
+    mean_f = sum(r["mean_force"] * r["frames"] for r in runs) / sum(r["frames"] for r in runs)
+    ps = [(float(r["f_t"]), float(r["P_s"])) for r in csv.DictReader(open(os.path.join(d, "curves.csv"))) if r["n_particles"] == "2048"]
+    ps.sort()
+    half = next((t0 + (0.5 - p0) * (t1 - t0) / (p1 - p0) for (t0, p0), (t1, p1) in zip(ps, ps[1:]) if p0 >= 0.5 > p1), float("nan"))
+    fc = "–"
+    ex = os.path.join(d, "exponents.csv")
+    if os.path.exists(ex):
+        for r in csv.DictReader(open(ex)):
+            fc = pm(r, "f_c", 5)
+    fs_rows.append(f"| {rate:g} | {sum(r['frames'] for r in runs)} | {half:.5f} | {mean_f:.5f} | {half / mean_f:.3f} | {fc} |")
+if fs_rows:
+    lines += ["", "## The force scale against the rate (N = 2048)", "",
+              "f*(2048): the threshold where P_s = 1/2 at N = 2048 (linear between grid points);",
+              "<f>: the mean contact force over the frames; f_c: the finite-size-scaling fit where",
+              "the rate has >= 3 sizes. The paper gives f_c = 0.01084 at rate 1e-6 (Fig. 1 caption).", "",
+              "| rate | frames | f*(2048) (Kn d0) | <f> (Kn d0) | f*(2048) / <f> | f_c (fit, all sizes) |",
+              "|---|---|---|---|---|---|"] + fs_rows
+
 # What the LAMMPS runs cost, from the committed logs (log.lammps.gz): per segment LAMMPS
 # prints "Loop time of T on P procs" (wall) and "C% CPU use"; CPU = T * P * C / 100.
 # Runs committed before the logs were (earlier sessions) have atom-steps only.

@@ -167,6 +167,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
         "## Exponents in both threshold units",
         "## Finite-size drift",
         "## The rate law across rates",
+        "## The force scale against the rate (N = 2048)",
         "## What the campaign cost",
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
