@@ -151,17 +151,20 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("rate-law");
-    let status = std::process::Command::new("bash")
+    let run = std::process::Command::new("bash")
         .arg(root.join("scripts/reproduce_rate_law.sh"))
         .arg(root.join("results/rate-law"))
         .arg(&out)
         .env("ANALYZE", env!("CARGO_BIN_EXE_shearperc-analyze"))
         .env("SHEARPERC", env!("CARGO_BIN_EXE_shearperc"))
         .current_dir(root)
-        .stdout(std::process::Stdio::null())
-        .status()
+        .output()
         .unwrap();
-    assert!(status.success());
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     for section in [
         "## Exponents in both threshold units",
