@@ -22,6 +22,9 @@
 #   out to m +- 6 s) and committed as results/.../rate*/thresholds-UNIT.txt, so every
 #   run of that rate, on any machine, shares it.
 # - --commit: git-commit each finished run's results directory at once (under a lock).
+# - A phase's "ranks" (default 1): MPI ranks of its runs (`shearperc run --ranks`). A run on
+#   more than one rank waits for the running jobs and runs alone (docs/producer.md: 2 ranks
+#   are 2.1-2.7x one rank at N >= 32768 on this machine).
 # - --partials-only: make the partials of runs already simulated (DONE), simulate none.
 # - --delete-dumps: once a run's partials are written (and committed, with --commit),
 #   delete its dumps with `shearperc prune`, which first verifies that the partials hold
@@ -49,7 +52,7 @@ while [ $# -gt 0 ]; do
     --partials-only) partials_only=1; shift ;;
     --list) list_only=1; shift ;;
     --delete-dumps) delete_dumps=1; shift ;;
-    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
     *) echo "campaign: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -79,7 +82,8 @@ for phase in g["phases"]:
                     continue
                 seen.add(name)
                 print(name, n, repr(rate), r, phase["configs"],
-                      g["runs_root"] + "/" + name, g["results_root"] + "/" + name)
+                      g["runs_root"] + "/" + name, g["results_root"] + "/" + name,
+                      phase.get("ranks", 1))
 PY
 }
 
@@ -98,13 +102,17 @@ partial_name() { if [ "$1" = force ]; then echo analysis.partial.h5; else echo "
 # rate) once, then read from the committed file.
 grid_of() {
   local rate_dir=$1 unit=$2 pilot=$3 file="$1/thresholds-$2.txt"
+  mkdir -p "$rate_dir"
+  # two runs of a new rate may finish together: one makes the grid, the other waits
+  # for it and reads it (they used to write the same file at once)
+  exec 8>"$rate_dir/.thresholds-$unit.lock"
+  flock 8
   if [ ! -s "$file" ]; then
-    mkdir -p "$rate_dir"
     local tmp
     tmp=$(mktemp -d)
     "$analyze" "$pilot" --out "$tmp" --thresholds 1 --threshold-unit "$unit" --per-frame \
       --no-critical --no-figures --no-fit --no-cache --quiet 2>/dev/null
-    python3 - "$tmp/per_frame.csv" > "$file.tmp" <<'PY'
+    python3 - "$tmp/per_frame.csv" > "$tmp/grid.txt" <<'PY'
 import csv, statistics, sys
 f = sorted(float(r["first_spanning_force"]) for r in csv.DictReader(open(sys.argv[1]))
            if r["first_spanning_force"])
@@ -119,10 +127,12 @@ g = steps(m - 6 * s, m - 1.5 * s - s / 6, s / 3) + steps(m - 1.5 * s, m + 1.5 * 
 g = sorted(set(float("%.6g" % x) for x in g if x > 0))
 print(",".join(repr(x) for x in g))
 PY
-    mv "$file.tmp" "$file"
+    mv "$tmp/grid.txt" "$file"
     rm -rf "$tmp"
     echo "campaign: grid of $rate_dir ($unit) from the pilot $pilot: $(tr ',' '\n' < "$file" | wc -l) thresholds" >&2
   fi
+  flock -u 8
+  exec 8>&-
   cat "$file"
 }
 
@@ -162,7 +172,7 @@ all_partials() {
 }
 
 one_run() {
-  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7
+  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7 ranks=${8:-1}
   if all_partials "$res"; then
     echo "campaign: $name: partials committed, skipped"
     return 0
@@ -175,7 +185,7 @@ one_run() {
         --gzip --out "$dir" >/dev/null
     fi
     local t0=$SECONDS
-    nice -n 10 "$shearperc" run "$dir" > "$dir.campaign.log" 2>&1 || {
+    nice -n 10 "$shearperc" run "$dir" --ranks "$ranks" > "$dir.campaign.log" 2>&1 || {
       echo "campaign: $name: LAMMPS failed, see $dir.campaign.log" >&2; return 1; }
     echo "campaign: $name: simulated ($((SECONDS - t0)) s wall this time)"
     [ "$simulate_only" = 1 ] && return 0
@@ -188,11 +198,11 @@ one_run() {
 }
 
 if [ "$list_only" = 1 ]; then
-  expand | while read -r name n rate r configs dir res; do
+  expand | while read -r name n rate r configs dir res ranks; do
     state=pending
     [ -f "$dir/DONE" ] && state=simulated
     all_partials "$res" && state=committed
-    echo "$name seed=$(seed_of "$name") configs=$configs $state"
+    echo "$name seed=$(seed_of "$name") configs=$configs ranks=$ranks $state"
   done
   exit 0
 fi
@@ -200,6 +210,25 @@ fi
 failed=0
 running=0
 while read -r line; do
+  # shellcheck disable=SC2086
+  set -- $line
+  if all_partials "$7"; then
+    echo "campaign: $1: partials committed, skipped"
+    continue
+  fi
+  if [ "${8:-1}" -gt 1 ]; then
+    # a run on several ranks runs alone: MPI ranks that share a core with another job
+    # spin in their polling loops and lose far more than the core's share
+    while [ "$running" -gt 0 ]; do
+      wait -n || failed=1
+      running=$((running - 1))
+    done
+    # in the background and waited for, so that set -e holds inside it as for the others
+    # shellcheck disable=SC2086
+    one_run $line &
+    wait "$!" || failed=1
+    continue
+  fi
   # shellcheck disable=SC2086
   one_run $line &
   running=$((running + 1))
