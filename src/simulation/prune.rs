@@ -170,14 +170,11 @@ pub fn prune_run(
     };
     let json = serde_json::to_string_pretty(&record)? + "\n";
     write_atomic(&dir.join(partial::DUMPS_DELETED_FILE), json.as_bytes())?;
-    let outcome = finish_deletion(dir, &record, false)?;
+    finish_deletion(dir, &record, false)?;
     drop(lock);
-    Ok(match outcome {
-        PruneOutcome::AlreadyPruned => PruneOutcome::Pruned {
-            bytes,
-            partials: verified,
-        },
-        other => other,
+    Ok(PruneOutcome::Pruned {
+        bytes,
+        partials: verified,
     })
 }
 
