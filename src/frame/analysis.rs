@@ -105,7 +105,7 @@ pub trait RunAnalysis {
 
 /// Run `analysis` over the frames of `source`: at most `options.max_frames`, in
 /// parallel batches of `options.batch`.
-pub fn run_analysis<S: FrameSource, A: RunAnalysis>(
+pub fn run_analysis<S: FrameSource + Send, A: RunAnalysis>(
     source: S,
     options: &PassOptions,
     mut analysis: A,
@@ -133,9 +133,15 @@ pub fn for_each_frame<A: FrameAnalysis>(
     )
 }
 
-/// The reader stays on this thread; at most `batch` raw frames are held at once and
-/// assembled and analysed on the thread pool.
-fn stream<S: FrameSource, A: FrameAnalysis>(
+/// Read `source` and analyse its frames on the thread pool, in order, handing each
+/// output to `sink`. Returns the truncated frames dropped at the end.
+///
+/// With one worker thread, reading and analysing alternate on this thread. With more,
+/// a reader thread reads (and decompresses) ahead while the pool assembles and
+/// analyses the previous batch: reading is serial, and without the overlap it was
+/// the whole cost of a gz or zstd run on one core while the others waited. At most
+/// `3 * batch` raw frames are held at once (one batch in analysis, two read ahead).
+fn stream<S: FrameSource + Send, A: FrameAnalysis>(
     mut source: S,
     options: &PassOptions,
     analysis: &A,
@@ -144,18 +150,7 @@ fn stream<S: FrameSource, A: FrameAnalysis>(
     let assembler = source.assembler();
     let batch = options.batch.max(1);
     let limit = options.max_frames.unwrap_or(usize::MAX);
-    let mut done = 0usize;
-    while done < limit {
-        let mut raws = Vec::with_capacity(batch);
-        while raws.len() < batch && done + raws.len() < limit {
-            match source.next_raw()? {
-                Some(r) => raws.push(r),
-                None => break,
-            }
-        }
-        if raws.is_empty() {
-            break;
-        }
+    let mut analyse_batch = |raws: &[S::Raw]| -> Result<()> {
         let outputs: Vec<Result<(i64, A::Output)>> = raws
             .par_iter()
             .map(|raw| {
@@ -163,13 +158,79 @@ fn stream<S: FrameSource, A: FrameAnalysis>(
                 Ok((frame.timestep, analysis.analyse(&frame)?))
             })
             .collect();
-        done += raws.len();
         for o in outputs {
             let (t, out) = o?;
             sink(t, out);
         }
+        Ok(())
+    };
+    if rayon::current_num_threads() < 2 {
+        let mut done = 0usize;
+        while done < limit {
+            let mut raws = Vec::with_capacity(batch);
+            while raws.len() < batch && done + raws.len() < limit {
+                match source.next_raw()? {
+                    Some(r) => raws.push(r),
+                    None => break,
+                }
+            }
+            if raws.is_empty() {
+                break;
+            }
+            done += raws.len();
+            analyse_batch(&raws)?;
+        }
+        return Ok(source.truncations());
     }
-    Ok(source.truncations())
+    std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Result<S::Raw>>(2 * batch);
+        let reader = scope.spawn(move || -> Result<Vec<Truncation>> {
+            for _ in 0..limit {
+                match source.next_raw() {
+                    Ok(Some(raw)) => {
+                        if tx.send(Ok(raw)).is_err() {
+                            break; // the consumer stopped on an error
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        break;
+                    }
+                }
+            }
+            Ok(source.truncations())
+        });
+        let mut consumed = Ok(());
+        'frames: loop {
+            let mut raws = Vec::with_capacity(batch);
+            // block for the first frame of the batch, then take what is ready up to
+            // the batch size (blocking too: the reader is ahead unless it is done)
+            while raws.len() < batch {
+                match rx.recv() {
+                    Ok(Ok(raw)) => raws.push(raw),
+                    Ok(Err(e)) => {
+                        consumed = Err(e);
+                        break 'frames;
+                    }
+                    Err(_) => break, // the reader finished
+                }
+            }
+            if raws.is_empty() {
+                break;
+            }
+            if let Err(e) = analyse_batch(&raws) {
+                consumed = Err(e);
+                break;
+            }
+        }
+        drop(rx); // unblocks a reader waiting to send, after an error
+        let truncations = reader
+            .join()
+            .map_err(|_| crate::error::Error::Invalid("the dump reader thread panicked".into()))?;
+        consumed?;
+        truncations
+    })
 }
 
 /// The threshold sweep of one frame.
@@ -659,6 +720,15 @@ mod tests {
 
     #[test]
     fn analyses_run_over_any_source_in_order_and_stop_at_the_limit() {
+        // on one thread (reading and analysing alternate) and on two (a reader thread
+        // reads ahead of the pool): the same frames, in order, up to the limit
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| in_order_up_to_the_limit(threads));
+        }
+    }
+
+    fn in_order_up_to_the_limit(threads: usize) {
         let frames: Vec<Frame> = (0..5)
             .map(|k| Frame {
                 timestep: 10 * k,
@@ -687,6 +757,77 @@ mod tests {
             CountContacts(Vec::new()),
         )
         .unwrap();
-        assert_eq!(out, vec![(0, 0), (10, 1), (20, 2)]);
+        assert_eq!(out, vec![(0, 0), (10, 1), (20, 2)], "{threads} threads");
+    }
+
+    /// Frames from memory that fail at one frame: reading (`next_raw`) or assembling.
+    struct Failing {
+        next: i64,
+        read_error_at: Option<i64>,
+    }
+    struct FailingAssembler(Option<i64>);
+    impl AssembleFrame<i64> for FailingAssembler {
+        fn assemble(&self, &t: &i64) -> Result<Frame> {
+            if Some(t) == self.0 {
+                return Err(crate::error::Error::Invalid(format!("bad frame {t}")));
+            }
+            Ok(Frame {
+                timestep: t,
+                cell: crate::cell::Cell::tilted([0.0, 0.0], 4.0, 4.0, 0.0),
+                ids: vec![1],
+                positions: vec![[0.0, 0.0]],
+                radii: None,
+                contacts: Vec::new(),
+            })
+        }
+    }
+    impl FrameSource for (Failing, Option<i64>) {
+        type Raw = i64;
+        type Assembler = FailingAssembler;
+        fn next_raw(&mut self) -> Result<Option<i64>> {
+            let t = self.0.next;
+            self.0.next += 1;
+            if Some(t) == self.0.read_error_at {
+                return Err(crate::error::Error::Invalid(format!("unreadable frame {t}")));
+            }
+            Ok(Some(t)) // endless: only an error or the limit stops it
+        }
+        fn assembler(&self) -> FailingAssembler {
+            FailingAssembler(self.1)
+        }
+        fn truncations(&self) -> Vec<Truncation> {
+            Vec::new()
+        }
+    }
+
+    /// An error while reading or assembling frame k ends the pass with that error, on
+    /// one thread and with the reader thread (which must stop, not read on forever).
+    #[test]
+    fn a_bad_frame_ends_the_pass_with_its_error() {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            for (read_error_at, assemble_error_at, expected) in [
+                (Some(37), None, "unreadable frame 37"),
+                (None, Some(41), "bad frame 41"),
+                (Some(50), Some(41), "bad frame 41"),
+            ] {
+                let options = PassOptions {
+                    batch: 4,
+                    ..PassOptions::default()
+                };
+                let source = (
+                    Failing {
+                        next: 0,
+                        read_error_at,
+                    },
+                    assemble_error_at,
+                );
+                let e = pool
+                    .install(|| run_analysis(source, &options, CountContacts(Vec::new())))
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains(expected), "{threads} threads: {e}");
+            }
+        }
     }
 }
