@@ -723,7 +723,10 @@ mod tests {
         // on one thread (reading and analysing alternate) and on two (a reader thread
         // reads ahead of the pool): the same frames, in order, up to the limit
         for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| in_order_up_to_the_limit(threads));
         }
     }
@@ -788,7 +791,9 @@ mod tests {
             let t = self.0.next;
             self.0.next += 1;
             if Some(t) == self.0.read_error_at {
-                return Err(crate::error::Error::Invalid(format!("unreadable frame {t}")));
+                return Err(crate::error::Error::Invalid(format!(
+                    "unreadable frame {t}"
+                )));
             }
             Ok(Some(t)) // endless: only an error or the limit stops it
         }
@@ -805,7 +810,10 @@ mod tests {
     #[test]
     fn a_bad_frame_ends_the_pass_with_its_error() {
         for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             for (read_error_at, assemble_error_at, expected) in [
                 (Some(37), None, "unreadable frame 37"),
                 (None, Some(41), "bad frame 41"),

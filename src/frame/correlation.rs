@@ -517,15 +517,13 @@ struct NeighbourGrid {
     ny: usize,
     /// Particles of grid cell c: `entries[start[c]..start[c + 1]]`.
     start: Vec<u32>,
-    /// (position, particle index), grouped by grid cell.
-    entries: Vec<([f64; 2], u32)>,
+    /// (position, particle index, the lattice translation `n` that brings the
+    /// particle into the unit cell: `floor` of its fractional coordinates, which
+    /// places it in its grid cell), grouped by grid cell.
+    entries: Vec<([f64; 2], u32, [i32; 2])>,
     /// Grid cell of every particle.
     home: Vec<(u32, u32)>,
-    /// Per entry (same order): the lattice translation `n` that brings the particle into
-    /// the unit cell (`floor` of its fractional coordinates), which places it in its
-    /// grid cell.
-    entry_wrap: Vec<[i32; 2]>,
-    /// The same per particle.
+    /// The entries' lattice translation, per particle.
     wrap: Vec<[i32; 2]>,
 }
 
@@ -569,12 +567,10 @@ impl NeighbourGrid {
             start[c + 1] += start[c];
         }
         let mut fill = start.clone();
-        let mut entries = vec![([0.0; 2], 0u32); positions.len()];
-        let mut entry_wrap = vec![[0i32; 2]; positions.len()];
+        let mut entries = vec![([0.0; 2], 0u32, [0i32; 2]); positions.len()];
         for (i, &(cx, cy)) in home.iter().enumerate() {
             let c = cy as usize * nx + cx as usize;
-            entries[fill[c] as usize] = (positions[i], i as u32);
-            entry_wrap[fill[c] as usize] = wrap[i];
+            entries[fill[c] as usize] = (positions[i], i as u32, wrap[i]);
             fill[c] += 1;
         }
         NeighbourGrid {
@@ -583,51 +579,15 @@ impl NeighbourGrid {
             start,
             entries,
             home,
-            entry_wrap,
             wrap,
         }
     }
 
-    /// Whether [`NeighbourGrid::for_each_image_near`] applies: more than
+    /// Whether [`NeighbourGrid::for_each_near`]'s translations apply: more than
     /// `2 SUBDIVISION` grid cells along both directions, so that each visited grid
     /// cell is one image of the neighbourhood, with one lattice translation.
     fn visits_single_images(&self) -> bool {
         self.nx > 2 * SUBDIVISION && self.ny > 2 * SUBDIVISION
-    }
-
-    /// Call `f(position, j, (p, q))` for every particle `j` in the grid cells around
-    /// particle `i`'s, with the lattice translation `p a + q b` that takes `j` to the
-    /// image of it in the visited grid cell, relative to `i`'s own image: the
-    /// separation `r_j - r_i + p a + q b` is the minimum image whenever it is shorter
-    /// than half the shortest lattice translation. Only when
-    /// [`NeighbourGrid::visits_single_images`].
-    fn for_each_image_near(&self, i: usize, mut f: impl FnMut([f64; 2], u32, [i32; 2])) {
-        let (cx, cy) = self.home[i];
-        let (nx, ny) = (self.nx as isize, self.ny as isize);
-        let m = SUBDIVISION as isize;
-        let wrap_i = self.wrap[i];
-        for dy in -m..=m {
-            let y_unwrapped = cy as isize + dy;
-            let (y, qy) = (
-                y_unwrapped.rem_euclid(ny),
-                y_unwrapped.div_euclid(ny) as i32,
-            );
-            for dx in -m..=m {
-                let x_unwrapped = cx as isize + dx;
-                let (x, qx) = (
-                    x_unwrapped.rem_euclid(nx),
-                    x_unwrapped.div_euclid(nx) as i32,
-                );
-                let c = (y * nx + x) as usize;
-                let range = self.start[c] as usize..self.start[c + 1] as usize;
-                for (&(p, j), w) in self.entries[range.clone()]
-                    .iter()
-                    .zip(&self.entry_wrap[range])
-                {
-                    f(p, j, [qx - w[0] + wrap_i[0], qy - w[1] + wrap_i[1]]);
-                }
-            }
-        }
     }
 
     /// Grid offsets to visit along a direction of `n` cells: every cell once.
@@ -640,27 +600,37 @@ impl NeighbourGrid {
         }
     }
 
-    /// Call `f` for every particle in the grid cells around particle `i`'s.
-    fn for_each_near(&self, i: usize, mut f: impl FnMut([f64; 2], u32)) {
+    /// The grid cell visited at offset `d` (from [`NeighbourGrid::offsets`]) from cell
+    /// `c` along a direction of `n` cells, and how many times the visit went around
+    /// the cell in that direction (negative: backwards).
+    fn visited(c: u32, d: isize, n: usize) -> (isize, i32) {
+        if n > 2 * SUBDIVISION {
+            let unwrapped = c as isize + d;
+            let n = n as isize;
+            (unwrapped.rem_euclid(n), unwrapped.div_euclid(n) as i32)
+        } else {
+            (d, 0)
+        }
+    }
+
+    /// Call `f(position, j, (p, q))` for every particle `j` in the grid cells around
+    /// particle `i`'s, each cell once. When [`NeighbourGrid::visits_single_images`],
+    /// `p a + q b` is the lattice translation that takes `j` to its image in the
+    /// visited grid cell, relative to `i`'s own image: the separation
+    /// `r_j - r_i + p a + q b` is then the minimum image whenever it is shorter than
+    /// half the shortest lattice translation. Otherwise a visited cell may stand for
+    /// several images and `(p, q)` means nothing: the caller takes the minimum image.
+    fn for_each_near(&self, i: usize, mut f: impl FnMut([f64; 2], u32, [i32; 2])) {
         let (cx, cy) = self.home[i];
-        let (nx, ny) = (self.nx as isize, self.ny as isize);
-        let wide_x = nx > 2 * SUBDIVISION as isize;
-        let wide_y = ny > 2 * SUBDIVISION as isize;
+        let wrap_i = self.wrap[i];
         for dy in Self::offsets(self.ny) {
-            let y = if wide_y {
-                (cy as isize + dy).rem_euclid(ny)
-            } else {
-                dy
-            };
+            let (y, qy) = Self::visited(cy, dy, self.ny);
             for dx in Self::offsets(self.nx) {
-                let x = if wide_x {
-                    (cx as isize + dx).rem_euclid(nx)
-                } else {
-                    dx
-                };
-                let c = (y * nx + x) as usize;
-                for &(p, j) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize] {
-                    f(p, j);
+                let (x, qx) = Self::visited(cx, dx, self.nx);
+                let c = (y * self.nx as isize + x) as usize;
+                for &(p, j, w) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize]
+                {
+                    f(p, j, [qx - w[0] + wrap_i[0], qy - w[1] + wrap_i[1]]);
                 }
             }
         }
@@ -741,11 +711,7 @@ pub fn pair_counts_at_thresholds(
                 joined[p as usize * n_bins + b] += 1.0;
             }
         };
-        if single_images {
-            grid.for_each_image_near(i, |pj, j, t| visit(pj, j, Some(t)));
-        } else {
-            grid.for_each_near(i, |pj, j| visit(pj, j, None));
-        }
+        grid.for_each_near(i, |pj, j, t| visit(pj, j, single_images.then_some(t)));
     }
     // connected[k] = pairs whose p > k: suffix sums over p.
     let mut running = vec![0.0; n_bins];

@@ -260,6 +260,9 @@ pub fn prune_all(
             );
         }
         for dir in runs {
+            // A cheap look without the lock sorts out runs that are not finished (kept,
+            // and no error: a tree being simulated is pruned as its runs finish);
+            // prune_run checks again under the run's lock, which is what decides.
             let state = run_status(&dir, false).state;
             if !matches!(state, RunState::Done | RunState::Pruned) {
                 lines.push(format!("{}: {}, kept", dir.display(), state.name()));
