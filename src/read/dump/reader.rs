@@ -446,15 +446,7 @@ impl DumpReader {
                     format!("the file ends after {got} of {rows} rows"),
                 );
             }
-            let mut take = buf.len();
-            let mut found = 0usize;
-            for nl in memchr::memchr_iter(b'\n', buf) {
-                found += 1;
-                if got + found == rows {
-                    take = nl + 1;
-                    break;
-                }
-            }
+            let (take, found) = take_lines(buf, rows - got);
             body.extend_from_slice(&buf[..take]);
             got += found;
             self.input.consume(take);
@@ -480,6 +472,28 @@ impl DumpReader {
     }
 }
 
+/// How much of `buf` a frame body takes when it still needs `wanted` (>= 1) rows: the
+/// bytes up to and including the `wanted`-th newline (or all of `buf`), and the
+/// newlines in them. Newlines are counted a block at a time (memchr's vectorised
+/// count); only the block holding the last one is walked newline by newline, so the
+/// cost per row is a few instructions instead of a call per newline.
+fn take_lines(buf: &[u8], wanted: usize) -> (usize, usize) {
+    const BLOCK: usize = 4096;
+    debug_assert!(wanted >= 1);
+    let mut found = 0usize;
+    for (b, block) in buf.chunks(BLOCK).enumerate() {
+        let n = memchr::memchr_iter(b'\n', block).count();
+        if found + n >= wanted {
+            let nl = memchr::memchr_iter(b'\n', block)
+                .nth(wanted - found - 1)
+                .expect("the block holds that many newlines");
+            return (b * BLOCK + nl + 1, wanted);
+        }
+        found += n;
+    }
+    (buf.len(), found)
+}
+
 fn read_prefix(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     let mut n = 0;
     while n < buf.len() {
@@ -502,6 +516,28 @@ mod tests {
             Path::new("mem.dump"),
             Box::new(std::io::Cursor::new(text.as_bytes().to_vec())),
         )
+    }
+
+    /// The bytes and newlines a body takes, against counting newline by newline, at
+    /// every count and across block edges.
+    #[test]
+    fn take_lines_stops_at_the_wanted_newline() {
+        let text: Vec<u8> = (0..3000)
+            .flat_map(|k| format!("{k} {}\n", "x".repeat(k % 7)).into_bytes())
+            .collect();
+        let newlines: Vec<usize> = memchr::memchr_iter(b'\n', &text).collect();
+        for wanted in (1..=newlines.len() + 5)
+            .step_by(7)
+            .chain([1, 2, newlines.len()])
+        {
+            let expected = match newlines.get(wanted - 1) {
+                Some(&nl) => (nl + 1, wanted),
+                None => (text.len(), newlines.len()),
+            };
+            assert_eq!(take_lines(&text, wanted), expected, "wanted {wanted}");
+        }
+        assert_eq!(take_lines(b"", 3), (0, 0));
+        assert_eq!(take_lines(b"no newline", 1), (10, 0));
     }
 
     #[test]

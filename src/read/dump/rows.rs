@@ -150,6 +150,93 @@ fn parse_field(field: &[u8]) -> Option<f64> {
     parse_short_decimal(field).or_else(|| fast_float2::parse::<f64, _>(field).ok())
 }
 
+/// `len` (1..=8) ASCII digits at `body[at..at + len]`, read as one word when 8 bytes
+/// are there to load: the digits shifted to the word's top, '0's below them (leading
+/// zeros), so [`parse_8digits`] reads them at once. None when they are not all digits
+/// or the word would run past the body.
+#[inline(always)]
+fn digits_word(body: &[u8], at: usize, len: usize) -> Option<u64> {
+    debug_assert!((1..=8).contains(&len));
+    let word = body.get(at..at + 8)?;
+    let w = u64::from_le_bytes(word.try_into().ok()?);
+    let shift = 8 * (8 - len) as u32;
+    // the field's bytes, moved up; below them '0' bytes (shift 0: no room for any)
+    let low_zeros = 0x3030_3030_3030_3030u64
+        .checked_shr(64 - shift)
+        .unwrap_or(0);
+    let v = w.checked_shl(shift).unwrap_or(0) | low_zeros;
+    is_8digits(v).then(|| parse_8digits(v))
+}
+
+/// The field `body[start..end]` as a number: [`parse_field`]'s value, bit for bit,
+/// with word-at-a-time paths for what LAMMPS writes most: ids (up to 8 digits) and
+/// `[-]I.F` decimals (up to 8 integer and 16 fraction digits, no exponent), which go
+/// through the same exact product as [`parse_short_decimal`]. Everything else goes to
+/// [`parse_field`].
+#[inline(always)]
+fn parse_known(body: &[u8], start: usize, end: usize) -> Option<f64> {
+    let len = end - start;
+    if (1..=8).contains(&len) {
+        if let Some(v) = digits_word(body, start, len) {
+            return Some(v as f64);
+        }
+    }
+    if let Some(v) = decimal_words(body, start, end) {
+        return Some(v);
+    }
+    parse_field(&body[start..end])
+}
+
+/// `[-]I.F` with 1..=8 digits I and 1..=16 digits F, by words; None otherwise.
+#[inline(always)]
+fn decimal_words(body: &[u8], start: usize, end: usize) -> Option<f64> {
+    let negative = body.get(start) == Some(&b'-');
+    let int_start = start + negative as usize;
+    // the point within the first 9 bytes of the digits
+    let window = body.get(int_start..end.min(int_start + 9))?;
+    let int_len = memchr::memchr(b'.', window)?;
+    let frac_start = int_start + int_len + 1;
+    let frac_len = end.checked_sub(frac_start)?;
+    if int_len == 0 || !(1..=16).contains(&frac_len) {
+        return None;
+    }
+    let int = digits_word(body, int_start, int_len)?;
+    let m = if frac_len <= 8 {
+        int * POW10_U64[frac_len] + digits_word(body, frac_start, frac_len)?
+    } else {
+        let high = digits_word(body, frac_start, 8)?;
+        let low = digits_word(body, frac_start + 8, frac_len - 8)?;
+        int.checked_mul(POW10_U64[frac_len])?
+            .checked_add(high * POW10_U64[frac_len - 8] + low)?
+    };
+    if m > 1 << 53 {
+        return None;
+    }
+    let v = m as f64 / POW10[frac_len];
+    Some(if negative { -v } else { v })
+}
+
+/// 10^k for k = 0..=16 as integers.
+const POW10_U64: [u64; 17] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+    1_000_000_000,
+    10_000_000_000,
+    100_000_000_000,
+    1_000_000_000_000,
+    10_000_000_000_000,
+    100_000_000_000_000,
+    1_000_000_000_000_000,
+    10_000_000_000_000_000,
+];
+
 /// Bytes between fields (a newline ends the row).
 #[inline]
 fn is_blank(b: u8) -> bool {
@@ -197,7 +284,149 @@ fn field_end(body: &[u8], mut i: usize) -> usize {
 /// Every row must hold exactly `n_cols` fields (the header's column count): a row
 /// with a field more or less is an error naming the row and both counts. Fields not
 /// wanted are counted and skipped, never converted.
+///
+/// Fields are found 64 bytes at a time ([`scan_blocks`]); a body that this does not
+/// read cleanly (a bad row, a last row without its newline) is read again field by
+/// field, which gives the same numbers and names what is wrong.
 pub fn scan(
+    body: &[u8],
+    n_rows: usize,
+    n_cols: usize,
+    wanted: &[usize],
+    out: &mut [Vec<f64>],
+) -> Result<(), RowError> {
+    debug_assert_eq!(wanted.len(), out.len());
+    if scan_blocks(body, n_rows, n_cols, wanted, out).is_some() {
+        return Ok(());
+    }
+    scan_fieldwise(body, n_rows, n_cols, wanted, out)
+}
+
+/// Bit `j` set where `block[j]` separates fields (a blank or a newline), and where it
+/// is a newline. SSE2 (every x86_64) compares 16 bytes at once.
+#[inline]
+fn separators(block: &[u8; 64]) -> (u64, u64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            __m128i, _mm_cmpeq_epi8, _mm_loadu_si128, _mm_movemask_epi8, _mm_or_si128,
+            _mm_set1_epi8,
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline, so these intrinsics always run;
+        // each load reads bytes 16q..16q+16 of the 64-byte array (no alignment needed).
+        unsafe {
+            let (space, tab, cr, nl) = (
+                _mm_set1_epi8(b' ' as i8),
+                _mm_set1_epi8(b'\t' as i8),
+                _mm_set1_epi8(b'\r' as i8),
+                _mm_set1_epi8(b'\n' as i8),
+            );
+            let (mut sep, mut newline) = (0u64, 0u64);
+            for q in 0..4 {
+                let v = _mm_loadu_si128(block.as_ptr().add(16 * q) as *const __m128i);
+                let n = _mm_cmpeq_epi8(v, nl);
+                let blank = _mm_or_si128(
+                    _mm_or_si128(_mm_cmpeq_epi8(v, space), _mm_cmpeq_epi8(v, tab)),
+                    _mm_cmpeq_epi8(v, cr),
+                );
+                let n_bits = _mm_movemask_epi8(n) as u16 as u64;
+                let s_bits = _mm_movemask_epi8(_mm_or_si128(blank, n)) as u16 as u64;
+                newline |= n_bits << (16 * q);
+                sep |= s_bits << (16 * q);
+            }
+            (sep, newline)
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let (mut sep, mut newline) = (0u64, 0u64);
+        for (j, &b) in block.iter().enumerate() {
+            sep |= (ends_field(b) as u64) << j;
+            newline |= ((b == b'\n') as u64) << j;
+        }
+        (sep, newline)
+    }
+}
+
+/// [`scan`]'s fast path: the body's separators 64 bytes at a time, and from their bit
+/// masks where every field starts and ends, so a byte is looked at once to find the
+/// fields; each wanted field is then read by [`parse_field`], as field by field.
+/// `Some` only when all `n_rows` rows end in a newline, each with `n_cols` fields,
+/// and every wanted field is a number; `None` leaves `out` to be refilled.
+fn scan_blocks(
+    body: &[u8],
+    n_rows: usize,
+    n_cols: usize,
+    wanted: &[usize],
+    out: &mut [Vec<f64>],
+) -> Option<()> {
+    // slot[c] = which output receives column c (usize::MAX: none); columns past n_cols
+    // make the row wrong anyway
+    let mut slot = vec![usize::MAX; n_cols];
+    for (k, &c) in wanted.iter().enumerate() {
+        *slot.get_mut(c)? = k;
+    }
+    for o in out.iter_mut() {
+        o.clear();
+        o.reserve(n_rows);
+    }
+    if n_rows == 0 {
+        return Some(());
+    }
+    let (mut row, mut col, mut field_start) = (0usize, 0usize, 0usize);
+    // whether the byte before the block separates: the body starts as after a newline
+    let mut sep_before = 1u64;
+    let mut padded = [b' '; 64];
+    for (b, chunk) in body.chunks(64).enumerate() {
+        let block: &[u8; 64] = match chunk.try_into() {
+            Ok(full) => full,
+            Err(_) => {
+                // the last, short block: blanks after the body end its last field
+                padded[..chunk.len()].copy_from_slice(chunk);
+                &padded
+            }
+        };
+        let (sep, newline) = separators(block);
+        let shifted = (sep << 1) | sep_before;
+        let starts = !sep & shifted;
+        let ends = sep & !shifted;
+        sep_before = sep >> 63;
+        let mut events = starts | ends | newline;
+        while events != 0 {
+            let j = events.trailing_zeros();
+            let bit = 1u64 << j;
+            events &= events - 1;
+            let at = b * 64 + j as usize;
+            if starts & bit != 0 {
+                field_start = at;
+                continue;
+            }
+            if ends & bit != 0 {
+                // a field ends here (at the padding past the body's end, too)
+                let k = *slot.get(col)?;
+                if k != usize::MAX {
+                    out[k].push(parse_known(body, field_start, at.min(body.len()))?);
+                }
+                col += 1;
+            }
+            if newline & bit != 0 {
+                if col != n_cols {
+                    return None;
+                }
+                row += 1;
+                if row == n_rows {
+                    return Some(());
+                }
+                col = 0;
+            }
+        }
+    }
+    None // fewer newlines than rows: let the field-by-field scan decide
+}
+
+/// [`scan`] one field after another: the reference for [`scan_blocks`], and what
+/// names a bad row.
+fn scan_fieldwise(
     body: &[u8],
     n_rows: usize,
     n_cols: usize,
@@ -403,6 +632,25 @@ mod tests {
         }
     }
 
+    /// What `scan` must give: each row split on blanks, every wanted field read by
+    /// `parse_field` alone (the reference for the in-place fast path).
+    fn scan_by_fields(body: &[u8], n_cols: usize, wanted: &[usize]) -> Option<Vec<Vec<f64>>> {
+        let mut out = vec![Vec::new(); wanted.len()];
+        for line in body.split(|&b| b == b'\n').filter(|l| !l.is_empty()) {
+            let fields: Vec<&[u8]> = line
+                .split(|&b| is_blank(b))
+                .filter(|f| !f.is_empty())
+                .collect();
+            if fields.len() != n_cols {
+                return None;
+            }
+            for (k, &c) in wanted.iter().enumerate() {
+                out[k].push(parse_field(fields[c])?);
+            }
+        }
+        Some(out)
+    }
+
     proptest::proptest! {
         /// Random decimals as LAMMPS' %g and %.Ng, and as printed by Rust, read back to the
         /// same bits as the standard library reads them.
@@ -432,6 +680,70 @@ mod tests {
             let std = text.parse::<f64>().ok();
             let ours = parse_field(text.as_bytes());
             proptest::prop_assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{}", text);
+        }
+
+        /// Rows of numbers in LAMMPS' and other spellings, with stray bytes, read by
+        /// `scan` exactly as field by field through `parse_field` (or refused by both).
+        #[test]
+        fn scan_reads_rows_as_field_by_field(
+            cells in proptest::collection::vec((0u64..=u64::MAX, 0u8..8, -30i32..30), 6..400),
+            garbage in proptest::option::weighted(0.3, (0usize..400, 8u8..11)),
+            wanted_mask in 1u8..8,
+            gaps in proptest::collection::vec(0u8..4, 400),
+        ) {
+            let n_cols = 3;
+            let mut body = Vec::new();
+            for (k, &(m, form, e)) in cells.iter().enumerate() {
+                // at most one cell is not a number (forms 8-10), so most bodies parse
+                let form = match garbage {
+                    Some((at, bad)) if at == k => bad,
+                    _ => form,
+                };
+                let text = match form {
+                    0 => (m % 100_000).to_string(),
+                    1 => m.to_string(),
+                    2 => format!("{}.{}", m % 1000, m % 1_000_000_007),
+                    3 => format!("-{}e{e}", m % 10_000_000),
+                    4 => format!("{:e}", f64::from_bits(m).abs().min(1e300)),
+                    5 => format!("0.{:09}", m % 1_000_000_000),
+                    6 => format!("-{}.{:012}", m % 100_000_000, m % 1_000_000_000_007),
+                    7 => format!("{}", f64::from_bits(m).abs().min(1e300) * if m % 2 == 0 { 1.0 } else { -1.0 }),
+                    8 => format!("{}x", m % 100),
+                    9 => format!("{}\x0b{}", m % 10, m % 7),
+                    _ => format!("{}.", m % 100),
+                };
+                body.extend_from_slice(text.as_bytes());
+                let sep: &[u8] = if k % n_cols == n_cols - 1 {
+                    [&b"\n"[..], b" \n", b"\r\n", b"\t\n"][gaps[k] as usize]
+                } else {
+                    [&b" "[..], b"  ", b"\t", b" \t "][gaps[k] as usize]
+                };
+                body.extend_from_slice(sep);
+            }
+            let rows = cells.len() / n_cols;
+            let body = {
+                // whole rows only
+                let mut cut = 0;
+                for (k, nl) in memchr::memchr_iter(b'\n', &body).enumerate() {
+                    if k + 1 == rows {
+                        cut = nl + 1;
+                    }
+                }
+                &body[..cut]
+            };
+            let wanted: Vec<usize> = (0..n_cols).filter(|c| wanted_mask & (1 << c) != 0).collect();
+            let mut out = vec![Vec::new(); wanted.len()];
+            let ours = scan(body, rows, n_cols, &wanted, &mut out).ok().map(|_| out);
+            let reference = scan_by_fields(body, n_cols, &wanted);
+            let bits = |v: &Option<Vec<Vec<f64>>>| {
+                v.as_ref().map(|o| o.iter().map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>())
+            };
+            proptest::prop_assert_eq!(bits(&ours), bits(&reference));
+            // the 64-byte block path itself: it reads every body that parses (whose rows
+            // all end in a newline, as here), with the same numbers
+            let mut blocks = vec![Vec::new(); wanted.len()];
+            let fast = scan_blocks(body, rows, n_cols, &wanted, &mut blocks).map(|_| blocks);
+            proptest::prop_assert_eq!(bits(&fast), bits(&reference));
         }
     }
 }
