@@ -7,7 +7,7 @@ SMALL := out/reproduce-small
 
 .PHONY: setup build test sweep sweep-small data-small analyze-small reproduce-small \
 	campaign reproduce-rate-law \
-	bench-producer bench-data bench accuracy figures
+	bench-producer bench-data bench bench-read accuracy figures
 
 ## setup: apt-get the system packages when missing (lammps, openmpi, hdf5), build in release
 setup:
@@ -73,6 +73,12 @@ bench-data: build
 bench: build
 	python3 -c "import numpy, scipy" 2>/dev/null || python3 -m pip install -q numpy scipy
 	$(CARGO) bench --bench analyze
+
+## bench-read: the reader alone (raw frames; frames assembled on 1 and 2 threads) vs the same
+## references, on the plain/gz/zst variants `make bench` leaves in target/bench-work (or cut
+## from a campaign run: scripts/bench_read_data.py RUN target/bench-work/NAME FRAMES)
+bench-read: build
+	$(CARGO) bench --bench read
 
 bench-producer: build
 	bash scripts/bench_producer.sh bench/producer 2
