@@ -8,7 +8,7 @@
 //!   `scripts/bench_read.sh`.
 //!
 //! `cargo bench --bench read -- RUN_DIR...` (default: every run directory below
-//! target/bench-work, e.g. `WORK/n16384/{plain,gz,zst}` as `scripts/bench_read_data.sh`
+//! target/bench-work, e.g. `WORK/n16384/{plain,gz,zst}` as `scripts/bench_read_data.py`
 //! cuts them from campaign runs). Prints a Markdown table.
 
 use shearperc::error::Result;
@@ -92,7 +92,7 @@ fn main() {
     let runs = match discover(&dirs) {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("{e}\n(`scripts/bench_read_data.sh` cuts benchmark runs from campaign runs)");
+            eprintln!("{e}\n(`scripts/bench_read_data.py` cuts benchmark runs from campaign runs)");
             std::process::exit(2);
         }
     };
