@@ -165,21 +165,7 @@ fn stream<S: FrameSource + Send, A: FrameAnalysis>(
         Ok(())
     };
     if rayon::current_num_threads() < 2 {
-        let mut done = 0usize;
-        while done < limit {
-            let mut raws = Vec::with_capacity(batch);
-            while raws.len() < batch && done + raws.len() < limit {
-                match source.next_raw()? {
-                    Some(r) => raws.push(r),
-                    None => break,
-                }
-            }
-            if raws.is_empty() {
-                break;
-            }
-            done += raws.len();
-            analyse_batch(&raws)?;
-        }
+        in_batches(batch, limit, || source.next_raw(), &mut analyse_batch)?;
         return Ok(source.truncations());
     }
     std::thread::scope(|scope| {
@@ -201,29 +187,9 @@ fn stream<S: FrameSource + Send, A: FrameAnalysis>(
             }
             Ok(source.truncations())
         });
-        let mut consumed = Ok(());
-        'frames: loop {
-            let mut raws = Vec::with_capacity(batch);
-            // block for the first frame of the batch, then take what is ready up to
-            // the batch size (blocking too: the reader is ahead unless it is done)
-            while raws.len() < batch {
-                match rx.recv() {
-                    Ok(Ok(raw)) => raws.push(raw),
-                    Ok(Err(e)) => {
-                        consumed = Err(e);
-                        break 'frames;
-                    }
-                    Err(_) => break, // the reader finished
-                }
-            }
-            if raws.is_empty() {
-                break;
-            }
-            if let Err(e) = analyse_batch(&raws) {
-                consumed = Err(e);
-                break;
-            }
-        }
+        // the reader is ahead unless it is done; a closed channel is the end
+        let received = || rx.recv().map_or(Ok(None), |raw| raw.map(Some));
+        let consumed = in_batches(batch, limit, received, &mut analyse_batch);
         drop(rx); // unblocks a reader waiting to send, after an error
         let truncations = reader
             .join()
@@ -231,6 +197,33 @@ fn stream<S: FrameSource + Send, A: FrameAnalysis>(
         consumed?;
         truncations
     })
+}
+
+/// Hand the raw frames `next` yields to `analyse_batch`, `batch` at a time and at
+/// most `limit` in all, until `next` says there are no more; the first error of
+/// either ends it.
+fn in_batches<R>(
+    batch: usize,
+    limit: usize,
+    mut next: impl FnMut() -> Result<Option<R>>,
+    mut analyse_batch: impl FnMut(&[R]) -> Result<()>,
+) -> Result<()> {
+    let mut done = 0usize;
+    while done < limit {
+        let mut raws = Vec::with_capacity(batch);
+        while raws.len() < batch && done + raws.len() < limit {
+            match next()? {
+                Some(r) => raws.push(r),
+                None => break,
+            }
+        }
+        if raws.is_empty() {
+            break;
+        }
+        done += raws.len();
+        analyse_batch(&raws)?;
+    }
+    Ok(())
 }
 
 /// The threshold sweep of one frame.
@@ -718,17 +711,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn analyses_run_over_any_source_in_order_and_stop_at_the_limit() {
-        // on one thread (reading and analysing alternate) and on two (a reader thread
-        // reads ahead of the pool): the same frames, in order, up to the limit
+    /// `f(threads)` on a pool of one thread (reading and analysing alternate) and of
+    /// two (a reader thread reads ahead of the pool).
+    fn on_one_and_two_threads(f: impl Fn(usize) + Send + Sync) {
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            pool.install(|| in_order_up_to_the_limit(threads));
+            pool.install(|| f(threads));
         }
+    }
+
+    #[test]
+    fn analyses_run_over_any_source_in_order_and_stop_at_the_limit() {
+        // the same frames, in order, up to the limit
+        on_one_and_two_threads(in_order_up_to_the_limit);
     }
 
     fn in_order_up_to_the_limit(threads: usize) {
@@ -809,11 +807,7 @@ mod tests {
     /// one thread and with the reader thread (which must stop, not read on forever).
     #[test]
     fn a_bad_frame_ends_the_pass_with_its_error() {
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+        on_one_and_two_threads(|threads| {
             for (read_error_at, assemble_error_at, expected) in [
                 (Some(37), None, "unreadable frame 37"),
                 (None, Some(41), "bad frame 41"),
@@ -830,12 +824,11 @@ mod tests {
                     },
                     assemble_error_at,
                 );
-                let e = pool
-                    .install(|| run_analysis(source, &options, CountContacts(Vec::new())))
+                let e = run_analysis(source, &options, CountContacts(Vec::new()))
                     .unwrap_err()
                     .to_string();
                 assert!(e.contains(expected), "{threads} threads: {e}");
             }
-        }
+        });
     }
 }
