@@ -296,10 +296,29 @@ pub fn scan(
     out: &mut [Vec<f64>],
 ) -> Result<(), RowError> {
     debug_assert_eq!(wanted.len(), out.len());
-    if scan_blocks(body, n_rows, n_cols, wanted, out).is_some() {
+    let slot = column_slots(n_cols, wanted);
+    let empty = |out: &mut [Vec<f64>]| {
+        for o in out.iter_mut() {
+            o.clear();
+            o.reserve(n_rows);
+        }
+    };
+    empty(out);
+    if scan_blocks(body, n_rows, n_cols, &slot, out).is_some() {
         return Ok(());
     }
-    scan_fieldwise(body, n_rows, n_cols, wanted, out)
+    empty(out);
+    scan_fieldwise(body, n_rows, n_cols, &slot, out)
+}
+
+/// `slot[c]`: which output receives column `c` (`usize::MAX`: none), for every column a
+/// row has or `wanted` names.
+fn column_slots(n_cols: usize, wanted: &[usize]) -> Vec<usize> {
+    let mut slot = vec![usize::MAX; n_cols.max(wanted.iter().map(|&c| c + 1).max().unwrap_or(0))];
+    for (k, &c) in wanted.iter().enumerate() {
+        slot[c] = k;
+    }
+    slot
 }
 
 /// Bit `j` set where `block[j]` separates fields (a blank or a newline), and where it
@@ -350,26 +369,18 @@ fn separators(block: &[u8; 64]) -> (u64, u64) {
 
 /// [`scan`]'s fast path: the body's separators 64 bytes at a time, and from their bit
 /// masks where every field starts and ends, so a byte is looked at once to find the
-/// fields; each wanted field is then read by [`parse_field`], as field by field.
-/// `Some` only when all `n_rows` rows end in a newline, each with `n_cols` fields,
-/// and every wanted field is a number; `None` leaves `out` to be refilled.
+/// fields; each wanted field is then read by [`parse_known`] (bit for bit
+/// [`parse_field`], as field by field). Fields go to `out[slot[c]]` for column `c`
+/// ([`column_slots`]); `out` starts empty. `Some` only when all `n_rows` rows end in a
+/// newline, each with `n_cols` fields, and every wanted field is a number; `None`
+/// leaves `out` to be emptied and refilled.
 fn scan_blocks(
     body: &[u8],
     n_rows: usize,
     n_cols: usize,
-    wanted: &[usize],
+    slot: &[usize],
     out: &mut [Vec<f64>],
 ) -> Option<()> {
-    // slot[c] = which output receives column c (usize::MAX: none); columns past n_cols
-    // make the row wrong anyway
-    let mut slot = vec![usize::MAX; n_cols];
-    for (k, &c) in wanted.iter().enumerate() {
-        *slot.get_mut(c)? = k;
-    }
-    for o in out.iter_mut() {
-        o.clear();
-        o.reserve(n_rows);
-    }
     if n_rows == 0 {
         return Some(());
     }
@@ -430,19 +441,9 @@ fn scan_fieldwise(
     body: &[u8],
     n_rows: usize,
     n_cols: usize,
-    wanted: &[usize],
+    slot: &[usize],
     out: &mut [Vec<f64>],
 ) -> Result<(), RowError> {
-    debug_assert_eq!(wanted.len(), out.len());
-    // slot[c] = which output receives column c (usize::MAX: none).
-    let mut slot = vec![usize::MAX; n_cols.max(wanted.iter().map(|&c| c + 1).max().unwrap_or(0))];
-    for (k, &c) in wanted.iter().enumerate() {
-        slot[c] = k;
-    }
-    for o in out.iter_mut() {
-        o.clear();
-        o.reserve(n_rows);
-    }
     let mut i = 0usize;
     for row in 0..n_rows {
         let row_start = i;
@@ -742,7 +743,8 @@ mod tests {
             // the 64-byte block path itself: it reads every body that parses (whose rows
             // all end in a newline, as here), with the same numbers
             let mut blocks = vec![Vec::new(); wanted.len()];
-            let fast = scan_blocks(body, rows, n_cols, &wanted, &mut blocks).map(|_| blocks);
+            let slot = column_slots(n_cols, &wanted);
+            let fast = scan_blocks(body, rows, n_cols, &slot, &mut blocks).map(|_| blocks);
             proptest::prop_assert_eq!(bits(&fast), bits(&reference));
         }
     }
