@@ -587,13 +587,20 @@ impl NeighbourGrid {
     /// `2 SUBDIVISION` grid cells along both directions, so that each visited grid
     /// cell is one image of the neighbourhood, with one lattice translation.
     fn visits_single_images(&self) -> bool {
-        self.nx > 2 * SUBDIVISION && self.ny > 2 * SUBDIVISION
+        Self::wide(self.nx) && Self::wide(self.ny)
+    }
+
+    /// Whether a direction of `n` grid cells holds more than the `2 SUBDIVISION + 1`
+    /// cells around a particle's: then they are visited as offsets from its cell,
+    /// going around the cell where needed, else as all `n` cells.
+    fn wide(n: usize) -> bool {
+        n > 2 * SUBDIVISION
     }
 
     /// Grid offsets to visit along a direction of `n` cells: every cell once.
     fn offsets(n: usize) -> std::ops::Range<isize> {
         let m = SUBDIVISION as isize;
-        if n as isize > 2 * m {
+        if Self::wide(n) {
             -m..m + 1
         } else {
             0..n as isize
@@ -604,7 +611,7 @@ impl NeighbourGrid {
     /// `c` along a direction of `n` cells, and how many times the visit went around
     /// the cell in that direction (negative: backwards).
     fn visited(c: u32, d: isize, n: usize) -> (isize, i32) {
-        if n > 2 * SUBDIVISION {
+        if Self::wide(n) {
             let unwrapped = c as isize + d;
             let n = n as isize;
             (unwrapped.rem_euclid(n), unwrapped.div_euclid(n) as i32)
