@@ -89,6 +89,9 @@ struct Scaled {
     x: Vec<f64>,
     y: Vec<f64>,
     dy: Vec<f64>,
+    /// `1 / dy^2`, the point's weight in the master curves of the other sizes (computed
+    /// once per point instead of once per point it serves).
+    weight: Vec<f64>,
 }
 
 fn scale(series: &[SizeSeries], p: CollapseParams) -> Vec<Scaled> {
@@ -97,26 +100,47 @@ fn scale(series: &[SizeSeries], p: CollapseParams) -> Vec<Scaled> {
         .map(|s| {
             let bx = s.n_particles.powf(1.0 / (DIMENSION * p.nu));
             let by = s.n_particles.powf(-p.kappa / DIMENSION);
+            let dy: Vec<f64> = s.dy.iter().map(|e| by * e).collect();
             Scaled {
                 x: s.f_t.iter().map(|f| bx * (f - p.f_c)).collect(),
                 y: s.y.iter().map(|y| by * y).collect(),
-                dy: s.dy.iter().map(|e| by * e).collect(),
+                weight: dy.iter().map(|d| 1.0 / (d * d)).collect(),
+                dy,
             }
         })
         .collect()
 }
 
 /// Master value and variance at `x0` from the bracketing points of every size but `own`.
-fn master_point(scaled: &[Scaled], own: usize, x0: f64) -> Option<(f64, f64)> {
+///
+/// `cursors[i]` is where the search for `x0` in size i starts: the first index whose
+/// x is not below the previous `x0` asked for. One size's points are scored in
+/// ascending x, so each cursor only moves forward and the bracketing pairs of all the
+/// points of a size are found in one walk over the others (instead of a binary search
+/// per point, which was most of the fits' time). The cursor gives the same index as
+/// `partition_point(|v| v < x0)` on ascending x; a smaller `x0` than before restarts it.
+fn master_point(
+    scaled: &[Scaled],
+    own: usize,
+    x0: f64,
+    cursors: &mut [usize],
+) -> Option<(f64, f64)> {
     let (mut k, mut kx, mut kxx, mut ky, mut kxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
     let mut used = 0;
     for (i, s) in scaled.iter().enumerate() {
         if i == own || s.x.len() < 2 || x0 < s.x[0] || x0 > s.x[s.x.len() - 1] {
             continue;
         }
-        let hi = s.x.partition_point(|&v| v < x0).clamp(1, s.x.len() - 1);
+        let cursor = &mut cursors[i];
+        if *cursor > 0 && s.x[*cursor - 1] >= x0 {
+            *cursor = 0;
+        }
+        while *cursor < s.x.len() && s.x[*cursor] < x0 {
+            *cursor += 1;
+        }
+        let hi = (*cursor).clamp(1, s.x.len() - 1);
         for j in [hi - 1, hi] {
-            let w = 1.0 / (s.dy[j] * s.dy[j]);
+            let w = s.weight[j];
             if !w.is_finite() {
                 continue;
             }
@@ -147,12 +171,14 @@ pub fn quality(series: &[SizeSeries], p: CollapseParams, window: Window) -> Qual
     let scaled = scale(series, p);
     let mut sum = 0.0;
     let mut n_over = 0;
+    let mut cursors = vec![0; scaled.len()];
     for (i, (s, orig)) in scaled.iter().zip(series).enumerate() {
+        cursors.fill(0);
         for j in 0..s.x.len() {
             if !window.contains(s.x[j], orig.p_s[j]) {
                 continue;
             }
-            if let Some((y_master, var_master)) = master_point(&scaled, i, s.x[j]) {
+            if let Some((y_master, var_master)) = master_point(&scaled, i, s.x[j], &mut cursors) {
                 let var = s.dy[j] * s.dy[j] + var_master;
                 if var > 0.0 && var.is_finite() {
                     let d = s.y[j] - y_master;
@@ -575,6 +601,52 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    /// The master point from the walking cursors equals the one from a binary search
+    /// per query, whether the queries come in ascending x (as `quality` asks them),
+    /// descending, or shuffled, and for queries on grid points (ties) and off them.
+    #[test]
+    fn cursor_walk_brackets_like_a_binary_search_in_any_query_order() {
+        let s = planted_spanning(0.3, 1.5, &[256.0, 1024.0, 4096.0, 16384.0], 1e3, 5);
+        let p = CollapseParams {
+            f_c: 0.31,
+            nu: 1.4,
+            kappa: 0.1,
+        };
+        let scaled = scale(&s, p);
+        let binary = |own: usize, x0: f64| {
+            // master_point with fresh cursors per query: the cursor starts at 0 and
+            // walks to partition_point, the binary search's answer.
+            let mut fresh = vec![0; scaled.len()];
+            let r = master_point(&scaled, own, x0, &mut fresh);
+            for (i, t) in scaled.iter().enumerate() {
+                if i != own && t.x.len() >= 2 && x0 >= t.x[0] && x0 <= t.x[t.x.len() - 1] {
+                    assert_eq!(fresh[i], t.x.partition_point(|&v| v < x0));
+                }
+            }
+            r
+        };
+        let mut rng = Pcg64::seed_from_u64(9);
+        for own in 0..scaled.len() {
+            let mut queries: Vec<f64> = scaled[own].x.clone();
+            queries.extend(scaled[(own + 1) % scaled.len()].x.iter().map(|x| x + 1e-3));
+            queries.sort_by(f64::total_cmp);
+            let ascending = queries.clone();
+            let descending: Vec<f64> = queries.iter().rev().copied().collect();
+            let mut shuffled = queries.clone();
+            for k in (1..shuffled.len()).rev() {
+                let r = (gaussian(&mut rng).abs() * 1e6) as usize % (k + 1);
+                shuffled.swap(k, r);
+            }
+            for order in [ascending, descending, shuffled] {
+                let mut cursors = vec![0; scaled.len()];
+                for &x0 in &order {
+                    let walked = master_point(&scaled, own, x0, &mut cursors);
+                    assert_eq!(walked, binary(own, x0), "own {own} x0 {x0}");
+                }
+            }
+        }
     }
 
     #[test]
