@@ -93,15 +93,15 @@ for summary in summaries:
     tau = f"{min(taus):.2f}–{max(taus):.2f}" if taus else "–"
     lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {tau} | {', '.join(map(str, blocks))} | {g.get('resampling_units', '–')} |")
 lines += ["", "## Exponents in both threshold units", "",
-          "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | gamma, chi/(1-P_max) | gamma, chi without isolated particles | eta g(r) | d_f | quality S (P_s) | paper's law nu / gamma |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | gamma, chi/(1-P_max) | gamma, chi without isolated particles | eta g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | quality S (P_s) | paper's law nu / gamma |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for unit in ["force", "mean-force"]:
     for r in rows(unit):
         rate = float(r["rate"])
         flag = " (S > 2)" if num(r, "quality", 9) != "–" and float(r["quality"]) > 2 else ""
         lines.append(
             f"| {unit} | {r['rate']} | {pm(r, 'f_c', 5)} | {pm(r, 'nu')} | {num(r, 'nu_without_smallest')} | "
-            f"{pm(r, 'beta')} | {pm(r, 'gamma')} | {pm(r, 'gamma_stauffer')} | {pm(r, 'gamma_ns')} | {pm(r, 'eta_gr')} | {pm(r, 'd_f')} | {num(r, 'quality', 2)}{flag} | "
+            f"{pm(r, 'beta')} | {pm(r, 'gamma')} | {pm(r, 'gamma_stauffer')} | {pm(r, 'gamma_ns')} | {pm(r, 'eta_gr')} | {pm(r, 'eta_beta')} | {pm(r, 'eta_gamma')} | {pm(r, 'd_f')} | {num(r, 'quality', 2)}{flag} | "
             f"{law(rate, 0.027, 1.21):.2f} / {law(rate, 0.046, 2.06):.2f} |")
 lines += ["", "Error bars: a bootstrap over blocks of 4 tau_int frames pooled across each size's runs",
           "(SPEC §4; on lattice replicas these error bars match the replicas' spread: tests/error_bars.rs).",

@@ -175,6 +175,10 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
     }
+    // eta three ways (g(r), 2 beta/nu and 2 - gamma/nu) beside each other per rate
+    for column in ["| eta g(r) |", "| eta = 2 beta/nu |", "| eta = 2 - gamma/nu |"] {
+        assert!(report.contains(column), "no {column:?} in\n{report}");
+    }
     // three rates above rc are committed: the law is fitted in both units
     for unit in ["force", "mean-force"] {
         assert!(
