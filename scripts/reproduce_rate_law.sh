@@ -63,6 +63,10 @@ if [ -n "$common" ]; then
     [ -n "$dirs" ] && "$shearperc" rate-law $dirs --out "$out/$unit/common/all-rates" 2> "$out/$unit/common/all-rates.log" || true
   done
 fi
+# The error bars against the spread of independent realizations: each realization fitted
+# alone over the sizes all of them have (scripts/realization_spread.py).
+rm -rf "$out/realizations"
+ANALYZE="$analyze" python3 scripts/realization_spread.py "$results" "$out/realizations" > "$out/realizations.md"
 python3 - "$out" "$results" "$common" <<'PY'
 import csv, json, os, sys
 out = sys.argv[1]
@@ -109,6 +113,9 @@ lines += ["", "Error bars: a bootstrap over blocks of 4 tau_int frames pooled ac
           "systematic, and it is larger. Per rate and unit, reports with figures and verdicts:",
           "force/rate*/REPORT.md, mean-force/rate*/REPORT.md. One analysis holds one threshold",
           "grid, so rates are analysed one at a time and combined by `shearperc rate-law`."]
+spread = os.path.join(out, "realizations.md")
+if os.path.exists(spread):
+    lines += open(spread).read().rstrip("\n").splitlines()
 lines += ["", "## Finite-size drift: the fits on subsets of each rate's sizes (`shearperc drift`)", "",
           "Tails (all sizes from N_min up) and windows of three consecutive sizes; the paper's",
           "law gives nu = 1.98 at 1e-3 and 1.60 at 4e-4, RP 1.21, random percolation 4/3.", "",

@@ -32,6 +32,26 @@ fn check(run_dir: &Path, thresholds: &[f64]) {
         10_000,
     )
     .unwrap();
+    // g's slope with the threshold: g(r) at the two grid thresholds around f_c, each
+    // read off the sweep on its own, and g(f_c) on the straight line between them
+    let k = thresholds.partition_point(|&t| t <= f_c) - 1;
+    let at = |t: f64| {
+        group_critical(&result.key, &members, thresholds, t, "given", &options)
+            .unwrap()
+            .g
+    };
+    let (lo, hi) = (at(thresholds[k]), at(thresholds[k + 1]));
+    let dt = thresholds[k + 1] - thresholds[k];
+    assert_eq!(swept.dg_df.len(), swept.g.len());
+    for b in 0..swept.g.len() {
+        if swept.g[b].is_nan() {
+            continue;
+        }
+        let slope = (hi[b] - lo[b]) / dt;
+        assert!((swept.dg_df[b] - slope).abs() <= 1e-9 * slope.abs().max(1.0));
+        let line = lo[b] + slope * (f_c - thresholds[k]);
+        assert!((swept.g[b] - line).abs() <= 1e-9, "{} {line}", swept.g[b]);
+    }
     assert_eq!(swept.frames, exact.frames);
     assert_eq!(swept.r_edges, exact.r_edges);
     let sigma = (swept.m_err.powi(2) + exact.m_err.powi(2)).sqrt();

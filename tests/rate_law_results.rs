@@ -168,6 +168,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     for section in [
         "## Exponents in both threshold units",
+        "## Error bars against the spread of the realizations",
         "## Finite-size drift",
         "## The rate law across rates",
         "## The force scale against the rate (N = 2048)",
@@ -175,8 +176,19 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
     }
+    // rate 1e-3 has four realizations: each fitted alone, nu's spread against its errors
+    assert!(
+        report
+            .lines()
+            .any(|l| l.starts_with("| force | 0.001 |") && l.contains("| nu |")),
+        "no realization spread of nu at 1e-3\n{report}"
+    );
     // eta three ways (g(r), 2 beta/nu and 2 - gamma/nu) beside each other per rate
-    for column in ["| eta g(r) |", "| eta = 2 beta/nu |", "| eta = 2 - gamma/nu |"] {
+    for column in [
+        "| eta g(r) |",
+        "| eta = 2 beta/nu |",
+        "| eta = 2 - gamma/nu |",
+    ] {
         assert!(report.contains(column), "no {column:?} in\n{report}");
     }
     // three rates above rc are committed: the law is fitted in both units

@@ -141,6 +141,8 @@ mod tests {
             r: Vec::new(),
             g: Vec::new(),
             g_err: Vec::new(),
+            g_jackknife: Vec::new(),
+            dg_df: Vec::new(),
             g_estimator: "exact".into(),
         }
     }

@@ -228,6 +228,37 @@ pub fn sampled(
     out
 }
 
+/// g(r) with one unit (a block of frames) left out, once per unit: the jackknife
+/// replicates of g(r) (empty with fewer than two units). A fit to g(r), such as eta's
+/// slope, refitted on each replicate gets an error that knows the bins are correlated
+/// (the same frames fill every bin), which the per-bin errors of [`mean_and_error`]
+/// do not.
+pub fn leave_one_out(units: &[PairCounts]) -> Vec<Vec<f64>> {
+    if units.len() < 2 {
+        return Vec::new();
+    }
+    let n_bins = units[0].pairs.len();
+    let mut total = PairCounts::zeros(n_bins);
+    for u in units {
+        total.add(u);
+    }
+    units
+        .iter()
+        .map(|u| {
+            (0..n_bins)
+                .map(|b| {
+                    let pairs = total.pairs[b] - u.pairs[b];
+                    if pairs > 0.0 {
+                        (total.connected[b] - u.connected[b]) / pairs
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// Mean g(r) and its standard error from per-frame (or per-block) counts: the
 /// ratio of sums, with the cluster-sampling error of a ratio estimator.
 pub fn mean_and_error(units: &[PairCounts]) -> (Vec<f64>, Vec<f64>) {
@@ -734,6 +765,35 @@ pub fn pair_counts_at_thresholds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn leave_one_out_is_g_of_the_other_units() {
+        let units = [
+            PairCounts {
+                pairs: vec![4.0, 2.0],
+                connected: vec![1.0, 2.0],
+            },
+            PairCounts {
+                pairs: vec![6.0, 0.0],
+                connected: vec![3.0, 0.0],
+            },
+            PairCounts {
+                pairs: vec![2.0, 2.0],
+                connected: vec![2.0, 1.0],
+            },
+        ];
+        let rows = leave_one_out(&units);
+        assert_eq!(rows.len(), 3);
+        for (k, row) in rows.iter().enumerate() {
+            let others: Vec<PairCounts> = (0..3)
+                .filter(|&j| j != k)
+                .map(|j| units[j].clone())
+                .collect();
+            let (g, _) = mean_and_error(&others);
+            assert_eq!(row, &g, "left out {k}");
+        }
+        assert!(leave_one_out(&units[..1]).is_empty());
+    }
     use crate::frame::percolation::clusters_at;
     use crate::read::lattice::{critical_threshold, Lattice, LatticeKind};
     use rand::SeedableRng;

@@ -83,6 +83,15 @@ pub struct GroupCritical {
     pub g: Vec<f64>,
     /// Standard error of g(r).
     pub g_err: Vec<f64>,
+    /// g(r) with one block of frames left out, one row per block (empty when fewer
+    /// than two blocks, or read from a results.h5 written before it was kept): the
+    /// jackknife replicates that give eta from g(r) its error.
+    pub g_jackknife: Vec<Vec<f64>>,
+    /// dg/df_t at f_c per bin (per unit of threshold), from the two grid thresholds
+    /// around f_c, between which g(r) is linear in f_t: how far g(r), and so eta, move
+    /// when f_c moves, which gives eta its share of f_c's error. Empty when not known
+    /// (the pass over the dumps at exactly f_c; results.h5 from before it was kept).
+    pub dg_df: Vec<f64>,
     /// "exact" or "sampled K references".
     pub g_estimator: String,
 }
@@ -207,6 +216,9 @@ pub fn group_critical(
     let mut largest = Vec::new();
     let mut spanning = Vec::new();
     let mut counts: Vec<PairCounts> = Vec::new();
+    // the grid thresholds around f_c (the last two when f_c is the last grid point)
+    let k_lo = k.min(thresholds.len().saturating_sub(2));
+    let mut around = [PairCounts::default(), PairCounts::default()];
     let mut bins: Option<&RunPairCounts> = None;
     for r in runs {
         for f in &r.frames {
@@ -217,6 +229,19 @@ pub fn group_critical(
             let first = *bins.get_or_insert(pc);
             if first.bins.len() == pc.bins.len() {
                 counts.extend(pc.blocks.iter().filter_map(|b| b.at(thresholds, f_c)));
+                for (side, sum) in around.iter_mut().enumerate() {
+                    for b in &pc.blocks {
+                        if let Some(c) = thresholds
+                            .get(k_lo + side)
+                            .and_then(|&t| b.at(thresholds, t))
+                        {
+                            if sum.pairs.is_empty() {
+                                *sum = PairCounts::zeros(c.pairs.len());
+                            }
+                            sum.add(&c);
+                        }
+                    }
+                }
             }
         }
     }
@@ -234,14 +259,20 @@ pub fn group_critical(
         spanning,
         counts,
     };
-    Some(per_frame.reduce(
+    let mut critical = per_frame.reduce(
         key,
         f_c,
         f_c_source,
         &pc.bins,
         options.block_frames,
         estimator,
-    ))
+    );
+    if thresholds.len() >= 2 {
+        let dt = thresholds[k_lo + 1] - thresholds[k_lo];
+        let [lo, hi] = around.map(|c| c.g());
+        critical.dg_df = lo.iter().zip(&hi).map(|(a, b)| (b - a) / dt).collect();
+    }
+    Some(critical)
 }
 
 /// Per frame at f_c: the largest and the largest spanning cluster; g(r) counts per block.
@@ -263,6 +294,7 @@ impl PerFrameAtCritical {
         g_estimator: String,
     ) -> GroupCritical {
         let (g, g_err) = correlation::mean_and_error(&self.counts);
+        let g_jackknife = correlation::leave_one_out(&self.counts);
         let (m, m_err) = mean_and_block_error(&self.largest, block_frames);
         let n = self.largest.len();
         GroupCritical {
@@ -277,6 +309,8 @@ impl PerFrameAtCritical {
             r_edges: bins.edges.clone(),
             g,
             g_err,
+            g_jackknife,
+            dg_df: Vec::new(),
             g_estimator,
         }
     }

@@ -206,6 +206,20 @@ pub fn write_critical(
         g.new_dataset_builder()
             .with_data(&c.g_err[..])
             .create("g_err")?;
+        if !c.dg_df.is_empty() {
+            g.new_dataset_builder()
+                .with_data(&c.dg_df[..])
+                .create("dg_df")?;
+        }
+        if let Some(first) = c.g_jackknife.first() {
+            let rows =
+                ndarray::Array2::from_shape_fn((c.g_jackknife.len(), first.len()), |(k, b)| {
+                    c.g_jackknife[k].get(b).copied().unwrap_or(f64::NAN)
+                });
+            g.new_dataset_builder()
+                .with_data(&rows)
+                .create("g_jackknife")?;
+        }
     }
     Ok(())
 }
@@ -403,6 +417,18 @@ pub fn read_critical(path: &Path) -> Result<Vec<crate::frame::critical::GroupCri
             r: v("r")?,
             g: v("g")?,
             g_err: v("g_err")?,
+            // absent in files written before the jackknife was kept: eta keeps its fit error
+            g_jackknife: match g.dataset("g_jackknife") {
+                Ok(d) => {
+                    let a: ndarray::Array2<f64> = d.read_2d().map_err(&e)?;
+                    a.outer_iter().map(|row| row.to_vec()).collect()
+                }
+                Err(_) => Vec::new(),
+            },
+            dg_df: match g.dataset("dg_df") {
+                Ok(d) => d.read_raw().map_err(&e)?,
+                Err(_) => Vec::new(),
+            },
             g_estimator: read_attr_str(&g, "g_estimator").unwrap_or_default(),
         });
     }

@@ -5,7 +5,7 @@
 
 use crate::frame::critical::GroupCritical;
 use crate::reduce::curves::{GroupCurves, GroupKey};
-use crate::reduce::scaling::eta::fit_eta;
+use crate::reduce::scaling::eta::{fit_eta, with_f_c_error, with_jackknife_error};
 use crate::reduce::scaling::exponents::{fit_rate_group, FitOptions, RateGroupFit};
 use crate::reduce::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
 use rayon::prelude::*;
@@ -93,7 +93,14 @@ impl FitReport {
             };
             let r_max = c.r_edges.last().copied().unwrap_or(0.0) * ETA_WINDOW_FRACTION;
             match fit_eta(&c.r, &c.g, &c.g_err, 2.0, r_max) {
-                Ok(eta) => fit.set_eta_gr(&eta),
+                Ok(eta) => {
+                    // the blocks' scatter, then f_c's error carried through g(r)
+                    let eta = with_jackknife_error(eta, &c.r, &c.g_jackknife, &c.g_err);
+                    let f_c_err = fit.row.f_c_err;
+                    fit.set_eta_gr(&with_f_c_error(
+                        eta, &c.r, &c.g, &c.dg_df, &c.g_err, f_c_err,
+                    ))
+                }
                 Err(e) => self.notes.push(format!(
                     "rate {}: eta from g(r) not fitted: {e}",
                     fit.row.rate

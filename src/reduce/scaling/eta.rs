@@ -123,9 +123,181 @@ pub fn fit_eta(
     })
 }
 
+/// Fewest jackknife replicates (blocks of frames) for [`with_jackknife_error`] to
+/// replace the fit's error: with fewer the jackknife's own error is large (it is an
+/// estimate from n - 1 degrees of freedom).
+pub const MIN_JACKKNIFE_BLOCKS: usize = 8;
+
+/// `fit` with its error replaced by the jackknife error over `replicates` (g(r) with
+/// one block of frames left out each, [`crate::frame::correlation::leave_one_out`]),
+/// each fitted with the same window and point weights:
+/// `err^2 = (n - 1) / n * sum_k (eta_k - mean eta_k)^2`.
+///
+/// The fit's own error treats the g(r) bins as independent, but every bin is filled
+/// by the same frames, so their noise is correlated along r and the slope's error is
+/// underestimated; on the campaign's rate-1e-3 runs the realizations' eta scattered
+/// 2.4-3 times that error (out/rate-law/REPORT.md, "Error bars against the spread of
+/// the realizations"). The jackknife refits see the correlation. With fewer than
+/// [`MIN_JACKKNIFE_BLOCKS`] replicates that fit, `fit` is returned unchanged.
+pub fn with_jackknife_error(
+    fit: EtaFit,
+    r: &[f64],
+    replicates: &[Vec<f64>],
+    err: &[f64],
+) -> EtaFit {
+    let etas: Vec<f64> = replicates
+        .iter()
+        .filter_map(|g| fit_eta(r, g, err, fit.r_min, fit.r_max).ok())
+        .map(|f| f.eta)
+        .filter(|e| e.is_finite())
+        .collect();
+    if etas.len() < MIN_JACKKNIFE_BLOCKS {
+        return fit;
+    }
+    let n = etas.len() as f64;
+    let mean = etas.iter().sum::<f64>() / n;
+    let var = (n - 1.0) / n * etas.iter().map(|e| (e - mean).powi(2)).sum::<f64>();
+    EtaFit {
+        eta_err: var.sqrt(),
+        ..fit
+    }
+}
+
+/// `fit` with f_c's error added in quadrature: g(r) at f_c -+ `f_c_err` (from
+/// `dg_df`, g's slope with the threshold there) refitted with the same window and
+/// weights, `err^2 = fit.err^2 + ((eta(f_c + e) - eta(f_c - e)) / 2)^2`.
+///
+/// eta is g(r)'s slope at the fitted f_c, and that slope changes quickly with the
+/// threshold (above f_c g(r) falls off faster, below slower), so an error in f_c is
+/// an error in eta. Without `dg_df` or a finite `f_c_err`, `fit` is returned unchanged.
+pub fn with_f_c_error(
+    fit: EtaFit,
+    r: &[f64],
+    g: &[f64],
+    dg_df: &[f64],
+    err: &[f64],
+    f_c_err: f64,
+) -> EtaFit {
+    if dg_df.len() != g.len() || !f_c_err.is_finite() {
+        return fit;
+    }
+    let shifted = |sign: f64| -> Option<f64> {
+        let moved: Vec<f64> = g
+            .iter()
+            .zip(dg_df)
+            .map(|(v, d)| v + sign * d * f_c_err)
+            .collect();
+        fit_eta(r, &moved, err, fit.r_min, fit.r_max)
+            .ok()
+            .map(|f| f.eta)
+    };
+    match (shifted(1.0), shifted(-1.0)) {
+        (Some(up), Some(down)) if up.is_finite() && down.is_finite() => EtaFit {
+            eta_err: fit.eta_err.hypot(0.5 * (up - down)),
+            ..fit
+        },
+        _ => fit,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::correlation::{leave_one_out, PairCounts};
+    use crate::reduce::scaling::power_law::gaussian;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64;
+
+    /// Blocks whose g(r) is a power law with its own exponent (eta + delta_k, delta_k
+    /// Gaussian with sd s) and tiny independent noise per bin: the bins of one block
+    /// move together, as in a real frame. The pooled eta then scatters by about
+    /// s / sqrt(B) between repetitions; the jackknife error says so, the fit's
+    /// covariance error (which only sees the per-bin noise) is far smaller.
+    #[test]
+    fn jackknife_error_sees_correlated_bins_that_the_fit_error_misses() {
+        let (eta, s, blocks) = (0.25, 0.2, 200);
+        let r: Vec<f64> = (0..40).map(|k| 2.0 * 1.08f64.powi(k)).collect();
+        let mut rng = Pcg64::seed_from_u64(11);
+        let mut pooled = Vec::new();
+        let mut jackknife = Vec::new();
+        let mut covariance = Vec::new();
+        for _ in 0..40 {
+            let units: Vec<PairCounts> = (0..blocks)
+                .map(|_| {
+                    let e = eta + s * gaussian(&mut rng);
+                    let pairs: Vec<f64> = r.iter().map(|x| 1e4 * x).collect();
+                    let connected = r
+                        .iter()
+                        .zip(&pairs)
+                        .map(|(x, p)| p * x.powf(-e) * (1.0 + 1e-4 * gaussian(&mut rng)))
+                        .collect();
+                    PairCounts { pairs, connected }
+                })
+                .collect();
+            let (g, g_err) = crate::frame::correlation::mean_and_error(&units);
+            let fit = fit_eta(&r, &g, &g_err, 2.0, 100.0).unwrap();
+            let jack = with_jackknife_error(fit, &r, &leave_one_out(&units), &g_err);
+            pooled.push(fit.eta);
+            covariance.push(fit.eta_err);
+            jackknife.push(jack.eta_err);
+            assert_eq!(jack.eta, fit.eta);
+        }
+        let mean = pooled.iter().sum::<f64>() / pooled.len() as f64;
+        let sd = (pooled.iter().map(|e| (e - mean).powi(2)).sum::<f64>()
+            / (pooled.len() - 1) as f64)
+            .sqrt();
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let (jack, cov) = (median(&mut jackknife), median(&mut covariance));
+        let expected = s / (blocks as f64).sqrt();
+        assert!(
+            (sd / expected - 1.0).abs() < 0.3,
+            "sd {sd} expected {expected}"
+        );
+        assert!((jack / sd - 1.0).abs() < 0.3, "jackknife {jack} sd {sd}");
+        assert!(cov < 0.5 * sd, "covariance {cov} sd {sd}");
+    }
+
+    /// g(r) = r^-(eta + a (f - f_c)) near f_c: an error e in f_c moves eta by a e,
+    /// which adds in quadrature to the fit's error.
+    #[test]
+    fn f_c_error_moves_eta_by_its_slope_with_the_threshold() {
+        let (eta, a, e) = (0.25, 10.0, 0.002);
+        let r: Vec<f64> = (0..30).map(|k| 2.0 * 1.1f64.powi(k)).collect();
+        let g_at = |f: f64| -> Vec<f64> { r.iter().map(|x| x.powf(-(eta + a * f))).collect() };
+        let g = g_at(0.0);
+        let h = 1e-4;
+        let dg_df: Vec<f64> = g_at(h)
+            .iter()
+            .zip(g_at(-h))
+            .map(|(p, m)| (p - m) / (2.0 * h))
+            .collect();
+        let err: Vec<f64> = g.iter().map(|v| 1e-3 * v).collect();
+        let fit = fit_eta(&r, &g, &err, 1.0, 100.0).unwrap();
+        let with = with_f_c_error(fit, &r, &g, &dg_df, &err, e);
+        let expected = fit.eta_err.hypot(a * e);
+        assert!(
+            (with.eta_err / expected - 1.0).abs() < 0.02,
+            "{with:?} {expected}"
+        );
+        assert_eq!(with.eta, fit.eta);
+        assert_eq!(with_f_c_error(fit, &r, &g, &[], &err, e), fit);
+        assert_eq!(with_f_c_error(fit, &r, &g, &dg_df, &err, f64::NAN), fit);
+    }
+
+    #[test]
+    fn jackknife_needs_enough_blocks() {
+        let r = [2.0, 4.0, 8.0];
+        let g = [0.5, 0.4, 0.3];
+        let err = [0.01, 0.01, 0.01];
+        let fit = fit_eta(&r, &g, &err, 1.0, 10.0).unwrap();
+        let few: Vec<Vec<f64>> = (0..MIN_JACKKNIFE_BLOCKS - 1)
+            .map(|k| g.iter().map(|v| v * (1.0 + 0.1 * k as f64)).collect())
+            .collect();
+        assert_eq!(with_jackknife_error(fit, &r, &few, &err), fit);
+    }
 
     #[test]
     fn recovers_planted_eta_and_respects_window() {
