@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Error bars against the spread of independent realizations, on the campaign's own data.
 
-    scripts/realization_spread.py RESULTS OUT   # markdown section on stdout
+    scripts/realization_spread.py RESULTS OUT [RATE_ANALYSES]   # markdown on stdout
 
 For every rate of RESULTS (results/rate-law: N*/rate*/r*/ partials) that has at least two
 realizations over at least three common sizes, each realization r (r00, r01, ...: its own
@@ -15,8 +15,10 @@ realizations' values scatter by about that much. Per exponent the section gives
   the 5-95% range of chi^2/dof for R - 1 degrees of freedom (a true error gives a value in
   it 90% of the time; with 2-4 realizations the range is wide, so one exponent outside it
   is a hint and several are a finding),
-- the pooled fit's error (all realizations over the same sizes in one analysis,
-  OUT/UNIT/rate*/pooled/) beside sd / sqrt(R), what the error of a mean of R such fits is.
+- the pooled fit's error (all realizations over the same sizes in one analysis) beside
+  sd / sqrt(R), what the error of a mean of R such fits is. When those sizes are all the
+  rate's sizes, that analysis is RATE_ANALYSES/UNIT/rate*/ (make reproduce-rate-law's own,
+  read, not redone); otherwise it is made in OUT/UNIT/rate*/pooled/.
 
 The lattice check of the same error bars (replicas of a known model) is tests/error_bars.rs.
 """
@@ -24,7 +26,6 @@ import csv
 import glob
 import math
 import os
-import re
 import statistics
 import subprocess
 import sys
@@ -34,6 +35,12 @@ CHI2_5_95 = {1: (0.00393, 3.841), 2: (0.1026, 5.991), 3: (0.3518, 7.815), 4: (0.
              5: (1.145, 11.07), 6: (1.635, 12.59), 7: (2.167, 14.07)}
 QUANTITIES = ["f_c", "nu", "beta_over_nu", "gamma_over_nu", "d_f", "eta_gr"]
 UNITS = ["force", "mean-force"]
+
+
+def sizes_of_rate(results, rate):
+    """Every N with results at this rate."""
+    return sorted(int(os.path.basename(os.path.dirname(d))[1:])
+                  for d in glob.glob(os.path.join(results, "N*", f"rate{rate}")))
 
 
 def plan(results):
@@ -59,8 +66,8 @@ def plan(results):
 
 
 def fit_row(path):
-    rows = list(csv.DictReader(open(path)))
-    return rows[0] if rows else None
+    with open(path) as f:
+        return next(csv.DictReader(f), None)
 
 
 def analysed(analyze, inputs, dest, unit):
@@ -76,15 +83,18 @@ def analysed(analyze, inputs, dest, unit):
 
 def number(row, key):
     try:
-        v = float(row.get(key, ""))
+        return float(row.get(key, ""))
     except ValueError:
         return math.nan
-    return v
 
 
-def main(results, out):
+def main(results, out, rate_analyses=None):
     analyze = os.environ.get("ANALYZE", "target/release/shearperc-analyze")
-    lines = ["", "## Error bars against the spread of the realizations", "",
+    heading = ["", "## Error bars against the spread of the realizations", ""]
+    todo = plan(results)
+    if not todo:
+        return heading + ["No rate has two realizations over three common sizes yet."]
+    lines = heading + [
              "Each realization (its own seeds) fitted alone over the sizes every listed",
              "realization has (out/rate-law/realizations/UNIT/rate*/r*/). If the reported",
              "(bootstrap) errors are honest, the values scatter by about that much: sd ~ the median",
@@ -92,10 +102,6 @@ def main(results, out):
              "the error of the fit of all realizations together, against sd/sqrt(R).", "",
              "| unit | rate | sizes | R | quantity | values | sd | median error | sd / error | chi^2/dof (5-95%) | pooled error | sd/sqrt(R) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    todo = plan(results)
-    if not todo:
-        return ["", "## Error bars against the spread of the realizations", "",
-                "No rate has two realizations over three common sizes yet."]
     for rate in sorted(todo, key=lambda r: -float(r)):
         sizes, reals = todo[rate]
         for unit in UNITS:
@@ -107,8 +113,12 @@ def main(results, out):
                     fits[r] = row
             if len(fits) < 2:
                 continue
-            pooled = analysed(analyze, [os.path.join(results, f"N{n}", f"rate{rate}") for n in sizes],
-                              os.path.join(out, unit, f"rate{rate}", "pooled"), unit)
+            own = rate_analyses and os.path.join(rate_analyses, unit, f"rate{rate}", "exponents.csv")
+            if own and sizes == sizes_of_rate(results, rate) and os.path.exists(own):
+                pooled = fit_row(own)
+            else:
+                pooled = analysed(analyze, [os.path.join(results, f"N{n}", f"rate{rate}") for n in sizes],
+                                  os.path.join(out, unit, f"rate{rate}", "pooled"), unit)
             for q in QUANTITIES:
                 pairs = [(number(f, q), number(f, q + "_err")) for f in fits.values()]
                 pairs = [(v, e) for v, e in pairs if math.isfinite(v) and math.isfinite(e) and e > 0]
@@ -135,6 +145,6 @@ def main(results, out):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    if len(sys.argv) not in (3, 4):
         sys.exit(__doc__)
-    print("\n".join(main(sys.argv[1], sys.argv[2])))
+    print("\n".join(main(*sys.argv[1:])))

@@ -66,7 +66,7 @@ fi
 # The error bars against the spread of independent realizations: each realization fitted
 # alone over the sizes all of them have (scripts/realization_spread.py).
 rm -rf "$out/realizations"
-ANALYZE="$analyze" python3 scripts/realization_spread.py "$results" "$out/realizations" > "$out/realizations.md"
+ANALYZE="$analyze" python3 scripts/realization_spread.py "$results" "$out/realizations" "$out" > "$out/realizations.md"
 python3 - "$out" "$results" "$common" <<'PY'
 import csv, json, os, sys
 out = sys.argv[1]

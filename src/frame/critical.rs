@@ -216,9 +216,8 @@ pub fn group_critical(
     let mut largest = Vec::new();
     let mut spanning = Vec::new();
     let mut counts: Vec<PairCounts> = Vec::new();
-    // the grid thresholds around f_c (the last two when f_c is the last grid point)
-    let k_lo = k.min(thresholds.len().saturating_sub(2));
-    let mut around = [PairCounts::default(), PairCounts::default()];
+    // every block's counts at every grid threshold, summed: g's slope with the threshold
+    let mut total: Option<ThresholdPairCounts> = None;
     let mut bins: Option<&RunPairCounts> = None;
     for r in runs {
         for f in &r.frames {
@@ -229,17 +228,10 @@ pub fn group_critical(
             let first = *bins.get_or_insert(pc);
             if first.bins.len() == pc.bins.len() {
                 counts.extend(pc.blocks.iter().filter_map(|b| b.at(thresholds, f_c)));
-                for (side, sum) in around.iter_mut().enumerate() {
-                    for b in &pc.blocks {
-                        if let Some(c) = thresholds
-                            .get(k_lo + side)
-                            .and_then(|&t| b.at(thresholds, t))
-                        {
-                            if sum.pairs.is_empty() {
-                                *sum = PairCounts::zeros(c.pairs.len());
-                            }
-                            sum.add(&c);
-                        }
+                for b in &pc.blocks {
+                    match &mut total {
+                        Some(t) => t.add(b),
+                        None => total = Some(b.clone()),
                     }
                 }
             }
@@ -267,9 +259,14 @@ pub fn group_critical(
         options.block_frames,
         estimator,
     );
-    if thresholds.len() >= 2 {
+    // between the grid thresholds around f_c (the last two when f_c is the last one)
+    let k_lo = k.min(thresholds.len().saturating_sub(2));
+    let g_at = |k: usize| {
+        let t = total.as_ref()?;
+        Some(t.at(thresholds, *thresholds.get(k)?)?.g())
+    };
+    if let (Some(lo), Some(hi)) = (g_at(k_lo), g_at(k_lo + 1)) {
         let dt = thresholds[k_lo + 1] - thresholds[k_lo];
-        let [lo, hi] = around.map(|c| c.g());
         critical.dg_df = lo.iter().zip(&hi).map(|(a, b)| (b - a) / dt).collect();
     }
     Some(critical)

@@ -134,11 +134,11 @@ pub const MIN_JACKKNIFE_BLOCKS: usize = 8;
 /// `err^2 = (n - 1) / n * sum_k (eta_k - mean eta_k)^2`.
 ///
 /// The fit's own error treats the g(r) bins as independent, but every bin is filled
-/// by the same frames, so their noise is correlated along r and the slope's error is
-/// underestimated; on the campaign's rate-1e-3 runs the realizations' eta scattered
-/// 2.4-3 times that error (out/rate-law/REPORT.md, "Error bars against the spread of
-/// the realizations"). The jackknife refits see the correlation. With fewer than
-/// [`MIN_JACKKNIFE_BLOCKS`] replicates that fit, `fit` is returned unchanged.
+/// by the same frames, so their noise can be correlated along r and the slope's error
+/// underestimated; the jackknife refits see the correlation. On the campaign's runs it
+/// barely changed eta's error: the larger missing part was f_c's ([`with_f_c_error`]).
+/// With fewer than [`MIN_JACKKNIFE_BLOCKS`] replicates that fit, `fit` is returned
+/// unchanged.
 pub fn with_jackknife_error(
     fit: EtaFit,
     r: &[f64],
