@@ -1,8 +1,9 @@
 //! Are the reported error bars honest (issue 11, SPEC §4)? Ten independent replicas of
 //! a small square-lattice ensemble (L = 12, 16, 24, 32; 3 runs x 60 independent frames
-//! a size; thresholds lin:0.36:0.64:57): the spread of the replicas' f_c and nu must
-//! match the errors each replica reports, within [0.6, 1.6], and the reported errors
-//! must be stable across replicas (max / min < 4). About a minute on 2 cores.
+//! a size; thresholds lin:0.36:0.64:57): the spread of the replicas' f_c, nu, beta/nu,
+//! gamma/nu and d_f must match the errors each replica reports, within [0.6, 1.6], and
+//! the reported errors must be stable across replicas (max / min < 4). About a minute
+//! on 2 cores.
 
 use shearperc::reduce::scaling::exponents::FitOptions;
 use shearperc::reduce::scaling::lattice_validation::{
@@ -29,7 +30,13 @@ fn replicas_scatter_as_their_error_bars_say() {
     // independent frames, gives), pooled across the 3 runs of a size: 90 units a size.
     let c = check(Some(2));
     assert_eq!(c.failed, 0, "every replica fits");
-    for (name, r) in [("f_c", c.f_c()), ("nu", c.nu())] {
+    for (name, r) in [
+        ("f_c", c.f_c()),
+        ("nu", c.nu()),
+        ("beta/nu", c.beta_over_nu()),
+        ("gamma/nu", c.gamma_over_nu()),
+        ("d_f", c.d_f()),
+    ] {
         eprintln!("{name}: {r:?}");
         assert!(
             (0.6..=1.6).contains(&r.ratio),
@@ -56,4 +63,36 @@ fn whole_runs_as_units_understate_the_errors() {
     let (f, n) = (c.f_c(), c.nu());
     eprintln!("f_c: {f:?}\nnu: {n:?}");
     assert!(f.ratio > 1.6 && n.ratio > 1.6);
+}
+
+/// The same check on a larger ensemble (L = 16-64, 4 runs x 250 independent frames a
+/// size, 24 replicas; thresholds lin:0.40:0.60:81), where 24 replicas pin the ratio to
+/// about +-15%. Measured: f_c 0.96, nu 0.99, beta/nu 0.85, gamma/nu 0.97, d_f 0.90. So the
+/// bootstrap is honest for the amplitude exponents too when frames are independent;
+/// the campaign's runs scatter more than their errors for other reasons
+/// (docs/steady-state.md). Ignored: ~2 min (`cargo test --release --test error_bars --
+/// --ignored`).
+#[test]
+#[ignore]
+fn replicas_of_a_larger_lattice_ensemble_scatter_as_their_error_bars_say() {
+    let grid = linear_grid(0.40, 0.60, 81);
+    let ensemble = LatticeEnsemble {
+        sizes: &[16, 24, 32, 48, 64],
+        runs: 4,
+        frames_per_run: 250,
+        block_frames: Some(2),
+        thresholds: &grid,
+    };
+    let c = replica_error_check(&ensemble, 24, &FitOptions::default(), 11);
+    assert_eq!(c.failed, 0, "every replica fits");
+    for (name, r) in [
+        ("f_c", c.f_c()),
+        ("nu", c.nu()),
+        ("beta/nu", c.beta_over_nu()),
+        ("gamma/nu", c.gamma_over_nu()),
+        ("d_f", c.d_f()),
+    ] {
+        eprintln!("{name}: {r:?}");
+        assert!((0.6..=1.6).contains(&r.ratio), "{name}: {r:?}");
+    }
 }

@@ -142,17 +142,11 @@ pub fn validate_square_lattice(
     super::exponents::fit_rate_group(&groups, opts)
 }
 
-/// One replica's fit of f_c and nu with the errors the analysis reports for them.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One replica's fit: the exponents row with the errors the analysis reports.
+#[derive(Clone, Debug, PartialEq)]
 pub struct ReplicaFit {
-    /// f_c and its reported (bootstrap) error.
-    pub f_c: f64,
-    /// See `f_c`.
-    pub f_c_err: f64,
-    /// nu and its reported error.
-    pub nu: f64,
-    /// See `nu`.
-    pub nu_err: f64,
+    /// The replica's fitted row (values and bootstrap errors).
+    pub row: super::exponents::ExponentsRow,
 }
 
 /// Are the reported error bars honest? Independent replicas of one ensemble should
@@ -213,12 +207,27 @@ impl ErrorBarCheck {
 
     /// The check for f_c.
     pub fn f_c(&self) -> ErrorBarRatio {
-        self.ratio_of(|f| f.f_c, |f| f.f_c_err)
+        self.ratio_of(|f| f.row.f_c, |f| f.row.f_c_err)
     }
 
     /// The check for nu.
     pub fn nu(&self) -> ErrorBarRatio {
-        self.ratio_of(|f| f.nu, |f| f.nu_err)
+        self.ratio_of(|f| f.row.nu, |f| f.row.nu_err)
+    }
+
+    /// The check for beta/nu (from the P_inf collapse).
+    pub fn beta_over_nu(&self) -> ErrorBarRatio {
+        self.ratio_of(|f| f.row.beta_over_nu, |f| f.row.beta_over_nu_err)
+    }
+
+    /// The check for gamma/nu (from the chi collapse).
+    pub fn gamma_over_nu(&self) -> ErrorBarRatio {
+        self.ratio_of(|f| f.row.gamma_over_nu, |f| f.row.gamma_over_nu_err)
+    }
+
+    /// The check for d_f (M at f_c against N).
+    pub fn d_f(&self) -> ErrorBarRatio {
+        self.ratio_of(|f| f.row.d_f, |f| f.row.d_f_err)
     }
 }
 
@@ -268,12 +277,7 @@ pub fn replica_error_check(
             })
             .collect();
         match super::exponents::fit_rate_group(&groups, opts) {
-            Ok(fit) => fits.push(ReplicaFit {
-                f_c: fit.row.f_c,
-                f_c_err: fit.row.f_c_err,
-                nu: fit.row.nu,
-                nu_err: fit.row.nu_err,
-            }),
+            Ok(fit) => fits.push(ReplicaFit { row: fit.row }),
             Err(_) => failed += 1,
         }
     }
