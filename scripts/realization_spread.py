@@ -72,8 +72,10 @@ def fit_row(path):
 
 def analysed(analyze, inputs, dest, unit):
     """The fit row of `shearperc-analyze INPUTS --out DEST` (None when it fits nothing)."""
+    discard = os.environ.get("DISCARD_STRAIN")
+    extra = ["--discard-strain", discard] if discard else []
     run = subprocess.run([analyze, *inputs, "--out", dest, "--threshold-unit", unit,
-                          "--quiet", "--no-figures"], capture_output=True, text=True)
+                          "--quiet", "--no-figures", *extra], capture_output=True, text=True)
     if run.returncode != 0:
         sys.stderr.write(f"realization_spread: {' '.join(inputs)} ({unit}): {run.stderr}\n")
         return None

@@ -10,13 +10,19 @@ results=${1:-results/rate-law}
 out=${2:-out/rate-law}
 analyze=${ANALYZE:-target/release/shearperc-analyze}
 shearperc=${SHEARPERC:-target/release/shearperc}
+# Frames sheared less than this total strain are the start-up transient and are left
+# out of every analysis (docs/steady-state.md: at N = 65536 it lasts to a strain ~1.8).
+discard=${DISCARD_STRAIN:-2}
 # One analysis holds one threshold grid and each rate has its own (results/.../rate*/
 # thresholds-*.txt), so every rate is merged on its own, in both units.
 rates=$(cd "$results" && ls -d rate* 2>/dev/null | sed 's/^rate//')
 for rate in $rates; do
   inputs=$(ls -d "$results"/N*/"rate$rate" 2>/dev/null)
+  # every frame kept, for the start-up check and the effect of the cut (force units)
+  "$analyze" $inputs --out "$out/uncut/rate$rate" --threshold-unit force --no-critical --no-figures --quiet 2>&1 |
+    grep -v '^wrote \|^warning: .*set aside\|^note: rate law' || true
   for unit in force mean-force; do
-    "$analyze" $inputs --out "$out/$unit/rate$rate" --threshold-unit "$unit" --quiet 2>&1 | grep -v '^wrote ' || true
+    "$analyze" $inputs --out "$out/$unit/rate$rate" --threshold-unit "$unit" --discard-strain "$discard" --quiet 2>&1 | grep -v '^wrote ' || true
     [ -f "$out/$unit/rate$rate/summary.json" ] && "$shearperc" report "$out/$unit/rate$rate" > /dev/null
     # the finite-size drift: the fits on every tail and window of this rate's sizes
     [ -f "$out/$unit/rate$rate/results.h5" ] &&
@@ -52,7 +58,7 @@ if [ -n "$common" ]; then
     for n in $common; do [ -d "$results/$n/rate$rate" ] && inputs="$inputs $results/$n/rate$rate"; done
     [ "$(echo $inputs | wc -w)" -ge 3 ] || continue
     for unit in force mean-force; do
-      "$analyze" $inputs --out "$out/$unit/common/rate$rate" --threshold-unit "$unit" --quiet --no-figures 2>&1 | grep -v '^wrote ' || true
+      "$analyze" $inputs --out "$out/$unit/common/rate$rate" --threshold-unit "$unit" --discard-strain "$discard" --quiet --no-figures 2>&1 | grep -v '^wrote ' || true
     done
   done
   for unit in force mean-force; do
@@ -66,8 +72,8 @@ fi
 # The error bars against the spread of independent realizations: each realization fitted
 # alone over the sizes all of them have (scripts/realization_spread.py).
 rm -rf "$out/realizations"
-ANALYZE="$analyze" python3 scripts/realization_spread.py "$results" "$out/realizations" "$out" > "$out/realizations.md"
-python3 - "$out" "$results" "$common" <<'PY'
+ANALYZE="$analyze" DISCARD_STRAIN="$discard" python3 scripts/realization_spread.py "$results" "$out/realizations" "$out" > "$out/realizations.md"
+python3 - "$out" "$results" "$common" "$discard" <<'PY'
 import csv, json, os, sys
 out = sys.argv[1]
 import glob
@@ -87,8 +93,8 @@ def law(rate, a, base, b=0.73, rc=1e-5):
     return base + a * ((rate - rc) / rc) ** b if rate > rc else base
 lines = ["# The rate law from our own simulations (committed partial results)", ""]
 summaries = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(out, "force", "rate*", "summary.json")))]
-lines += [f"Runs: {sum(len(s['runs']) for s in summaries)}; frames: {sum(s['frames'] for s in summaries)}. Groups:", "",
-          "| N | rate | runs | frames | tau_int of the first spanning force (frames) | resampling block (frames) | resampling units |", "|---|---|---|---|---|---|---|"]
+lines += [f"Runs: {sum(len(s['runs']) for s in summaries)}; frames kept (after the start-up cut below): {sum(s['frames'] for s in summaries)}. Groups:", "",
+          "| N | rate | runs | frames kept | tau_int of the first spanning force (frames) | resampling block (frames) | resampling units |", "|---|---|---|---|---|---|---|"]
 for summary in summaries:
   for g in summary["groups"]:
     runs = [r for r in summary["runs"] if r["n_particles"] == g["n_particles"] and r["rate"] == g["rate"]]
@@ -96,6 +102,45 @@ for summary in summaries:
     taus = [r["tau_int"] for r in runs if r.get("tau_int") is not None]
     tau = f"{min(taus):.2f}–{max(taus):.2f}" if taus else "–"
     lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {tau} | {', '.join(map(str, blocks))} | {g.get('resampling_units', '–')} |")
+cut = sys.argv[4] if len(sys.argv) > 4 else "2"
+lines += ["", f"## The start-up transient: frames sheared less than a strain of {cut} are left out", "",
+          "The decks discard a strain of 1 before the first frame. Per group, the first 10% of",
+          "every run's frames against the rest (`start_up` in summary.json): the rms deviation of",
+          "the first spanning force from the later frames' mean over their sd, and the mean shift",
+          "in those sds; a steady state stays below the limit (three standard errors). Without",
+          "the cut (out/rate-law/uncut/) and with it (every analysis below); docs/steady-state.md.", "",
+          "| N | rate | frames left out by the cut | early/late deviation, all frames (limit) | mean shift | with the cut (limit) | mean shift |",
+          "|---|---|---|---|---|---|---|"]
+def start_ups(path):
+    if not os.path.exists(path):
+        return {}
+    return {(g["n_particles"], g["rate"]): g.get("start_up") for g in json.load(open(path))["groups"]}
+def check(c):
+    if not c:
+        return "–", "–"
+    flag = " **transient**" if c["deviation_ratio"] > c["limit"] else ""
+    return f"{c['deviation_ratio']:.2f} ({c['limit']:.2f}){flag}", f"{c['mean_shift']:+.2f}"
+uncut = {}
+for p in glob.glob(os.path.join(out, "uncut", "rate*", "summary.json")):
+    uncut.update(start_ups(p))
+for summary in summaries:
+    cutmap = {(g["n_particles"], g["rate"]): g.get("start_up") for g in summary["groups"]}
+    dropped = {}
+    for r in summary["runs"]:
+        key = (r["n_particles"], r["rate"])
+        dropped[key] = dropped.get(key, 0) + r.get("discarded_frames", 0)
+    for key in sorted(cutmap, key=lambda k: (-k[1], k[0])):
+        a, sa = check(uncut.get(key))
+        b, sb = check(cutmap[key])
+        lines.append(f"| {key[0]} | {key[1]} | {dropped.get(key, 0)} | {a} | {sa} | {b} | {sb} |")
+lines += ["", "What the cut does to nu (force units, every rate's sizes; the uncut fits in out/rate-law/uncut/):", "",
+          "| rate | nu, all frames | nu without smallest N, all frames | nu, with the cut | nu without smallest N, with the cut |",
+          "|---|---|---|---|---|"]
+for p in sorted(glob.glob(os.path.join(out, "uncut", "rate*", "exponents.csv"))):
+    for u in csv.DictReader(open(p)):
+        c = next((r for r in rows("force") if r["rate"] == u["rate"]), None)
+        if c:
+            lines.append(f"| {u['rate']} | {pm(u, 'nu')} | {num(u, 'nu_without_smallest')} | {pm(c, 'nu')} | {num(c, 'nu_without_smallest')} |")
 lines += ["", "## Exponents in both threshold units", "",
           "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | gamma, chi/(1-P_max) | gamma, chi without isolated particles | eta g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | quality S (P_s) | paper's law nu / gamma |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]

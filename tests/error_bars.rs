@@ -30,13 +30,7 @@ fn replicas_scatter_as_their_error_bars_say() {
     // independent frames, gives), pooled across the 3 runs of a size: 90 units a size.
     let c = check(Some(2));
     assert_eq!(c.failed, 0, "every replica fits");
-    for (name, r) in [
-        ("f_c", c.f_c()),
-        ("nu", c.nu()),
-        ("beta/nu", c.beta_over_nu()),
-        ("gamma/nu", c.gamma_over_nu()),
-        ("d_f", c.d_f()),
-    ] {
+    for (name, r) in c.all() {
         eprintln!("{name}: {r:?}");
         assert!(
             (0.6..=1.6).contains(&r.ratio),
@@ -85,13 +79,7 @@ fn replicas_of_a_larger_lattice_ensemble_scatter_as_their_error_bars_say() {
     };
     let c = replica_error_check(&ensemble, 24, &FitOptions::default(), 11);
     assert_eq!(c.failed, 0, "every replica fits");
-    for (name, r) in [
-        ("f_c", c.f_c()),
-        ("nu", c.nu()),
-        ("beta/nu", c.beta_over_nu()),
-        ("gamma/nu", c.gamma_over_nu()),
-        ("d_f", c.d_f()),
-    ] {
+    for (name, r) in c.all() {
         eprintln!("{name}: {r:?}");
         assert!((0.6..=1.6).contains(&r.ratio), "{name}: {r:?}");
     }

@@ -325,3 +325,132 @@ fn incompleteness_is_carried_through_partials() {
     )
     .unwrap();
 }
+
+/// `--discard-strain`: real runs (data_small) analysed from their dumps and from
+/// merged partials give the same curves and summaries; the frames kept are exactly
+/// those at strain >= S (from each frame's timestep), and P_s at every threshold is
+/// the mean over just those frames of the full analysis' per-frame wrap flags.
+#[test]
+fn the_start_up_cut_is_the_same_from_dumps_and_from_partials() {
+    const CUT: f64 = 2.0;
+    let dir = tempfile::tempdir().unwrap();
+    let runs = data_small_runs();
+    for r in &runs {
+        let name = r.file_name().unwrap().to_string_lossy().into_owned();
+        partial_of(
+            r,
+            &dir.path().join(format!("parts/{name}.partial.h5")),
+            GRID,
+        );
+    }
+    let cut = |o: AnalyzeOptions| AnalyzeOptions {
+        discard_strain: Some(CUT),
+        figures: false,
+        ..o
+    };
+    let single = dir.path().join("single");
+    analyze(&cut(options(runs.clone(), &single, GRID)), &Quiet).unwrap();
+    let merged = dir.path().join("merged");
+    analyze(
+        &cut(options(vec![dir.path().join("parts")], &merged, GRID)),
+        &Quiet,
+    )
+    .unwrap();
+    assert!(read(&single.join("curves.csv")) == read(&merged.join("curves.csv")));
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_slice(&read(&d.join("summary.json"))).unwrap()
+    };
+    let (a, b) = (summary(&single), summary(&merged));
+    assert_eq!(a["runs"], b["runs"]);
+    assert_eq!(a["critical"], b["critical"]);
+
+    // every frame of the full analysis, with its strain from run.json's rate and dt
+    let full = dir.path().join("full");
+    let o = AnalyzeOptions {
+        per_frame: true,
+        figures: false,
+        ..options(runs.clone(), &full, GRID)
+    };
+    analyze(&o, &Quiet).unwrap();
+    let per_frame = String::from_utf8(read(&full.join("per_frame.csv"))).unwrap();
+    let mut kept_frames =
+        std::collections::BTreeMap::<String, std::collections::BTreeSet<i64>>::new();
+    // (run, f_t) -> (frames kept, frames kept that span)
+    let mut spans = std::collections::BTreeMap::<(String, String), (u32, u32)>::new();
+    for run in a["runs"].as_array().unwrap() {
+        let dir = run["run"].as_str().unwrap();
+        let config: serde_json::Value =
+            serde_json::from_slice(&read(&Path::new(dir).join("run.json"))).unwrap();
+        let (rate, dt) = (
+            config["rate"].as_f64().unwrap(),
+            config["dt"].as_f64().unwrap(),
+        );
+        let planned = config["configs"].as_u64().unwrap();
+        let (frames, dropped) = (
+            run["frames"].as_u64().unwrap(),
+            run["discarded_frames"].as_u64().unwrap(),
+        );
+        assert_eq!(frames + dropped, planned, "{dir}");
+        assert!(
+            dropped > 0 && frames > 0,
+            "{dir}: {dropped} dropped, {frames} kept"
+        );
+        for line in per_frame
+            .lines()
+            .skip(1)
+            .filter(|l| l.starts_with(&format!("{dir},")))
+        {
+            let c: Vec<&str> = line.split(',').collect();
+            let timestep: i64 = c[3].parse().unwrap();
+            if rate * dt * timestep as f64 >= CUT {
+                kept_frames
+                    .entry(dir.to_string())
+                    .or_default()
+                    .insert(timestep);
+                let e = spans
+                    .entry((dir.to_string(), c[4].to_string()))
+                    .or_default();
+                e.0 += 1;
+                e.1 += u32::from(c[5] == "1" || c[6] == "1");
+            }
+        }
+        assert_eq!(
+            kept_frames[dir].len() as u64,
+            frames,
+            "{dir}: frames at strain >= {CUT}"
+        );
+        assert_eq!(
+            run["timesteps"][0].as_i64().unwrap(),
+            *kept_frames[dir].first().unwrap(),
+            "{dir}: first frame kept"
+        );
+    }
+    // each data_small run is its own group (its own N or rate): P_s of the group is
+    // the mean over the frames kept
+    let curves = String::from_utf8(read(&single.join("curves.csv"))).unwrap();
+    let header: Vec<&str> = curves.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let mut checked = 0;
+    for line in curves.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let (n, rate, f_t) = (c[col("n_particles")], c[col("rate")], c[col("f_t")]);
+        let run = runs
+            .iter()
+            .map(|r| r.display().to_string())
+            .find(|r| {
+                let config: serde_json::Value =
+                    serde_json::from_slice(&read(&Path::new(r).join("run.json"))).unwrap();
+                config["n_particles"].as_u64() == n.parse::<u64>().ok()
+                    && config["rate"].as_f64() == rate.parse::<f64>().ok()
+            })
+            .unwrap();
+        let (frames, spanning) = spans[&(run, f_t.to_string())];
+        let p_s: f64 = c[col("P_s")].parse().unwrap();
+        assert!(
+            (p_s - spanning as f64 / frames as f64).abs() < 1e-12,
+            "N {n} rate {rate} f_t {f_t}: P_s {p_s} against {spanning}/{frames}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 100, "{checked} curve points checked");
+}

@@ -167,6 +167,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     );
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     for section in [
+        "## The start-up transient",
         "## Exponents in both threshold units",
         "## Error bars against the spread of the realizations",
         "## Finite-size drift",
@@ -176,6 +177,20 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
     }
+    // the start-up check: N = 65536 at 1e-3 shows the transient with every frame kept,
+    // and not once the frames sheared less than the cut are left out
+    let row = report
+        .lines()
+        .skip_while(|l| !l.starts_with("## The start-up transient"))
+        .find(|l| l.starts_with("| 65536 | 0.001 |"))
+        .unwrap_or_else(|| panic!("no start-up row of N = 65536\n{report}"));
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    assert!(
+        cells[3].parse::<u64>().unwrap() > 0,
+        "no frames left out: {row}"
+    );
+    assert!(cells[4].contains("**transient**"), "{row}");
+    assert!(!cells[6].contains("**transient**"), "{row}");
     // rate 1e-3 has four realizations: each fitted alone, nu's spread against its errors
     assert!(
         report

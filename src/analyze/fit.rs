@@ -74,6 +74,7 @@ mod tests {
             rigid: Some(Vec::new()),
             block_frames: Vec::new(),
             warnings: Vec::new(),
+            start_up: Vec::new(),
         };
         assert!(fit_stage(&grouped, &options, &super::super::Quiet)
             .fits
@@ -99,6 +100,7 @@ mod tests {
             rigid: None,
             block_frames: vec![1, 1],
             warnings: Vec::new(),
+            start_up: vec![None, None],
         };
         let options = AnalyzeOptions::default();
         let report = fit_stage(&grouped, &options, &super::super::Quiet);

@@ -16,8 +16,12 @@ pub struct Grouped {
     pub rigid: Option<Vec<GroupCurves>>,
     /// Frames per resampling block, one per run result (in result order).
     pub block_frames: Vec<usize>,
-    /// Warnings of the sweep (truncated last frames, incomplete runs), for summary.json.
+    /// Warnings of the sweep (truncated last frames, incomplete runs, start-up
+    /// transients), for summary.json.
     pub warnings: Vec<String>,
+    /// Per group (index-aligned with `groups`), whether its first frames look like the
+    /// rest ([`super::steady_state::start_up_check`]).
+    pub start_up: Vec<Option<super::steady_state::StartUpCheck>>,
 }
 
 /// Frames per resampling block of a run: from the integrated autocorrelation time of
@@ -40,14 +44,21 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
     let rigid = options
         .rigidity
         .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
+    let start_up = super::steady_state::start_up_checks(&groups, results);
+    let transients = groups.iter().zip(&start_up).filter_map(|(g, c)| {
+        c.as_ref()
+            .and_then(|c| super::steady_state::start_up_warning(g, c))
+    });
     Grouped {
-        groups,
-        rigid,
         block_frames: results.iter().map(block_of).collect(),
         warnings: truncation_warnings(results)
             .into_iter()
             .chain(incomplete_warnings(&incomplete))
+            .chain(transients)
             .collect(),
+        groups,
+        rigid,
+        start_up,
     }
 }
 
@@ -61,11 +72,9 @@ pub fn incomplete_runs(results: &[RunResult], max_frames: Option<usize>) -> Vec<
             let planned = r.run.config.as_ref().and_then(|c| c.configs);
             let wanted = planned.map(|p| max_frames.map_or(p, |m| p.min(m as u64)));
             let mut reasons = Vec::new();
-            if let Some(w) = wanted.filter(|&w| (r.frames.len() as u64) < w) {
-                reasons.push(format!(
-                    "{} frames of the {w} that run.json plans",
-                    r.frames.len()
-                ));
+            let written = r.frames.len() + r.discarded_frames;
+            if let Some(w) = wanted.filter(|&w| (written as u64) < w) {
+                reasons.push(format!("{written} frames of the {w} that run.json plans"));
             }
             if r.run.done == Some(false) {
                 reasons.push("no DONE marker (a run being written, killed or failed)".into());

@@ -19,6 +19,7 @@ mod group;
 mod inputs;
 mod partial;
 mod refit;
+mod steady_state;
 mod sweep;
 mod write;
 
@@ -32,6 +33,7 @@ pub use group::{default_block_frames, group_stage, Grouped};
 pub use inputs::{discover_inputs, Inputs};
 pub use partial::write_partial;
 pub use refit::{refit, write_fit_files};
+pub use steady_state::{discard_start_up, start_up_check, StartUpCheck};
 pub use sweep::{sweep_stage, RunSource};
 pub use write::{write_outputs, write_summary, Provenance};
 
@@ -90,6 +92,10 @@ pub struct AnalyzeOptions {
     /// cut short) without failing; summary.json still lists them and says
     /// `"complete": false`.
     pub allow_incomplete: bool,
+    /// Drop every run's frames at a shear strain below this (the start-up transient
+    /// beyond what the deck's `strain_discard` already skipped); None keeps them all.
+    /// Partial results keep every frame; the cut is made when they are merged.
+    pub discard_strain: Option<f64>,
 }
 
 impl Default for AnalyzeOptions {
@@ -114,6 +120,7 @@ impl Default for AnalyzeOptions {
             partial: None,
             threshold_unit: crate::frame::ThresholdUnit::Force,
             allow_incomplete: false,
+            discard_strain: None,
         }
     }
 }
@@ -180,6 +187,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     let grid = choose_grid(&inputs, options, &pass, progress)?;
     let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
+    let results = discard_start_up(results, options)?;
     let mut grouped = group_stage(&results, &grid, options);
     let mut incomplete = group::incomplete_runs(&results, options.max_frames);
     incomplete.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {

@@ -18,6 +18,11 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
             runs.len()
         )));
     };
+    if let Some(cut) = options.discard_strain {
+        return Err(Error::Invalid(format!(
+            "--partial with --discard-strain {cut}: a partial keeps every frame of its run; give --discard-strain when the partials are merged"
+        )));
+    }
     let thresholds = match &options.thresholds {
         Some(t) if !t.is_empty() => t.clone(),
         _ => {

@@ -146,7 +146,15 @@ pub fn write_summary(
         threshold_source: provenance.grid.source.as_str(),
         threshold_unit: options.threshold_unit.as_str(),
         thresholds: &provenance.grid.thresholds,
-        groups: grouped.groups.iter().map(GroupSummary::of).collect(),
+        groups: grouped
+            .groups
+            .iter()
+            .zip(&grouped.start_up)
+            .map(|(g, c)| GroupSummary {
+                start_up: *c,
+                ..GroupSummary::of(g)
+            })
+            .collect(),
         runs: results
             .iter()
             .zip(&grouped.block_frames)

@@ -53,6 +53,11 @@ struct Args {
     /// Frames per resampling block for the error bars (default: automatic).
     #[arg(long)]
     block_frames: Option<usize>,
+    /// Drop every run's frames at a shear strain below S (rate x dt x timestep since
+    /// the shear began): the start-up transient beyond the deck's strain_discard
+    /// (docs/steady-state.md; the campaign's analyses use 2). Default: keep all frames
+    #[arg(long, value_name = "S")]
+    discard_strain: Option<f64>,
     /// Also write per_frame.csv (one row per run, frame and threshold).
     #[arg(long)]
     per_frame: bool,
@@ -191,6 +196,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             .transpose()?,
         max_frames: args.max_frames,
         block_frames: args.block_frames,
+        discard_strain: args.discard_strain,
         per_frame: args.per_frame,
         command: std::env::args().collect::<Vec<_>>().join(" "),
         cache: !args.no_cache,

@@ -56,6 +56,10 @@ pub struct RunData {
     /// did not ask for the critical observables).
     #[serde(default)]
     pub pair_counts: Option<crate::frame::critical::RunPairCounts>,
+    /// Leading frames dropped as the start-up transient (`--discard-strain`); 0 when
+    /// none were. They count as written when the run's completeness is judged.
+    #[serde(default)]
+    pub discarded_frames: usize,
 }
 
 /// Options of a pass over runs.
@@ -308,6 +312,30 @@ pub fn group_key(run: &Run, n_from_dump: usize) -> GroupKey {
         rate: c.rate,
         phi: c.phi,
         kn: c.kn,
+    }
+}
+
+impl RunData {
+    /// Drop the first `k` frames (the start-up transient) from every per-frame
+    /// record, and the g(r) pair-count blocks that hold any of them (a block cannot
+    /// be split, so g(r) starts at the first whole block after them). The cluster-size
+    /// histogram is a sum over all frames and keeps them.
+    pub fn drop_leading_frames(&mut self, k: usize) {
+        let k = k.min(self.frames.len());
+        self.timesteps.drain(..k.min(self.timesteps.len()));
+        self.frames.drain(..k);
+        self.first_spanning_force
+            .drain(..k.min(self.first_spanning_force.len()));
+        self.bonds.drain(..k.min(self.bonds.len()));
+        self.mean_force.drain(..k.min(self.mean_force.len()));
+        if !self.rigid_frames.is_empty() {
+            self.rigid_frames.drain(..k.min(self.rigid_frames.len()));
+        }
+        if let Some(p) = self.pair_counts.as_mut() {
+            let blocks = k.div_ceil(p.block_frames.max(1)).min(p.blocks.len());
+            p.blocks.drain(..blocks);
+        }
+        self.discarded_frames += k;
     }
 }
 

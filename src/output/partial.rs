@@ -628,6 +628,7 @@ fn read_body(path: &Path, file: &hdf5::File) -> hdf5::Result<Result<Partial>> {
             Err(_) => Vec::new(),
         },
         pair_counts,
+        discarded_frames: 0,
     };
     let run_json = get_str(file, "run_json")?;
     let config = if run_json.trim().is_empty() {

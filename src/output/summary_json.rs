@@ -110,6 +110,8 @@ pub struct GroupSummary {
     /// Resampling units of the bootstrap (whole runs with >= 10 runs, else their
     /// blocks pooled; SPEC §4).
     pub resampling_units: usize,
+    /// Whether the group's first frames look like the rest (None: runs too short).
+    pub start_up: Option<crate::analyze::StartUpCheck>,
 }
 
 impl GroupSummary {
@@ -123,6 +125,7 @@ impl GroupSummary {
             runs: g.runs.len(),
             frames: g.frames(),
             resampling_units: g.resampling_units().len(),
+            start_up: None,
         }
     }
 }
@@ -138,6 +141,8 @@ pub struct RunSummary {
     pub rate: Option<f64>,
     /// Frames analysed.
     pub frames: usize,
+    /// Leading frames dropped as the start-up transient (`--discard-strain`).
+    pub discarded_frames: usize,
     /// Frames run.json plans (`configs`), if it says.
     pub planned_frames: Option<u64>,
     /// Whether the DONE marker exists (None: run.json names none, or a partial
@@ -167,6 +172,7 @@ impl RunSummary {
             n_particles: r.key.n_particles,
             rate: r.key.rate,
             frames: n,
+            discarded_frames: r.discarded_frames,
             planned_frames: r.run.config.as_ref().and_then(|c| c.configs),
             done: r.run.done,
             timesteps: r

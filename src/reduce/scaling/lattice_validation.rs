@@ -229,6 +229,17 @@ impl ErrorBarCheck {
     pub fn d_f(&self) -> ErrorBarRatio {
         self.ratio_of(|f| f.row.d_f, |f| f.row.d_f_err)
     }
+
+    /// Every check above, named.
+    pub fn all(&self) -> [(&'static str, ErrorBarRatio); 5] {
+        [
+            ("f_c", self.f_c()),
+            ("nu", self.nu()),
+            ("beta/nu", self.beta_over_nu()),
+            ("gamma/nu", self.gamma_over_nu()),
+            ("d_f", self.d_f()),
+        ]
+    }
 }
 
 /// A square-lattice ensemble for the error-bar check: per size L, `runs` runs of

@@ -1,0 +1,331 @@
+//! Stage 3b: drop each run's start-up transient (`--discard-strain S`), the frames
+//! sheared less than a total strain S since the shear began.
+//!
+//! The decks already discard `strain_discard` (run.json, 1.0 in the campaign) before
+//! the first frame. On the campaign's rate-1e-3 runs that is not enough for the
+//! largest systems: over the first frames of N = 65536 the first spanning force
+//! scatters 1.6-1.8 times as much as later and its mean is 2.9% higher, decaying by
+//! a strain of ~1.8; N = 32768 shows it up to ~1.2; N <= 16384 shows none
+//! (docs/steady-state.md). The transient narrows the large sizes' transitions less
+//! than steady shear does and so biases nu upwards. The cut is applied per frame
+//! from its timestep (strain = rate x dt x timestep, run.json's `timestep_origin`),
+//! so partial results (which keep every frame) and dumps give the same analysis.
+
+use super::AnalyzeOptions;
+use crate::error::{Error, Result};
+use crate::frame::analysis::RunResult;
+use crate::reduce::curves::GroupCurves;
+use serde::Serialize;
+
+/// Fraction of each run's (kept) frames that the start-up check calls early.
+pub const EARLY_FRACTION: f64 = 0.1;
+/// Runs with fewer frames are left out of the start-up check.
+const MIN_FRAMES: usize = 50;
+
+/// Do a group's first frames look like the rest? The early frames (the first 10% of
+/// every run) against the late ones (the rest): the root-mean-square deviation of the
+/// first spanning force from the late frames' mean of the same run, over the late
+/// frames' own standard deviation. A steady state gives 1 within `limit`; a
+/// start-up transient (a wider or shifted transition) gives more.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StartUpCheck {
+    /// Early frames, summed over the runs checked.
+    pub early_frames: usize,
+    /// rms deviation of the early frames / sd of the late ones (pooled over runs).
+    pub deviation_ratio: f64,
+    /// Mean of the early frames minus that of the late ones, in late sds (pooled).
+    pub mean_shift: f64,
+    /// `1 + 3 sqrt(tau / early_frames)`: three standard errors of a steady state's
+    /// ratio, with tau the runs' mean integrated autocorrelation time (frames).
+    pub limit: f64,
+}
+
+impl StartUpCheck {
+    /// Whether the early frames deviate more than a steady state's would.
+    pub fn transient(&self) -> bool {
+        self.deviation_ratio > self.limit
+    }
+}
+
+/// The start-up check of `runs` (None when no run has `MIN_FRAMES` frames).
+pub fn start_up_check(runs: &[&RunResult]) -> Option<StartUpCheck> {
+    let (mut early_sq, mut early_dev, mut late_sq) = (0.0, 0.0, 0.0);
+    let (mut n_early, mut n_late, mut tau) = (0usize, 0usize, 0.0);
+    let mut checked = 0usize;
+    for r in runs {
+        let x = r.first_spanning_series();
+        if x.len() < MIN_FRAMES {
+            continue;
+        }
+        let k = ((EARLY_FRACTION * x.len() as f64).round() as usize).max(1);
+        let late = &x[k..];
+        let mean = late.iter().sum::<f64>() / late.len() as f64;
+        late_sq += late.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+        early_sq += x[..k].iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+        early_dev += x[..k].iter().map(|v| v - mean).sum::<f64>();
+        n_early += k;
+        n_late += late.len() - 1;
+        tau += r.tau_int();
+        checked += 1;
+    }
+    if checked == 0 || late_sq <= 0.0 {
+        return None;
+    }
+    let late_sd = (late_sq / n_late as f64).sqrt();
+    let tau = tau / checked as f64;
+    Some(StartUpCheck {
+        early_frames: n_early,
+        deviation_ratio: (early_sq / n_early as f64).sqrt() / late_sd,
+        mean_shift: early_dev / n_early as f64 / late_sd,
+        limit: 1.0 + 3.0 * (tau.max(0.5) / n_early as f64).sqrt(),
+    })
+}
+
+/// The start-up check of every group (index-aligned with `groups`; runs matched by
+/// the directory each group records).
+pub fn start_up_checks(groups: &[GroupCurves], results: &[RunResult]) -> Vec<Option<StartUpCheck>> {
+    groups
+        .iter()
+        .map(|g| {
+            let runs: Vec<&RunResult> = results
+                .iter()
+                .filter(|r| {
+                    let dir = r.run.dir.display().to_string();
+                    g.runs.iter().any(|s| s.run == dir)
+                })
+                .collect();
+            start_up_check(&runs)
+        })
+        .collect()
+}
+
+/// The warning for a group whose early frames deviate (None when they do not).
+pub fn start_up_warning(g: &GroupCurves, check: &StartUpCheck) -> Option<String> {
+    check.transient().then(|| {
+        format!(
+            "N = {}, rate {}: over the first {:.0}% of the frames ({} in {} run(s)) the first spanning \
+             force deviates {:.2}x as much as over the rest (mean shift {:+.2} sd; a steady state \
+             stays below {:.2}): a start-up transient? --discard-strain S drops the frames sheared \
+             less than S (docs/steady-state.md)",
+            g.key.n_particles,
+            g.key.rate.map_or("?".to_string(), |r| r.to_string()),
+            100.0 * EARLY_FRACTION,
+            check.early_frames,
+            g.runs.len(),
+            check.deviation_ratio,
+            check.mean_shift,
+            check.limit
+        )
+    })
+}
+
+/// The strain of the shear at every frame of `run` (rate x dt x timestep), or an
+/// error naming the run when run.json does not give the rate and dt.
+fn frame_strains(run: &RunResult) -> Result<Vec<f64>> {
+    let config = run.run.config.as_ref();
+    let rate = config.and_then(|c| c.rate);
+    let dt = config.and_then(|c| c.dt);
+    match (rate, dt) {
+        (Some(rate), Some(dt)) => Ok(run
+            .timesteps
+            .iter()
+            .map(|&t| rate * dt * t as f64)
+            .collect()),
+        _ => Err(Error::Input {
+            path: run.run.dir.clone(),
+            message: "--discard-strain needs the shear rate and dt of the run (run.json's \
+                      `rate` and `dt`), to know each frame's strain"
+                .into(),
+        }),
+    }
+}
+
+/// Drop, from every run, the leading frames at a strain below `options.discard_strain`
+/// (nothing when it is None). A run left without frames is an error naming it and the
+/// strains its frames span.
+pub fn discard_start_up(
+    mut results: Vec<RunResult>,
+    options: &AnalyzeOptions,
+) -> Result<Vec<RunResult>> {
+    let Some(cut) = options.discard_strain else {
+        return Ok(results);
+    };
+    if !(cut.is_finite() && cut >= 0.0) {
+        return Err(Error::Invalid(format!(
+            "--discard-strain {cut}: expected a strain >= 0"
+        )));
+    }
+    for run in &mut results {
+        let strains = frame_strains(run)?;
+        let k = strains.iter().take_while(|&&s| s < cut).count();
+        if k == strains.len() && k > 0 {
+            return Err(Error::Input {
+                path: run.run.dir.clone(),
+                message: format!(
+                    "--discard-strain {cut} leaves no frame: its {} frames span strain {:.3}-{:.3}",
+                    strains.len(),
+                    strains[0],
+                    strains[k - 1]
+                ),
+            });
+        }
+        run.data.drop_leading_frames(k);
+    }
+    Ok(results)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::analysis::{RunData, RunResult};
+    use crate::frame::correlation::ThresholdPairCounts;
+    use crate::frame::critical::RunPairCounts;
+    use crate::read::dump::{Run, RunConfig};
+    use crate::reduce::curves::FrameObservables;
+
+    /// A run of `n` frames every 100 timesteps from timestep 1000, rate 1e-3, dt 0.05
+    /// (strain 0.05 + 0.005 k at frame k), with g(r) blocks of 4 frames.
+    fn run(n: usize) -> RunResult {
+        let config = RunConfig {
+            rate: Some(1e-3),
+            dt: Some(0.05),
+            configs: Some(n as u64),
+            ..RunConfig::default()
+        };
+        let run = Run {
+            dir: "runs/N16/rate1e-3/r00".into(),
+            atoms: "atoms.dump".into(),
+            pairs: "pairs.dump".into(),
+            config: Some(config),
+            done: Some(true),
+        };
+        let frames: Vec<FrameObservables> = (0..n)
+            .map(|k| FrameObservables {
+                largest: vec![k as u32],
+                ..FrameObservables::default()
+            })
+            .collect();
+        let blocks = (0..n.div_ceil(4))
+            .map(|b| ThresholdPairCounts {
+                pairs: vec![b as f64],
+                connected: vec![b as f64],
+            })
+            .collect();
+        let data = RunData {
+            n_particles: 16,
+            timesteps: (0..n as i64).map(|k| 1000 + 100 * k).collect(),
+            first_spanning_force: (0..n).map(|k| Some(k as f64)).collect(),
+            bonds: (0..n as u32).collect(),
+            mean_force: (0..n).map(|k| k as f64).collect(),
+            frames,
+            pair_counts: Some(RunPairCounts {
+                bins: crate::frame::correlation::RadialBins::log(1.0, 2.0, 1),
+                block_frames: 4,
+                references: 16,
+                blocks,
+            }),
+            ..RunData::default()
+        };
+        RunResult::new(&run, data)
+    }
+
+    fn options(cut: Option<f64>) -> AnalyzeOptions {
+        AnalyzeOptions {
+            discard_strain: cut,
+            ..AnalyzeOptions::default()
+        }
+    }
+
+    /// A run whose first spanning forces are `series`.
+    fn with_series(series: &[f64]) -> RunResult {
+        let mut r = run(series.len());
+        r.data.first_spanning_force = series.iter().map(|&f| Some(f)).collect();
+        r
+    }
+
+    fn noise(n: usize, seed: u64) -> Vec<f64> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        (0..n).map(|_| rng.random::<f64>() - 0.5).collect()
+    }
+
+    #[test]
+    fn a_steady_series_passes_the_start_up_check_and_a_transient_fails_it() {
+        let steady: Vec<RunResult> = (0..4).map(|s| with_series(&noise(1000, s))).collect();
+        let c = start_up_check(&steady.iter().collect::<Vec<_>>()).unwrap();
+        assert_eq!(c.early_frames, 400);
+        assert!(!c.transient(), "{c:?}");
+        assert!((c.deviation_ratio - 1.0).abs() < 0.15, "{c:?}");
+        // the first 100 frames of every run twice as wide: ratio ~2
+        let wide: Vec<RunResult> = (0..4)
+            .map(|s| {
+                let mut x = noise(1000, 10 + s);
+                x[..100].iter_mut().for_each(|v| *v *= 2.0);
+                with_series(&x)
+            })
+            .collect();
+        let c = start_up_check(&wide.iter().collect::<Vec<_>>()).unwrap();
+        assert!(
+            c.transient() && (c.deviation_ratio - 2.0).abs() < 0.25,
+            "{c:?}"
+        );
+        // shifted by one late sd (0.29 for U(-1/2, 1/2)): ratio sqrt(1 + 1) and shift +1
+        let shifted: Vec<RunResult> = (0..4)
+            .map(|s| {
+                let mut x = noise(1000, 20 + s);
+                x[..100].iter_mut().for_each(|v| *v += 12f64.sqrt().recip());
+                with_series(&x)
+            })
+            .collect();
+        let c = start_up_check(&shifted.iter().collect::<Vec<_>>()).unwrap();
+        assert!(c.transient(), "{c:?}");
+        assert!((c.mean_shift - 1.0).abs() < 0.15, "{c:?}");
+        // too short to check
+        assert!(start_up_check(&[&with_series(&noise(20, 1))]).is_none());
+    }
+
+    #[test]
+    fn frames_below_the_strain_are_dropped_everywhere() {
+        // strain of frame k: 1e-3 * 0.05 * (1000 + 100 k) = 0.05 + 0.005 k; a cut at
+        // 0.075 drops frames 0-4 (0.050 ... 0.070) and keeps frame 5 (0.075) on.
+        let out = discard_start_up(vec![run(12)], &options(Some(0.075))).unwrap();
+        let r = &out[0];
+        assert_eq!(r.discarded_frames, 5);
+        assert_eq!(r.timesteps.first(), Some(&1500));
+        assert_eq!(r.frames.len(), 7);
+        assert_eq!(r.frames[0].largest, vec![5]);
+        assert_eq!(r.first_spanning_force[0], Some(5.0));
+        assert_eq!(r.bonds[0], 5);
+        assert_eq!(r.mean_force[0], 5.0);
+        // blocks of 4 frames: 0-3 and 4-7 hold dropped frames, 8-11 is the first whole one
+        let blocks = &r.pair_counts.as_ref().unwrap().blocks;
+        assert_eq!(blocks.len(), 1);
+        assert_eq!(blocks[0].pairs, vec![2.0]);
+    }
+
+    #[test]
+    fn no_cut_and_a_cut_before_the_first_frame_change_nothing() {
+        for cut in [None, Some(0.0), Some(0.05)] {
+            let out = discard_start_up(vec![run(8)], &options(cut)).unwrap();
+            assert_eq!(out[0].discarded_frames, 0, "{cut:?}");
+            assert_eq!(out[0].frames.len(), 8);
+            assert_eq!(out[0].pair_counts.as_ref().unwrap().blocks.len(), 2);
+        }
+    }
+
+    #[test]
+    fn a_cut_past_every_frame_or_without_rate_is_an_error_naming_the_run() {
+        let err = discard_start_up(vec![run(8)], &options(Some(10.0)))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("runs/N16/rate1e-3/r00"), "{err}");
+        assert!(err.contains("leaves no frame"), "{err}");
+        let mut no_rate = run(8);
+        no_rate.run.config.as_mut().unwrap().rate = None;
+        let err = discard_start_up(vec![no_rate], &options(Some(0.06)))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("rate") && err.contains("r00"), "{err}");
+        assert!(discard_start_up(vec![run(8)], &options(Some(-1.0))).is_err());
+    }
+}
