@@ -111,10 +111,8 @@ lines += ["", f"## The start-up transient: frames sheared less than a strain of 
           "the cut (out/rate-law/uncut/) and with it (every analysis below); docs/steady-state.md.", "",
           "| N | rate | frames left out by the cut | early/late deviation, all frames (limit) | mean shift | with the cut (limit) | mean shift |",
           "|---|---|---|---|---|---|---|"]
-def start_ups(path):
-    if not os.path.exists(path):
-        return {}
-    return {(g["n_particles"], g["rate"]): g.get("start_up") for g in json.load(open(path))["groups"]}
+def start_ups(summary):
+    return {(g["n_particles"], g["rate"]): g.get("start_up") for g in summary["groups"]}
 def check(c):
     if not c:
         return "–", "–"
@@ -122,9 +120,9 @@ def check(c):
     return f"{c['deviation_ratio']:.2f} ({c['limit']:.2f}){flag}", f"{c['mean_shift']:+.2f}"
 uncut = {}
 for p in glob.glob(os.path.join(out, "uncut", "rate*", "summary.json")):
-    uncut.update(start_ups(p))
+    uncut.update(start_ups(json.load(open(p))))
 for summary in summaries:
-    cutmap = {(g["n_particles"], g["rate"]): g.get("start_up") for g in summary["groups"]}
+    cutmap = start_ups(summary)
     dropped = {}
     for r in summary["runs"]:
         key = (r["n_particles"], r["rate"])
