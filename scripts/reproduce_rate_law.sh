@@ -73,6 +73,9 @@ fi
 # alone over the sizes all of them have (scripts/realization_spread.py).
 rm -rf "$out/realizations"
 ANALYZE="$analyze" DISCARD_STRAIN="$discard" python3 scripts/realization_spread.py "$results" "$out/realizations" "$out" > "$out/realizations.md"
+# An independent recomputation of every rate's P_inf and chi collapses from its curves.csv
+# (scripts/collapse_check.py, standard-library Python): a mismatch fails the reproduction.
+python3 scripts/collapse_check.py "$out"/force/rate*/ "$out"/mean-force/rate*/ > "$out/collapse_check.md"
 python3 - "$out" "$results" "$common" "$discard" <<'PY'
 import csv, json, os, sys
 out = sys.argv[1]
@@ -159,6 +162,12 @@ lines += ["", "Error bars: a bootstrap over blocks of 4 tau_int frames pooled ac
 spread = os.path.join(out, "realizations.md")
 if os.path.exists(spread):
     lines += open(spread).read().rstrip("\n").splitlines()
+lines += ["", "## The collapses recomputed independently (scripts/collapse_check.py)", "",
+          "From each rate's curves.csv alone, with the Python standard library: at the reported f_c",
+          "and nu, the kappa minimising the Houdayer-Hartmann quality S of P_inf (-beta/nu) and chi",
+          "(gamma/nu), beside the analysis' own; then the same minimum with f_c or nu moved by its",
+          "reported error. The reproduction stops if any exponent differs by more than 0.002.", ""]
+lines += open(os.path.join(out, "collapse_check.md")).read().rstrip("\n").splitlines()
 lines += ["", "## Finite-size drift: the fits on subsets of each rate's sizes (`shearperc drift`)", "",
           "Tails (all sizes from N_min up) and windows of three consecutive sizes; the paper's",
           "law gives nu = 1.98 at 1e-3 and 1.60 at 4e-4, RP 1.21, random percolation 4/3.", "",

@@ -173,6 +173,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
         "## Finite-size drift",
         "## The rate law across rates",
         "## The force scale against the rate (N = 2048)",
+        "## The collapses recomputed independently",
         "## What the campaign cost",
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
@@ -191,6 +192,19 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     );
     assert!(cells[4].contains("**transient**"), "{row}");
     assert!(!cells[6].contains("**transient**"), "{row}");
+    // scripts/collapse_check.py recomputed both collapses of every fitted rate in both
+    // units (the script stops the reproduction on a mismatch; here: every row is there)
+    let checked = report
+        .lines()
+        .filter(|l| {
+            l.contains("/rate") && (l.contains("| beta/nu |") || l.contains("| gamma/nu |"))
+        })
+        .count();
+    assert!(
+        checked >= 16,
+        "{checked} collapse checks (4 rates x 2 units x 2)\n{report}"
+    );
+    assert!(!report.contains("**differs**"), "{report}");
     // rate 1e-3 has four realizations: each fitted alone, nu's spread against its errors
     assert!(
         report
@@ -229,4 +243,35 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
         .parse()
         .unwrap();
     assert!(cpu_hours > 1.0, "{measured}");
+
+    // the collapse check fails when an exponent is not where the collapse puts it:
+    // rate 2e-4's curves with gamma/nu moved by 0.01 in its exponents.csv
+    let tampered = tmp.path().join("tampered");
+    std::fs::create_dir_all(&tampered).unwrap();
+    let fitted = out.join("force/rate2e-4");
+    std::fs::copy(fitted.join("curves.csv"), tampered.join("curves.csv")).unwrap();
+    let exponents = std::fs::read_to_string(fitted.join("exponents.csv")).unwrap();
+    let mut lines = exponents.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = header.iter().position(|h| *h == "gamma_over_nu").unwrap();
+    let mut row: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    row[column] = (row[column].parse::<f64>().unwrap() + 0.01).to_string();
+    std::fs::write(
+        tampered.join("exponents.csv"),
+        format!("{}\n{}\n", header.join(","), row.join(",")),
+    )
+    .unwrap();
+    let check = std::process::Command::new("python3")
+        .arg(root.join("scripts/collapse_check.py"))
+        .arg(&tampered)
+        .output()
+        .unwrap();
+    assert!(!check.status.success(), "a moved gamma/nu passed the check");
+    let table = String::from_utf8_lossy(&check.stdout);
+    let flagged: Vec<&str> = table
+        .lines()
+        .filter(|l| l.contains("**differs**"))
+        .collect();
+    assert_eq!(flagged.len(), 1, "{table}");
+    assert!(flagged[0].contains("| gamma/nu |"), "{table}");
 }
