@@ -77,12 +77,18 @@ ANALYZE="$analyze" DISCARD_STRAIN="$discard" python3 scripts/realization_spread.
 # (scripts/collapse_check.py, standard-library Python): a mismatch fails the reproduction.
 python3 scripts/collapse_check.py "$out"/force/rate*/ "$out"/mean-force/rate*/ > "$out/collapse_check.md"
 python3 - "$out" "$results" "$common" "$discard" <<'PY'
-import csv, json, os, sys
+import csv, json, os, re, sys
 out = sys.argv[1]
 import glob
+def by_rate(paths):
+    """Paths holding a rate* directory, fastest rate first (1e-3, 4e-4, ...)."""
+    def rate(path):
+        parts = [c for c in path.split(os.sep) if re.fullmatch(r"rate[0-9.e+-]+", c)]
+        return -float(parts[-1][4:])
+    return sorted(paths, key=rate)
 def rows(unit):
     out_rows = []
-    for p in sorted(glob.glob(os.path.join(out, unit, "rate*", "exponents.csv"))):
+    for p in by_rate(glob.glob(os.path.join(out, unit, "rate*", "exponents.csv"))):
         out_rows += list(csv.DictReader(open(p)))
     return out_rows
 sys.path.insert(0, "scripts")
@@ -95,7 +101,7 @@ def num(r, k, digits=3):
 def law(rate, a, base, b=0.73, rc=1e-5):
     return base + a * ((rate - rc) / rc) ** b if rate > rc else base
 lines = ["# The rate law from our own simulations (committed partial results)", ""]
-summaries = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(out, "force", "rate*", "summary.json")))]
+summaries = [json.load(open(p)) for p in by_rate(glob.glob(os.path.join(out, "force", "rate*", "summary.json")))]
 lines += [f"Runs: {sum(len(s['runs']) for s in summaries)}; frames kept (after the start-up cut below): {sum(s['frames'] for s in summaries)}. Groups:", "",
           "| N | rate | runs | frames kept | tau_int of the first spanning force (frames) | resampling block (frames) | resampling units |", "|---|---|---|---|---|---|---|"]
 for summary in summaries:
@@ -137,7 +143,7 @@ for summary in summaries:
 lines += ["", "What the cut does to nu (force units, every rate's sizes; the uncut fits in out/rate-law/uncut/):", "",
           "| rate | nu, all frames | nu without smallest N, all frames | nu, with the cut | nu without smallest N, with the cut |",
           "|---|---|---|---|---|"]
-for p in sorted(glob.glob(os.path.join(out, "uncut", "rate*", "exponents.csv"))):
+for p in by_rate(glob.glob(os.path.join(out, "uncut", "rate*", "exponents.csv"))):
     for u in csv.DictReader(open(p)):
         c = next((r for r in rows("force") if r["rate"] == u["rate"]), None)
         if c:
@@ -174,7 +180,7 @@ lines += ["", "## Finite-size drift: the fits on subsets of each rate's sizes (`
           "| unit | rate | sizes | N | f_c | nu | beta/nu | gamma/nu | S (P_s, P_inf, chi) |",
           "|---|---|---|---|---|---|---|---|---|"]
 for unit in ["force", "mean-force"]:
-    for p in sorted(glob.glob(os.path.join(out, unit, "rate*", "drift", "drift.csv"))):
+    for p in by_rate(glob.glob(os.path.join(out, unit, "rate*", "drift", "drift.csv"))):
         for r in csv.DictReader(open(p)):
             kind = "from" if r["size_set"] == "from" else "window"
             lines.append(
@@ -183,7 +189,7 @@ for unit in ["force", "mean-force"]:
 lines += ["", "Figures: UNIT/rate*/drift/fig_drift_rate*.png.", ""]
 lines += ["", "## Verdicts (from each rate's REPORT.md)", ""]
 for unit in ["force", "mean-force"]:
-    for rep in sorted(glob.glob(os.path.join(out, unit, "rate*", "REPORT.md"))):
+    for rep in by_rate(glob.glob(os.path.join(out, unit, "rate*", "REPORT.md"))):
         text = open(rep).read().splitlines()
         if "Verdicts:" in "\n".join(text):
             start = next(i for i, l in enumerate(text) if l.endswith("Verdicts:"))
@@ -210,7 +216,7 @@ if common:
               "carries the same finite-size bias (out/rate-law/UNIT/common/).", "",
               "| unit | rate | nu | beta | gamma | paper's law nu / gamma |", "|---|---|---|---|---|---|"]
     for unit in ["force", "mean-force"]:
-        for p in sorted(glob.glob(os.path.join(out, unit, "common", "rate*", "exponents.csv"))):
+        for p in by_rate(glob.glob(os.path.join(out, unit, "common", "rate*", "exponents.csv"))):
             for r in csv.DictReader(open(p)):
                 rate = float(r["rate"])
                 lines.append(f"| {unit} | {r['rate']} | {pm(r, 'nu')} | {pm(r, 'beta')} | {pm(r, 'gamma')} | "
