@@ -103,14 +103,17 @@ def law(rate, a, base, b=0.73, rc=1e-5):
 lines = ["# The rate law from our own simulations (committed partial results)", ""]
 summaries = [json.load(open(p)) for p in by_rate(glob.glob(os.path.join(out, "force", "rate*", "summary.json")))]
 lines += [f"Runs: {sum(len(s['runs']) for s in summaries)}; frames kept (after the start-up cut below): {sum(s['frames'] for s in summaries)}. Groups:", "",
-          "| N | rate | runs | frames kept | tau_int of the first spanning force (frames) | resampling block (frames) | resampling units |", "|---|---|---|---|---|---|---|"]
+          "| N | rate | runs | frames kept | tau_int of the first spanning force (frames) | effectively independent frames | resampling block (frames) | resampling units |", "|---|---|---|---|---|---|---|---|"]
 for summary in summaries:
   for g in summary["groups"]:
     runs = [r for r in summary["runs"] if r["n_particles"] == g["n_particles"] and r["rate"] == g["rate"]]
     blocks = sorted({r["block_frames"] for r in runs})
     taus = [r["tau_int"] for r in runs if r.get("tau_int") is not None]
     tau = f"{min(taus):.2f}–{max(taus):.2f}" if taus else "–"
-    lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {tau} | {', '.join(map(str, blocks))} | {g.get('resampling_units', '–')} |")
+    # sum over the runs of frames / (2 tau_int): issue 14 asks for >= 500 per (N, rate)
+    independent = (f"{sum(r['frames'] / (2 * r['tau_int']) for r in runs):.0f}"
+                   if len(taus) == len(runs) else "–")
+    lines.append(f"| {g['n_particles']} | {g['rate']} | {g['runs']} | {g['frames']} | {tau} | {independent} | {', '.join(map(str, blocks))} | {g.get('resampling_units', '–')} |")
 cut = sys.argv[4] if len(sys.argv) > 4 else "2"
 lines += ["", f"## The start-up transient: frames sheared less than a strain of {cut} are left out", "",
           "The decks discard a strain of 1 before the first frame. Per group, the first 10% of",
