@@ -178,6 +178,15 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
     }
+    // the groups table gives each (N, rate) its effectively independent frames,
+    // sum over runs of frames / (2 tau_int): fewer than the frames kept, more than none
+    let group = report
+        .lines()
+        .find(|l| l.starts_with("| 2048 | 0.001 |"))
+        .unwrap_or_else(|| panic!("no group row of N = 2048 at 1e-3\n{report}"));
+    let cells: Vec<&str> = group.split('|').map(str::trim).collect();
+    let (kept, independent): (f64, f64) = (cells[4].parse().unwrap(), cells[6].parse().unwrap());
+    assert!(independent > 0.0 && independent < kept, "{group}");
     // the start-up check: N = 65536 at 1e-3 shows the transient with every frame kept,
     // and not once the frames sheared less than the cut are left out
     let row = report
