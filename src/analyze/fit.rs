@@ -75,6 +75,7 @@ mod tests {
             block_frames: Vec::new(),
             warnings: Vec::new(),
             start_up: Vec::new(),
+            widths: Vec::new(),
         };
         assert!(fit_stage(&grouped, &options, &super::super::Quiet)
             .fits
@@ -101,6 +102,7 @@ mod tests {
             block_frames: vec![1, 1],
             warnings: Vec::new(),
             start_up: vec![None, None],
+            widths: vec![None, None],
         };
         let options = AnalyzeOptions::default();
         let report = fit_stage(&grouped, &options, &super::super::Quiet);

@@ -4,8 +4,12 @@
 
 use super::{AnalyzeOptions, Grid};
 use crate::frame::analysis::{self, RunResult};
+use crate::frame::ThresholdUnit;
 pub use crate::output::summary_json::IncompleteRun;
 use crate::reduce::curves::GroupCurves;
+use crate::reduce::scaling::width::{
+    transition_width, width_scaling, RunFrames, TransitionWidth, WidthScaling,
+};
 
 /// The groups of an analysis.
 #[derive(Clone, Debug)]
@@ -22,6 +26,9 @@ pub struct Grouped {
     /// Per group (index-aligned with `groups`), whether its first frames look like the
     /// rest ([`super::steady_state::start_up_check`]).
     pub start_up: Vec<Option<super::steady_state::StartUpCheck>>,
+    /// Per group (index-aligned with `groups`), the spread of its frames' first
+    /// spanning forces in both units ([`crate::reduce::scaling::width`]).
+    pub widths: Vec<Option<TransitionWidth>>,
 }
 
 /// Frames per resampling block of a run: from the integrated autocorrelation time of
@@ -45,6 +52,27 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         .rigidity
         .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
     let start_up = super::steady_state::start_up_checks(&groups, results);
+    let widths = groups
+        .iter()
+        .map(|g| {
+            let runs = super::steady_state::runs_of(g, results);
+            let frames: Vec<RunFrames> = runs
+                .iter()
+                .map(|r| RunFrames {
+                    first_spanning: &r.first_spanning_force,
+                    mean_force: &r.mean_force,
+                    block_frames: block_of(r),
+                })
+                .collect();
+            let mean_force_unit = options.threshold_unit == ThresholdUnit::MeanForce;
+            transition_width(
+                g.key.n_particles,
+                &frames,
+                mean_force_unit,
+                g.key.n_particles as u64,
+            )
+        })
+        .collect();
     let transients = groups.iter().zip(&start_up).filter_map(|(g, c)| {
         c.as_ref()
             .and_then(|c| super::steady_state::start_up_warning(g, c))
@@ -59,7 +87,30 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         groups,
         rigid,
         start_up,
+        widths,
     }
+}
+
+/// nu from the transition widths of each rate group with >= 3 sizes
+/// ([`crate::reduce::scaling::width::width_scaling`]), in the groups' order.
+pub fn width_scalings(grouped: &Grouped) -> Vec<WidthScaling> {
+    let mut seen: Vec<&GroupCurves> = Vec::new();
+    let mut out = Vec::new();
+    for g in &grouped.groups {
+        if seen.iter().any(|s| s.key.same_rate_group(&g.key)) {
+            continue;
+        }
+        seen.push(g);
+        let widths: Vec<TransitionWidth> = grouped
+            .groups
+            .iter()
+            .zip(&grouped.widths)
+            .filter(|(h, _)| h.key.same_rate_group(&g.key))
+            .filter_map(|(_, w)| *w)
+            .collect();
+        out.extend(width_scaling(g.key.rate, &widths));
+    }
+    out
 }
 
 /// Every run that is not complete, and why: fewer frames than its run.json plans

@@ -86,15 +86,17 @@ pub fn start_up_check(runs: &[&RunResult]) -> Option<StartUpCheck> {
 pub fn start_up_checks(groups: &[GroupCurves], results: &[RunResult]) -> Vec<Option<StartUpCheck>> {
     groups
         .iter()
-        .map(|g| {
-            let runs: Vec<&RunResult> = results
-                .iter()
-                .filter(|r| {
-                    let dir = r.run.dir.display().to_string();
-                    g.runs.iter().any(|s| s.run == dir)
-                })
-                .collect();
-            start_up_check(&runs)
+        .map(|g| start_up_check(&runs_of(g, results)))
+        .collect()
+}
+
+/// The run results a group was built from (matched by run directory).
+pub fn runs_of<'a>(g: &GroupCurves, results: &'a [RunResult]) -> Vec<&'a RunResult> {
+    results
+        .iter()
+        .filter(|r| {
+            let dir = r.run.dir.display().to_string();
+            g.runs.iter().any(|s| s.run == dir)
         })
         .collect()
 }

@@ -150,8 +150,10 @@ pub fn write_summary(
             .groups
             .iter()
             .zip(&grouped.start_up)
-            .map(|(g, c)| GroupSummary {
+            .zip(&grouped.widths)
+            .map(|((g, c), w)| GroupSummary {
                 start_up: *c,
+                transition_width: *w,
                 ..GroupSummary::of(g)
             })
             .collect(),
@@ -165,6 +167,7 @@ pub fn write_summary(
         fit_notes: &fits.report.notes,
         exponents: fits.report.fits.iter().map(|f| &f.row).collect(),
         rate_law: fits.report.rate_law.as_ref(),
+        width_scaling: super::group::width_scalings(grouped),
         seconds: provenance.seconds,
         figures: provenance.figures,
         frames: results.iter().map(|r| r.frames.len()).sum(),

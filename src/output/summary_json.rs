@@ -52,6 +52,8 @@ pub struct Summary<'a> {
     pub exponents: Vec<&'a ExponentsRow>,
     /// The rate law, when fitted.
     pub rate_law: Option<&'a RateLaw>,
+    /// Per rate group with >= 3 sizes, nu from the transition widths in both units.
+    pub width_scaling: Vec<crate::reduce::scaling::width::WidthScaling>,
     /// Wall-clock seconds of the analysis before the figures.
     pub seconds: f64,
     /// One line per figure drawn or skipped.
@@ -112,6 +114,8 @@ pub struct GroupSummary {
     pub resampling_units: usize,
     /// Whether the group's first frames look like the rest (None: runs too short).
     pub start_up: Option<crate::analyze::StartUpCheck>,
+    /// The spread of the frames' first spanning forces, both units (None: too few).
+    pub transition_width: Option<crate::reduce::scaling::width::TransitionWidth>,
 }
 
 impl GroupSummary {
@@ -126,6 +130,7 @@ impl GroupSummary {
             frames: g.frames(),
             resampling_units: g.resampling_units().len(),
             start_up: None,
+            transition_width: None,
         }
     }
 }

@@ -40,12 +40,17 @@ impl Resampler {
     }
 }
 
+/// `n` indices into `0..n` drawn with replacement (one bootstrap resample).
+pub fn draw_indices(n: usize, rng: &mut impl Rng) -> Vec<usize> {
+    (0..n).map(|_| rng.random_range(0..n)).collect()
+}
+
 /// Sum of `units.len()` units drawn with replacement.
 pub fn draw(units: &[ThresholdSums], rng: &mut impl Rng) -> ThresholdSums {
     let n = units.first().map_or(0, |u| u.len());
     let mut counts = vec![0u32; units.len()];
-    for _ in 0..units.len() {
-        counts[rng.random_range(0..units.len())] += 1;
+    for i in draw_indices(units.len(), rng) {
+        counts[i] += 1;
     }
     let mut total = ThresholdSums::zeros(n);
     for (u, &c) in units.iter().zip(&counts) {

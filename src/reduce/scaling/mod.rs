@@ -9,7 +9,8 @@
 //! - [`eta`]: the pair-connectedness fit g(r) ~ r^-(d-2+eta);
 //! - [`power_law`]: the nu(rate) and gamma(rate) laws (`rate_law.json`);
 //! - [`exponents`]: the per-rate-group driver producing one `exponents.csv` row;
-//! - [`lattice_validation`]: square-lattice bond percolation through all of it (SPEC §6).
+//! - [`lattice_validation`]: square-lattice bond percolation through all of it (SPEC §6);
+//! - [`width`]: nu from the spread of each frame's first spanning force, in both units.
 //!
 //! Choices, validation numbers and the accuracy table: `docs/scaling.md`.
 //!
@@ -25,6 +26,7 @@ pub mod eta;
 pub mod exponents;
 pub mod lattice_validation;
 pub mod power_law;
+pub mod width;
 
 use crate::reduce::curves::{
     ratio_estimate, ratio_mean_and_error, GroupCurves, Observable, ThresholdSums,
