@@ -177,6 +177,30 @@ lines += ["", "## The collapses recomputed independently (scripts/collapse_check
           "(gamma/nu), beside the analysis' own; then the same minimum with f_c or nu moved by its",
           "reported error. The reproduction stops if any exponent differs by more than 0.002.", ""]
 lines += open(os.path.join(out, "collapse_check.md")).read().rstrip("\n").splitlines()
+lines += ["", "## The width of the transition: nu without a collapse, and the two units", "",
+          "Per size, the spread of the frames' first spanning forces f* over their mean, in absolute",
+          "force and in units of each frame's mean contact force <f>, with the spread of <f> itself",
+          "(summary.json `groups[].transition_width`); per rate, nu = -1/(2 slope) of ln(width)",
+          "against ln N (`width_scaling`), beside the P_s collapse's nu from the same frames. The",
+          "stress <f> spreads as N^{-1/2}; f* follows it, so the absolute-force width holds a part",
+          "that shrinks like nu = 1 would, which the mean-force unit removes (docs/scaling.md,",
+          "\"Threshold units and the width of the transition\").", "",
+          "| rate | sizes | nu, width, force | nu, collapse, force | nu, width, mean-force | nu, collapse, mean-force | slope of sd(<f>) | corr(f*, <f>), smallest / largest N | width force / mean-force, largest N |",
+          "|---|---|---|---|---|---|---|---|---|"]
+def law_cell(w):
+    return f"{w['nu']:.2f} ± {w['nu_err']:.2f}" if w["nu"] is not None else "–"
+for p in by_rate(glob.glob(os.path.join(out, "force", "rate*", "summary.json"))):
+    s = json.load(open(p))
+    for ws in s.get("width_scaling", []):
+        rate = ws["rate"]
+        coll = {u: next((r for r in rows(u) if float(r["rate"]) == rate), None) for u in ["force", "mean-force"]}
+        groups = sorted((g for g in s["groups"] if g["rate"] == rate and g.get("transition_width")),
+                        key=lambda g: g["n_particles"])
+        lo, hi = groups[0]["transition_width"], groups[-1]["transition_width"]
+        lines.append(f"| {rate} | {ws['n_particles'][0]}-{ws['n_particles'][-1]} | {law_cell(ws['force'])} | "
+                     f"{pm(coll['force'], 'nu') if coll['force'] else '–'} | {law_cell(ws['mean_force'])} | "
+                     f"{pm(coll['mean-force'], 'nu') if coll['mean-force'] else '–'} | {ws['of_mean_force']['slope']:.2f} | "
+                     f"{lo['correlation']:.2f} / {hi['correlation']:.2f} | {hi['width_force']:.4f} / {hi['width_mean_force']:.4f} |")
 lines += ["", "## Finite-size drift: the fits on subsets of each rate's sizes (`shearperc drift`)", "",
           "Tails (all sizes from N_min up) and windows of three consecutive sizes; the paper's",
           "law gives nu = 1.98 at 1e-3 and 1.60 at 4e-4, RP 1.21, random percolation 4/3.", "",

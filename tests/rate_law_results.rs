@@ -51,6 +51,55 @@ fn committed_partials_merge_in_both_units() {
             serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
         assert_eq!(summary["threshold_unit"], unit.as_str());
         assert_eq!(summary["threshold_source"], "partial results");
+        // the transition width, a second estimator of nu from the same frames: it agrees
+        // with the P_s collapse within 3 combined sigmas in the analysis' own unit, and
+        // the frames' stress spread shrinks as N^{-1/2} (the central limit)
+        let scaling = summary["width_scaling"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|w| w["rate"] == 1e-3)
+            .expect("width scaling at rate 1e-3");
+        let own = &scaling[match unit {
+            ThresholdUnit::Force => "force",
+            ThresholdUnit::MeanForce => "mean_force",
+        }];
+        let (nu, err) = (own["nu"].as_f64().unwrap(), own["nu_err"].as_f64().unwrap());
+        assert!(
+            (nu - fit.row.nu).abs() < 3.0 * err.hypot(fit.row.nu_err),
+            "{unit:?}: width nu {nu}({err}) vs collapse {}({})",
+            fit.row.nu,
+            fit.row.nu_err
+        );
+        let stress = scaling["of_mean_force"]["slope"].as_f64().unwrap();
+        assert!((stress + 0.5).abs() < 0.1, "sd(<f>) ~ N^{stress}");
+    }
+    // both units' analyses measure the same widths (the frames are the same; only the
+    // block lengths, hence the errors, differ)
+    let widths = |unit: &str| -> Vec<serde_json::Value> {
+        let s: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join(unit).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        s["groups"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|g| g["transition_width"].clone())
+            .collect()
+    };
+    let (force, mean_force) = (widths("force"), widths("mean-force"));
+    assert_eq!(force.len(), mean_force.len());
+    for (a, b) in force.iter().zip(&mean_force) {
+        for key in [
+            "width_force",
+            "width_mean_force",
+            "width_of_mean_force",
+            "correlation",
+        ] {
+            let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+            assert!((x - y).abs() < 1e-9 * x.abs(), "{key}: {x} vs {y}");
+        }
     }
 }
 
@@ -174,6 +223,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
         "## The rate law across rates",
         "## The force scale against the rate (N = 2048)",
         "## The collapses recomputed independently",
+        "## The width of the transition",
         "## What the campaign cost",
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
