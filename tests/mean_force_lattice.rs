@@ -183,6 +183,33 @@ fn mean_force_unit_recovers_f_c_one_when_the_force_scale_fluctuates() {
         mf_spread[SIZES.len() - 1] < 0.8 * mf_spread[0],
         "mean-force relative spreads by L {SIZES:?}: {mf_spread:?}"
     );
+
+    // The width estimator (summary.json width_scaling) on the same frames: in mean-force
+    // units the width shrinks as N^{-1/(2 nu)} with random percolation's nu = 4/3; in
+    // force units it is the scales' spread, which does not shrink, and the frames'
+    // mean force carries that same spread (f* follows <f>: correlation near 1).
+    let summary: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(dir.path().join("force").join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    let scaling = &summary["width_scaling"][0];
+    eprintln!("width scaling: {scaling}");
+    let (nu_w, nu_w_err) = (
+        scaling["mean_force"]["nu"].as_f64().unwrap(),
+        scaling["mean_force"]["nu_err"].as_f64().unwrap(),
+    );
+    assert!(
+        (nu_w - 4.0 / 3.0).abs() < 3.0 * nu_w_err + 0.1,
+        "width nu {nu_w} +- {nu_w_err} in mean-force units, exact 4/3"
+    );
+    for key in ["force", "of_mean_force"] {
+        let slope = scaling[key]["slope"].as_f64().unwrap();
+        assert!(slope.abs() < 0.05, "{key}: width ~ N^{slope}, expected flat");
+    }
+    for g in summary["groups"].as_array().unwrap() {
+        let c = g["transition_width"]["correlation"].as_f64().unwrap();
+        assert!(c > 0.9, "N = {}: corr(f*, <f>) = {c}", g["n_particles"]);
+    }
 }
 
 #[test]
