@@ -204,7 +204,10 @@ fn mean_force_unit_recovers_f_c_one_when_the_force_scale_fluctuates() {
     );
     for key in ["force", "of_mean_force"] {
         let slope = scaling[key]["slope"].as_f64().unwrap();
-        assert!(slope.abs() < 0.05, "{key}: width ~ N^{slope}, expected flat");
+        assert!(
+            slope.abs() < 0.05,
+            "{key}: width ~ N^{slope}, expected flat"
+        );
     }
     for g in summary["groups"].as_array().unwrap() {
         let c = g["transition_width"]["correlation"].as_f64().unwrap();

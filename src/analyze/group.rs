@@ -1,6 +1,6 @@
 //! Stage 4: runs of the same ensemble (N, rate, phi, Kn) into groups with their
 //! curves, resampled in blocks; the rigid-cluster twins with `--rigidity`; the
-//! warnings of the sweep.
+//! warnings of the sweep; the start-up checks and transition widths of each group.
 
 use super::{AnalyzeOptions, Grid};
 use crate::frame::analysis::{self, RunResult};
@@ -52,6 +52,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         .rigidity
         .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
     let start_up = super::steady_state::start_up_checks(&groups, results);
+    let mean_force_unit = options.threshold_unit == ThresholdUnit::MeanForce;
     let widths = groups
         .iter()
         .map(|g| {
@@ -64,7 +65,6 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
                     block_frames: block_of(r),
                 })
                 .collect();
-            let mean_force_unit = options.threshold_unit == ThresholdUnit::MeanForce;
             transition_width(
                 g.key.n_particles,
                 &frames,
