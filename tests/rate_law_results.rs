@@ -73,6 +73,13 @@ fn committed_partials_merge_in_both_units() {
         );
         let stress = scaling["of_mean_force"]["slope"].as_f64().unwrap();
         assert!((stress + 0.5).abs() < 0.1, "sd(<f>) ~ N^{stress}");
+        // and `shearperc report` shows them beside the collapse
+        let report = shearperc::output::report_md::build(&out, None).unwrap();
+        let section = report
+            .split("### nu from the width of the transition")
+            .nth(1)
+            .unwrap_or_else(|| panic!("no width section in\n{report}"));
+        assert!(section.contains("| 0.001 | 2048–"), "{section}");
     }
     // both units' analyses measure the same widths (the frames are the same; only the
     // block lengths, hence the errors, differ)

@@ -191,6 +191,59 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
 }
 
 /// What exponents_rigid.csv says of the rigid clusters' f_c, beside connectivity's.
+/// nu from the transition widths (summary.json `width_scaling`) beside the collapse's.
+fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) {
+    let laws: Vec<&serde_json::Value> = summary.width_scaling().collect();
+    if laws.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\n### nu from the width of the transition (no collapse)\n\n\
+         | rate | sizes | nu, width, force | nu, width, mean-force | nu, P_s collapse ({}) | slope of sd(<f>) against N |\n|---|---|---|---|---|---|",
+        summary.threshold_unit()
+    );
+    let law = |l: &serde_json::Value| {
+        pm(
+            l["nu"].as_f64().unwrap_or(f64::NAN),
+            l["nu_err"].as_f64().unwrap_or(f64::NAN),
+        )
+    };
+    for w in laws {
+        let rate = w["rate"].as_f64();
+        let sizes: Vec<u64> = w["n_particles"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|n| n.as_u64())
+            .collect();
+        let collapse = rows
+            .iter()
+            .find(|r| rate.is_some_and(|x| (r.rate - x).abs() <= 1e-9 * x.abs()))
+            .map_or("–".to_string(), |r| pm(r.nu, r.nu_err));
+        let _ = writeln!(
+            md,
+            "| {} | {}–{} ({}) | {} | {} | {} | {:.2} |",
+            rate.map_or("–".to_string(), |r| r.to_string()),
+            sizes.first().copied().unwrap_or(0),
+            sizes.last().copied().unwrap_or(0),
+            sizes.len(),
+            law(&w["force"]),
+            law(&w["mean_force"]),
+            collapse,
+            w["of_mean_force"]["slope"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nThe spread of the frames' first spanning forces shrinks as N^(-1/(2 nu)); fitted in \
+         absolute force and in units of each frame's mean force <f>. The frames' <f> spreads as \
+         N^(-1/2) and the first spanning force follows it, so the absolute-force width holds a \
+         part that shrinks as nu = 1 would, which the mean-force unit removes \
+         (docs/scaling.md, \"Threshold units and the width of the transition\")."
+    );
+}
+
 fn rigid_note(dir: &Path) -> String {
     let rigid = exponents_csv::read(&dir.join("exponents_rigid.csv")).unwrap_or_default();
     let parts: Vec<String> = rigid
@@ -285,6 +338,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
             );
         }
         drift_section(&mut md, &rows);
+        width_section(&mut md, &summary, &rows);
         let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | ours − paper | gamma (ours) | gamma (paper's law) | ours − paper |\n|---|---|---|---|---|---|---|");
         for r in &rows {
             let (nu_p, gamma_p) = paper::law_at(r.rate);

@@ -229,6 +229,11 @@ impl SummaryFile {
         self.0["seconds"].as_f64().unwrap_or(f64::NAN)
     }
 
+    /// The threshold unit of the analysis ("force" when absent: older summaries).
+    pub fn threshold_unit(&self) -> &str {
+        self.0["threshold_unit"].as_str().unwrap_or("force")
+    }
+
     /// The command line ("" when absent).
     pub fn command(&self) -> &str {
         self.0["command"].as_str().unwrap_or("")
@@ -242,6 +247,12 @@ impl SummaryFile {
     /// The runs' entries (keys of [`RunSummary`]).
     pub fn runs(&self) -> impl Iterator<Item = &serde_json::Value> {
         self.0["runs"].as_array().into_iter().flatten()
+    }
+
+    /// The transition-width laws of the rate groups (keys of
+    /// [`crate::reduce::scaling::width::WidthScaling`]; none in older summaries).
+    pub fn width_scaling(&self) -> impl Iterator<Item = &serde_json::Value> {
+        self.0["width_scaling"].as_array().into_iter().flatten()
     }
 
     /// Fit notes.
