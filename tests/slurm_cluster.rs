@@ -104,10 +104,44 @@ fn logs_of(dir: &Path) -> String {
         .iter()
         .map(|f| {
             let text = fs::read_to_string(dir.join(f)).unwrap_or_default();
-            let tail: Vec<&str> = text.lines().rev().take(15).collect();
+            let tail: Vec<&str> = text.lines().rev().take(40).collect();
             format!(
                 "--- {f}\n{}",
                 tail.into_iter().rev().collect::<Vec<_>>().join("\n")
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A run directory's files, for a failure message: which of DONE, the lock and the
+/// dumps exist.
+fn run_state(dir: &Path) -> String {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names.join(" ")
+}
+
+/// Every SLURM task's output (each a few lines), for a failure message.
+fn task_logs(dir: &Path) -> String {
+    let mut paths: Vec<PathBuf> = fs::read_dir(dir)
+        .map(|entries| entries.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+        .unwrap_or_default();
+    paths.sort();
+    paths
+        .iter()
+        .map(|p| {
+            format!(
+                "--- {}\n{}",
+                p.display(),
+                fs::read_to_string(p).unwrap_or_default()
             )
         })
         .collect::<Vec<_>>()
@@ -185,6 +219,15 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
             .expect("shearperc runs")
     };
 
+    let scontrol = |args: &[&str]| {
+        let out = cluster.command("scontrol").args(args).output().unwrap();
+        assert!(out.status.success(), "scontrol {args:?}: {}", text(&out));
+    };
+    // the partition takes jobs but starts none until the by-hand duplicate below is
+    // queued and the original N = 256 tasks are set to run one at a time: else the
+    // scheduler may start and end them before the test watches for their locks
+    scontrol(&["update", "PartitionName=debug", "State=DOWN"]);
+
     // the defaults a user gets (sbatch on PATH: SLURM), submitted twice at once
     let first = sweep(&[]);
     let second = sweep(&[]);
@@ -200,8 +243,8 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
         "Open MPI lmp, SLURM with pmix: the 2-rank group uses srun --mpi=pmix\n{submissions}"
     );
     // and the script once more by hand, as a user resubmitting after a time-out would:
-    // held until the original N = 256 tasks hold their runs' locks, which are then kept
-    // (the originals suspended) until the duplicate tasks have met them
+    // each duplicate task is held until the original task of its run holds the run's
+    // lock, which is then kept (the original suspended) until the duplicate has met it
     let root = work.join("runs");
     let script = root.join("slurm/N256_rate1e-3.sbatch");
     let by_hand = cluster
@@ -224,44 +267,46 @@ fn a_sweep_on_a_real_slurm_submitted_twice_gives_every_run_its_planned_frames() 
         .as_str()
         .unwrap()
         .to_string();
-    let holding = |k: u64| {
-        shearperc::simulation::runner::lock_holder(&root.join(format!("N256/rate1e-3/r0{k}")))
-            .is_some()
-    };
-    while !(holding(0) && holding(1)) {
-        assert!(
-            started.elapsed() < Duration::from_secs(240),
-            "the N = 256 tasks never took their locks\n{}",
-            logs_of(&cluster.dir)
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    let scontrol = |args: &[&str]| {
-        let out = cluster.command("scontrol").args(args).output().unwrap();
-        assert!(out.status.success(), "scontrol {args:?}: {}", text(&out));
-    };
-    scontrol(&["suspend", &original_id]);
-    scontrol(&["release", &duplicate_id]);
-    loop {
-        let tasks = job_fields(&cluster, &duplicate_id);
-        if tasks.len() == 2
-            && tasks
-                .iter()
-                .all(|t| ["FAILED", "COMPLETED"].contains(&t["JobState"].as_str()))
-        {
-            assert!(
-                tasks.iter().all(|t| t["JobState"] == "FAILED"),
-                "a duplicate task did nothing, and says so in its exit status: {tasks:?}"
-            );
-            break;
+    // the originals' r01 waits for r00's turn to end: one run at a time, so the test
+    // sees each lock however the scheduler places the tasks
+    scontrol(&["hold", &format!("{original_id}_1")]);
+    scontrol(&["update", "PartitionName=debug", "State=UP"]);
+    for k in 0..2u64 {
+        let run = root.join(format!("N256/rate1e-3/r0{k}"));
+        let (original, duplicate) = (format!("{original_id}_{k}"), format!("{duplicate_id}_{k}"));
+        if k == 1 {
+            scontrol(&["release", &original]);
         }
-        assert!(
-            started.elapsed() < Duration::from_secs(300),
-            "the duplicate tasks did not end: {tasks:?}"
-        );
-        std::thread::sleep(Duration::from_millis(200));
+        while shearperc::simulation::runner::lock_holder(&run).is_none() {
+            assert!(
+                started.elapsed() < Duration::from_secs(240),
+                "the original N = 256 task {original} never took its lock ({})\n{}\n{}",
+                run_state(&run),
+                logs_of(&cluster.dir),
+                task_logs(&root.join("slurm/logs"))
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        scontrol(&["suspend", &original]);
+        scontrol(&["release", &duplicate]);
+        loop {
+            let tasks = job_fields(&cluster, &duplicate);
+            if tasks.len() == 1 && ["FAILED", "COMPLETED"].contains(&tasks[0]["JobState"].as_str())
+            {
+                assert_eq!(
+                    tasks[0]["JobState"], "FAILED",
+                    "a duplicate task did nothing, and says so in its exit status: {tasks:?}"
+                );
+                break;
+            }
+            assert!(
+                started.elapsed() < Duration::from_secs(300),
+                "the duplicate task {duplicate} did not end: {tasks:?}"
+            );
+            std::thread::sleep(Duration::from_millis(200));
+        }
+        scontrol(&["resume", &original]);
     }
-    scontrol(&["resume", &original_id]);
 
     // wait for the queue to drain (the merge job is last)
     wait_for_empty_queue(&cluster, started);
