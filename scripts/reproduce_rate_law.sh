@@ -201,6 +201,17 @@ for p in by_rate(glob.glob(os.path.join(out, "force", "rate*", "summary.json")))
                      f"{pm(coll['force'], 'nu') if coll['force'] else '–'} | {law_cell(ws['mean_force'])} | "
                      f"{pm(coll['mean-force'], 'nu') if coll['mean-force'] else '–'} | {ws['of_mean_force']['slope']:.2f} | "
                      f"{lo['correlation']:.2f} / {hi['correlation']:.2f} | {hi['width_force']:.4f} / {hi['width_mean_force']:.4f} |")
+widths_law = os.path.join(out, "force", "all-rates", "rate_law_widths.json")
+if os.path.exists(widths_law):
+    wl = json.load(open(widths_law))
+    def ab(l):
+        return f"a = {l['a']:.3g} ± {l['a_err']:.2g}, b = {l['b']:.2f} ± {l['b_err']:.2f}" if l else "not fitted"
+    coll_law = os.path.join(out, "mean-force", "all-rates", "rate_law.json")
+    coll = json.load(open(coll_law)) if os.path.exists(coll_law) else None
+    lines += ["", "The law nu - 1.21 = a x^b through these width nu (`shearperc rate-law`, "
+              "force/all-rates/rate_law_widths.json; no collapse, no gamma): "
+              f"absolute force {ab(wl['force'])}; mean-force {ab(wl['mean_force'])}. "
+              f"The P_s collapses' law in mean-force units: {ab(coll)}; the paper's a = 0.027 ± 0.004, b = 0.73 ± 0.04."]
 lines += ["", "## Finite-size drift: the fits on subsets of each rate's sizes (`shearperc drift`)", "",
           "Tails (all sizes from N_min up) and windows of three consecutive sizes; the paper's",
           "law gives nu = 1.98 at 1e-3 and 1.60 at 4e-4, RP 1.21, random percolation 4/3.", "",

@@ -147,7 +147,8 @@ pub struct RateLawArgs {
     /// Analysis directories of shearperc-analyze (each with its exponents.csv).
     #[arg(required = true)]
     pub analyses: Vec<PathBuf>,
-    /// Output directory: exponents.csv (all rows), rate_law.json, figures/.
+    /// Output directory: exponents.csv (all rows), rate_law.json, rate_law_widths.json
+    /// (the law through the transition widths' nu, both units), figures/.
     #[arg(long)]
     pub out: PathBuf,
     /// Crossover rate rc of the law.
@@ -177,6 +178,17 @@ impl RateLawArgs {
                 "rate law: a = {} +- {}, b = {} +- {}, a' = {} +- {}",
                 l.a, l.a_err, l.b, l.b_err, l.a_prime, l.a_prime_err
             );
+        }
+        for (unit, law) in [
+            ("absolute-force", &c.width_laws.force),
+            ("mean-force", &c.width_laws.mean_force),
+        ] {
+            if let Some(l) = law {
+                eprintln!(
+                    "rate law through the {unit} widths' nu: a = {} +- {}, b = {} +- {}",
+                    l.a, l.a_err, l.b, l.b_err
+                );
+            }
         }
         for n in &c.notes {
             eprintln!("{n}");

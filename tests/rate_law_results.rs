@@ -297,6 +297,18 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
             .join("all-rates/figures/fig5_rate_law.png")
             .is_file());
     }
+    // and through the transition widths' nu, without a collapse, in both units
+    assert!(
+        report.contains("The law nu - 1.21 = a x^b through these width nu")
+            && !report.contains("mean-force not fitted"),
+        "no width law\n{report}"
+    );
+    let widths: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("force/all-rates/rate_law_widths.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(widths["mean_force_points"].as_array().unwrap().len(), 4);
+    assert!(widths["mean_force"]["b"].as_f64().unwrap() > 0.0);
     // the cost comes from the committed LAMMPS logs, in CPU-hours
     let measured = report
         .lines()

@@ -3,14 +3,18 @@
 //! campaign's per-rate grids), so a study of many rates is analysed rate by rate and
 //! combined here: the analyses' exponents.csv rows into one exponents.csv, the law
 //! fitted over them (SPEC §5, three rates above rc or more), and Figs. 3-5 drawn from
-//! them beside the paper's law.
+//! them beside the paper's law. The same law is also fitted through nu from the width
+//! of each rate's transition (summary.json `width_scaling`), in both threshold units:
+//! a nu(rate) that needs no collapse (`rate_law_widths.json`).
 
 use crate::error::{Error, Result};
 use crate::figures::exponents::{fig3_exponents, fig4_eta, fig5_rate_law};
 use crate::figures::Outcome;
-use crate::output::{exponents_csv, rate_law_json};
+use crate::output::summary_json::SummaryFile;
+use crate::output::{exponents_csv, rate_law_json, write_atomic};
 use crate::reduce::scaling::exponents::ExponentsRow;
 use crate::reduce::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// What the combination produced.
@@ -20,8 +24,26 @@ pub struct AcrossRates {
     pub rows: Vec<ExponentsRow>,
     /// The law, when fitted.
     pub law: Option<RateLaw>,
+    /// The law through the transition widths' nu, in both units.
+    pub width_laws: WidthLaws,
     /// Why the law was not fitted, or figure notes.
     pub notes: Vec<String>,
+}
+
+/// nu(rate) from the widths of the transitions, without a collapse: the law
+/// `nu - nu_RP = a x^b` fitted through each rate's width nu
+/// ([`crate::reduce::scaling::width`]), once with the widths in absolute force and
+/// once in units of each frame's mean contact force. gamma plays no part (a' is NaN).
+#[derive(Debug, Default, Serialize)]
+pub struct WidthLaws {
+    /// (rate, nu, nu_err) of the absolute-force widths, by rate.
+    pub force_points: Vec<(f64, f64, f64)>,
+    /// The law through them, when three rates above rc have a finite nu.
+    pub force: Option<RateLaw>,
+    /// (rate, nu, nu_err) of the mean-force widths, by rate.
+    pub mean_force_points: Vec<(f64, f64, f64)>,
+    /// The law through them.
+    pub mean_force: Option<RateLaw>,
 }
 
 /// Read each analysis directory's exponents.csv, fit the law, and write
@@ -79,19 +101,24 @@ pub fn combine_rates(
             }
         }
     };
+    let width_laws = fit_width_laws(&width_nus(analyses)?, options, &mut notes);
     crate::output::create_out_dir(out)?;
     exponents_csv::write(&out.join("exponents.csv"), &rows)?;
+    let widths_path = out.join("rate_law_widths.json");
+    if width_laws.force_points.is_empty() {
+        remove_if_present(&widths_path)?;
+    } else {
+        let json = serde_json::to_vec_pretty(&width_laws)
+            .map_err(|e| Error::Invalid(format!("rate_law_widths.json: {e}")))?;
+        write_atomic(&widths_path, &json)?;
+    }
     let law_path = out.join("rate_law.json");
     match &law {
         Some(l) => {
             rate_law_json::write(&law_path, l)?;
         }
         // A law file from an earlier combination must not outlive the rows it fitted.
-        None => match std::fs::remove_file(&law_path) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(Error::io(&law_path, e)),
-        },
+        None => remove_if_present(&law_path)?,
     }
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| Error::io(&figures, e))?;
@@ -110,7 +137,100 @@ pub fn combine_rates(
             Outcome::Skipped(why) => format!("{name}: skipped ({why})"),
         });
     }
-    Ok(AcrossRates { rows, law, notes })
+    Ok(AcrossRates {
+        rows,
+        law,
+        width_laws,
+        notes,
+    })
+}
+
+fn remove_if_present(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(Error::io(path, e)),
+    }
+}
+
+/// One rate's width nu in both units, as summary.json `width_scaling` gives them.
+#[derive(Clone, Copy, Debug)]
+struct WidthNu {
+    rate: f64,
+    force: (f64, f64),
+    mean_force: (f64, f64),
+}
+
+/// The width nu of every analysis' summary.json that has them (none from an analysis
+/// without summary.json or from older summaries), one per rate, by rate. A null (a
+/// width that did not shrink) reads as NaN and is left out of the fits.
+fn width_nus(analyses: &[PathBuf]) -> Result<Vec<WidthNu>> {
+    let mut out: Vec<WidthNu> = Vec::new();
+    for dir in analyses {
+        let path = dir.join("summary.json");
+        if !path.exists() {
+            continue;
+        }
+        for w in SummaryFile::read(&path)?.width_scaling() {
+            let Some(rate) = w["rate"].as_f64() else {
+                continue;
+            };
+            let nu = |unit: &str| {
+                let get = |k: &str| w[unit][k].as_f64().unwrap_or(f64::NAN);
+                (get("nu"), get("nu_err"))
+            };
+            if !out.iter().any(|o| same_rate(o.rate, rate)) {
+                out.push(WidthNu {
+                    rate,
+                    force: nu("force"),
+                    mean_force: nu("mean_force"),
+                });
+            }
+        }
+    }
+    out.sort_by(|a, b| a.rate.total_cmp(&b.rate));
+    Ok(out)
+}
+
+/// The law through the widths' nu in each unit; a note when a unit's fit fails (fewer
+/// than three rates above rc with a finite nu).
+fn fit_width_laws(
+    widths: &[WidthNu],
+    options: &RateLawOptions,
+    notes: &mut Vec<String>,
+) -> WidthLaws {
+    let mut fit = |unit: &str, pts: &[(f64, f64, f64)]| -> Option<RateLaw> {
+        if pts.is_empty() {
+            return None;
+        }
+        let rate_points: Vec<RatePoint> = pts
+            .iter()
+            .map(|&(rate, nu, nu_err)| RatePoint {
+                rate,
+                nu,
+                nu_err,
+                gamma: f64::NAN,
+                gamma_err: f64::NAN,
+            })
+            .collect();
+        fit_rate_law(&rate_points, options)
+            .map_err(|e| notes.push(format!("rate law through the {unit} widths' nu: {e}")))
+            .ok()
+    };
+    let force_points: Vec<(f64, f64, f64)> = widths
+        .iter()
+        .map(|w| (w.rate, w.force.0, w.force.1))
+        .collect();
+    let mean_force_points: Vec<(f64, f64, f64)> = widths
+        .iter()
+        .map(|w| (w.rate, w.mean_force.0, w.mean_force.1))
+        .collect();
+    WidthLaws {
+        force: fit("absolute-force", &force_points),
+        mean_force: fit("mean-force", &mean_force_points),
+        force_points,
+        mean_force_points,
+    }
 }
 
 fn same_rate(a: f64, b: f64) -> bool {
@@ -165,5 +285,67 @@ mod tests {
         let c = combine_rates(&dirs[..1], &out, &RateLawOptions::default()).unwrap();
         assert!(c.law.is_none() && !out.join("rate_law.json").exists());
         assert!(c.notes[0].contains("needs three"), "{:?}", c.notes);
+    }
+
+    /// summary.json's `width_scaling` of one rate: the mean-force width nu on the
+    /// paper's law, the absolute-force one given (null: a width that did not shrink).
+    fn widths(dir: &Path, rate: f64, force_nu: Option<f64>) {
+        let x: f64 = (rate - 1e-5) / 1e-5;
+        let law = |nu: Option<f64>| {
+            serde_json::json!({"slope": nu.map(|n| -0.5 / n), "slope_err": 0.01,
+                "nu": nu, "nu_err": 0.04, "chi2_per_dof": 1.0})
+        };
+        let summary = serde_json::json!({"width_scaling": [{
+            "rate": rate, "n_particles": [2048, 4096, 8192],
+            "force": law(force_nu),
+            "mean_force": law(Some(1.21 + 0.027 * x.powf(0.73))),
+            "of_mean_force": law(None),
+        }]});
+        std::fs::write(dir.join("summary.json"), summary.to_string()).unwrap();
+    }
+
+    #[test]
+    fn the_law_through_the_widths_nu_in_each_unit_and_too_few_rates_noted() {
+        let tmp = tempfile::tempdir().unwrap();
+        let rates = [1e-4, 4e-4, 1e-3];
+        let dirs: Vec<PathBuf> = rates
+            .iter()
+            .zip([Some(1.3), None, Some(1.9)])
+            .map(|(&r, force_nu)| {
+                let d = analysis(tmp.path(), r, 1.5);
+                widths(&d, r, force_nu);
+                d
+            })
+            .collect();
+        let out = tmp.path().join("all");
+        let c = combine_rates(&dirs, &out, &RateLawOptions::default()).unwrap();
+        let law = c.width_laws.mean_force.as_ref().expect("three rates");
+        assert!(
+            (law.b - 0.73).abs() < 1e-3 && (law.a - 0.027).abs() < 1e-4,
+            "{law:?}"
+        );
+        assert_eq!(c.width_laws.mean_force_points.len(), 3);
+        assert!(c.width_laws.mean_force_points[0].0 == 1e-4);
+        // the null width nu is left out: two rates cannot fit a and b
+        assert!(c.width_laws.force.is_none());
+        assert!(
+            c.notes.iter().any(|n| n.contains("absolute-force widths")),
+            "{:?}",
+            c.notes
+        );
+        let written: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("rate_law_widths.json")).unwrap(),
+        )
+        .unwrap();
+        assert!((written["mean_force"]["b"].as_f64().unwrap() - 0.73).abs() < 1e-3);
+        assert!(written["force"].is_null());
+
+        // without summaries there are no width points, and no stale file
+        for d in &dirs {
+            std::fs::remove_file(d.join("summary.json")).unwrap();
+        }
+        let c = combine_rates(&dirs, &out, &RateLawOptions::default()).unwrap();
+        assert!(c.width_laws.force_points.is_empty());
+        assert!(!out.join("rate_law_widths.json").exists());
     }
 }
