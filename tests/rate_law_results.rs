@@ -292,10 +292,13 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
             report.contains(&format!("- {unit}: nu - 1.21 = a x^b with a = ")),
             "{unit}: law not fitted\n{report}"
         );
-        assert!(out
-            .join(unit)
-            .join("all-rates/figures/fig5_rate_law.png")
-            .is_file());
+        for figure in ["fig5_rate_law.png", "fig_widths.png"] {
+            assert!(out
+                .join(unit)
+                .join("all-rates/figures")
+                .join(figure)
+                .is_file());
+        }
     }
     // and through the transition widths' nu, without a collapse, in both units
     assert!(

@@ -9,6 +9,7 @@
 
 use crate::error::{Error, Result};
 use crate::figures::exponents::{fig3_exponents, fig4_eta, fig5_rate_law};
+use crate::figures::widths::{fig_widths, RateWidths, WidthSeries};
 use crate::figures::Outcome;
 use crate::output::summary_json::SummaryFile;
 use crate::output::{exponents_csv, rate_law_json, write_atomic};
@@ -101,7 +102,8 @@ pub fn combine_rates(
             }
         }
     };
-    let width_laws = fit_width_laws(&width_nus(analyses)?, options, &mut notes);
+    let widths = rate_widths(analyses)?;
+    let width_laws = fit_width_laws(&widths, options, &mut notes);
     crate::output::create_out_dir(out)?;
     exponents_csv::write(&out.join("exponents.csv"), &rows)?;
     let widths_path = out.join("rate_law_widths.json");
@@ -129,6 +131,7 @@ pub fn combine_rates(
             "fig5_rate_law",
             fig5_rate_law(&rows, law.as_ref(), &figures)?,
         ),
+        ("fig_widths", fig_widths(&widths, &figures)?),
     ] {
         notes.push(match outcome {
             Outcome::Drawn { png, note, .. } => {
@@ -153,39 +156,57 @@ fn remove_if_present(path: &Path) -> Result<()> {
     }
 }
 
-/// One rate's width nu in both units, as summary.json `width_scaling` gives them.
-#[derive(Clone, Copy, Debug)]
-struct WidthNu {
-    rate: f64,
-    force: (f64, f64),
-    mean_force: (f64, f64),
-}
-
-/// The width nu of every analysis' summary.json that has them (none from an analysis
-/// without summary.json or from older summaries), one per rate, by rate. A null (a
-/// width that did not shrink) reads as NaN and is left out of the fits.
-fn width_nus(analyses: &[PathBuf]) -> Result<Vec<WidthNu>> {
-    let mut out: Vec<WidthNu> = Vec::new();
+/// The transition widths of every analysis' summary.json that has them (none from an
+/// analysis without summary.json or from older summaries), one entry per rate, by
+/// rate: each size's width (`groups[].transition_width`) and the fitted line
+/// (`width_scaling`) in both units. A null (a width that did not shrink) reads as NaN
+/// and is left out of the fits.
+fn rate_widths(analyses: &[PathBuf]) -> Result<Vec<RateWidths>> {
+    let mut out: Vec<RateWidths> = Vec::new();
     for dir in analyses {
         let path = dir.join("summary.json");
         if !path.exists() {
             continue;
         }
-        for w in SummaryFile::read(&path)?.width_scaling() {
+        let summary = SummaryFile::read(&path)?;
+        for w in summary.width_scaling() {
             let Some(rate) = w["rate"].as_f64() else {
                 continue;
             };
-            let nu = |unit: &str| {
-                let get = |k: &str| w[unit][k].as_f64().unwrap_or(f64::NAN);
-                (get("nu"), get("nu_err"))
-            };
-            if !out.iter().any(|o| same_rate(o.rate, rate)) {
-                out.push(WidthNu {
-                    rate,
-                    force: nu("force"),
-                    mean_force: nu("mean_force"),
-                });
+            if out.iter().any(|o| same_rate(o.rate, rate)) {
+                continue;
             }
+            let widths: Vec<&serde_json::Value> = summary
+                .groups()
+                .filter(|g| g["rate"].as_f64().is_some_and(|r| same_rate(r, rate)))
+                .map(|g| &g["transition_width"])
+                .filter(|t| t.is_object())
+                .collect();
+            let series = |unit: &str, key: &str| {
+                let get = |k: &str| w[unit][k].as_f64().unwrap_or(f64::NAN);
+                let number = |t: &serde_json::Value, k: &str| t[k].as_f64().unwrap_or(f64::NAN);
+                let mut points: Vec<(f64, f64, f64)> = widths
+                    .iter()
+                    .map(|t| {
+                        (
+                            number(t, "n_particles"),
+                            number(t, key),
+                            number(t, &format!("{key}_err")),
+                        )
+                    })
+                    .collect();
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                WidthSeries {
+                    points,
+                    slope: get("slope"),
+                    nu: (get("nu"), get("nu_err")),
+                }
+            };
+            out.push(RateWidths {
+                rate,
+                force: series("force", "width_force"),
+                mean_force: series("mean_force", "width_mean_force"),
+            });
         }
     }
     out.sort_by(|a, b| a.rate.total_cmp(&b.rate));
@@ -195,7 +216,7 @@ fn width_nus(analyses: &[PathBuf]) -> Result<Vec<WidthNu>> {
 /// The law through the widths' nu in each unit; a note when a unit's fit fails (fewer
 /// than three rates above rc with a finite nu).
 fn fit_width_laws(
-    widths: &[WidthNu],
+    widths: &[RateWidths],
     options: &RateLawOptions,
     notes: &mut Vec<String>,
 ) -> WidthLaws {
@@ -219,11 +240,11 @@ fn fit_width_laws(
     };
     let force_points: Vec<(f64, f64, f64)> = widths
         .iter()
-        .map(|w| (w.rate, w.force.0, w.force.1))
+        .map(|w| (w.rate, w.force.nu.0, w.force.nu.1))
         .collect();
     let mean_force_points: Vec<(f64, f64, f64)> = widths
         .iter()
-        .map(|w| (w.rate, w.mean_force.0, w.mean_force.1))
+        .map(|w| (w.rate, w.mean_force.nu.0, w.mean_force.nu.1))
         .collect();
     WidthLaws {
         force: fit("absolute-force", &force_points),

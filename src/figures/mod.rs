@@ -19,6 +19,7 @@ pub mod exponents;
 pub mod fss;
 pub mod snapshot;
 pub(crate) mod style;
+pub mod widths;
 
 use crate::error::Result;
 use crate::frame::critical::Snapshot;
