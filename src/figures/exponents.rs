@@ -659,12 +659,7 @@ impl Figure for Fig5 {
             .filter(|v| *v > 0.0);
         let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
         let (y_lo, y_hi) = style::log_range(y_min, y_max);
-        let mut chart = ChartBuilder::on(&body)
-            .margin_top((0.5 * th.text) as i32)
-            .margin_right((0.9 * th.text) as i32)
-            .x_label_area_size(th.x_label_area())
-            .y_label_area_size(th.y_label_area(4))
-            .build_cartesian_2d((x_lo..x_hi).log_scale(), (y_lo..y_hi).log_scale())?;
+        let mut chart = style::log_log_chart(&body, &th, (x_lo, x_hi), (y_lo, y_hi), 4)?;
         chart
             .configure_mesh()
             .disable_mesh()

@@ -438,6 +438,28 @@ pub(crate) fn rich_width<DB: DrawingBackend>(
 pub(crate) type DrawResult<DB> =
     std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+/// A chart on log-log axes.
+pub(crate) type LogLogChart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// A log-log chart filling `area` over `x` and `y`, with the margins and label areas of
+/// every figure (y tick labels of up to `y_chars` characters); the caller draws the
+/// mesh and ticks.
+pub(crate) fn log_log_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    theme: &Theme,
+    x: (f64, f64),
+    y: (f64, f64),
+    y_chars: usize,
+) -> std::result::Result<LogLogChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    ChartBuilder::on(area)
+        .margin_top((0.5 * theme.text) as i32)
+        .margin_right((0.9 * theme.text) as i32)
+        .x_label_area_size(theme.x_label_area())
+        .y_label_area_size(theme.y_label_area(y_chars))
+        .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
+}
+
 /// Pixel rectangle `(x0, y0, x1, y1)` of a chart's plotting area, in the
 /// coordinates of the root drawing area.
 pub(crate) type PixelRect = (i32, i32, i32, i32);

@@ -121,12 +121,7 @@ impl Figure for FigWidths<'_> {
             let ys = all(*get).flat_map(|p| [p.1, (p.1 - p.2).max(p.1 * 0.5), p.1 + p.2]);
             let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
             let (y_lo, y_hi) = (y_min / 1.15, y_max * 1.15);
-            let mut chart = ChartBuilder::on(area)
-                .margin_top((0.5 * th.text) as i32)
-                .margin_right((0.9 * th.text) as i32)
-                .x_label_area_size(th.x_label_area())
-                .y_label_area_size(th.y_label_area(5))
-                .build_cartesian_2d((x_lo..x_hi).log_scale(), (y_lo..y_hi).log_scale())?;
+            let mut chart = style::log_log_chart(area, &th, (x_lo, x_hi), (y_lo, y_hi), 5)?;
             // plotters' log ticks crowd (x) or vanish (y, less than a decade): our own,
             // at the sizes and at 1, 1.5, 2, 3, 5, 7 per decade
             chart
