@@ -51,12 +51,20 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
     let rigid = options
         .rigidity
         .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
-    let start_up = super::steady_state::start_up_checks(&groups, results);
+    // each group's runs, matched once for both per-group checks
+    let group_runs: Vec<Vec<&RunResult>> = groups
+        .iter()
+        .map(|g| super::steady_state::runs_of(g, results))
+        .collect();
+    let start_up: Vec<_> = group_runs
+        .iter()
+        .map(|runs| super::steady_state::start_up_check(runs))
+        .collect();
     let mean_force_unit = options.threshold_unit == ThresholdUnit::MeanForce;
     let widths = groups
         .iter()
-        .map(|g| {
-            let runs = super::steady_state::runs_of(g, results);
+        .zip(&group_runs)
+        .map(|(g, runs)| {
             let frames: Vec<RunFrames> = runs
                 .iter()
                 .map(|r| RunFrames {

@@ -81,16 +81,8 @@ pub fn start_up_check(runs: &[&RunResult]) -> Option<StartUpCheck> {
     })
 }
 
-/// The start-up check of every group (index-aligned with `groups`; runs matched by
-/// the directory each group records).
-pub fn start_up_checks(groups: &[GroupCurves], results: &[RunResult]) -> Vec<Option<StartUpCheck>> {
-    groups
-        .iter()
-        .map(|g| start_up_check(&runs_of(g, results)))
-        .collect()
-}
-
-/// The run results a group was built from (matched by run directory).
+/// The run results a group was built from (matched by the run directory the group
+/// records).
 pub fn runs_of<'a>(g: &GroupCurves, results: &'a [RunResult]) -> Vec<&'a RunResult> {
     results
         .iter()

@@ -190,7 +190,6 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
     }
 }
 
-/// What exponents_rigid.csv says of the rigid clusters' f_c, beside connectivity's.
 /// nu from the transition widths (summary.json `width_scaling`) beside the collapse's.
 fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) {
     let laws: Vec<&serde_json::Value> = summary.width_scaling().collect();
@@ -219,7 +218,7 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
             .collect();
         let collapse = rows
             .iter()
-            .find(|r| rate.is_some_and(|x| (r.rate - x).abs() <= 1e-9 * x.abs()))
+            .find(|r| rate.is_some_and(|x| crate::figures::same_rate(r.rate, x)))
             .map_or("–".to_string(), |r| pm(r.nu, r.nu_err));
         let _ = writeln!(
             md,
@@ -244,6 +243,7 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
     );
 }
 
+/// What exponents_rigid.csv says of the rigid clusters' f_c, beside connectivity's.
 fn rigid_note(dir: &Path) -> String {
     let rigid = exponents_csv::read(&dir.join("exponents_rigid.csv")).unwrap_or_default();
     let parts: Vec<String> = rigid
