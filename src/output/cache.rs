@@ -26,8 +26,10 @@ pub struct CacheKey<'a> {
 }
 
 /// The cache file of a run in `dir`: a hash of the dumps' content identity (size and
-/// the hashes of their first and last 64 KiB, [`RunIdentity`], the same identity a
-/// partial result records), run.json's bytes, the grid and `key`. Neither paths nor
+/// the xxh3-128 hash of every byte, beside the hashes of their first and last 64 KiB:
+/// [`RunIdentity`], the same identity a partial result records), run.json's bytes, the
+/// grid and `key`. An edit anywhere in a dump, even one that keeps its size, both ends
+/// and its modification time, gets a new entry. Neither paths nor
 /// modification times enter: a copy that keeps both (`cp -p`, `rsync -a`) but changes
 /// the content gets a new entry, and a moved run keeps its entry.
 pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> Result<PathBuf> {
@@ -40,8 +42,12 @@ pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> Result
         identity.atoms.head,
         identity.atoms.tail,
         format_args!(
-            "{}:{}:{}",
-            identity.pairs.size, identity.pairs.head, identity.pairs.tail
+            "{}:{}:{}:{:?}:{:?}",
+            identity.pairs.size,
+            identity.pairs.head,
+            identity.pairs.tail,
+            identity.atoms.content,
+            identity.pairs.content
         ),
         fnv1a(&run_json),
         thresholds.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),

@@ -16,6 +16,27 @@ use std::path::{Path, PathBuf};
 
 /// Name of the staging directory inside `OUT`.
 pub const STAGING_DIR: &str = ".staging";
+/// The file that marks `OUT/.staging` as made by shearperc (so that only such a
+/// directory is ever removed).
+pub const STAGING_MARKER: &str = ".shearperc-staging";
+
+/// Refuse an output directory whose last commit was cut short: summary.json is missing
+/// and the marked staging directory is still there, so its files may come from two
+/// analyses. (`shearperc fit` and `figures` would otherwise draw from them.)
+pub fn refuse_interrupted(out: &Path) -> Result<()> {
+    if !out.join("summary.json").exists() && out.join(STAGING_DIR).join(STAGING_MARKER).is_file() {
+        return Err(Error::input(
+            out,
+            format!(
+                "an analysis was stopped while it moved its outputs in (summary.json is missing \
+                 and {STAGING_DIR}/ is left), so the files here may come from two analyses: run \
+                 shearperc-analyze into it again"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Name of the lock file inside `OUT` (removed when the analysis ends).
 pub const LOCK_FILE: &str = ".lock";
 
@@ -74,10 +95,31 @@ impl StagedOutputs {
     /// removed; the caller holds the [`OutLock`]).
     pub fn begin(out: &Path) -> Result<StagedOutputs> {
         let dir = out.join(STAGING_DIR);
-        if dir.exists() {
+        if dir.symlink_metadata().is_ok() {
+            // only a staging directory of ours (marked) is removed; anything else of
+            // that name is the user's
+            if !dir.join(STAGING_MARKER).is_file() {
+                return Err(Error::input(
+                    &dir,
+                    format!(
+                        "exists but was not made by shearperc (it has no {STAGING_MARKER}): \
+                         move it away, since the analysis stages its outputs there"
+                    ),
+                ));
+            }
             std::fs::remove_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         }
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        let marker = dir.join(STAGING_MARKER);
+        std::fs::write(
+            &marker,
+            format!(
+                "outputs staged by shearperc {} (pid {})\n",
+                env!("CARGO_PKG_VERSION"),
+                std::process::id()
+            ),
+        )
+        .map_err(|e| Error::io(&marker, e))?;
         Ok(StagedOutputs {
             out: out.to_path_buf(),
             dir,
@@ -257,6 +299,7 @@ pub fn rewrite_outputs(
 ) -> Result<Vec<PathBuf>> {
     crate::output::create_out_dir(out)?;
     let _lock = OutLock::take(out)?;
+    refuse_interrupted(out)?;
     let summary_path = out.join("summary.json");
     let summary = match summary_path.exists() {
         true => Some(SummaryText::read(&summary_path)?),

@@ -28,6 +28,7 @@ pub mod per_frame_csv;
 pub mod rate_law_json;
 pub mod report_md;
 pub mod results_h5;
+pub mod seal;
 pub mod summary_json;
 
 pub use atomic::{create_out_dir, probe_writable, write_atomic, Staged};

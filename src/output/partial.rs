@@ -20,6 +20,7 @@ use crate::frame::correlation::{RadialBins, ThresholdPairCounts};
 use crate::frame::critical::RunPairCounts;
 use crate::frame::percolation::SIZE_BINS;
 use crate::frame::{Contact, Frame};
+use crate::output::seal::{self, Seal};
 use crate::output::Staged;
 use crate::read::dump::Run;
 use crate::reduce::curves::FrameObservables;
@@ -40,9 +41,10 @@ pub const SNAPSHOT_MAX_N: usize = 2048;
 /// Bytes hashed at each end of a dump file for its identity.
 const IDENTITY_BYTES: u64 = 1 << 16;
 
-/// One input file's identity: size, modification time and FNV-1a hashes of its first
-/// and last 64 KiB (the first and last frame of a text dump, or the gzip members
-/// holding them).
+/// One input file's identity: its content (size and the xxh3-128 hash of every byte),
+/// plus its modification time and FNV-1a hashes of its first and last 64 KiB (the first
+/// and last frame of a text dump, or the gzip members holding them), which is all that
+/// partials written before the content hash record.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FileIdentity {
     /// Path as given.
@@ -55,6 +57,10 @@ pub struct FileIdentity {
     pub head: String,
     /// FNV-1a 64 of the last bytes, hex.
     pub tail: String,
+    /// xxh3-128 of every byte, hex (None in partials written before it existed: their
+    /// dumps are identified by size and both ends only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub content: Option<String>,
 }
 
 impl FileIdentity {
@@ -78,18 +84,45 @@ impl FileIdentity {
         };
         let head = read_at(0)?;
         let tail = read_at(size.saturating_sub(IDENTITY_BYTES))?;
+        let content = Some(format!("{:032x}", xxh3_file(&mut f, path)?));
         Ok(FileIdentity {
             path: path.display().to_string(),
             size,
             mtime_ns,
             head,
             tail,
+            content,
         })
     }
 
-    /// The same content (size and both hashes), wherever it lives.
+    /// The same content, wherever it lives: size and content hash when both identities
+    /// have one, else (an older partial's) size and the hashes of both ends.
     pub fn same_content(&self, other: &FileIdentity) -> bool {
-        self.size == other.size && self.head == other.head && self.tail == other.tail
+        match (&self.content, &other.content) {
+            (Some(a), Some(b)) => self.size == other.size && a == b,
+            _ => self.size == other.size && self.head == other.head && self.tail == other.tail,
+        }
+    }
+
+    /// The same content, checked on every byte: both identities carry a content hash
+    /// and they agree. What licenses deleting a dump.
+    pub fn same_every_byte(&self, other: &FileIdentity) -> bool {
+        matches!((&self.content, &other.content), (Some(a), Some(b)) if a == b)
+            && self.size == other.size
+    }
+}
+
+/// xxh3-128 of every byte of `f`, read from its start in 1 MiB blocks.
+fn xxh3_file(f: &mut std::fs::File, path: &Path) -> Result<u128> {
+    f.seek(SeekFrom::Start(0)).map_err(|e| Error::io(path, e))?;
+    let mut hasher = xxhash_rust::xxh3::Xxh3::new();
+    let mut buf = vec![0u8; 1 << 20];
+    loop {
+        let n = f.read(&mut buf).map_err(|e| Error::io(path, e))?;
+        if n == 0 {
+            return Ok(hasher.digest128());
+        }
+        hasher.update(&buf[..n]);
     }
 }
 
@@ -142,9 +175,28 @@ impl RunIdentity {
         })
     }
 
-    /// The same dumps' content.
+    /// The same dumps' content (see [`FileIdentity::same_content`]).
     pub fn same_content(&self, other: &RunIdentity) -> bool {
         self.atoms.same_content(&other.atoms) && self.pairs.same_content(&other.pairs)
+    }
+
+    /// The same sizes and the same hashes of both 64 KiB ends of both dumps (what
+    /// older partials knew of their dumps): a partial of these dumps, or of others made
+    /// to look like them.
+    pub fn same_size_and_ends(&self, other: &RunIdentity) -> bool {
+        [(&self.atoms, &other.atoms), (&self.pairs, &other.pairs)]
+            .iter()
+            .all(|(a, b)| a.size == b.size && a.head == b.head && a.tail == b.tail)
+    }
+
+    /// Both dumps checked on every byte (see [`FileIdentity::same_every_byte`]).
+    pub fn same_every_byte(&self, other: &RunIdentity) -> bool {
+        self.atoms.same_every_byte(&other.atoms) && self.pairs.same_every_byte(&other.pairs)
+    }
+
+    /// Whether this identity carries content hashes (partials written before them do not).
+    pub fn has_content_hashes(&self) -> bool {
+        self.atoms.content.is_some() && self.pairs.content.is_some()
     }
 }
 
@@ -241,6 +293,8 @@ pub struct Partial {
     pub identity: RunIdentity,
     /// The first frame, for runs up to [`SNAPSHOT_MAX_N`].
     pub first_frame: Option<Frame>,
+    /// What its seal said (a partial written before seals is read unverified).
+    pub seal: Seal,
 }
 
 impl Partial {
@@ -332,51 +386,6 @@ fn write_observables(g: &hdf5::Group, frames: &[FrameObservables], k: usize) -> 
     Ok(())
 }
 
-fn read_observables(g: &hdf5::Group, k: usize) -> hdf5::Result<Vec<FrameObservables>> {
-    let u8s = |n: &str| g.dataset(n)?.read_2d::<u8>();
-    let (wx, wy, wb) = (u8s("wrap_x")?, u8s("wrap_y")?, u8s("wrap_both")?);
-    let largest = g.dataset("largest")?.read_2d::<u32>()?;
-    let largest_wrap = g.dataset("largest_wrap")?.read_2d::<u32>()?;
-    let chi = g.dataset("chi_sum")?.read_2d::<f64>()?;
-    let chi_ns = match g.dataset("chi_ns_sum") {
-        Ok(d) => Some(d.read_2d::<f64>()?),
-        Err(_) => None,
-    };
-    let f = wx.nrows();
-    if let Some(a) = &chi_ns {
-        if a.dim() != (f, k) {
-            return Err(hdf5::Error::from(format!(
-                "chi_ns_sum of shape {:?}, expected ({f}, {k})",
-                a.dim()
-            )));
-        }
-    }
-    for a in [
-        wy.dim(),
-        wb.dim(),
-        largest.dim(),
-        largest_wrap.dim(),
-        chi.dim(),
-    ] {
-        if a != (f, k) && !(f == 0 && a.0 == 0) {
-            return Err(hdf5::Error::from(format!(
-                "observables of shape {a:?}, expected ({f}, {k})"
-            )));
-        }
-    }
-    Ok((0..f)
-        .map(|i| FrameObservables {
-            wrap_x: wx.row(i).iter().map(|&v| v != 0).collect(),
-            wrap_y: wy.row(i).iter().map(|&v| v != 0).collect(),
-            wrap_both: wb.row(i).iter().map(|&v| v != 0).collect(),
-            largest: largest.row(i).to_vec(),
-            largest_wrap: largest_wrap.row(i).to_vec(),
-            chi_sum: chi.row(i).to_vec(),
-            chi_ns_sum: chi_ns.as_ref().map_or(Vec::new(), |a| a.row(i).to_vec()),
-        })
-        .collect())
-}
-
 /// Write the partial of one analysed run to `dest` (atomically: a killed writer
 /// leaves no file under `dest`).
 pub fn write(
@@ -388,6 +397,8 @@ pub fn write(
 ) -> Result<PathBuf> {
     let staged = Staged::new(dest);
     write_file(staged.path(), result, options, identity, first_frame).map_err(h5(dest))?;
+    // sealed before it takes its name: a file under `dest` is always whole and sealed
+    seal::seal(staged.path())?;
     staged.commit()
 }
 
@@ -398,7 +409,10 @@ fn write_file(
     identity: &RunIdentity,
     first_frame: Option<&Frame>,
 ) -> hdf5::Result<()> {
-    let file = hdf5::File::create(path)?;
+    // the first bytes are left to the seal (output::seal), HDF5's superblock follows
+    let file = hdf5::File::with_options()
+        .with_fcpl(|p| p.userblock(seal::USER_BLOCK))
+        .create(path)?;
     let d: &RunData = &r.data;
     let k = options.thresholds.len();
     set_str(&file, "schema", SCHEMA)?;
@@ -515,8 +529,16 @@ pub fn is_partial_name(path: &Path) -> bool {
         .is_some_and(|n| n.ends_with(SUFFIX) && !n.starts_with('.'))
 }
 
-/// Read a partial, refusing unfinished files, other schemas and other versions.
+/// Read a partial: its seal is checked first (before libhdf5 parses anything), then its
+/// schema, completeness, and every dataset's shape and values against the frame and
+/// threshold counts and against physics ([`read_body`]). Unfinished files, other
+/// schemas and versions, and any inconsistency are refused, naming the file and the
+/// dataset.
 pub fn read(path: &Path) -> Result<Partial> {
+    let seal = seal::verify(path)?;
+    let file_size = std::fs::metadata(path)
+        .map_err(|e| Error::io(path, e))?
+        .len();
     let file = crate::output::results_h5::open_finished(path)
         .map_err(|e| Error::input(path, format!("not a readable partial result (HDF5: {e})")))?;
     let schema = get_str(&file, "schema").unwrap_or_default();
@@ -550,7 +572,10 @@ pub fn read(path: &Path) -> Result<Partial> {
             "unfinished partial (its writer stopped before the end): remake it",
         ));
     }
-    read_body(path, &file).map_err(h5(path))?
+    let reader = Datasets { path, file_size };
+    let mut partial = read_body(&reader, &file)?;
+    partial.seal = seal;
+    Ok(partial)
 }
 
 fn parse_json<T: for<'de> Deserialize<'de>>(path: &Path, what: &str, text: &str) -> Result<T> {
@@ -558,22 +583,288 @@ fn parse_json<T: for<'de> Deserialize<'de>>(path: &Path, what: &str, text: &str)
         .map_err(|e| Error::input(path, format!("partial: invalid {what} attribute: {e}")))
 }
 
-fn read_body(path: &Path, file: &hdf5::File) -> hdf5::Result<Result<Partial>> {
-    let options: PartialOptions = match parse_json(path, "options", &get_str(file, "options")?) {
-        Ok(o) => o,
-        Err(e) => return Ok(Err(e)),
+/// Datasets of one partial, read only after their shape is checked: against the shape
+/// the frame and threshold counts demand, and against what a file of this size can hold
+/// (so that no allocation is sized by a damaged header).
+struct Datasets<'a> {
+    path: &'a Path,
+    file_size: u64,
+}
+
+impl Datasets<'_> {
+    fn bad(&self, what: impl std::fmt::Display) -> Error {
+        Error::input(self.path, format!("partial: {what}"))
+    }
+
+    fn h5(&self, name: &str) -> impl Fn(hdf5::Error) -> Error + '_ {
+        let name = name.to_string();
+        move |e| self.bad(format_args!("dataset `{name}`: HDF5: {e}"))
+    }
+
+    /// The dataset `name` of `loc` (its full name for messages), after checking that
+    /// its shape is `expected` (None: any length in that axis) and that it fits the file.
+    fn dataset<T: hdf5::H5Type>(
+        &self,
+        loc: &hdf5::Group,
+        name: &str,
+        expected: &[Option<usize>],
+        meaning: &str,
+    ) -> Result<(hdf5::Dataset, String, Vec<usize>)> {
+        let full = format!("{}/{name}", loc.name().trim_end_matches('/'));
+        let full = full.trim_start_matches('/').to_string();
+        let ds = loc
+            .dataset(name)
+            .map_err(|_| self.bad(format_args!("dataset `{full}` is missing ({meaning})")))?;
+        let shape = ds.shape();
+        let fits = shape.len() == expected.len()
+            && shape
+                .iter()
+                .zip(expected)
+                .all(|(s, e)| e.is_none_or(|e| *s == e));
+        if !fits {
+            let want: Vec<String> = expected
+                .iter()
+                .map(|e| e.map_or("any".to_string(), |e| e.to_string()))
+                .collect();
+            return Err(self.bad(format_args!(
+                "dataset `{full}` has shape {shape:?}, expected [{}] ({meaning})",
+                want.join(", ")
+            )));
+        }
+        // deflate expands at most ~1000x: a dataset that claims more than that of the
+        // whole file is a damaged header, not data
+        let bytes = shape
+            .iter()
+            .try_fold(std::mem::size_of::<T>() as u64, |b, &s| {
+                b.checked_mul(s as u64)
+            });
+        let limit = self.file_size.saturating_mul(2048).saturating_add(1 << 20);
+        if bytes.is_none_or(|b| b > limit) {
+            return Err(self.bad(format_args!(
+                "dataset `{full}` claims shape {shape:?}, more than a file of {} bytes can hold",
+                self.file_size
+            )));
+        }
+        Ok((ds, full, shape))
+    }
+
+    fn vec<T: hdf5::H5Type>(
+        &self,
+        loc: &hdf5::Group,
+        name: &str,
+        len: Option<usize>,
+        meaning: &str,
+    ) -> Result<(Vec<T>, String)> {
+        let (ds, full, _) = self.dataset::<T>(loc, name, &[len], meaning)?;
+        let v = ds.read_raw::<T>().map_err(self.h5(&full))?;
+        Ok((v, full))
+    }
+
+    fn mat<T: hdf5::H5Type>(
+        &self,
+        loc: &hdf5::Group,
+        name: &str,
+        rows: Option<usize>,
+        cols: Option<usize>,
+        meaning: &str,
+    ) -> Result<(Array2<T>, String)> {
+        let (ds, full, _) = self.dataset::<T>(loc, name, &[rows, cols], meaning)?;
+        let v = ds.read_2d::<T>().map_err(self.h5(&full))?;
+        Ok((v, full))
+    }
+
+    fn attr<T: hdf5::H5Type>(&self, loc: &hdf5::Location, name: &str) -> Result<T> {
+        loc.attr(name)
+            .and_then(|a| a.read_scalar::<T>())
+            .map_err(|e| self.bad(format_args!("attribute `{name}`: HDF5: {e}")))
+    }
+
+    fn str_attr(&self, loc: &hdf5::Location, name: &str) -> Result<String> {
+        get_str(loc, name).map_err(|e| self.bad(format_args!("attribute `{name}`: HDF5: {e}")))
+    }
+
+    /// Refuse unless every value satisfies `ok`; `rule` says what was expected.
+    fn values<T: Copy + std::fmt::Debug>(
+        &self,
+        full: &str,
+        values: impl IntoIterator<Item = T>,
+        rule: &str,
+        ok: impl Fn(T) -> bool,
+    ) -> Result<()> {
+        match values.into_iter().enumerate().find(|(_, v)| !ok(*v)) {
+            None => Ok(()),
+            Some((i, v)) => Err(self.bad(format_args!(
+                "dataset `{full}`: value {v:?} at index {i}; expected {rule}"
+            ))),
+        }
+    }
+}
+
+/// The per-frame observables of one group (`frames` or `rigid_frames`), each checked:
+/// flags 0 or 1, 0 <= largest_wrap <= largest <= N, largest not growing as the
+/// threshold rises (a higher threshold keeps a subset of the bonds), 0 <= chi <= N^2.
+fn read_observables(
+    r: &Datasets,
+    g: &hdf5::Group,
+    frames: usize,
+    k: usize,
+    n: usize,
+) -> Result<Vec<FrameObservables>> {
+    let (f, k) = (Some(frames), Some(k));
+    let meaning = "frames x thresholds";
+    let flag = |name: &str| -> Result<Array2<u8>> {
+        let (a, full) = r.mat::<u8>(g, name, f, k, meaning)?;
+        r.values(&full, a.iter().copied(), "0 or 1", |v| v <= 1)?;
+        Ok(a)
     };
-    let identity: RunIdentity = match parse_json(path, "identity", &get_str(file, "identity")?) {
-        Ok(o) => o,
-        Err(e) => return Ok(Err(e)),
+    let (wx, wy, wb) = (flag("wrap_x")?, flag("wrap_y")?, flag("wrap_both")?);
+    let (largest, full_l) = r.mat::<u32>(g, "largest", f, k, meaning)?;
+    r.values(
+        &full_l,
+        largest.iter().copied(),
+        &format!("a cluster size <= N = {n}"),
+        |v| v as usize <= n,
+    )?;
+    for (i, row) in largest.rows().into_iter().enumerate() {
+        if let Some(t) = (1..row.len()).find(|&t| row[t] > row[t - 1]) {
+            return Err(r.bad(format_args!(
+                "dataset `{full_l}`: frame {i}: the largest cluster grows from {} to {} between thresholds {} and {t}; a higher threshold keeps fewer bonds",
+                row[t - 1],
+                row[t],
+                t - 1
+            )));
+        }
+    }
+    let (largest_wrap, full_w) = r.mat::<u32>(g, "largest_wrap", f, k, meaning)?;
+    if let Some(((i, t), v)) = largest_wrap
+        .indexed_iter()
+        .find(|((i, t), &v)| v > largest[[*i, *t]])
+    {
+        return Err(r.bad(format_args!(
+            "dataset `{full_w}`: frame {i}, threshold {t}: largest spanning cluster {v} > largest cluster {}",
+            largest[[i, t]]
+        )));
+    }
+    let n2 = (n as f64) * (n as f64);
+    let bound = format!("finite, between 0 and N^2 = {n2}");
+    let (chi, full_c) = r.mat::<f64>(g, "chi_sum", f, k, meaning)?;
+    r.values(&full_c, chi.iter().copied(), &bound, |v| {
+        (0.0..=n2).contains(&v)
+    })?;
+    let chi_ns = match g.dataset("chi_ns_sum") {
+        Ok(_) => {
+            let (a, full) = r.mat::<f64>(g, "chi_ns_sum", f, k, meaning)?;
+            r.values(&full, a.iter().copied(), &bound, |v| {
+                (0.0..=n2).contains(&v)
+            })?;
+            Some(a)
+        }
+        Err(_) => None,
     };
-    let truncations = match parse_json(path, "truncations", &get_str(file, "truncations")?) {
-        Ok(o) => o,
-        Err(e) => return Ok(Err(e)),
-    };
+    Ok((0..frames)
+        .map(|i| FrameObservables {
+            wrap_x: wx.row(i).iter().map(|&v| v != 0).collect(),
+            wrap_y: wy.row(i).iter().map(|&v| v != 0).collect(),
+            wrap_both: wb.row(i).iter().map(|&v| v != 0).collect(),
+            largest: largest.row(i).to_vec(),
+            largest_wrap: largest_wrap.row(i).to_vec(),
+            chi_sum: chi.row(i).to_vec(),
+            chi_ns_sum: chi_ns.as_ref().map_or(Vec::new(), |a| a.row(i).to_vec()),
+        })
+        .collect())
+}
+
+/// Largest N a partial may claim (node indices are u32).
+const MAX_PARTICLES: u64 = u32::MAX as u64;
+
+fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
+    let path = r.path;
+    let options: PartialOptions = parse_json(path, "options", &r.str_attr(file, "options")?)?;
+    let identity: RunIdentity = parse_json(path, "identity", &r.str_attr(file, "identity")?)?;
+    let truncations = parse_json(path, "truncations", &r.str_attr(file, "truncations")?)?;
     let k = options.thresholds.len();
-    let n_particles = file.attr("n_particles")?.read_scalar::<u64>()? as usize;
-    let hist = file.dataset("size_histogram")?.read_2d::<f64>()?;
+    let grid: Vec<f64> = options
+        .thresholds
+        .iter()
+        .map(|&b| f64::from_bits(b))
+        .collect();
+    if k == 0 || grid.iter().any(|t| !t.is_finite()) || grid.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(r.bad("the options' threshold grid must be finite and strictly ascending"));
+    }
+    let (thresholds, full) = r.vec::<f64>(file, "thresholds", Some(k), "the options' grid")?;
+    if thresholds
+        .iter()
+        .map(|t| t.to_bits())
+        .ne(options.thresholds.iter().copied())
+    {
+        return Err(r.bad(format_args!(
+            "dataset `{full}` differs from the options' threshold grid"
+        )));
+    }
+    let n64 = r.attr::<u64>(file, "n_particles")?;
+    if !(1..=MAX_PARTICLES).contains(&n64) {
+        return Err(r.bad(format_args!(
+            "attribute `n_particles` = {n64}; expected a particle count from 1 to {MAX_PARTICLES}"
+        )));
+    }
+    let n_particles = n64 as usize;
+    let run_json = r.str_attr(file, "run_json")?;
+    let config: Option<crate::read::dump::RunConfig> = if run_json.trim().is_empty() {
+        None
+    } else {
+        Some(parse_json(path, "run_json", &run_json)?)
+    };
+    if let Some(planned) = config.as_ref().and_then(|c| c.n_particles) {
+        if planned as u64 != n64 {
+            return Err(r.bad(format_args!(
+                "attribute `n_particles` = {n64}, but its run.json says {planned}"
+            )));
+        }
+    }
+    let root = file.as_group().map_err(r.h5("/"))?;
+    let (timesteps, full) = r.vec::<i64>(&root, "timesteps", None, "one per frame")?;
+    if let Some(w) = timesteps.windows(2).position(|w| w[0] >= w[1]) {
+        return Err(r.bad(format_args!(
+            "dataset `{full}`: timestep {} at frame {} is followed by {}; expected strictly increasing timesteps",
+            timesteps[w],
+            w,
+            timesteps[w + 1]
+        )));
+    }
+    let frames = timesteps.len();
+    let per_frame = "one per frame (the length of `timesteps`)";
+    let (fsf, full) = r.vec::<f64>(&root, "first_spanning_force", Some(frames), per_frame)?;
+    r.values(
+        &full,
+        fsf.iter().copied(),
+        "a finite threshold >= 0, or NaN (never spans)",
+        |v| v.is_nan() || (v.is_finite() && v >= 0.0),
+    )?;
+    let (bonds, full) = r.vec::<u32>(&root, "bonds", Some(frames), per_frame)?;
+    let max_bonds = 16 * n_particles as u64;
+    r.values(
+        &full,
+        bonds.iter().copied(),
+        &format!("at most 16 N = {max_bonds} contacts"),
+        |v| v as u64 <= max_bonds,
+    )?;
+    let (mean_force, full) = r.vec::<f64>(&root, "mean_force", Some(frames), per_frame)?;
+    r.values(
+        &full,
+        mean_force.iter().copied(),
+        "a finite mean force >= 0",
+        |v| v.is_finite() && v >= 0.0,
+    )?;
+    let (hist, full) = r.mat::<f64>(
+        &root,
+        "size_histogram",
+        Some(k),
+        Some(SIZE_BINS),
+        "thresholds x log2 size bins",
+    )?;
+    r.values(&full, hist.iter().copied(), "a finite count >= 0", |v| {
+        v.is_finite() && v >= 0.0
+    })?;
     let size_histogram = hist
         .rows()
         .into_iter()
@@ -585,64 +876,57 @@ fn read_body(path: &Path, file: &hdf5::File) -> hdf5::Result<Result<Partial>> {
             a
         })
         .collect();
-    let pair_counts = match file.group("pair_counts") {
-        Ok(g) => {
-            let bins = RadialBins {
-                edges: g.dataset("r_edges")?.read_raw::<f64>()?,
-            };
-            let pairs = g.dataset("pairs")?.read_2d::<f64>()?;
-            let connected = g.dataset("connected")?.read_2d::<f64>()?;
-            Some(RunPairCounts {
-                block_frames: g.attr("block_frames")?.read_scalar::<u64>()? as usize,
-                references: g.attr("references")?.read_scalar::<u64>()? as usize,
-                blocks: pairs
-                    .rows()
-                    .into_iter()
-                    .zip(connected.rows())
-                    .map(|(p, c)| ThresholdPairCounts {
-                        pairs: p.to_vec(),
-                        connected: c.to_vec(),
-                    })
-                    .collect(),
-                bins,
-            })
+    let group = |name: &str| file.group(name).ok();
+    let frame_obs = read_observables(
+        r,
+        &group("frames").ok_or_else(|| r.bad("group `frames` is missing"))?,
+        frames,
+        k,
+        n_particles,
+    )?;
+    // P_s is exact from f*: a frame spans at threshold t exactly when t <= f*
+    for (i, (obs, f)) in frame_obs.iter().zip(&fsf).enumerate() {
+        for (t, &th) in grid.iter().enumerate() {
+            let spans = obs.wrap_x[t] || obs.wrap_y[t];
+            if spans != (*f >= th) || spans != (obs.largest_wrap[t] > 0) {
+                return Err(r.bad(format_args!(
+                    "frame {i}, threshold {th}: the wrap flags (spanning: {spans}), the largest spanning cluster ({}) and the first spanning force ({f}) disagree",
+                    obs.largest_wrap[t]
+                )));
+            }
         }
-        Err(_) => None,
+    }
+    let rigid_frames = match group("rigid_frames") {
+        Some(g) => read_observables(r, &g, frames, k, n_particles)?,
+        None if options.rigidity => {
+            return Err(r.bad("group `rigid_frames` is missing, but the options say --rigidity"))
+        }
+        None => Vec::new(),
+    };
+    let pair_counts = match group("pair_counts") {
+        Some(g) => Some(read_pair_counts(r, &g, frames, k, n_particles)?),
+        None => None,
     };
     let data = RunData {
         n_particles,
-        timesteps: file.dataset("timesteps")?.read_raw::<i64>()?,
-        frames: read_observables(&file.group("frames")?, k)?,
-        first_spanning_force: file
-            .dataset("first_spanning_force")?
-            .read_raw::<f64>()?
+        timesteps,
+        frames: frame_obs,
+        first_spanning_force: fsf
             .into_iter()
             .map(|f| (!f.is_nan()).then_some(f))
             .collect(),
-        bonds: file.dataset("bonds")?.read_raw::<u32>()?,
-        mean_force: file.dataset("mean_force")?.read_raw::<f64>()?,
+        bonds,
+        mean_force,
         truncations,
         size_histogram,
-        rigid_frames: match file.group("rigid_frames") {
-            Ok(g) => read_observables(&g, k)?,
-            Err(_) => Vec::new(),
-        },
+        rigid_frames,
         pair_counts,
         discarded_frames: 0,
     };
-    let run_json = get_str(file, "run_json")?;
-    let config = if run_json.trim().is_empty() {
-        None
-    } else {
-        match parse_json(path, "run_json", &run_json) {
-            Ok(c) => Some(c),
-            Err(e) => return Ok(Err(e)),
-        }
-    };
     let run = Run {
-        dir: PathBuf::from(get_str(file, "run")?),
-        atoms: PathBuf::from(get_str(file, "atoms")?),
-        pairs: PathBuf::from(get_str(file, "pairs")?),
+        dir: PathBuf::from(r.str_attr(file, "run")?),
+        atoms: PathBuf::from(r.str_attr(file, "atoms")?),
+        pairs: PathBuf::from(r.str_attr(file, "pairs")?),
         config,
         done: file
             .attr("done")
@@ -650,33 +934,139 @@ fn read_body(path: &Path, file: &hdf5::File) -> hdf5::Result<Result<Partial>> {
             .ok()
             .map(|v| v != 0),
     };
-    let first_frame = match file.group("first_frame") {
-        Ok(g) => Some(read_frame(&g)?),
-        Err(_) => None,
+    let first_frame = match group("first_frame") {
+        Some(g) => Some(read_frame(r, &g, n_particles)?),
+        None => None,
     };
-    Ok(Ok(Partial {
+    Ok(Partial {
         path: path.to_path_buf(),
         result: RunResult::new(&run, data),
         options,
         identity,
         first_frame,
-    }))
+        seal: Seal::Unsealed,
+    })
 }
 
-fn read_frame(g: &hdf5::Group) -> hdf5::Result<Frame> {
-    let c = g.dataset("cell")?.read_raw::<f64>()?;
-    if c.len() != 5 {
-        return Err(hdf5::Error::from("first_frame/cell must hold 5 numbers"));
+/// g(r) pair counts: bins [1, L/8] non-decreasing, one block per `block_frames`
+/// frames, counts finite and >= 0, connected pairs never more than pairs.
+fn read_pair_counts(
+    r: &Datasets,
+    g: &hdf5::Group,
+    frames: usize,
+    k: usize,
+    n: usize,
+) -> Result<RunPairCounts> {
+    let block_frames = r.attr::<u64>(g, "block_frames")? as usize;
+    let references = r.attr::<u64>(g, "references")? as usize;
+    if block_frames == 0 || !(1..=n).contains(&references) {
+        return Err(r.bad(format_args!(
+            "group `pair_counts`: block_frames {block_frames} and references {references}; expected block_frames >= 1 and 1 <= references <= N = {n}"
+        )));
     }
-    let positions = g.dataset("positions")?.read_2d::<f64>()?;
-    let nodes = g.dataset("contact_nodes")?.read_2d::<u32>()?;
-    let forces = g.dataset("contact_forces")?.read_raw::<f64>()?;
+    let (edges, full) = r.vec::<f64>(g, "r_edges", None, "radial bin edges")?;
+    if edges.len() < 2
+        || edges.iter().any(|e| !e.is_finite() || *e < 0.0)
+        || edges.windows(2).any(|w| w[0] > w[1])
+    {
+        // (non-decreasing: a cell of side 8 has L/8 = 1, the first edge, so its bins are empty)
+        return Err(r.bad(format_args!(
+            "dataset `{full}`: {} edges; expected at least 2 finite, non-negative, non-decreasing radii",
+            edges.len()
+        )));
+    }
+    let nb = edges.len() - 1;
+    let blocks = frames.div_ceil(block_frames);
+    let (pairs, full) = r.mat::<f64>(
+        g,
+        "pairs",
+        Some(blocks),
+        Some(nb),
+        "blocks of frames x radial bins",
+    )?;
+    r.values(&full, pairs.iter().copied(), "a finite count >= 0", |v| {
+        v.is_finite() && v >= 0.0
+    })?;
+    let (connected, full) = r.mat::<f64>(
+        g,
+        "connected",
+        Some(blocks),
+        Some(k * nb),
+        "blocks x (thresholds x radial bins)",
+    )?;
+    if let Some(((i, c), v)) = connected
+        .indexed_iter()
+        .find(|((i, c), &v)| !(v.is_finite() && v >= 0.0 && v <= pairs[[*i, c % nb]]))
+    {
+        return Err(r.bad(format_args!(
+            "dataset `{full}`: block {i}, column {c}: {v} connected pairs; expected a finite count between 0 and the bin's {} pairs",
+            pairs[[i, c % nb]]
+        )));
+    }
+    Ok(RunPairCounts {
+        block_frames,
+        references,
+        blocks: pairs
+            .rows()
+            .into_iter()
+            .zip(connected.rows())
+            .map(|(p, c)| ThresholdPairCounts {
+                pairs: p.to_vec(),
+                connected: c.to_vec(),
+            })
+            .collect(),
+        bins: RadialBins { edges },
+    })
+}
+
+/// The first frame (Fig. 1): N particles with finite positions and positive radii,
+/// contacts between particles of this frame with finite forces, a cell of positive size.
+fn read_frame(r: &Datasets, g: &hdf5::Group, n: usize) -> Result<Frame> {
+    let (c, full) = r.vec::<f64>(g, "cell", Some(5), "xlo, ylo, Lx, Ly, xy")?;
+    if c.iter().any(|v| !v.is_finite()) || c[2] <= 0.0 || c[3] <= 0.0 {
+        return Err(r.bad(format_args!(
+            "dataset `{full}` = {c:?}; expected finite numbers with Lx, Ly > 0"
+        )));
+    }
+    let (ids, _) = r.vec::<u64>(g, "ids", Some(n), "one per particle")?;
+    let (positions, full) = r.mat::<f64>(g, "positions", Some(n), Some(2), "particles x (x, y)")?;
+    r.values(
+        &full,
+        positions.iter().copied(),
+        "a finite coordinate",
+        f64::is_finite,
+    )?;
+    let radii = match g.dataset("radii") {
+        Ok(_) => {
+            let (v, full) = r.vec::<f64>(g, "radii", Some(n), "one per particle")?;
+            r.values(&full, v.iter().copied(), "a finite radius > 0", |x| {
+                x.is_finite() && x > 0.0
+            })?;
+            Some(v)
+        }
+        Err(_) => None,
+    };
+    let (nodes, full) = r.mat::<u32>(g, "contact_nodes", None, Some(2), "contacts x (i, j)")?;
+    r.values(
+        &full,
+        nodes.iter().copied(),
+        &format!("a particle index below N = {n}"),
+        |v| (v as usize) < n,
+    )?;
+    let (forces, full) =
+        r.vec::<f64>(g, "contact_forces", Some(nodes.nrows()), "one per contact")?;
+    r.values(
+        &full,
+        forces.iter().copied(),
+        "a finite force",
+        f64::is_finite,
+    )?;
     Ok(Frame {
-        timestep: g.attr("timestep")?.read_scalar::<i64>()?,
+        timestep: r.attr::<i64>(g, "timestep")?,
         cell: Cell::tilted([c[0], c[1]], c[2], c[3], c[4]),
-        ids: g.dataset("ids")?.read_raw::<u64>()?,
+        ids,
         positions: positions.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
-        radii: g.dataset("radii").and_then(|d| d.read_raw::<f64>()).ok(),
+        radii,
         contacts: nodes
             .rows()
             .into_iter()

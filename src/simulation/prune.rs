@@ -5,8 +5,10 @@
 //!
 //! A partial stands for a run when, read back, it
 //! - is complete (its writer finished; `partial::read` refuses anything else),
-//! - was made from exactly these dumps (size and the hashes of both ends of each file,
-//!   [`RunIdentity::same_content`]),
+//! - was made from exactly these dumps: the xxh3-128 hash of every byte of each, which
+//!   prune computes afresh from the dumps on disk before it deletes anything
+//!   ([`RunIdentity::same_every_byte`]); a partial written before content hashes (size
+//!   and the hashes of both ends only) never qualifies,
 //! - holds every planned frame: its timesteps equal the plan's frame timesteps, so a
 //!   partial made with `--max-frames` or of a run stopped early never qualifies.
 //!
@@ -71,8 +73,24 @@ pub fn read_candidates(paths: &[PathBuf]) -> anyhow::Result<Vec<Candidate>> {
 /// Why `partial` does not stand for a run with dumps `identity` and frame timesteps
 /// `steps`; `None` when it does.
 fn mismatch(partial: &Partial, identity: &RunIdentity, steps: &[i64]) -> Option<String> {
-    if !partial.identity.same_content(identity) {
-        return Some("made from other dumps (size or content of their ends differ)".into());
+    if !partial.identity.has_content_hashes() {
+        return Some(
+            "written before partials recorded a hash of every byte of their dumps (it knows \
+             only their sizes and the hashes of their first and last 64 KiB): it can still be \
+             merged, but it cannot license deleting dumps; remake it with \
+             `shearperc-analyze RUN --partial FILE`"
+                .into(),
+        );
+    }
+    if !partial.identity.same_every_byte(identity) {
+        return Some(format!(
+            "made from other dumps (their content hashes differ from these dumps'{})",
+            if partial.identity.same_size_and_ends(identity) {
+                ", though their sizes and both ends agree"
+            } else {
+                ""
+            }
+        ));
     }
     let got = &partial.result.data.timesteps;
     if got.as_slice() != steps {
@@ -126,7 +144,11 @@ pub fn prune_run(
                 None => verified.push(absolute(&c.path)),
                 // a partial of another run among the candidates is no news; one of
                 // these dumps that misses frames, or any inside the run, is
-                Some(why) if c.path.starts_with(dir) || p.identity.same_content(&identity) => {
+                Some(why)
+                    if c.path.starts_with(dir)
+                        || p.identity.same_content(&identity)
+                        || p.identity.same_size_and_ends(&identity) =>
+                {
                     refused.push(format!("{}: {why}", c.path.display()))
                 }
                 Some(_) => {}
@@ -195,7 +217,14 @@ fn finish_deletion(
         if !path.is_file() {
             continue;
         }
-        if !FileIdentity::of(&path)?.same_content(recorded) {
+        let found = FileIdentity::of(&path)?;
+        let same = if recorded.content.is_some() {
+            found.same_every_byte(recorded)
+        } else {
+            // a record written before content hashes: its own identity is all there is
+            found.same_content(recorded)
+        };
+        if !same {
             bail!(
                 "{}: {} is not the dump that DUMPS_DELETED records as deleted; move it away or remove the record",
                 dir.display(),

@@ -347,7 +347,9 @@ impl Walk<'_> {
         let is_run =
             !in_run && (dump_in(dir, "atoms").is_some() || dump_in(dir, "pairs").is_some());
         let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-        let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+        let mut paths: Vec<PathBuf> = entries
+            .map(|e| e.map(|e| e.path()).map_err(|e| Error::io(dir, e)))
+            .collect::<Result<_>>()?;
         if is_run {
             self.run_dirs.push(dir.to_path_buf());
         } else if !in_run && dir.join(DUMPS_DELETED_FILE).is_file() {
@@ -364,9 +366,22 @@ impl Walk<'_> {
         // rather than by an alias of it
         paths.sort_by_key(|p| (p.is_symlink(), p.clone()));
         for p in paths {
-            if p.is_dir() {
+            // what the entry leads to; an error other than a dangling link (a path
+            // longer than PATH_MAX, no permission) is the user's to see, not a skip
+            let meta = match std::fs::metadata(&p) {
+                Ok(m) => m,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound && p.is_symlink() => {
+                    self.tree.warnings.push(format!(
+                        "{}: a symbolic link to nothing, skipped",
+                        p.display()
+                    ));
+                    continue;
+                }
+                Err(e) => return Err(Error::io(&p, e)),
+            };
+            if meta.is_dir() {
                 self.dir(&p, in_run || is_run)?;
-            } else if p.is_file() && (self.wanted)(&p) {
+            } else if meta.is_file() && (self.wanted)(&p) {
                 self.file(&p)?;
             }
         }
