@@ -702,13 +702,16 @@ impl Datasets<'_> {
 
 /// The per-frame observables of one group (`frames` or `rigid_frames`), each checked:
 /// flags 0 or 1, 0 <= largest_wrap <= largest <= N, largest not growing as the
-/// threshold rises (a higher threshold keeps a subset of the bonds), 0 <= chi <= N^2.
+/// threshold rises (a higher threshold keeps a subset of the bonds), 0 <= chi <= N^2,
+/// and, when the clusters `partition` the nodes (connected clusters; rigid clusters
+/// share nodes), N - largest <= chi <= (N - largest)^2.
 fn read_observables(
     r: &Datasets,
     g: &hdf5::Group,
     frames: usize,
     k: usize,
     n: usize,
+    partition: bool,
 ) -> Result<Vec<FrameObservables>> {
     let (f, k) = (Some(frames), Some(k));
     let meaning = "frames x thresholds";
@@ -751,12 +754,32 @@ fn read_observables(
     r.values(&full_c, chi.iter().copied(), &bound, |v| {
         (0.0..=n2).contains(&v)
     })?;
+    if partition {
+        // connected clusters partition the N nodes: the clusters other than the largest
+        // hold the rest, m = N - largest nodes, so m <= sum s^2 <= m^2
+        if let Some(((i, t), v)) = chi.indexed_iter().find(|((i, t), &v)| {
+            let m = (n - largest[[*i, *t]] as usize) as f64;
+            !(m..=m * m).contains(&v)
+        }) {
+            return Err(r.bad(format_args!(
+                "dataset `{full_c}`: frame {i}, threshold {t}: {v}; expected between N - largest and (N - largest)^2 (largest {})",
+                largest[[i, t]]
+            )));
+        }
+    }
     let chi_ns = match g.dataset("chi_ns_sum") {
         Ok(_) => {
             let (a, full) = r.mat::<f64>(g, "chi_ns_sum", f, k, meaning)?;
-            r.values(&full, a.iter().copied(), &bound, |v| {
-                (0.0..=n2).contains(&v)
-            })?;
+            // the same sum without isolated nodes: between 0 and chi_sum
+            if let Some(((i, t), v)) = a
+                .indexed_iter()
+                .find(|((i, t), &v)| !(0.0..=chi[[*i, *t]]).contains(&v))
+            {
+                return Err(r.bad(format_args!(
+                    "dataset `{full}`: frame {i}, threshold {t}: {v}; expected between 0 and chi_sum ({})",
+                    chi[[i, t]]
+                )));
+            }
             Some(a)
         }
         Err(_) => None,
@@ -883,6 +906,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         frames,
         k,
         n_particles,
+        true,
     )?;
     // P_s is exact from f*: a frame spans at threshold t exactly when t <= f*
     for (i, (obs, f)) in frame_obs.iter().zip(&fsf).enumerate() {
@@ -897,7 +921,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         }
     }
     let rigid_frames = match group("rigid_frames") {
-        Some(g) => read_observables(r, &g, frames, k, n_particles)?,
+        Some(g) => read_observables(r, &g, frames, k, n_particles, false)?,
         None if options.rigidity => {
             return Err(r.bad("group `rigid_frames` is missing, but the options say --rigidity"))
         }
