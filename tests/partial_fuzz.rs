@@ -85,6 +85,7 @@ const DATASETS: &[(&str, char)] = &[
     ("thresholds", 'f'),
     ("timesteps", 'i'),
     ("first_spanning_force", 'f'),
+    ("first_spanning_kept_fraction", 'f'),
     ("bonds", 'u'),
     ("mean_force", 'f'),
     ("size_histogram", 'f'),

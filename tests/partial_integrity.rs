@@ -103,6 +103,22 @@ fn a_partial_is_sealed_and_every_damaged_byte_is_refused_before_hdf5_reads_it() 
     let p_read = partial::read(&p).unwrap();
     assert!(matches!(p_read.seal, seal::Seal::Verified { .. }));
     assert!(p_read.identity.has_content_hashes());
+    // the kept fraction at f* (the rank unit's q*) is recorded per frame, NaN exactly
+    // where the frame never spans; a committed partial from before it has none
+    let kept = p_read.result.data.first_spanning_kept.as_ref().unwrap();
+    assert_eq!(kept.len(), 30);
+    for (q, f) in kept.iter().zip(&p_read.result.data.first_spanning_force) {
+        assert_eq!(q.is_some(), f.is_some());
+        assert!(q.is_none_or(|q| q > 0.0 && q <= 1.0));
+    }
+    let old = partial::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("results/rate-law/N2048/rate1e-5/r00/analysis.partial.h5"),
+    )
+    .unwrap();
+    assert_eq!(old.seal, seal::Seal::Unsealed);
+    assert!(old.result.data.first_spanning_kept.is_none());
+    assert!(!old.identity.has_content_hashes());
     let good = std::fs::read(&p).unwrap();
     let bad = tmp.path().join("bad.partial.h5");
     // 400 single-byte flips spread over the whole file, the seal's block included

@@ -41,6 +41,11 @@ pub struct RunData {
     pub frames: Vec<FrameObservables>,
     /// Per frame, the force at which the network first spans (None: never).
     pub first_spanning_force: Vec<Option<f64>>,
+    /// Per frame, the fraction of the frame's bonds (contacts with f > 0) kept at its
+    /// first spanning force: its critical bond occupation q* (None: never spans).
+    /// None for results read from partials written before it was recorded.
+    #[serde(default)]
+    pub first_spanning_kept: Option<Vec<Option<f64>>>,
     /// Per frame, number of bonds (contacts with force > 0).
     pub bonds: Vec<u32>,
     /// Per frame, mean force over bonds.
@@ -251,6 +256,8 @@ pub struct SweepOutput {
     pub observables: FrameObservables,
     /// First spanning force.
     pub first_spanning_force: Option<f64>,
+    /// Fraction of the bonds kept at the first spanning force.
+    pub first_spanning_kept: Option<f64>,
     /// Number of bonds.
     pub bonds: u32,
     /// Mean bond force.
@@ -272,10 +279,12 @@ impl FrameAnalysis for Sweep<'_> {
         let (net, mean_force) = frame.network_in(self.unit);
         let bonds = net.bonds.len() as u32;
         let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
+        let first_spanning = percolation::first_spanning(&net);
         Ok(SweepOutput {
             observables: percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram),
             size_histogram,
-            first_spanning_force: percolation::first_spanning_force(&net),
+            first_spanning_force: first_spanning.map(|(f, _)| f),
+            first_spanning_kept: first_spanning.map(|(_, q)| q),
             bonds,
             mean_force,
             n_particles: frame.n_particles(),
@@ -326,6 +335,9 @@ impl RunData {
         self.frames.drain(..k);
         self.first_spanning_force
             .drain(..k.min(self.first_spanning_force.len()));
+        if let Some(kept) = self.first_spanning_kept.as_mut() {
+            kept.drain(..k.min(kept.len()));
+        }
         self.bonds.drain(..k.min(self.bonds.len()));
         self.mean_force.drain(..k.min(self.mean_force.len()));
         if !self.rigid_frames.is_empty() {
@@ -464,6 +476,10 @@ impl<'a> RunAnalysis for SweepRun<'a> {
         result.frames.push(out.observables);
         result.rigid_frames.extend(out.rigid);
         result.first_spanning_force.push(out.first_spanning_force);
+        result
+            .first_spanning_kept
+            .get_or_insert_with(Vec::new)
+            .push(out.first_spanning_kept);
         result.bonds.push(out.bonds);
         result.mean_force.push(out.mean_force);
         for (acc, h) in result.size_histogram.iter_mut().zip(&out.size_histogram) {

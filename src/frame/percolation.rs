@@ -402,11 +402,20 @@ fn sweep_with(
 /// P_s(f_t) is the fraction of frames with `first_spanning_force >= f_t`.
 /// None when the network never spans.
 pub fn first_spanning_force(net: &ForceNetwork) -> Option<f64> {
+    first_spanning(net).map(|(force, _)| force)
+}
+
+/// The first spanning force and the fraction of the network's bonds kept there: the
+/// bonds with force >= it (ties with it included, as the inclusive threshold keeps
+/// them) over all bonds, the frame's critical bond occupation (the rank unit's q*,
+/// SPEC §4). None when the network never spans.
+pub fn first_spanning(net: &ForceNetwork) -> Option<(f64, f64)> {
     let mut clusters = WrappingClusters::new(net.n_nodes);
     for b in &net.bonds {
         clusters.add_bond(b);
         if clusters.wraps_x() || clusters.wraps_y() {
-            return Some(b.force);
+            let kept = net.bonds_at_or_above(b.force);
+            return Some((b.force, kept as f64 / net.bonds.len() as f64));
         }
     }
     None
@@ -430,6 +439,64 @@ mod tests {
 
     fn bond(i: u32, j: u32, image: Image, force: f64) -> Bond {
         Bond { i, j, image, force }
+    }
+
+    /// A 4-node ring around a 4 x 1 torus, by hand: the ring closes (wraps x) with its
+    /// fourth bond; the third and fourth bonds carry the same force, so the inclusive
+    /// threshold keeps both together: f* = 0.5, q* = 4/5 of the 5 bonds (one dangling
+    /// bond weaker than f*, a non-pushing contact not a bond at all).
+    #[test]
+    fn kept_fraction_at_the_first_spanning_force_by_hand() {
+        let e: Image = [0, 0];
+        let wrap: Image = [1, 0];
+        let bonds = vec![
+            bond(0, 1, e, 0.9),
+            bond(1, 2, e, 0.7),
+            bond(2, 3, e, 0.5),
+            bond(3, 0, wrap, 0.5),
+            bond(0, 2, e, 0.1),
+            bond(1, 3, e, -0.2),
+        ];
+        let net = ForceNetwork::from_bonds(4, bonds);
+        let (f, q) = first_spanning(&net).unwrap();
+        assert_eq!((f, q), (0.5, 0.8));
+        assert_eq!(first_spanning_force(&net), Some(0.5));
+    }
+
+    /// q* is blind to any per-frame increasing change of the forces (a scale, a power),
+    /// and on the square lattice with uniform forces it is 1 - f* up to the sampling of
+    /// the forces, near q_c = 1/2.
+    #[test]
+    fn kept_fraction_is_invariant_under_monotone_force_changes() {
+        let lat = Lattice::new(LatticeKind::Square, 32);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(16);
+        let mut mean_q = 0.0;
+        let frames = 60;
+        for _ in 0..frames {
+            let bonds = lat.random_forces(&mut rng);
+            let n = lat.n_nodes();
+            let net = ForceNetwork::from_bonds(n, bonds.clone());
+            let (f, q) = first_spanning(&net).unwrap();
+            for change in [
+                |x: f64| 3.7 * x,
+                |x: f64| x.powi(3) + 1e-3,
+                |x: f64| (5.0 * x).exp(),
+            ] {
+                let other: Vec<Bond> = bonds
+                    .iter()
+                    .map(|b| Bond {
+                        force: change(b.force),
+                        ..*b
+                    })
+                    .collect();
+                let (_, q2) = first_spanning(&ForceNetwork::from_bonds(n, other)).unwrap();
+                assert_eq!(q, q2);
+            }
+            let c = net.bonds.len() as f64;
+            assert!((q - (1.0 - f)).abs() < 4.0 / c.sqrt(), "q* {q}, f* {f}");
+            mean_q += q / frames as f64;
+        }
+        assert!((mean_q - 0.5).abs() < 0.05, "mean q* {mean_q}");
     }
 
     /// 3x3 square torus: every bond gives one cluster wrapping both ways; only the

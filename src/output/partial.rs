@@ -451,6 +451,10 @@ fn write_file(
         .map(|f| f.unwrap_or(f64::NAN))
         .collect();
     put(&file, "first_spanning_force", &Array1::from(fsf))?;
+    if let Some(kept) = &d.first_spanning_kept {
+        let kept: Vec<f64> = kept.iter().map(|q| q.unwrap_or(f64::NAN)).collect();
+        put(&file, "first_spanning_kept_fraction", &Array1::from(kept))?;
+    }
     put(&file, "bonds", &Array1::from(d.bonds.clone()))?;
     put(&file, "mean_force", &Array1::from(d.mean_force.clone()))?;
     let hist = Array2::from_shape_fn((d.size_histogram.len(), SIZE_BINS), |(t, b)| {
@@ -863,6 +867,26 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         "a finite threshold >= 0, or NaN (never spans)",
         |v| v.is_nan() || (v.is_finite() && v >= 0.0),
     )?;
+    // optional (partials written before it lack it): q*, NaN exactly where f* is
+    let kept = match root.dataset("first_spanning_kept_fraction") {
+        Ok(_) => {
+            let (q, full) = r.vec::<f64>(
+                &root,
+                "first_spanning_kept_fraction",
+                Some(frames),
+                per_frame,
+            )?;
+            if let Some((i, (q, f))) = q.iter().zip(&fsf).enumerate().find(|(_, (q, f))| {
+                q.is_nan() != f.is_nan() || !(q.is_nan() || (**q > 0.0 && **q <= 1.0))
+            }) {
+                return Err(r.bad(format_args!(
+                    "dataset `{full}`: frame {i}: kept fraction {q} with first spanning force {f}; expected a fraction in (0, 1] where the frame spans, NaN where it never does"
+                )));
+            }
+            Some(q.into_iter().map(|q| (!q.is_nan()).then_some(q)).collect())
+        }
+        Err(_) => None,
+    };
     let (bonds, full) = r.vec::<u32>(&root, "bonds", Some(frames), per_frame)?;
     let max_bonds = 16 * n_particles as u64;
     r.values(
@@ -939,6 +963,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
             .into_iter()
             .map(|f| (!f.is_nan()).then_some(f))
             .collect(),
+        first_spanning_kept: kept,
         bonds,
         mean_force,
         truncations,
