@@ -9,7 +9,9 @@
 //!
 //! `cargo test` runs a fixed sample of cases (a few seconds). The long run:
 //! `SHEARPERC_FUZZ_SECONDS=1800 [SHEARPERC_FUZZ_SEED=N] cargo test --release --test
-//! partial_fuzz -- --ignored --nocapture` prints a table of outcomes per mutation kind.
+//! partial_fuzz -- --ignored --nocapture` prints a table of outcomes per mutation kind
+//! (SHEARPERC_FUZZ_BINARIES=DIR fuzzes the binaries in DIR, e.g. a frozen copy or an
+//! older build, with SHEARPERC_FUZZ_RAW_ONLY=1 for one that writes unsealed partials).
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -335,8 +337,22 @@ struct Tally {
 
 /// Fuzz for `cases` cases or `seconds`, whichever ends first; returns the tallies.
 fn fuzz(seed: u64, cases: u64, seconds: f64) -> Vec<Tally> {
-    let analyze = env!("CARGO_BIN_EXE_shearperc-analyze");
-    let shearperc = env!("CARGO_BIN_EXE_shearperc");
+    // SHEARPERC_FUZZ_BINARIES=DIR: fuzz the binaries in DIR instead (a frozen copy for
+    // a long run, or an older build for a before/after table); SHEARPERC_FUZZ_RAW_ONLY:
+    // only the raw kinds (a build that writes unsealed partials cannot be re-sealed)
+    let other = std::env::var("SHEARPERC_FUZZ_BINARIES").ok();
+    let bin = |name: &str, built: &'static str| -> String {
+        other
+            .as_ref()
+            .map_or(built.to_string(), |d| format!("{d}/{name}"))
+    };
+    let analyze = &bin("shearperc-analyze", env!("CARGO_BIN_EXE_shearperc-analyze"));
+    let shearperc = &bin("shearperc", env!("CARGO_BIN_EXE_shearperc"));
+    let kinds = if std::env::var_os("SHEARPERC_FUZZ_RAW_ONLY").is_some() {
+        5
+    } else {
+        KINDS.len()
+    };
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     std::fs::create_dir_all(&run).unwrap();
@@ -385,7 +401,7 @@ fn fuzz(seed: u64, cases: u64, seconds: f64) -> Vec<Tally> {
         let _ = std::fs::remove_dir_all(&case_dir);
         std::fs::create_dir_all(&case_dir).unwrap();
         let path = case_dir.join("x.partial.h5");
-        let kind = (i % KINDS.len() as u64) as usize;
+        let kind = (i % kinds as u64) as usize;
         let what = mutate(&good, &path, kind, &mut rng);
         let t = &mut tallies[kind];
         t.cases += 1;

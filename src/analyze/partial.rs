@@ -64,7 +64,10 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
     } else {
         None
     };
-    if !RunIdentity::of(run)?.same_content(&identity) {
+    // the content hash taken before the sweep is what the partial records (and what
+    // prune checks the dumps against later); that the dumps were not written meanwhile
+    // needs only their size, mtime and ends
+    if !RunIdentity::unchanged_since(run, &identity)? {
         return Err(Error::input(
             &run.dir,
             "the dumps changed while they were analysed (is the run still being written?)",

@@ -64,8 +64,18 @@ pub struct FileIdentity {
 }
 
 impl FileIdentity {
-    /// Identify `path`.
+    /// Identify `path` by its content: every byte hashed (one read of the file; about
+    /// 0.3 s for the 1.2 GB of an N = 16384 run of 1000 frames from the page cache).
     pub fn of(path: &Path) -> Result<FileIdentity> {
+        let mut id = FileIdentity::of_ends(path)?;
+        let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        id.content = Some(format!("{:032x}", xxh3_file(&mut f, path)?));
+        Ok(id)
+    }
+
+    /// Size, modification time and both 64 KiB ends only (no content hash): what tells
+    /// at once whether a file is still being written.
+    pub fn of_ends(path: &Path) -> Result<FileIdentity> {
         let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         let meta = f.metadata().map_err(|e| Error::io(path, e))?;
         let size = meta.len();
@@ -84,15 +94,23 @@ impl FileIdentity {
         };
         let head = read_at(0)?;
         let tail = read_at(size.saturating_sub(IDENTITY_BYTES))?;
-        let content = Some(format!("{:032x}", xxh3_file(&mut f, path)?));
         Ok(FileIdentity {
             path: path.display().to_string(),
             size,
             mtime_ns,
             head,
             tail,
-            content,
+            content: None,
         })
+    }
+
+    /// Neither written nor replaced since `earlier` was taken: the same size,
+    /// modification time and ends (a file being written changes its size or mtime).
+    pub fn unchanged_since(&self, earlier: &FileIdentity) -> bool {
+        self.size == earlier.size
+            && self.mtime_ns == earlier.mtime_ns
+            && self.head == earlier.head
+            && self.tail == earlier.tail
     }
 
     /// The same content, wherever it lives: size and content hash when both identities
@@ -167,12 +185,21 @@ pub struct RunIdentity {
 }
 
 impl RunIdentity {
-    /// Identify a run's dumps.
+    /// Identify a run's dumps by their content ([`FileIdentity::of`]).
     pub fn of(run: &Run) -> Result<RunIdentity> {
         Ok(RunIdentity {
             atoms: FileIdentity::of(&run.atoms)?,
             pairs: FileIdentity::of(&run.pairs)?,
         })
+    }
+
+    /// Whether neither dump was written or replaced since `earlier`
+    /// ([`FileIdentity::unchanged_since`]; no content is read).
+    pub fn unchanged_since(run: &Run, earlier: &RunIdentity) -> Result<bool> {
+        Ok(
+            FileIdentity::of_ends(&run.atoms)?.unchanged_since(&earlier.atoms)
+                && FileIdentity::of_ends(&run.pairs)?.unchanged_since(&earlier.pairs),
+        )
     }
 
     /// The same dumps' content (see [`FileIdentity::same_content`]).
