@@ -243,6 +243,16 @@ for unit in ["force", "mean-force"]:
         l = json.load(open(law_path))
         lines.append(f"- {unit}: nu - 1.21 = a x^b with a = {l['a']:.3g} ± {l['a_err']:.3g}, b = {l['b']:.3f} ± {l['b_err']:.3f}; "
                      f"a' = {l.get('a_prime', float('nan')):.3g} (paper: a = 0.027(4), b = 0.73(4), a' = 0.046(5)).")
+        if l.get("corr_ab") is not None:
+            g = lambda v: "–" if v is None else f"{v:.2g}"
+            lines.append(f"  corr(a, b) = {l['corr_ab']:.2f}; chi² = {l['chi2']:.2f} on {l['dof']} dof. The paper's law against our "
+                         f"{len(l['points'])} points: chi² = {l['paper_chi2']:.1f}, p = {g(l['paper_p_value'])}; jointly, "
+                         f"Δchi² = {l['paper_delta_chi2']:.1f} on 2 dof (95% joint region: below 5.99), p = {g(l['paper_delta_p_value'])}"
+                         + (f"; its gamma law: chi² = {l['paper_chi2_gamma']:.1f}, p = {g(l['paper_p_value_gamma'])}" if l.get('paper_chi2_gamma') is not None else "") + ".")
+            if l.get("nu0_free") is not None:
+                lines.append(f"  With the baseline free (nu = nu0 + a x^b): nu0 = {l['nu0_free']:.2f} ± {l['nu0_free_err']:.2f}, "
+                             f"a = {l['a_free']:.3g} ± {l['a_free_err']:.2g}, b = {l['b_free']:.2f} ± {l['b_free_err']:.2f}, "
+                             f"chi²/dof = {l['chi2_per_dof_free']:.2f}.")
     else:
         n = len(rows(unit))
         lines.append(f"- {unit}: not fitted: {n} fitted rate(s), the law needs three above rc.")

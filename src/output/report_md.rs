@@ -258,6 +258,50 @@ fn rigid_note(dir: &Path) -> String {
     }
 }
 
+/// The rate law's joint statistics in words: how a and b correlate, the fit's chi^2,
+/// the paper's law tested against our points (alone and jointly against our best fit),
+/// and the fit with the baseline nu0 left free.
+pub fn law_tests(l: &crate::reduce::scaling::power_law::RateLaw) -> String {
+    let p = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.2e}")
+        } else {
+            "–".into()
+        }
+    };
+    let mut out = format!(
+        "a and b correlate: corr(a, b) = {:.2} (cov {:.3e}); chi² = {:.2} on {} dof. The paper's law against our {} points: chi² = {:.1}, p = {}; jointly against our best fit, Δchi² = {:.1} on 2 dof (outside our 68% / 95% joint region above 2.30 / 5.99), p = {}.",
+        l.corr_ab,
+        l.cov_ab,
+        l.chi2,
+        l.dof,
+        l.points.len(),
+        l.paper_chi2,
+        p(l.paper_p_value),
+        l.paper_delta_chi2,
+        p(l.paper_delta_p_value)
+    );
+    if l.paper_chi2_gamma.is_finite() {
+        out += &format!(
+            " Its gamma law (a' = 0.046): chi² = {:.1}, p = {}.",
+            l.paper_chi2_gamma,
+            p(l.paper_p_value_gamma)
+        );
+    }
+    if l.nu0_free.is_finite() {
+        out += &format!(
+            " With the baseline free, nu = nu0 + a x^b: nu0 = {}, a = {}, b = {}, chi²/dof = {:.2}.",
+            pm(l.nu0_free, l.nu0_free_err),
+            pm(l.a_free, l.a_free_err),
+            pm(l.b_free, l.b_free_err),
+            l.chi2_per_dof_free
+        );
+    } else {
+        out += " The baseline is not fitted free (it needs four rates above rc).";
+    }
+    out
+}
+
 /// Build REPORT.md from an analysis directory (`summary.json`, `exponents.csv`,
 /// `rate_law.json`, `figures/`), plus an optional speed-vs-error table (Markdown).
 pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
@@ -375,6 +419,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
         Some(l) => {
             let _ = writeln!(md, "nu − nu_RP = a x^b: a = {}, b = {}; gamma − gamma_RP = a' x^b: a' = {} (paper: a = 0.027(4), b = 0.73(4), a' = 0.046(5)).",
                 pm(l.a, l.a_err), pm(l.b, l.b_err), pm(l.a_prime, l.a_prime_err));
+            let _ = writeln!(md, "\n{}", law_tests(l));
         }
         None => {
             let _ = writeln!(

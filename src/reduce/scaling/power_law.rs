@@ -141,6 +141,65 @@ pub struct RateLaw {
     pub eta_implied: f64,
     /// Bootstrap replicates done.
     pub bootstrap_replicates: usize,
+    /// Covariance of a and b from `(J^T W J)^{-1}`, and their correlation: a and b of a
+    /// power law through few points are strongly anticorrelated, so a joint test, not
+    /// two separate sigmas, says whether another law agrees.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub cov_ab: f64,
+    /// See `cov_ab`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub corr_ab: f64,
+    /// chi^2 of the nu fit and its degrees of freedom (points - parameters).
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub chi2: f64,
+    /// See `chi2`.
+    pub dof: usize,
+    /// The paper's law (a = 0.027, b = 0.73, rc = 1e-5, our baseline) against our nu
+    /// points: chi^2 over every point (no parameter fitted: dof = points) and the
+    /// probability of a chi^2 at least this large if it were true.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub paper_chi2: f64,
+    /// See `paper_chi2`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub paper_p_value: f64,
+    /// The joint test of the paper's (a, b) against our fit: delta chi^2 = chi^2(paper)
+    /// - chi^2(best), which is chi^2 with 2 degrees of freedom (3 with rc fitted) when
+    ///   our errors are right (outside the 68% joint region of (a, b) above 2.30, the 95%
+    ///   above 5.99), and its p-value.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub paper_delta_chi2: f64,
+    /// See `paper_delta_chi2`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub paper_delta_p_value: f64,
+    /// The paper's gamma law (a' = 0.046, b = 0.73) against our gamma points: chi^2
+    /// (dof = gamma points) and its p-value.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub paper_chi2_gamma: f64,
+    /// See `paper_chi2_gamma`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub paper_p_value_gamma: f64,
+    /// The law with its baseline free, nu = nu0 + a x^b (at least 4 points): does the
+    /// data itself fix nu0 = nu_RP? Values and covariance errors; NaN when not fitted.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub nu0_free: f64,
+    /// See `nu0_free`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub nu0_free_err: f64,
+    /// See `nu0_free`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub a_free: f64,
+    /// See `nu0_free`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub a_free_err: f64,
+    /// See `nu0_free`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub b_free: f64,
+    /// See `nu0_free`.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub b_free_err: f64,
+    /// chi^2 per degree of freedom of the free-baseline fit.
+    #[serde(deserialize_with = "super::nan_from_null")]
+    pub chi2_per_dof_free: f64,
     /// The points used (rate > rc, finite nu with positive error).
     pub points: Vec<RatePoint>,
 }
@@ -168,6 +227,23 @@ impl Default for RateLaw {
             chi2_per_dof_gamma: nan,
             eta_implied: nan,
             bootstrap_replicates: 0,
+            cov_ab: nan,
+            corr_ab: nan,
+            chi2: nan,
+            dof: 0,
+            paper_chi2: nan,
+            paper_p_value: nan,
+            paper_delta_chi2: nan,
+            paper_delta_p_value: nan,
+            paper_chi2_gamma: nan,
+            paper_p_value_gamma: nan,
+            nu0_free: nan,
+            nu0_free_err: nan,
+            a_free: nan,
+            a_free_err: nan,
+            b_free: nan,
+            b_free_err: nan,
+            chi2_per_dof_free: nan,
             points: Vec::new(),
         }
     }
@@ -317,6 +393,142 @@ fn covariance(
     invert(&jtj)
 }
 
+/// chi^2 of the law a x^b (rc fixed) against `pts`.
+fn chi2_of(pts: &[(f64, f64, f64)], a: f64, b: f64, rc: f64) -> f64 {
+    pts.iter()
+        .map(|&(rate, y, e)| ((y - a * reduced(rate, rc).powf(b)) / e).powi(2))
+        .sum()
+}
+
+/// The law with a free baseline, y = c + a x^b, where y = nu - nu_RP: (c, a) by linear
+/// least squares at each b, b by profile; returns (c, a, b, chi^2, covariance of
+/// (c, a, b)). Needs at least 4 points.
+fn fit_free_baseline(pts: &[(f64, f64, f64)], rc: f64) -> Option<([f64; 3], f64, Vec<Vec<f64>>)> {
+    if pts.len() < 4 {
+        return None;
+    }
+    let linear = |b: f64| -> Option<(f64, f64, f64)> {
+        // normal equations of y = c + a u, u = x^b, weights 1/e^2
+        let (mut s, mut su, mut suu, mut sy, mut suy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for &(rate, y, e) in pts {
+            let w = 1.0 / (e * e);
+            let u = reduced(rate, rc).powf(b);
+            s += w;
+            su += w * u;
+            suu += w * u * u;
+            sy += w * y;
+            suy += w * u * y;
+        }
+        let det = s * suu - su * su;
+        if det.abs() < 1e-300 {
+            return None;
+        }
+        let a = (s * suy - su * sy) / det;
+        let c = (suu * sy - su * suy) / det;
+        let chi2 = pts
+            .iter()
+            .map(|&(rate, y, e)| ((y - c - a * reduced(rate, rc).powf(b)) / e).powi(2))
+            .sum();
+        Some((c, a, chi2))
+    };
+    let grid: Vec<f64> = (0..=100).map(|k| 0.01 + 4.99 * k as f64 / 100.0).collect();
+    let b = grid_then_golden(&|b| linear(b).map_or(f64::INFINITY, |l| l.2), &grid);
+    let (c, a, chi2) = linear(b)?;
+    let mut jtj = vec![vec![0.0; 3]; 3];
+    for &(rate, _, e) in pts {
+        let x = reduced(rate, rc);
+        let xb = x.powf(b);
+        let g = [1.0, xb, a * xb * x.ln()];
+        let w = 1.0 / (e * e);
+        for i in 0..3 {
+            for j in 0..3 {
+                jtj[i][j] += w * g[i] * g[j];
+            }
+        }
+    }
+    Some(([c, a, b], chi2, invert(&jtj)?))
+}
+
+/// P(X >= x) for X chi^2-distributed with `dof` degrees of freedom: the regularised
+/// upper incomplete gamma function Q(dof/2, x/2), by its series below s + 1 and its
+/// continued fraction (Lentz) above (Numerical Recipes, 6.2).
+pub fn chi2_survival(x: f64, dof: usize) -> f64 {
+    if !(x.is_finite() && x >= 0.0) || dof == 0 {
+        return f64::NAN;
+    }
+    let s = dof as f64 / 2.0;
+    let z = x / 2.0;
+    if z == 0.0 {
+        return 1.0;
+    }
+    let ln_prefix = s * z.ln() - z - ln_gamma(s);
+    if z < s + 1.0 {
+        // lower series: P = e^-z z^s / Gamma(s+1) sum z^n / ((s+1)...(s+n))
+        let (mut term, mut sum, mut k) = (1.0 / s, 1.0 / s, s);
+        for _ in 0..1000 {
+            k += 1.0;
+            term *= z / k;
+            sum += term;
+            if term.abs() < sum.abs() * 1e-16 {
+                break;
+            }
+        }
+        (1.0 - sum * ln_prefix.exp()).max(0.0)
+    } else {
+        let tiny = 1e-300;
+        let mut b = z + 1.0 - s;
+        let mut c = 1.0 / tiny;
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 1..1000 {
+            let an = -(i as f64) * (i as f64 - s);
+            b += 2.0;
+            d = an * d + b;
+            if d.abs() < tiny {
+                d = tiny;
+            }
+            c = b + an / c;
+            if c.abs() < tiny {
+                c = tiny;
+            }
+            d = 1.0 / d;
+            let delta = d * c;
+            h *= delta;
+            if (delta - 1.0).abs() < 1e-16 {
+                break;
+            }
+        }
+        (ln_prefix.exp() * h).min(1.0)
+    }
+}
+
+/// ln Gamma(x) for x > 0 (Lanczos, g = 7, 9 terms: ~1e-15 relative).
+fn ln_gamma(x: f64) -> f64 {
+    const G: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // reflection
+        let pi = std::f64::consts::PI;
+        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut a = G[0];
+    let t = x + 7.5;
+    for (i, g) in G.iter().enumerate().skip(1) {
+        a += g / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
 /// a' at fixed b, rc: (a', its covariance error, chi^2).
 fn fit_a_prime(pts: &[(f64, f64, f64)], b: f64, rc: f64) -> (f64, f64, f64) {
     let (a, chi2) = profile_a(pts, b, rc);
@@ -383,7 +595,47 @@ pub fn fit_rate_law(points: &[RatePoint], opts: &RateLawOptions) -> Result<RateL
             boots.2.push(fit_a_prime(&g_r, bb, rcb).0);
         }
     }
+    let dof = nu_pts.len().saturating_sub(np as usize);
+    let cov_ab = cov.as_ref().map_or(f64::NAN, |c| c[0][1]);
+    // the paper's law at its rc (1e-5, our default) and our baselines
+    let (pa, pb, pa_prime) = (
+        crate::reference::paper::A,
+        crate::reference::paper::B,
+        crate::reference::paper::A_PRIME,
+    );
+    let prc = crate::reference::paper::RC;
+    let paper_chi2 = chi2_of(&nu_pts, pa, pb, prc);
+    let paper_delta = (paper_chi2 - chi2).max(0.0);
+    let paper_chi2_gamma = if gamma_pts.is_empty() {
+        f64::NAN
+    } else {
+        chi2_of(&gamma_pts, pa_prime, pb, prc)
+    };
+    let free = fit_free_baseline(&nu_pts, rc);
+    let free_se = |i: usize| {
+        free.as_ref()
+            .map_or(f64::NAN, |f| f.2[i][i].max(0.0).sqrt())
+    };
     Ok(RateLaw {
+        cov_ab,
+        corr_ab: cov_ab / (se(0) * se(1)),
+        chi2,
+        dof,
+        paper_chi2,
+        paper_p_value: chi2_survival(paper_chi2, nu_pts.len()),
+        paper_delta_chi2: paper_delta,
+        paper_delta_p_value: chi2_survival(paper_delta, np as usize),
+        paper_chi2_gamma,
+        paper_p_value_gamma: chi2_survival(paper_chi2_gamma, gamma_pts.len()),
+        nu0_free: free.as_ref().map_or(f64::NAN, |f| opts.nu_rp + f.0[0]),
+        nu0_free_err: free_se(0),
+        a_free: free.as_ref().map_or(f64::NAN, |f| f.0[1]),
+        a_free_err: free_se(1),
+        b_free: free.as_ref().map_or(f64::NAN, |f| f.0[2]),
+        b_free_err: free_se(2),
+        chi2_per_dof_free: free
+            .as_ref()
+            .map_or(f64::NAN, |f| f.1 / (nu_pts.len() as f64 - 3.0).max(1.0)),
         a,
         a_err: se(0),
         b,
@@ -445,6 +697,103 @@ mod tests {
     const PAPER_RATES: [f64; 11] = [
         1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 4e-4, 5e-4, 1e-3,
     ];
+
+    #[test]
+    fn chi2_survival_matches_tabulated_values() {
+        // 95% points of the chi^2 table, and closed forms: e^{-x/2} for 2 dof,
+        // e^{-x/2} (1 + x/2) for 4 dof, erfc(sqrt(x/2)) for 1 dof
+        for (x, k, p) in [
+            (3.841_458_820_694_124, 1, 0.05),
+            (5.991_464_547_107_979, 2, 0.05),
+            (9.487_729_036_781_154, 4, 0.05),
+            (2.0, 2, (-1.0f64).exp()),
+            (1.0, 1, 0.317_310_507_862_914_1),
+            (51.0, 4, (-25.5f64).exp() * 26.5),
+            // 3 dof: erfc(sqrt(x/2)) + sqrt(2x/pi) e^{-x/2}, below and above s + 1
+            (0.3, 3, 0.960_028_480_306_877_5),
+            (12.0, 3, 0.007_383_160_505_359_771),
+            (0.0, 3, 1.0),
+        ] {
+            let q = chi2_survival(x, k);
+            assert!(
+                (q - p).abs() <= 1e-9 * p.max(1e-3),
+                "Q({x}, {k}) = {q}, expected {p}"
+            );
+        }
+        assert!(chi2_survival(f64::NAN, 2).is_nan());
+    }
+
+    /// On points planted on the paper's law (Gaussian errors), the paper's law passes
+    /// the absolute and the joint test, a and b come out anticorrelated, and the free
+    /// baseline finds nu_RP; on points of another law with the same errors it fails.
+    #[test]
+    fn the_papers_law_is_tested_jointly_and_the_baseline_can_be_freed() {
+        let rates = [2e-5, 5e-5, 1e-4, 2e-4, 4e-4, 1e-3];
+        let mut p_values = Vec::new();
+        let mut deltas = Vec::new();
+        for seed in 0..40 {
+            let pts = planted(0.027, 0.73, 0.046, 1e-5, &rates, 0.01, seed);
+            let law = fit_rate_law(
+                &pts,
+                &RateLawOptions {
+                    bootstrap: 0,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(law.dof, 4);
+            assert!(law.corr_ab < -0.9, "corr {}", law.corr_ab);
+            assert!((law.cov_ab / (law.a_err * law.b_err) - law.corr_ab).abs() < 1e-12);
+            p_values.push(law.paper_p_value);
+            deltas.push(law.paper_delta_chi2);
+            assert!(law.paper_chi2 >= law.chi2);
+            assert!(
+                (law.nu0_free - NU_RP).abs() < 4.0 * law.nu0_free_err,
+                "nu0 {} ± {}",
+                law.nu0_free,
+                law.nu0_free_err
+            );
+        }
+        // a true law: p-values spread over (0, 1) (mean 1/2), delta chi^2 averages 2 (2 dof)
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        assert!(
+            (mean(&p_values) - 0.5).abs() < 0.15,
+            "mean p {}",
+            mean(&p_values)
+        );
+        assert!(
+            (mean(&deltas) - 2.0).abs() < 1.0,
+            "mean delta chi2 {}",
+            mean(&deltas)
+        );
+        // another law, exactly (no noise): the paper's is refused, ours fits exactly
+        let pts = planted(0.06, 0.6, 0.1, 1e-5, &rates, 0.0, 1)
+            .into_iter()
+            .map(|p| RatePoint {
+                nu_err: 0.01,
+                gamma_err: 0.01,
+                ..p
+            })
+            .collect::<Vec<_>>();
+        let law = fit_rate_law(
+            &pts,
+            &RateLawOptions {
+                bootstrap: 0,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(law.chi2 < 1e-6, "chi2 {}", law.chi2);
+        assert!(law.paper_p_value < 1e-6 && law.paper_delta_p_value < 1e-6);
+        assert!(law.paper_p_value_gamma < 1e-6);
+        assert!(
+            (law.a_free - 0.06).abs() < 1e-4 && (law.b_free - 0.6).abs() < 1e-3,
+            "{} {}",
+            law.a_free,
+            law.b_free
+        );
+        assert!((law.nu0_free - NU_RP).abs() < 1e-4);
+    }
 
     #[test]
     fn recovers_planted_law_with_rc_fixed() {
