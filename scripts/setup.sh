@@ -2,7 +2,8 @@
 # Set up a Debian 12 machine for shearperc, idempotently:
 #   - LAMMPS (Debian's `lammps`: lmp), MPI (openmpi-bin), HDF5 headers and pkg-config
 #     (for the hdf5 crate), installed with apt only when something is missing;
-#   - the Rust build (cargo build --release).
+#   - the Rust build (cargo build --release);
+#   - networkx in a Python venv, target/py (for the network-export test).
 # Rust itself (>= 1.85) must already be installed (rustup); Debian's rustc is too old.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,4 +31,11 @@ if ! command -v cargo >/dev/null 2>&1; then
   exit 1
 fi
 cargo build --release
+# networkx, in a venv of the project's (target/py), for the test that reads
+# `shearperc network`'s GraphML with it (tests/network_export.rs)
+if ! target/py/bin/python -c "import networkx" >/dev/null 2>&1; then
+  echo "setup: installing networkx into target/py"
+  python3 -m venv target/py
+  target/py/bin/pip install -q networkx
+fi
 echo "setup: done"

@@ -4,7 +4,10 @@
 
 use clap::{Parser, Subcommand};
 use shearperc::cli::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
+use shearperc::frame::ThresholdUnit;
+use shearperc::output::network_graph::{self, GraphFormat};
 use shearperc::simulation::cli::{CheckArgs, DeckArgs, PruneArgs, RunArgs, SweepArgs};
+use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(
@@ -41,6 +44,62 @@ enum Command {
     RateLaw(RateLawArgs),
     /// Write a synthetic lattice bond-percolation run (a known answer) as dumps.
     Lattice(LatticeArgs),
+    /// Export one frame's force network at one threshold for network tools (GraphML for
+    /// Gephi and networkx, DOT for Graphviz, node-link JSON).
+    Network(NetworkArgs),
+}
+
+/// `shearperc network`: arguments only; the work is `output::network_graph`.
+#[derive(clap::Args)]
+struct NetworkArgs {
+    /// The run directory (atoms.dump[.gz|.zst] and pairs.dump[.gz|.zst]).
+    run: PathBuf,
+    /// Frame index in file order, from 0.
+    #[arg(long, default_value_t = 0)]
+    frame: usize,
+    /// Keep contacts with f >= this threshold (in --threshold-unit).
+    #[arg(long)]
+    threshold: f64,
+    /// force (Kn d0) or mean-force (f / the frame's mean contact force).
+    #[arg(long, default_value = "force")]
+    threshold_unit: ThresholdUnit,
+    /// graphml, dot or json (default: from --out's extension, else graphml).
+    #[arg(long)]
+    format: Option<GraphFormat>,
+    /// Output file (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl NetworkArgs {
+    fn run(self) -> anyhow::Result<()> {
+        let format = self
+            .format
+            .or_else(|| self.out.as_deref().and_then(GraphFormat::of_path))
+            .unwrap_or(GraphFormat::GraphMl);
+        let g = network_graph::export_frame(
+            &self.run,
+            self.frame,
+            self.threshold,
+            self.threshold_unit,
+        )?;
+        let text = g.to_text(format);
+        match &self.out {
+            Some(path) => {
+                shearperc::output::write_atomic(path, text.as_bytes())?;
+                eprintln!(
+                    "wrote {}: {} particles, {} bonds with f >= {} ({})",
+                    path.display(),
+                    g.graph.node_count(),
+                    g.graph.edge_count(),
+                    self.threshold,
+                    self.threshold_unit.as_str()
+                );
+            }
+            None => print!("{text}"),
+        }
+        Ok(())
+    }
 }
 
 fn main() -> std::process::ExitCode {
@@ -56,6 +115,7 @@ fn main() -> std::process::ExitCode {
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),
         Command::RateLaw(args) => args.run().map_err(Into::into),
+        Command::Network(args) => args.run(),
     };
     shearperc::cli::exit_status(result)
 }

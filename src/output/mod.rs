@@ -23,6 +23,7 @@ pub mod cache;
 pub mod commit;
 pub mod curves_csv;
 pub mod exponents_csv;
+pub mod network_graph;
 pub mod partial;
 pub mod per_frame_csv;
 pub mod rate_law_json;
