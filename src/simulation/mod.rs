@@ -15,4 +15,5 @@ pub mod params;
 pub mod prune;
 pub mod runner;
 pub mod slurm;
+pub mod styles;
 pub mod sweep;

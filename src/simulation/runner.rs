@@ -103,8 +103,17 @@ impl Launcher {
             }
             LaunchKind::Direct | LaunchKind::Auto => {}
         }
+        // LAMMPS runs in the run directory: a relative path to it (`--lmp
+        // venv/bin/lmp`) is made absolute against ours; a bare name is looked up in PATH
+        let lmp = if self.lmp.contains('/') {
+            std::path::absolute(&self.lmp)
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|_| self.lmp.clone())
+        } else {
+            self.lmp.clone()
+        };
         cmd.extend([
-            self.lmp.clone(),
+            lmp,
             "-log".into(),
             "none".into(),
             "-in".into(),
@@ -143,6 +152,12 @@ pub enum RunError {
         "{dir}: LAMMPS exited without writing ASSEMBLED; see {dir}/log.lammps and {dir}/lmp.out"
     )]
     NotFinished { dir: PathBuf },
+    #[error("{dir}: `{lmp}` lacks styles the deck uses, so the run would fail when it reaches them: {}; install a LAMMPS with them (docs/producer.md, LAMMPS versions)", missing.join(", "))]
+    MissingStyles {
+        dir: PathBuf,
+        lmp: String,
+        missing: Vec<String>,
+    },
     #[error("{dir}: --launcher direct runs one rank, but --ranks is {ranks}; use mpirun or srun")]
     DirectWithRanks { dir: PathBuf, ranks: u32 },
     #[error(transparent)]
@@ -258,6 +273,7 @@ pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> 
     }
     let description = read_description(dir)?;
     if !dir.join(ASSEMBLED_FILE).exists() {
+        check_styles(dir, &launcher.lmp)?;
         run_lammps(dir, launcher, &lock)?;
     }
     if !dir.join(ASSEMBLED_FILE).exists() {
@@ -269,6 +285,52 @@ pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> 
     write_done(dir, &description, &lock.holder)?;
     drop(lock);
     Ok(RunOutcome::Finished)
+}
+
+/// Refuse to start a deck that uses a style `lmp` lacks (`lmp -h`, read once per
+/// executable and process).
+fn check_styles(dir: &Path, lmp: &str) -> Result<(), RunError> {
+    static HELP: std::sync::Mutex<Vec<(String, String)>> = std::sync::Mutex::new(Vec::new());
+    let help = {
+        let mut cache = HELP.lock().unwrap_or_else(|e| e.into_inner());
+        match cache.iter().find(|(l, _)| l == lmp) {
+            Some((_, h)) => h.clone(),
+            None => {
+                let out = Command::new(lmp)
+                    .arg("-h")
+                    .stdin(Stdio::null())
+                    .output()
+                    .map_err(|source| RunError::Spawn {
+                        command: format!("{lmp} -h"),
+                        dir: dir.to_path_buf(),
+                        source,
+                    })?;
+                let h = String::from_utf8_lossy(&out.stdout).into_owned();
+                cache.push((lmp.to_string(), h.clone()));
+                h
+            }
+        }
+    };
+    let deck_path = dir.join("in.lmp");
+    let deck = fs::read_to_string(&deck_path).map_err(|source| RunError::Io {
+        path: deck_path,
+        source,
+    })?;
+    let missing =
+        super::styles::missing_styles(&deck, &help).map_err(|why| RunError::MissingStyles {
+            dir: dir.to_path_buf(),
+            lmp: lmp.to_string(),
+            missing: vec![why],
+        })?;
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(RunError::MissingStyles {
+            dir: dir.to_path_buf(),
+            lmp: lmp.to_string(),
+            missing,
+        })
+    }
 }
 
 fn run_lammps(dir: &Path, launcher: &Launcher, lock: &RunLock) -> Result<(), RunError> {
@@ -560,6 +622,33 @@ mod tests {
         // a dump changed after DONE is found by check
         write_dumps(dir.path(), &planned[..1]);
         assert_eq!(run_status(dir.path(), false).state, RunState::Corrupt);
+    }
+
+    /// A LAMMPS without GRANULAR (a fake `lmp` whose help lists no gran styles) is
+    /// refused before it starts, naming the style and its package; nothing is run.
+    #[test]
+    fn a_lammps_without_the_decks_styles_is_refused_before_it_starts() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        deck(dir.path());
+        let fake = dir.path().join("fake-lmp");
+        fs::write(
+            &fake,
+            "#!/bin/sh\nif [ \"$1\" = -h ]; then printf '* Atom styles:\\nsphere\\n* Pair styles:\\nlj/cut\\n* Fix styles\\ndeform enforce2d nve nve/limit viscous\\n* Compute styles:\\npair/local property/local\\n* Dump styles:\\ncustom local\\n'; exit 0; fi\ntouch ran\n",
+        )
+        .unwrap();
+        fs::set_permissions(&fake, fs::Permissions::from_mode(0o755)).unwrap();
+        let launcher = Launcher {
+            lmp: fake.display().to_string(),
+            kind: LaunchKind::Direct,
+            ..Launcher::default()
+        };
+        let err = run_dir(dir.path(), &launcher).unwrap_err().to_string();
+        assert!(
+            err.contains("pair_style gran/hooke (package GRANULAR)"),
+            "{err}"
+        );
+        assert!(!dir.path().join("ran").exists(), "the deck was started");
     }
 
     #[test]
