@@ -5,7 +5,10 @@
 //! the merge) — and each case is merged by `shearperc-analyze` and checked by `shearperc
 //! prune --dry-run` in a child process with a time limit. A case fails when a child dies
 //! of a signal, panics, hangs, or exits 0 with a curves.csv that differs from the
-//! undamaged file's; a refusal must name the partial.
+//! undamaged file's; a refusal must name the partial. The one exception: a re-sealed
+//! edit to values that a valid partial could hold (a reversed array within every bound,
+//! an emptied run_json: a run without one) is another valid partial, which no check can
+//! tell from the original; such cases must only be survived, and are counted apart.
 //!
 //! `cargo test` runs a fixed sample of cases (a few seconds). The long run:
 //! `SHEARPERC_FUZZ_SECONDS=1800 [SHEARPERC_FUZZ_SEED=N] cargo test --release --test
@@ -120,14 +123,16 @@ const ABSURD_F: &[f64] = &[
 ];
 const ABSURD_U: &[u64] = &[u32::MAX as u64, 257, 1 << 40, 2];
 
-/// Edit one dataset: a new shape (shorter, longer, another rank) or absurd values, or
-/// the order reversed. Values that a valid partial could hold are not chosen (a
-/// re-sealed partial with plausible other numbers is another valid partial).
-fn edit_dataset(path: &Path, rng: &mut Pcg64) -> String {
+/// Edit one dataset: a new shape (shorter, longer, another rank), absurd values, or
+/// the order reversed. Returns the description and whether the edit must be refused:
+/// a new shape always; new values may happen to be ones a valid partial could hold (a
+/// re-sealed partial with plausible other numbers is another valid partial, which no
+/// check can tell from the original), so those need only be survived.
+fn edit_dataset(path: &Path, rng: &mut Pcg64) -> (String, bool) {
     let (name, ty) = DATASETS[rng.random_range(0..DATASETS.len())];
     let f = hdf5::File::open_rw(path).unwrap();
     let Ok(ds) = f.dataset(name) else {
-        return format!("{name}: absent");
+        return (format!("{name}: absent"), true);
     };
     let shape = ds.shape();
     let n: usize = shape.iter().product();
@@ -208,12 +213,14 @@ fn edit_dataset(path: &Path, rng: &mut Pcg64) -> String {
         }
     }
     f.close().unwrap();
-    what
+    (what, new_shape != shape)
 }
 
 /// Edit one root attribute to garbage of its kind (text cut or replaced, numbers
-/// absurd, the `complete` mark cleared).
-fn edit_attribute(path: &Path, rng: &mut Pcg64) -> String {
+/// absurd, the `complete` mark cleared). Returns the description and whether the edit
+/// must be refused: all but the paths as given (`run`, `atoms`, `pairs`), which do not
+/// enter the numbers, and an emptied `run_json` (a partial of dumps without run.json).
+fn edit_attribute(path: &Path, rng: &mut Pcg64) -> (String, bool) {
     use hdf5::types::VarLenUnicode;
     let f = hdf5::File::open_rw(path).unwrap();
     let strings = [
@@ -227,6 +234,7 @@ fn edit_attribute(path: &Path, rng: &mut Pcg64) -> String {
         "pairs",
     ];
     let what;
+    let strict;
     if rng.random_bool(0.7) {
         let name = strings[rng.random_range(0..strings.len())];
         let old = f
@@ -242,6 +250,8 @@ fn edit_attribute(path: &Path, rng: &mut Pcg64) -> String {
             _ => old.replace(':', ";"),
         };
         what = format!("{name}: {} -> {} bytes", old.len(), new.len());
+        strict =
+            !(["run", "atoms", "pairs"].contains(&name) || (name == "run_json" && new.is_empty()));
         f.delete_attr(name).unwrap();
         let v: VarLenUnicode = new.parse().unwrap();
         f.new_attr::<VarLenUnicode>()
@@ -257,6 +267,7 @@ fn edit_attribute(path: &Path, rng: &mut Pcg64) -> String {
             _ => ("complete", 0),
         };
         what = format!("{name} = {v}");
+        strict = true;
         f.delete_attr(name).unwrap();
         match name {
             "n_particles" => f
@@ -280,11 +291,12 @@ fn edit_attribute(path: &Path, rng: &mut Pcg64) -> String {
         }
     }
     f.close().unwrap();
-    what
+    (what, strict)
 }
 
-/// Make case `kind` from the good file into `path`; returns a description.
-fn mutate(good: &[u8], path: &Path, kind: usize, rng: &mut Pcg64) -> String {
+/// Make case `kind` from the good file into `path`; returns a description and whether
+/// the case must be refused (or leave the numbers as they were).
+fn mutate(good: &[u8], path: &Path, kind: usize, rng: &mut Pcg64) -> (String, bool) {
     match kind {
         0 => {
             let mut b = good.to_vec();
@@ -292,12 +304,12 @@ fn mutate(good: &[u8], path: &Path, kind: usize, rng: &mut Pcg64) -> String {
             let x = rng.random_range(1..=255u8);
             b[at] ^= x;
             std::fs::write(path, b).unwrap();
-            format!("byte {at} ^= {x:#04x}")
+            (format!("byte {at} ^= {x:#04x}"), true)
         }
         1 => {
             let len = rng.random_range(0..good.len());
             std::fs::write(path, &good[..len]).unwrap();
-            format!("cut to {len} of {} bytes", good.len())
+            (format!("cut to {len} of {} bytes", good.len()), true)
         }
         2 => {
             let mut b = good.to_vec();
@@ -306,23 +318,26 @@ fn mutate(good: &[u8], path: &Path, kind: usize, rng: &mut Pcg64) -> String {
                 .collect();
             b.extend_from_slice(&extra);
             std::fs::write(path, b).unwrap();
-            format!("{} bytes appended", extra.len())
+            (format!("{} bytes appended", extra.len()), true)
         }
         3 | 5 => {
             std::fs::write(path, good).unwrap();
-            let what = edit_dataset(path, rng);
+            let (what, strict) = edit_dataset(path, rng);
             if kind == 5 {
                 shearperc::output::seal::seal(path).unwrap();
+                return (what, strict);
             }
-            what
+            // not re-sealed: the seal no longer matches, so it must be refused
+            (what, true)
         }
         _ => {
             std::fs::write(path, good).unwrap();
-            let what = edit_attribute(path, rng);
+            let (what, strict) = edit_attribute(path, rng);
             if kind == 6 {
                 shearperc::output::seal::seal(path).unwrap();
+                return (what, strict);
             }
-            what
+            (what, true)
         }
     }
 }
@@ -332,6 +347,8 @@ struct Tally {
     cases: u64,
     refused: u64,
     identical: u64,
+    /// Exit 0 with other numbers, for a re-sealed edit to values a valid partial holds.
+    plausible: u64,
     failures: Vec<String>,
 }
 
@@ -402,7 +419,7 @@ fn fuzz(seed: u64, cases: u64, seconds: f64) -> Vec<Tally> {
         std::fs::create_dir_all(&case_dir).unwrap();
         let path = case_dir.join("x.partial.h5");
         let kind = (i % kinds as u64) as usize;
-        let what = mutate(&good, &path, kind, &mut rng);
+        let (what, strict) = mutate(&good, &path, kind, &mut rng);
         let t = &mut tallies[kind];
         t.cases += 1;
         let out = case_dir.join("out");
@@ -416,6 +433,7 @@ fn fuzz(seed: u64, cases: u64, seconds: f64) -> Vec<Tally> {
             Exit::Hang => fail("merge hung".into()),
             Exit::Code(0, _) => match std::fs::read(out.join("curves.csv")) {
                 Ok(c) if c == reference_curves => {}
+                _ if !strict => {}
                 _ => fail("merge exited 0 with other curves".into()),
             },
             Exit::Code(c, e) if e.contains("panicked") || *c == 101 => {
@@ -445,7 +463,13 @@ fn fuzz(seed: u64, cases: u64, seconds: f64) -> Vec<Tally> {
             _ => {}
         }
         match merged {
-            Exit::Code(0, _) => t.identical += 1,
+            Exit::Code(0, _) => {
+                if std::fs::read(out.join("curves.csv")).is_ok_and(|c| c == reference_curves) {
+                    t.identical += 1
+                } else {
+                    t.plausible += 1
+                }
+            }
             Exit::Code(_, _) => t.refused += 1,
             _ => {}
         }
@@ -455,14 +479,15 @@ fn fuzz(seed: u64, cases: u64, seconds: f64) -> Vec<Tally> {
 
 fn report(tallies: &[Tally]) -> String {
     let mut s = String::from(
-        "| mutation | cases | refused | exit 0, identical | failures |\n|---|---|---|---|---|\n",
+        "| mutation | cases | refused | exit 0, identical | exit 0, other numbers (re-sealed plausible values) | failures |\n|---|---|---|---|---|---|\n",
     );
     for (k, t) in KINDS.iter().zip(tallies) {
         s.push_str(&format!(
-            "| {k} | {} | {} | {} | {} |\n",
+            "| {k} | {} | {} | {} | {} | {} |\n",
             t.cases,
             t.refused,
             t.identical,
+            t.plausible,
             t.failures.len()
         ));
     }
