@@ -12,6 +12,7 @@ pub mod cli;
 pub mod deck;
 pub mod frames;
 pub mod params;
+pub mod progress;
 pub mod prune;
 pub mod runner;
 pub mod slurm;

@@ -256,7 +256,7 @@ pub fn stability_limit(kn: f64) -> f64 {
 /// Quantities derived from valid [`RunParams`]: the box and every step count of the deck.
 /// Timesteps count from the start of shear (the deck resets the timestep to 0 there), so
 /// the strain of a frame at timestep t is `rate * dt * t`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunPlan {
     /// Small (type 1, R = 0.5) and large (type 2, R = 0.7) disk counts.
     pub n_small: u64,

@@ -274,7 +274,7 @@ pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> 
     let description = read_description(dir)?;
     if !dir.join(ASSEMBLED_FILE).exists() {
         check_styles(dir, &launcher.lmp)?;
-        run_lammps(dir, launcher, &lock)?;
+        run_lammps(dir, launcher, &lock, &description.plan)?;
     }
     if !dir.join(ASSEMBLED_FILE).exists() {
         return Err(RunError::NotFinished {
@@ -333,7 +333,12 @@ fn check_styles(dir: &Path, lmp: &str) -> Result<(), RunError> {
     }
 }
 
-fn run_lammps(dir: &Path, launcher: &Launcher, lock: &RunLock) -> Result<(), RunError> {
+fn run_lammps(
+    dir: &Path,
+    launcher: &Launcher,
+    lock: &RunLock,
+    plan: &super::params::RunPlan,
+) -> Result<(), RunError> {
     let out_path = dir.join("lmp.out");
     let open_err = |source| RunError::Io {
         path: out_path.clone(),
@@ -378,11 +383,26 @@ fn run_lammps(dir: &Path, launcher: &Launcher, lock: &RunLock) -> Result<(), Run
         source,
     })?;
     let _forward = ForwardSignals::to_group(running.id() as i32);
-    let status = running.wait().map_err(|source| RunError::Spawn {
+    // wait (looking every 0.2 s, so that short runs end at once), reporting progress
+    // from the deck's thermo lines every 2 s
+    let mut progress = super::progress::RunProgress::new(dir, plan);
+    let mut polls = 0u64;
+    let wait_err = |source| RunError::Spawn {
         command: command.clone(),
         dir: dir.to_path_buf(),
         source,
-    })?;
+    };
+    let status = loop {
+        if let Some(status) = running.try_wait().map_err(wait_err)? {
+            break status;
+        }
+        if polls % 10 == 0 {
+            progress.update();
+        }
+        polls += 1;
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    };
+    drop(progress);
     if !status.success() {
         return Err(RunError::Failed {
             command,
