@@ -16,9 +16,11 @@ setup:
 build:
 	$(CARGO) build --release
 
-## test: setup, then every test (unit tests, real-LAMMPS integration tests, and a real
-## one-node SLURM started by tests/slurm_cluster.rs after scripts/setup-slurm.sh)
-test: setup
+## test: setup (with the current stable LAMMPS beside Debian's, for tests/lammps_versions.rs),
+## then every test (unit tests, real-LAMMPS integration tests, and a real one-node SLURM
+## started by tests/slurm_cluster.rs after scripts/setup-slurm.sh)
+test:
+	bash scripts/setup.sh --lammps current
 	$(CARGO) test --release
 
 ## sweep: the paper's grid (sweeps/paper.json): SLURM arrays if sbatch exists, else local;

@@ -7,6 +7,17 @@
 # Rust itself (>= 1.85) must already be installed (rustup); Debian's rustc is too old.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# --lammps current: also the current stable LAMMPS from the Python package index
+# (lammps 2025.7.22.4 with the mpich wheel its lmp is linked against) in the venv
+# target/venv-lammps, when missing; `shearperc run --lmp target/venv-lammps/bin/lmp`
+lammps_current=0
+for arg in "$@"; do
+  case "$arg" in
+    --lammps=current|current) lammps_current=1 ;;
+    --lammps) ;;
+    *) echo "setup: unknown argument $arg (expected --lammps current)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 command -v lmp >/dev/null 2>&1 || missing+=(lammps)
@@ -37,5 +48,10 @@ if ! target/py/bin/python -c "import networkx" >/dev/null 2>&1; then
   echo "setup: installing networkx into target/py"
   python3 -m venv target/py
   target/py/bin/pip install -q networkx
+fi
+if [ "$lammps_current" = 1 ] && ! target/venv-lammps/bin/lmp -h >/dev/null 2>&1; then
+  echo "setup: installing the current stable LAMMPS into target/venv-lammps"
+  python3 -m venv target/venv-lammps
+  target/venv-lammps/bin/pip install -q lammps==2025.7.22.4.0 mpich
 fi
 echo "setup: done"
