@@ -56,7 +56,8 @@ fn terminating_run_terminates_its_lmp() {
     std::fs::write(
         &fake,
         format!(
-            "#!/bin/sh\necho $$ > {}\nexec sleep 300\n",
+            // `-h` (shearperc run asks for the styles first) answers at once
+            "#!/bin/sh\n[ \"$1\" = -h ] && exit 0\necho $$ > {}\nexec sleep 300\n",
             pid_file.display()
         ),
     )

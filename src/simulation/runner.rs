@@ -296,16 +296,11 @@ fn check_styles(dir: &Path, lmp: &str) -> Result<(), RunError> {
         match cache.iter().find(|(l, _)| l == lmp) {
             Some((_, h)) => h.clone(),
             None => {
-                let out = Command::new(lmp)
-                    .arg("-h")
-                    .stdin(Stdio::null())
-                    .output()
-                    .map_err(|source| RunError::Spawn {
-                        command: format!("{lmp} -h"),
-                        dir: dir.to_path_buf(),
-                        source,
-                    })?;
-                let h = String::from_utf8_lossy(&out.stdout).into_owned();
+                let h = lammps_help(lmp).map_err(|source| RunError::Spawn {
+                    command: format!("{lmp} -h"),
+                    dir: dir.to_path_buf(),
+                    source,
+                })?;
                 cache.push((lmp.to_string(), h.clone()));
                 h
             }
@@ -316,12 +311,17 @@ fn check_styles(dir: &Path, lmp: &str) -> Result<(), RunError> {
         path: deck_path,
         source,
     })?;
-    let missing =
-        super::styles::missing_styles(&deck, &help).map_err(|why| RunError::MissingStyles {
-            dir: dir.to_path_buf(),
-            lmp: lmp.to_string(),
-            missing: vec![why],
-        })?;
+    let missing = match super::styles::missing_styles(&deck, &help) {
+        Ok(m) => m,
+        Err(why) => {
+            // a wrapper that does not pass -h on, or no answer: run without the check
+            eprintln!(
+                "warning: {}: cannot check the styles of `{lmp}` ({why}); running without the check",
+                dir.display()
+            );
+            return Ok(());
+        }
+    };
     if missing.is_empty() {
         Ok(())
     } else {
@@ -331,6 +331,33 @@ fn check_styles(dir: &Path, lmp: &str) -> Result<(), RunError> {
             missing,
         })
     }
+}
+
+/// The standard output of `lmp -h`, or empty when it does not end within 30 s (it
+/// takes ~0.1 s; something else answers slower, and is killed).
+fn lammps_help(lmp: &str) -> io::Result<String> {
+    let mut child = Command::new(lmp)
+        .arg("-h")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()?;
+    let mut stdout = child.stdout.take().expect("piped");
+    let reader = std::thread::spawn(move || {
+        let mut text = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut stdout, &mut text);
+        text
+    });
+    let start = std::time::Instant::now();
+    while child.try_wait()?.is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Ok(String::new());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    Ok(String::from_utf8_lossy(&reader.join().unwrap_or_default()).into_owned())
 }
 
 fn run_lammps(
