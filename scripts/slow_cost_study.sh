@@ -23,7 +23,7 @@
 # Stages (all by default, in this order; each resumes, a finished run is skipped):
 #   n2048   steady state + dt 0.02, 0.05, 0.1, 0.2, strain 2 of frames each
 #   n4096   steady state + dt 0.05, 0.1, 0.2, strain 1 of frames each (0.05 the reference
-#           there; 0.02 at N = 2048 already checks 0.05)
+#           there; 0.02 at N = 2048 already checks 0.05); DTS="0.05 0.2" for fewer
 #   analyze per-frame tables (scripts/slow_cost_study.py) and the report OUT/REPORT.md
 # JOBS (default 2): branches run at once.
 set -euo pipefail
@@ -50,7 +50,11 @@ steady() {
     [ -f "$dir/run.json" ] || "$bin" deck --n "$n" --rate "$rate" --seed 11 --dt 0.05 \
       --strain-discard 1 --configs 1 --compression gzip --out "$dir" > /dev/null
     log "steady N=$n start"
-    nice -n 19 "$bin" run "$dir" > "$dir/run.out" 2>&1
+    # another call of this script may be running it: wait for its DONE
+    until nice -n 19 "$bin" run "$dir" > "$dir/run.out.$$" 2>&1; do
+      grep -q "locked by another process" "$dir/run.out.$$" || { cat "$dir/run.out.$$" >&2; exit 1; }
+      sleep 30
+    done
     log "steady N=$n done"
   fi
 }
@@ -95,8 +99,9 @@ branches() {
 
 for stage in "${stages[@]}"; do
   case "$stage" in
-    n2048) steady 2048; branches 2048 2 0.02 0.05 0.1 0.2 ;;
-    n4096) steady 4096; branches 4096 1 0.05 0.1 0.2 ;;
+    # DTS overrides the timesteps of the branches
+    n2048) steady 2048; branches 2048 2 ${DTS:-0.02 0.05 0.1 0.2} ;;
+    n4096) steady 4096; branches 4096 1 ${DTS:-0.05 0.1 0.2} ;;
     analyze)
       for d in "$out"/N*/dt*; do
         [ -f "$d/DONE" ] || continue

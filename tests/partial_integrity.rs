@@ -10,6 +10,9 @@
 //! - the smaller cases: a run deeper than PATH_MAX, a foreign `.staging/`, `fit` and
 //!   `figures` on an output directory whose commit was cut short.
 
+mod common;
+
+use common::{copy_run, data_small};
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::frame::analysis::parse_thresholds;
 use shearperc::output::partial;
@@ -18,22 +21,6 @@ use shearperc::simulation::prune::{prune_run, read_candidates};
 use std::path::{Path, PathBuf};
 
 const GRID: &str = "lin:0.005:0.03:32";
-
-fn data_small(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data_small")
-        .join(name)
-}
-
-fn copy_run(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_file() {
-            std::fs::copy(&path, to.join(path.file_name().unwrap())).unwrap();
-        }
-    }
-}
 
 fn options(inputs: Vec<PathBuf>, out: &Path) -> AnalyzeOptions {
     AnalyzeOptions {

@@ -3,6 +3,9 @@
 //! `pruned` with a record naming the partial, and the analysis of the pruned run
 //! through its partial is byte-identical to the analysis of the dumps.
 
+mod common;
+
+use common::{copy_run, data_small};
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::frame::analysis::parse_thresholds;
 use shearperc::output::partial::{DumpsDeleted, DUMPS_DELETED_FILE};
@@ -11,22 +14,6 @@ use shearperc::simulation::prune::{prune_all, prune_run, read_candidates, PruneO
 use std::path::{Path, PathBuf};
 
 const GRID: &str = "lin:0.005:0.03:32";
-
-fn data_small(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data_small")
-        .join(name)
-}
-
-fn copy_run(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_file() {
-            std::fs::copy(&path, to.join(path.file_name().unwrap())).unwrap();
-        }
-    }
-}
 
 fn options(inputs: Vec<PathBuf>, out: &Path) -> AnalyzeOptions {
     AnalyzeOptions {

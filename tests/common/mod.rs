@@ -174,3 +174,23 @@ pub fn write_lattice_ensemble(
         }
     }
 }
+
+/// A run of data_small/ (real LAMMPS output committed with the repository).
+#[allow(dead_code)]
+pub fn data_small(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data_small")
+        .join(name)
+}
+
+/// Copy the files of run directory `from` into `to` (made if missing).
+#[allow(dead_code)]
+pub fn copy_run(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_file() {
+            std::fs::copy(&path, to.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+}
