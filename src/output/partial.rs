@@ -69,7 +69,7 @@ impl FileIdentity {
     pub fn of(path: &Path) -> Result<FileIdentity> {
         let mut id = FileIdentity::of_ends(path)?;
         let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        id.content = Some(format!("{:032x}", xxh3_file(&mut f, path)?));
+        id.content = Some(format!("{:032x}", seal::hash_from(&mut f, 0, path)?.0));
         Ok(id)
     }
 
@@ -127,20 +127,6 @@ impl FileIdentity {
     pub fn same_every_byte(&self, other: &FileIdentity) -> bool {
         matches!((&self.content, &other.content), (Some(a), Some(b)) if a == b)
             && self.size == other.size
-    }
-}
-
-/// xxh3-128 of every byte of `f`, read from its start in 1 MiB blocks.
-fn xxh3_file(f: &mut std::fs::File, path: &Path) -> Result<u128> {
-    f.seek(SeekFrom::Start(0)).map_err(|e| Error::io(path, e))?;
-    let mut hasher = xxhash_rust::xxh3::Xxh3::new();
-    let mut buf = vec![0u8; 1 << 20];
-    loop {
-        let n = f.read(&mut buf).map_err(|e| Error::io(path, e))?;
-        if n == 0 {
-            return Ok(hasher.digest128());
-        }
-        hasher.update(&buf[..n]);
     }
 }
 

@@ -35,8 +35,9 @@ pub enum Seal {
     Unsealed,
 }
 
-/// xxh3-128 of bytes `from..` of `file`, and how many bytes that was.
-fn hash_from(file: &mut std::fs::File, from: u64, path: &Path) -> Result<(u128, u64)> {
+/// xxh3-128 of bytes `from..` of `file`, and how many bytes that was (read in 1 MiB
+/// blocks; also the content hash of a dump, `output::partial::FileIdentity`).
+pub(crate) fn hash_from(file: &mut std::fs::File, from: u64, path: &Path) -> Result<(u128, u64)> {
     file.seek(SeekFrom::Start(from))
         .map_err(|e| Error::io(path, e))?;
     let mut hasher = Xxh3::new();
