@@ -14,24 +14,12 @@ mod common;
 
 use common::{copy_run, data_small};
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::frame::analysis::parse_thresholds;
 use shearperc::output::partial;
 use shearperc::output::seal;
 use shearperc::simulation::prune::{prune_run, read_candidates};
 use std::path::{Path, PathBuf};
 
-const GRID: &str = "lin:0.005:0.03:32";
-
-fn options(inputs: Vec<PathBuf>, out: &Path) -> AnalyzeOptions {
-    AnalyzeOptions {
-        inputs,
-        out: out.to_path_buf(),
-        thresholds: Some(parse_thresholds(GRID).unwrap()),
-        cache: false,
-        figures: false,
-        ..AnalyzeOptions::default()
-    }
-}
+use common::data_small_options as options;
 
 fn partial_of(run: &Path, dest: &Path) {
     let o = AnalyzeOptions {

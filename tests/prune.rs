@@ -7,24 +7,12 @@ mod common;
 
 use common::{copy_run, data_small};
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::frame::analysis::parse_thresholds;
 use shearperc::output::partial::{DumpsDeleted, DUMPS_DELETED_FILE};
 use shearperc::simulation::check::{run_status, RunState};
 use shearperc::simulation::prune::{prune_all, prune_run, read_candidates, PruneOutcome};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-const GRID: &str = "lin:0.005:0.03:32";
-
-fn options(inputs: Vec<PathBuf>, out: &Path) -> AnalyzeOptions {
-    AnalyzeOptions {
-        inputs,
-        out: out.to_path_buf(),
-        thresholds: Some(parse_thresholds(GRID).unwrap()),
-        cache: false,
-        figures: false,
-        ..AnalyzeOptions::default()
-    }
-}
+use common::data_small_options as options;
 
 fn partial_of(run: &Path, dest: &Path, max_frames: Option<usize>) {
     let o = AnalyzeOptions {

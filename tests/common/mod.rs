@@ -194,3 +194,24 @@ pub fn copy_run(from: &Path, to: &Path) {
         }
     }
 }
+
+/// Threshold grid of the data_small integrity and prune tests.
+#[allow(dead_code)]
+pub const DATA_SMALL_GRID: &str = "lin:0.005:0.03:32";
+
+/// Analysis options for `inputs` into `out` on [`DATA_SMALL_GRID`], without cache or
+/// figures.
+#[allow(dead_code)]
+pub fn data_small_options(
+    inputs: Vec<std::path::PathBuf>,
+    out: &Path,
+) -> shearperc::analyze::AnalyzeOptions {
+    shearperc::analyze::AnalyzeOptions {
+        inputs,
+        out: out.to_path_buf(),
+        thresholds: Some(shearperc::frame::analysis::parse_thresholds(DATA_SMALL_GRID).unwrap()),
+        cache: false,
+        figures: false,
+        ..Default::default()
+    }
+}
