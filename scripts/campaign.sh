@@ -22,6 +22,10 @@
 #   out to m +- 6 s) and committed as results/.../rate*/thresholds-UNIT.txt, so every
 #   run of that rate, on any machine, shares it.
 # - --commit: git-commit each finished run's results directory at once (under a lock).
+# - A phase's "dt" (default: the deck's, 0.05): the timestep (docs/slow-cost.md: 0.2 for
+#   rates <= 1e-5). A phase's "rigidity": true adds the rigid clusters (`--rigidity`) to
+#   its partials, and its thresholds then cover the rigid transition too (the pilot's
+#   rigid first spanning forces, gridded the same way, joined to the connected grid).
 # - A phase's "ranks" (default 1): MPI ranks of its runs (`shearperc run --ranks`). A run on
 #   more than one rank waits for the running jobs and runs alone (docs/producer.md: 2 ranks
 #   are 2.1-2.7x one rank at N >= 32768 on this machine).
@@ -30,7 +34,8 @@
 #   delete its dumps with `shearperc prune`, which first verifies that the partials hold
 #   every frame of exactly those dumps. Default: keep them (~5 GB per N = 65536 run;
 #   re-analysing with new options needs them).
-# - ANALYZE=path overrides the analyzer binary.
+# - ANALYZE=path and SHEARPERC=path override the analyzer and the producer binaries (a
+#   campaign that runs for hours beside development pins a copy of both).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -52,13 +57,13 @@ while [ $# -gt 0 ]; do
     --partials-only) partials_only=1; shift ;;
     --list) list_only=1; shift ;;
     --delete-dumps) delete_dumps=1; shift ;;
-    -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
     *) echo "campaign: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 [ -f "$grid" ] || { echo "campaign: no grid file $grid" >&2; exit 2; }
 
-shearperc=target/release/shearperc
+shearperc=${SHEARPERC:-target/release/shearperc}
 analyze=${ANALYZE:-target/release/shearperc-analyze}
 [ -x "$shearperc" ] && [ -x "$analyze" ] || { echo "campaign: build first (make build)" >&2; exit 2; }
 
@@ -83,7 +88,8 @@ for phase in g["phases"]:
                 seen.add(name)
                 print(name, n, repr(rate), r, phase["configs"],
                       g["runs_root"] + "/" + name, g["results_root"] + "/" + name,
-                      phase.get("ranks", 1))
+                      phase.get("ranks", 1), phase.get("dt", "default"),
+                      1 if phase.get("rigidity", False) else 0)
 PY
 }
 
@@ -101,7 +107,7 @@ partial_name() { if [ "$1" = force ]; then echo analysis.partial.h5; else echo "
 # The grid of one rate and unit: made from the pilot run (the first finished run of that
 # rate) once, then read from the committed file.
 grid_of() {
-  local rate_dir=$1 unit=$2 pilot=$3 file="$1/thresholds-$2.txt"
+  local rate_dir=$1 unit=$2 pilot=$3 rigidity=${4:-0} file="$1/thresholds-$2.txt"
   mkdir -p "$rate_dir"
   # two runs of a new rate may finish together: one makes the grid, the other waits
   # for it and reads it (they used to write the same file at once)
@@ -110,20 +116,26 @@ grid_of() {
   if [ ! -s "$file" ]; then
     local tmp
     tmp=$(mktemp -d)
+    local rigid_flag=()
+    [ "$rigidity" = 1 ] && rigid_flag=(--rigidity)
     "$analyze" "$pilot" --out "$tmp" --thresholds 1 --threshold-unit "$unit" --per-frame \
-      --no-critical --no-figures --no-fit --no-cache --quiet 2>/dev/null
+      "${rigid_flag[@]}" --no-critical --no-figures --no-fit --no-cache --quiet 2>/dev/null
     python3 - "$tmp/per_frame.csv" > "$tmp/grid.txt" <<'PY'
 import csv, statistics, sys
-f = sorted(float(r["first_spanning_force"]) for r in csv.DictReader(open(sys.argv[1]))
-           if r["first_spanning_force"])
-m, s = statistics.median(f), statistics.pstdev(f)
+rows = list(csv.DictReader(open(sys.argv[1])))
 def steps(a, b, d):
     out, k = [], 0
     while a + k * d <= b * (1 + 1e-12):
         out.append(a + k * d); k += 1
     return out
-g = steps(m - 6 * s, m - 1.5 * s - s / 6, s / 3) + steps(m - 1.5 * s, m + 1.5 * s, s / 30) \
-    + steps(m + 1.5 * s + s / 3, m + 6 * s, s / 3)
+def grid(column):
+    f = sorted(float(r[column]) for r in rows if r.get(column))
+    m, s = statistics.median(f), statistics.pstdev(f)
+    return steps(m - 6 * s, m - 1.5 * s - s / 6, s / 3) + steps(m - 1.5 * s, m + 1.5 * s, s / 30) \
+        + steps(m + 1.5 * s + s / 3, m + 6 * s, s / 3)
+g = grid("first_spanning_force")
+if rows and "rigid_first_spanning_force" in rows[0]:
+    g += grid("rigid_first_spanning_force")
 g = sorted(set(float("%.6g" % x) for x in g if x > 0))
 print(",".join(repr(x) for x in g))
 PY
@@ -137,7 +149,7 @@ PY
 }
 
 make_partials() {
-  local name=$1 dir=$2 res=$3
+  local name=$1 dir=$2 res=$3 rigidity=${4:-0}
   # results/<campaign>/rate<r>: one grid per rate, shared by every N
   local rate_dir
   rate_dir="${res%/N*/rate*/r*}/$(basename "$(dirname "$res")")"
@@ -146,8 +158,10 @@ make_partials() {
     local p
     p="$res/$(partial_name "$unit")"
     [ -f "$p" ] && continue
-    "$analyze" "$dir" --partial "$p" --thresholds "$(grid_of "$rate_dir" "$unit" "$dir")" \
-      --threshold-unit "$unit" --critical-block-frames 50 --quiet >/dev/null
+    local rigid_flag=()
+    [ "$rigidity" = 1 ] && rigid_flag=(--rigidity)
+    "$analyze" "$dir" --partial "$p" --thresholds "$(grid_of "$rate_dir" "$unit" "$dir" "$rigidity")" \
+      --threshold-unit "$unit" --critical-block-frames 50 "${rigid_flag[@]}" --quiet >/dev/null
   done
   cp "$dir/run.json" "$dir/in.lmp" "$res/"
   # LAMMPS' log (gzipped, ~20 kB): the measured cost ("Loop time of T on P procs") and
@@ -172,7 +186,7 @@ all_partials() {
 }
 
 one_run() {
-  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7 ranks=${8:-1}
+  local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7 ranks=${8:-1} dt=${9:-default} rigidity=${10:-0}
   if all_partials "$res"; then
     echo "campaign: $name: partials committed, skipped"
     return 0
@@ -181,8 +195,10 @@ one_run() {
     [ -f "$dir/DONE" ] || return 0
   else
     if [ ! -f "$dir/run.json" ]; then
+      local dt_flag=()
+      [ "$dt" = default ] || dt_flag=(--dt "$dt")
       "$shearperc" deck --n "$n" --rate "$rate" --seed "$(seed_of "$name")" --configs "$configs" \
-        --gzip --out "$dir" >/dev/null
+        "${dt_flag[@]}" --gzip --out "$dir" >/dev/null
     fi
     local t0=$SECONDS
     nice -n 10 "$shearperc" run "$dir" --ranks "$ranks" > "$dir.campaign.log" 2>&1 || {
@@ -194,15 +210,15 @@ one_run() {
     echo "campaign: $name: this shearperc-analyze cannot write partials yet; dumps kept in $dir"
     return 0
   fi
-  make_partials "$name" "$dir" "$res"
+  make_partials "$name" "$dir" "$res" "$rigidity"
 }
 
 if [ "$list_only" = 1 ]; then
-  expand | while read -r name n rate r configs dir res ranks; do
+  expand | while read -r name n rate r configs dir res ranks dt rigidity; do
     state=pending
     [ -f "$dir/DONE" ] && state=simulated
     all_partials "$res" && state=committed
-    echo "$name seed=$(seed_of "$name") configs=$configs ranks=$ranks $state"
+    echo "$name seed=$(seed_of "$name") configs=$configs ranks=$ranks dt=$dt rigidity=$rigidity $state"
   done
   exit 0
 fi

@@ -57,6 +57,11 @@ pub struct RunData {
     /// Rigid-cluster observables per frame (empty unless the pass asked for rigidity).
     #[serde(default)]
     pub rigid_frames: Vec<FrameObservables>,
+    /// Per frame, the force at which a rigid cluster first spans (None: never), when
+    /// the pass asked for rigidity. None for results read from partials written before
+    /// it was recorded.
+    #[serde(default)]
+    pub rigid_first_spanning_force: Option<Vec<Option<f64>>>,
     /// g(r) pair counts at every threshold, in blocks of frames (None when the pass
     /// did not ask for the critical observables).
     #[serde(default)]
@@ -268,6 +273,8 @@ pub struct SweepOutput {
     pub size_histogram: Vec<[f64; SIZE_BINS]>,
     /// Rigid-cluster observables, when asked for.
     pub rigid: Option<FrameObservables>,
+    /// First rigid spanning force, when rigid clusters were asked for.
+    pub rigid_first_spanning_force: Option<f64>,
     /// g(r) pair counts at every threshold, when asked for.
     pub pair_counts: Option<crate::frame::correlation::ThresholdPairCounts>,
 }
@@ -280,6 +287,9 @@ impl FrameAnalysis for Sweep<'_> {
         let bonds = net.bonds.len() as u32;
         let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
         let first_spanning = percolation::first_spanning(&net);
+        let rigid = self
+            .rigidity
+            .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds));
         Ok(SweepOutput {
             observables: percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram),
             size_histogram,
@@ -288,9 +298,8 @@ impl FrameAnalysis for Sweep<'_> {
             bonds,
             mean_force,
             n_particles: frame.n_particles(),
-            rigid: self
-                .rigidity
-                .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds)),
+            rigid_first_spanning_force: rigid.as_ref().and_then(|r| r.first_spanning_force),
+            rigid: rigid.map(|r| r.observables),
             pair_counts: self.pair_counts.map(|(options, bins)| {
                 let n = frame.n_particles();
                 let references = if n <= options.exact_max_n {
@@ -340,6 +349,9 @@ impl RunData {
         }
         self.bonds.drain(..k.min(self.bonds.len()));
         self.mean_force.drain(..k.min(self.mean_force.len()));
+        if let Some(rigid) = self.rigid_first_spanning_force.as_mut() {
+            rigid.drain(..k.min(rigid.len()));
+        }
         if !self.rigid_frames.is_empty() {
             self.rigid_frames.drain(..k.min(self.rigid_frames.len()));
         }
@@ -474,6 +486,12 @@ impl<'a> RunAnalysis for SweepRun<'a> {
         let result = &mut self.data;
         result.timesteps.push(t);
         result.frames.push(out.observables);
+        if out.rigid.is_some() {
+            result
+                .rigid_first_spanning_force
+                .get_or_insert_with(Vec::new)
+                .push(out.rigid_first_spanning_force);
+        }
         result.rigid_frames.extend(out.rigid);
         result.first_spanning_force.push(out.first_spanning_force);
         result

@@ -476,7 +476,12 @@ fn write_file(
     put(&file, "size_histogram", &hist)?;
     write_observables(&file.create_group("frames")?, &d.frames, k)?;
     if options.rigidity {
-        write_observables(&file.create_group("rigid_frames")?, &d.rigid_frames, k)?;
+        let rigid = file.create_group("rigid_frames")?;
+        write_observables(&rigid, &d.rigid_frames, k)?;
+        if let Some(f) = &d.rigid_first_spanning_force {
+            let f: Vec<f64> = f.iter().map(|f| f.unwrap_or(f64::NAN)).collect();
+            put(&rigid, "first_spanning_force", &Array1::from(f))?;
+        }
     }
     if let Some(pc) = &d.pair_counts {
         let g = file.create_group("pair_counts")?;
@@ -603,6 +608,30 @@ fn parse_json<T: for<'de> Deserialize<'de>>(path: &Path, what: &str, text: &str)
 /// Datasets of one partial, read only after their shape is checked: against the shape
 /// the frame and threshold counts demand, and against what a file of this size can hold
 /// (so that no allocation is sized by a damaged header).
+/// P_s is exact from f*: a frame spans at threshold t exactly when t <= f*, and then
+/// (only then) its largest spanning cluster is not empty. `what` names the clusters
+/// ("" connected, "rigid ") in the refusal.
+fn spanning_agrees_with_first_spanning_force(
+    r: &Datasets,
+    what: &str,
+    frames: &[FrameObservables],
+    first_spanning_force: &[f64],
+    grid: &[f64],
+) -> Result<()> {
+    for (i, (obs, f)) in frames.iter().zip(first_spanning_force).enumerate() {
+        for (t, &th) in grid.iter().enumerate() {
+            let spans = obs.wrap_x[t] || obs.wrap_y[t];
+            if spans != (*f >= th) || spans != (obs.largest_wrap[t] > 0) {
+                return Err(r.bad(format_args!(
+                    "frame {i}, threshold {th}: the {what}wrap flags (spanning: {spans}), the largest spanning {what}cluster ({}) and the first spanning force ({f}) disagree",
+                    obs.largest_wrap[t]
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 struct Datasets<'a> {
     path: &'a Path,
     file_size: u64,
@@ -945,24 +974,32 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         n_particles,
         true,
     )?;
-    // P_s is exact from f*: a frame spans at threshold t exactly when t <= f*
-    for (i, (obs, f)) in frame_obs.iter().zip(&fsf).enumerate() {
-        for (t, &th) in grid.iter().enumerate() {
-            let spans = obs.wrap_x[t] || obs.wrap_y[t];
-            if spans != (*f >= th) || spans != (obs.largest_wrap[t] > 0) {
-                return Err(r.bad(format_args!(
-                    "frame {i}, threshold {th}: the wrap flags (spanning: {spans}), the largest spanning cluster ({}) and the first spanning force ({f}) disagree",
-                    obs.largest_wrap[t]
-                )));
-            }
+    spanning_agrees_with_first_spanning_force(r, "", &frame_obs, &fsf, &grid)?;
+    let (rigid_frames, rigid_first_spanning_force) = match group("rigid_frames") {
+        Some(g) => {
+            let obs = read_observables(r, &g, frames, k, n_particles, false)?;
+            // optional (partials written before it lack it)
+            let first = match g.dataset("first_spanning_force") {
+                Ok(_) => {
+                    let (f, full) =
+                        r.vec::<f64>(&g, "first_spanning_force", Some(frames), per_frame)?;
+                    r.values(
+                        &full,
+                        f.iter().copied(),
+                        "a finite threshold >= 0, or NaN (never spans)",
+                        |v| v.is_nan() || (v.is_finite() && v >= 0.0),
+                    )?;
+                    spanning_agrees_with_first_spanning_force(r, "rigid ", &obs, &f, &grid)?;
+                    Some(f.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect())
+                }
+                Err(_) => None,
+            };
+            (obs, first)
         }
-    }
-    let rigid_frames = match group("rigid_frames") {
-        Some(g) => read_observables(r, &g, frames, k, n_particles, false)?,
         None if options.rigidity => {
             return Err(r.bad("group `rigid_frames` is missing, but the options say --rigidity"))
         }
-        None => Vec::new(),
+        None => (Vec::new(), None),
     };
     let pair_counts = match group("pair_counts") {
         Some(g) => Some(read_pair_counts(r, &g, frames, k, n_particles)?),
@@ -982,6 +1019,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         truncations,
         size_histogram,
         rigid_frames,
+        rigid_first_spanning_force,
         pair_counts,
         discarded_frames: 0,
     };

@@ -26,22 +26,42 @@ pub use wrapping::Windings;
 use crate::frame::network::ForceNetwork;
 use crate::reduce::curves::FrameObservables;
 
+/// One frame's rigid-cluster sweep: the observables at every threshold and the force
+/// at which a rigid cluster first spans.
+pub struct RigidSweep {
+    /// Observables at every threshold, in the shape of the connectivity sweep's.
+    pub observables: FrameObservables,
+    /// The force of the bond (strongest first) whose addition makes a rigid cluster
+    /// span the cell for the first time: the frame's rigid f* (None: the whole network
+    /// never does). A rigid cluster spans at `f_t` iff `f_t <= f*`.
+    pub first_spanning_force: Option<f64>,
+}
+
 /// Rigid-cluster observables of one frame at every threshold (ascending, in the
 /// network's force units), in the same shape as the connectivity sweep's: a bond is
-/// present at `f_t` when its force is `>= f_t`. One pass over the bonds, strongest first.
-pub fn rigid_sweep(net: &ForceNetwork, thresholds_ascending: &[f64]) -> FrameObservables {
+/// present at `f_t` when its force is `>= f_t`. One pass over the bonds, strongest first;
+/// when no rigid cluster spans at the lowest threshold the pass goes on below it, only to
+/// find the first spanning force.
+pub fn rigid_sweep(net: &ForceNetwork, thresholds_ascending: &[f64]) -> RigidSweep {
     assert!(
         thresholds_ascending.windows(2).all(|w| w[0] <= w[1]),
         "thresholds must be ascending"
     );
     let mut state = RigidityState::new(net.n_nodes);
     let mut obs = FrameObservables::with_len(thresholds_ascending.len());
+    let mut first_spanning_force = None;
     let mut next = 0;
+    let mut add_next = |state: &mut RigidityState, next: &mut usize| {
+        let b = net.bonds[*next];
+        state.add_bond(b.i, b.j, b.image);
+        *next += 1;
+        if first_spanning_force.is_none() && state.spans() {
+            first_spanning_force = Some(b.force);
+        }
+    };
     for (k, &threshold) in thresholds_ascending.iter().enumerate().rev() {
         while next < net.bonds.len() && net.bonds[next].force >= threshold {
-            let b = net.bonds[next];
-            state.add_bond(b.i, b.j, b.image);
-            next += 1;
+            add_next(&mut state, &mut next);
         }
         let s = state.snapshot();
         obs.wrap_x[k] = s.wrap_x;
@@ -51,7 +71,13 @@ pub fn rigid_sweep(net: &ForceNetwork, thresholds_ascending: &[f64]) -> FrameObs
         obs.largest_wrap[k] = s.largest_wrap;
         obs.chi_sum[k] = s.chi_sum;
     }
-    obs
+    while !state.spans() && next < net.bonds.len() {
+        add_next(&mut state, &mut next);
+    }
+    RigidSweep {
+        observables: obs,
+        first_spanning_force,
+    }
 }
 
 /// The number of bonds (strongest first) at which a rigid cluster first spans, or
@@ -119,7 +145,7 @@ mod tests {
         let l = 6;
         let lattice = Lattice::new(LatticeKind::Triangular, l);
         let net = lattice.with_random_forces(&mut Pcg64::seed_from_u64(9));
-        let obs = rigid_sweep(&net, &[0.0]);
+        let obs = rigid_sweep(&net, &[0.0]).observables;
         assert_eq!(obs.largest[0] as usize, l * l);
         assert_eq!(obs.largest_wrap[0] as usize, l * l);
         assert!(obs.wrap_x[0] && obs.wrap_y[0] && obs.wrap_both[0]);
@@ -196,7 +222,7 @@ mod tests {
         let thresholds: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
         for seed in 0..4 {
             let net = lattice.with_random_forces(&mut Pcg64::seed_from_u64(100 + seed));
-            let rigid = rigid_sweep(&net, &thresholds);
+            let rigid = rigid_sweep(&net, &thresholds).observables;
             for (k, &t) in thresholds.iter().enumerate() {
                 let mut conn = Connectivity::new(net.n_nodes);
                 for b in net.bonds.iter().take_while(|b| b.force >= t) {
@@ -342,7 +368,7 @@ mod tests {
         let sweep = |cell: &crate::cell::Cell| {
             let net =
                 ForceNetwork::from_contacts(cell, &lattice.positions, contacts.iter().copied());
-            rigid_sweep(&net, &thresholds)
+            rigid_sweep(&net, &thresholds).observables
         };
         let original = sweep(&lattice.cell);
         let flipped_cell = lattice.cell.flipped(1);
@@ -370,12 +396,46 @@ mod tests {
         };
         let net =
             ForceNetwork::from_bonds(4, vec![bond(0, 1, 0.5), bond(1, 2, 0.3), bond(2, 0, 0.7)]);
-        let obs = rigid_sweep(&net, &[0.3, 0.5, 0.7, 0.71]);
+        let obs = rigid_sweep(&net, &[0.3, 0.5, 0.7, 0.71]).observables;
         assert_eq!(obs.largest, [3, 2, 2, 1]);
         // chi without one largest: {0,1,2} {3}: 9 + 1 - 9; {0,1} {0,2} {3}: 4 + 4 + 1 - 4;
         // {0,2} {1} {3}: 4 + 1 + 1 - 4; four single nodes: 4 - 1.
         assert_eq!(obs.chi_sum, [1.0, 5.0, 2.0, 3.0]);
         assert!(obs.wrap_x.iter().all(|&w| !w));
+    }
+
+    /// The sweep's first rigid spanning force is the force of the bond at which the
+    /// plain bond-by-bond search first spans, whether that lies inside the grid or
+    /// below its lowest threshold; and the rigid wrap flags turn on exactly at it.
+    #[test]
+    fn sweep_reports_the_first_rigid_spanning_force() {
+        let lattice = Lattice::new(LatticeKind::Triangular, 12);
+        for seed in 0..6 {
+            let net = lattice.with_random_forces(&mut Pcg64::seed_from_u64(500 + seed));
+            let k = bonds_to_first_rigid_span(&net).expect("the full lattice spans");
+            let expected = net.bonds[k - 1].force;
+            // a grid that holds the transition, and one that stops above it
+            let inside: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+            let above: Vec<f64> = (0..=5).map(|j| expected + 0.01 + j as f64 * 0.05).collect();
+            for grid in [&inside, &above] {
+                let sweep = rigid_sweep(&net, grid);
+                assert_eq!(sweep.first_spanning_force, Some(expected), "seed {seed}");
+                for (t, &f_t) in grid.iter().enumerate() {
+                    let spans = sweep.observables.largest_wrap[t] > 0;
+                    assert_eq!(spans, f_t <= expected, "seed {seed}, f_t {f_t}");
+                }
+            }
+        }
+        // a network that never spans rigidly: a single triangle
+        let bond = |i, j, force| crate::frame::network::Bond {
+            i,
+            j,
+            image: [0, 0],
+            force,
+        };
+        let net =
+            ForceNetwork::from_bonds(3, vec![bond(0, 1, 0.5), bond(1, 2, 0.3), bond(2, 0, 0.7)]);
+        assert_eq!(rigid_sweep(&net, &[0.4]).first_spanning_force, None);
     }
 
     /// Measurement for docs/rigidity.md: p_c(L) for L = 16 ... 128 (minutes of CPU).
