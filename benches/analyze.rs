@@ -11,7 +11,7 @@
 //! variant is made in target/bench-work.
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::frame::analysis::parse_thresholds;
+use shearperc::frame::thresholds::parse_thresholds;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -210,7 +210,7 @@ fn critical_pass_table(l: usize) {
         let params = serde_json::json!({"n_particles": l * l, "lattice": "square", "seed": 1});
         write_run(&run, &f, &WriteOptions::default(), params).unwrap();
     }
-    let grid = shearperc::frame::analysis::linspace(0.3, 0.7, 41);
+    let grid = shearperc::frame::thresholds::linspace(0.3, 0.7, 41);
     let work = Path::new("target/bench-work").join(format!("lattice-L{l}-out"));
     let base = AnalyzeOptions {
         inputs: vec![run.clone()],

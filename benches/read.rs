@@ -12,9 +12,10 @@
 //! cuts them from campaign runs). Prints a Markdown table.
 
 use shearperc::error::Result;
-use shearperc::frame::analysis::{run_analysis, FrameAnalysis, PassOptions, RunAnalysis};
+use shearperc::frame::pass::{run_analysis, FrameAnalysis, PassOptions, RunAnalysis};
 use shearperc::frame::Frame;
-use shearperc::read::dump::{discover, Run, Truncation};
+use shearperc::frame::Truncation;
+use shearperc::read::dump::{discover, Run};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;

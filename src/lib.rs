@@ -24,6 +24,7 @@ pub mod cli;
 pub mod error;
 pub mod figures;
 pub mod frame;
+pub mod group;
 pub mod lock;
 pub mod number;
 pub mod output;

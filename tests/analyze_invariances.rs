@@ -11,7 +11,7 @@ fn curves_of(run: &Path, out: &Path) -> String {
     let options = AnalyzeOptions {
         inputs: vec![run.to_path_buf()],
         out: out.to_path_buf(),
-        thresholds: Some(shearperc::frame::analysis::linspace(0.3, 0.8, 26)),
+        thresholds: Some(shearperc::frame::thresholds::linspace(0.3, 0.8, 26)),
         ..AnalyzeOptions::default()
     };
     analyze(&options, &Quiet).expect("analysis succeeds");

@@ -9,7 +9,9 @@
 
 mod common;
 
-use shearperc::frame::analysis::{analyse_run, PassOptions};
+use shearperc::reduce::runs::analyse_run;
+
+use shearperc::frame::pass::PassOptions;
 use shearperc::output::partial;
 use shearperc::read::dump::discover;
 use std::path::Path;

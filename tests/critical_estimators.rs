@@ -2,11 +2,14 @@
 //! thresholds around f_c, g(r) from pair counts recorded at every threshold) agree
 //! within their error bars with a second pass over the dumps at exactly f_c.
 
-use shearperc::frame::analysis::{analyse_run, PassOptions};
-use shearperc::frame::critical::{
-    group_critical, group_critical_from_dumps, median_first_spanning, CriticalOptions,
-};
+use shearperc::reduce::runs::analyse_run;
+
+use shearperc::frame::correlation::CriticalOptions;
+use shearperc::frame::pass::PassOptions;
 use shearperc::read::dump::discover;
+use shearperc::reduce::critical::{
+    group_critical, group_critical_from_dumps, median_first_spanning,
+};
 use std::path::{Path, PathBuf};
 
 fn check(run_dir: &Path, thresholds: &[f64]) {
@@ -91,7 +94,7 @@ fn check(run_dir: &Path, thresholds: &[f64]) {
 #[test]
 fn sweep_estimators_agree_with_a_pass_at_f_c_on_lammps_frames() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data_small");
-    let grid = shearperc::frame::analysis::parse_thresholds("lin:0.005:0.03:64").unwrap();
+    let grid = shearperc::frame::thresholds::parse_thresholds("lin:0.005:0.03:64").unwrap();
     for run in ["N512_rate1e-3", "N256_rate1e-4"] {
         check(&root.join(run), &grid);
     }
@@ -115,6 +118,6 @@ fn sweep_estimators_agree_with_a_pass_at_f_c_on_a_lattice() {
         serde_json::json!({"n_particles": 1600, "rate": 1e-4}),
     )
     .unwrap();
-    let grid = shearperc::frame::analysis::linspace(0.3, 0.7, 41);
+    let grid = shearperc::frame::thresholds::linspace(0.3, 0.7, 41);
     check(&run, &grid);
 }

@@ -9,7 +9,7 @@
 mod common;
 
 use shearperc::frame::percolation::first_spanning_force;
-use shearperc::frame::ThresholdUnit;
+use shearperc::frame::thresholds::ThresholdUnit;
 use shearperc::read::dump::Run;
 use shearperc::simulation::params::{Compression, RunParams};
 use shearperc::simulation::runner::{run_dir, Launcher, RunOutcome};

@@ -5,7 +5,7 @@
 mod common;
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::frame::analysis::parse_thresholds;
+use shearperc::frame::thresholds::parse_thresholds;
 use std::path::{Path, PathBuf};
 
 const GRID: &str = "lin:0.005:0.03:64";

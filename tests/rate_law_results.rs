@@ -2,7 +2,7 @@
 //! curves and exponents in both threshold units, the way `make reproduce-rate-law` does.
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
-use shearperc::frame::ThresholdUnit;
+use shearperc::frame::thresholds::ThresholdUnit;
 use std::path::Path;
 
 #[test]

@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::figures::exponents::{fig3_exponents, fig4_eta, fig5_rate_law};
 use crate::figures::widths::{fig_widths, RateWidths, WidthSeries};
 use crate::figures::Outcome;
+use crate::group::same_rate;
 use crate::output::summary_json::SummaryFile;
 use crate::output::{exponents_csv, rate_law_json, write_atomic};
 use crate::reduce::scaling::exponents::ExponentsRow;
@@ -65,7 +66,10 @@ pub fn combine_rates(
             ));
         }
         for row in exponents_csv::read(&path)? {
-            if let Some((_, other)) = rows.iter().find(|(r, _)| same_rate(r.rate, row.rate)) {
+            if let Some((_, other)) = rows
+                .iter()
+                .find(|(r, _)| same_rate(Some(r.rate), Some(row.rate)))
+            {
                 return Err(Error::input(
                     &path,
                     format!(
@@ -173,12 +177,16 @@ fn rate_widths(analyses: &[PathBuf]) -> Result<Vec<RateWidths>> {
             let Some(rate) = w["rate"].as_f64() else {
                 continue;
             };
-            if out.iter().any(|o| same_rate(o.rate, rate)) {
+            if out.iter().any(|o| same_rate(Some(o.rate), Some(rate))) {
                 continue;
             }
             let widths: Vec<&serde_json::Value> = summary
                 .groups()
-                .filter(|g| g["rate"].as_f64().is_some_and(|r| same_rate(r, rate)))
+                .filter(|g| {
+                    g["rate"]
+                        .as_f64()
+                        .is_some_and(|r| same_rate(Some(r), Some(rate)))
+                })
                 .map(|g| &g["transition_width"])
                 .filter(|t| t.is_object())
                 .collect();
@@ -252,10 +260,6 @@ fn fit_width_laws(
         force_points,
         mean_force_points,
     }
-}
-
-fn same_rate(a: f64, b: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
 #[cfg(test)]

@@ -1,14 +1,15 @@
 //! Stage 6: the critical observables at f_c (M, g(r)) for every group, read off the
-//! sweep's records ([`crate::frame::critical::group_critical`], no second pass over
+//! sweep's records ([`crate::reduce::critical::group_critical`], no second pass over
 //! the dumps), and the Fig. 1 snapshot. f_c is the fitted one where the group's
 //! rate group was fitted, else the median first spanning force (P_s = 1/2).
 
 use super::{AnalyzeOptions, Grid, Grouped, Progress, RunSource};
 use crate::error::Result;
-use crate::frame::analysis::{PassOptions, RunResult};
-use crate::frame::critical::{self, GroupCritical, Snapshot};
+use crate::frame::pass::PassOptions;
+use crate::reduce::critical::{GroupCritical, Snapshot};
 use crate::reduce::curves::GroupCurves;
 use crate::reduce::fits::FitReport;
+use crate::reduce::runs::RunResult;
 
 /// What the critical pass produced.
 #[derive(Clone, Debug, Default)]
@@ -44,7 +45,14 @@ pub fn critical_stage(
                 .filter(|r| r.key.same_group(&g.key))
                 .collect();
             let (f_c, source) = choose_f_c(g, &members, fits)?;
-            critical::group_critical(&g.key, &members, &grid.thresholds, f_c, source, copts)
+            crate::reduce::critical::group_critical(
+                &g.key,
+                &members,
+                &grid.thresholds,
+                f_c,
+                source,
+                copts,
+            )
         })
         .collect();
     let snapshot = snapshot_of(results, sources, &groups, pass)?;
@@ -59,7 +67,7 @@ fn choose_f_c(
 ) -> Option<(f64, &'static str)> {
     match fits.f_c_of(&group.key).filter(|f| f.is_finite()) {
         Some(f_c) => Some((f_c, "fit")),
-        None => critical::median_first_spanning(members)
+        None => crate::reduce::critical::median_first_spanning(members)
             .map(|f| (f, "median first spanning force (P_s = 1/2)")),
     }
 }
@@ -121,7 +129,7 @@ fn snapshot_of(
 mod tests {
     use super::super::testing::result;
     use super::*;
-    use crate::reduce::curves::GroupKey;
+    use crate::group::GroupKey;
 
     fn at(n: usize, rate: f64) -> GroupCritical {
         GroupCritical {
@@ -163,7 +171,7 @@ mod tests {
     #[test]
     fn without_a_fit_f_c_is_the_median_first_spanning_force() {
         let r = result("a", 64, &[Some(0.3), Some(0.5), Some(0.4)], 1);
-        let groups = crate::frame::analysis::group_runs(std::slice::from_ref(&r), &[0.5], |_| 1);
+        let groups = crate::reduce::curves::group_runs(std::slice::from_ref(&r), &[0.5], |_| 1);
         let chosen = choose_f_c(&groups[0], &[&r], &FitReport::default());
         assert_eq!(
             chosen.map(|c| c.1),

@@ -97,7 +97,7 @@ mod tests {
             .map(|&n| super::super::testing::result(&format!("r{n}"), n, &[Some(0.1)], 2))
             .collect();
         let grouped = Grouped {
-            groups: crate::frame::analysis::group_runs(&results, &[0.1, 0.2], |_| 1),
+            groups: crate::reduce::curves::group_runs(&results, &[0.1, 0.2], |_| 1),
             rigid: None,
             block_frames: vec![1, 1],
             warnings: Vec::new(),

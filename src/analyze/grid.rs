@@ -11,10 +11,11 @@
 
 use super::{AnalyzeOptions, Inputs, Progress};
 use crate::error::{Error, Result};
-use crate::frame::analysis::{self, FrameAnalysis, PassOptions, RunAnalysis};
+use crate::frame::pass::{FrameAnalysis, PassOptions, RunAnalysis};
 use crate::frame::percolation;
 use crate::frame::Frame;
-use crate::read::dump::{Run, Truncation};
+use crate::frame::Truncation;
+use crate::read::dump::Run;
 use rayon::prelude::*;
 
 /// Where the grid came from.
@@ -94,7 +95,7 @@ pub const DENSE_POINTS: usize = 30;
 /// of rigid clusters.
 struct FirstSpanning {
     rigidity: bool,
-    unit: crate::frame::ThresholdUnit,
+    unit: crate::frame::thresholds::ThresholdUnit,
 }
 
 impl FrameAnalysis for FirstSpanning {
@@ -118,7 +119,7 @@ impl FrameAnalysis for FirstSpanning {
 /// The pilot frames of one run, collected in order.
 struct Pilot {
     rigidity: bool,
-    unit: crate::frame::ThresholdUnit,
+    unit: crate::frame::thresholds::ThresholdUnit,
     forces: Vec<(Option<f64>, Option<f64>)>,
     n_particles: usize,
 }
@@ -126,7 +127,7 @@ struct Pilot {
 /// One run's pilot: its ensemble (N from the dump) and the first spanning forces
 /// (connected, rigid) of its pilot frames.
 struct RunPilot {
-    key: crate::reduce::curves::GroupKey,
+    key: crate::group::GroupKey,
     forces: Vec<(Option<f64>, Option<f64>)>,
 }
 
@@ -167,10 +168,13 @@ fn pilot_forces(
                 forces: Vec::new(),
                 n_particles: 0,
             };
-            let (n, forces) =
-                analysis::run_analysis(run.frames(pilot.pair_columns.as_ref())?, &pilot, analysis)?;
+            let (n, forces) = crate::frame::pass::run_analysis(
+                run.frames(pilot.pair_columns.as_ref())?,
+                &pilot,
+                analysis,
+            )?;
             Ok(RunPilot {
-                key: analysis::group_key(run, n),
+                key: crate::reduce::runs::group_key(run, n),
                 forces,
             })
         })
@@ -181,7 +185,7 @@ fn pilot_forces(
 /// 5th to 95th percentile of the largest size's pilot first spanning forces.
 fn dense_windows(pilot: &[RunPilot], points: usize) -> Vec<f64> {
     let mut out = Vec::new();
-    for rate in crate::reduce::curves::by_rate_group(pilot, |p| &p.key) {
+    for rate in crate::group::by_rate_group(pilot, |p| &p.key) {
         let largest = rate.iter().map(|q| q.key.n_particles).max().unwrap_or(0);
         let mut f: Vec<f64> = rate
             .iter()
@@ -195,7 +199,7 @@ fn dense_windows(pilot: &[RunPilot], points: usize) -> Vec<f64> {
         f.sort_by(f64::total_cmp);
         let (lo, hi) = (quantile(&f, 0.05), quantile(&f, 0.95));
         if hi > lo {
-            out.extend(analysis::linspace(lo, hi, points.max(2)));
+            out.extend(crate::frame::thresholds::linspace(lo, hi, points.max(2)));
         }
     }
     out
@@ -219,11 +223,11 @@ fn grid_from_pilot(
     rigidity: bool,
 ) -> Result<Vec<f64>> {
     let connected: Vec<f64> = pilot.iter().filter_map(|p| p.0).collect();
-    let mut grid = analysis::grid_from_first_spanning(&connected, count)?;
+    let mut grid = crate::frame::thresholds::grid_from_first_spanning(&connected, count)?;
     if rigidity {
         let rigid: Vec<f64> = pilot.iter().filter_map(|p| p.1).collect();
         if !rigid.is_empty() {
-            grid.extend(analysis::grid_from_first_spanning(
+            grid.extend(crate::frame::thresholds::grid_from_first_spanning(
                 &rigid,
                 count.div_ceil(2),
             )?);
@@ -254,7 +258,7 @@ mod tests {
 
     fn run_pilot(n: usize, rate: f64, forces: &[f64]) -> RunPilot {
         RunPilot {
-            key: crate::reduce::curves::GroupKey {
+            key: crate::group::GroupKey {
                 n_particles: n,
                 rate: Some(rate),
                 phi: None,

@@ -3,10 +3,10 @@
 //! warnings of the sweep; the start-up checks and transition widths of each group.
 
 use super::{AnalyzeOptions, Grid};
-use crate::frame::analysis::{self, RunResult};
-use crate::frame::ThresholdUnit;
+use crate::frame::thresholds::ThresholdUnit;
 pub use crate::output::summary_json::IncompleteRun;
 use crate::reduce::curves::GroupCurves;
+use crate::reduce::runs::RunResult;
 use crate::reduce::scaling::width::{
     transition_width, width_scaling, RunFrames, TransitionWidth, WidthScaling,
 };
@@ -24,8 +24,8 @@ pub struct Grouped {
     /// transients), for summary.json.
     pub warnings: Vec<String>,
     /// Per group (index-aligned with `groups`), whether its first frames look like the
-    /// rest ([`super::steady_state::start_up_check`]).
-    pub start_up: Vec<Option<super::steady_state::StartUpCheck>>,
+    /// rest ([`crate::reduce::steady_state::start_up_check`]).
+    pub start_up: Vec<Option<crate::reduce::steady_state::StartUpCheck>>,
     /// Per group (index-aligned with `groups`), the spread of its frames' first
     /// spanning forces in both units ([`crate::reduce::scaling::width`]).
     pub widths: Vec<Option<TransitionWidth>>,
@@ -46,19 +46,21 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
             .block_frames
             .unwrap_or_else(|| default_block_frames(r))
     };
-    let groups = analysis::group_runs(results, &grid.thresholds, block_of);
+    let groups = crate::reduce::curves::group_runs(results, &grid.thresholds, block_of);
     let incomplete = incomplete_runs(results, options.max_frames);
-    let rigid = options
-        .rigidity
-        .then(|| analysis::group_runs_of(results, &grid.thresholds, block_of, |r| &r.rigid_frames));
+    let rigid = options.rigidity.then(|| {
+        crate::reduce::curves::group_runs_of(results, &grid.thresholds, block_of, |r| {
+            &r.rigid_frames
+        })
+    });
     // each group's runs, matched once for both per-group checks
     let group_runs: Vec<Vec<&RunResult>> = groups
         .iter()
-        .map(|g| super::steady_state::runs_of(g, results))
+        .map(|g| crate::reduce::steady_state::runs_of(g, results))
         .collect();
     let start_up: Vec<_> = group_runs
         .iter()
-        .map(|runs| super::steady_state::start_up_check(runs))
+        .map(|runs| crate::reduce::steady_state::start_up_check(runs))
         .collect();
     let mean_force_unit = options.threshold_unit == ThresholdUnit::MeanForce;
     let widths = groups
@@ -83,7 +85,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         .collect();
     let transients = groups.iter().zip(&start_up).filter_map(|(g, c)| {
         c.as_ref()
-            .and_then(|c| super::steady_state::start_up_warning(g, c))
+            .and_then(|c| crate::reduce::steady_state::start_up_warning(g, c))
     });
     Grouped {
         block_frames: results.iter().map(block_of).collect(),
@@ -187,7 +189,7 @@ fn truncation_warnings(results: &[RunResult]) -> Vec<String> {
 mod tests {
     use super::super::{testing::result, GridSource};
     use super::*;
-    use crate::read::dump::Truncation;
+    use crate::frame::Truncation;
 
     fn grid() -> Grid {
         Grid {

@@ -19,7 +19,6 @@ mod group;
 mod inputs;
 mod partial;
 mod refit;
-mod steady_state;
 mod sweep;
 mod write;
 
@@ -33,16 +32,16 @@ pub use group::{default_block_frames, group_stage, Grouped};
 pub use inputs::{discover_inputs, Inputs};
 pub use partial::write_partial;
 pub use refit::{refit, write_fit_files};
-pub use steady_state::{discard_start_up, start_up_check, StartUpCheck};
 pub use sweep::{sweep_stage, RunSource};
 pub use write::{write_outputs, write_summary, Provenance};
 
 use crate::error::Result;
-use crate::frame::analysis::{PassOptions, RunResult};
-use crate::frame::critical::GroupCritical;
+use crate::frame::pass::PassOptions;
 use crate::output::commit::{OutLock, StagedOutputs};
 use crate::read::dump::PairColumns;
+use crate::reduce::critical::GroupCritical;
 use crate::reduce::curves::GroupCurves;
+use crate::reduce::runs::RunResult;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -81,13 +80,13 @@ pub struct AnalyzeOptions {
     /// Cache finished runs in `out/.cache` and reuse them (resuming a killed analysis).
     pub cache: bool,
     /// The critical observables (M, g(r) at f_c, snapshot); None skips them.
-    pub critical: Option<crate::frame::critical::CriticalOptions>,
+    pub critical: Option<crate::frame::correlation::CriticalOptions>,
     /// Analyse the one run of the inputs into this partial result file and write
     /// nothing else ([`crate::output::partial`]).
     pub partial: Option<PathBuf>,
     /// Unit of the thresholds: absolute force (the paper's) or each frame's mean
     /// contact force. Partials of the other unit among the inputs are set aside.
-    pub threshold_unit: crate::frame::ThresholdUnit,
+    pub threshold_unit: crate::frame::thresholds::ThresholdUnit,
     /// Analyse incomplete runs (fewer frames than run.json plans, no DONE, frames
     /// cut short) without failing; summary.json still lists them and says
     /// `"complete": false`.
@@ -116,9 +115,9 @@ impl Default for AnalyzeOptions {
             rigidity: false,
             fit: Some(crate::reduce::scaling::exponents::FitOptions::default()),
             rate_law: crate::reduce::scaling::power_law::RateLawOptions::default(),
-            critical: Some(crate::frame::critical::CriticalOptions::default()),
+            critical: Some(crate::frame::correlation::CriticalOptions::default()),
             partial: None,
-            threshold_unit: crate::frame::ThresholdUnit::Force,
+            threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
             allow_incomplete: false,
             discard_strain: None,
         }
@@ -187,7 +186,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     let grid = choose_grid(&inputs, options, &pass, progress)?;
     let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
-    let results = discard_start_up(results, options)?;
+    let results = crate::reduce::steady_state::discard_start_up(results, options.discard_strain)?;
     let mut grouped = group_stage(&results, &grid, options);
     let mut incomplete = group::incomplete_runs(&results, options.max_frames);
     incomplete.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {
@@ -285,9 +284,10 @@ fn incomplete_error(incomplete: &[group::IncompleteRun], runs: usize) -> crate::
 /// Small in-memory run results for the stages' unit tests.
 #[cfg(test)]
 pub(crate) mod testing {
-    use crate::frame::analysis::{RunData, RunResult};
+    use crate::frame::observables::FrameObservables;
+    use crate::frame::sweep::RunData;
     use crate::read::dump::Run;
-    use crate::reduce::curves::FrameObservables;
+    use crate::reduce::runs::RunResult;
     use std::path::PathBuf;
 
     /// A run `dir` of `n` particles with one frame per first spanning force, on a

@@ -4,7 +4,7 @@
 use super::inputs::partial_options;
 use super::{AnalyzeOptions, AnalyzeOutcome, Progress};
 use crate::error::{Error, Result};
-use crate::frame::analysis;
+
 use crate::output::partial::{self, RunIdentity};
 use crate::read::dump;
 
@@ -45,7 +45,8 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
     progress.stage("sweeping thresholds", None);
     let identity = RunIdentity::of(run)?;
     let pass = options.pass();
-    let result = analysis::analyse_run(run, &thresholds, &pass, &|n| progress.advance(n))?;
+    let result =
+        crate::reduce::runs::analyse_run(run, &thresholds, &pass, &|n| progress.advance(n))?;
     let incomplete =
         super::group::incomplete_runs(std::slice::from_ref(&result), options.max_frames);
     if let Some(r) = incomplete.first().filter(|_| !options.allow_incomplete) {

@@ -3,10 +3,11 @@
 
 use super::{AnalyzeOptions, Grid, Progress};
 use crate::error::Result;
-use crate::frame::analysis::{self, PassOptions, RunResult};
+use crate::frame::pass::PassOptions;
 use crate::output::cache;
 use crate::output::partial::Partial;
 use crate::read::dump::Run;
+use crate::reduce::runs::RunResult;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -99,7 +100,7 @@ fn sweep_run(
         advance(cached.frames.len() as u64);
         return Ok((RunResult::new(run, cached), entry));
     }
-    let result = analysis::analyse_run(run, &grid.thresholds, pass, &advance)?;
+    let result = crate::reduce::runs::analyse_run(run, &grid.thresholds, pass, &advance)?;
     if let Some(path) = &entry {
         cache::write(path, &result.data)?;
     }

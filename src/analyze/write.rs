@@ -3,13 +3,13 @@
 
 use super::{AnalyzeOptions, AtCritical, Fits, Grid, Grouped};
 use crate::error::Result;
-use crate::frame::analysis::RunResult;
 use crate::number::fmt_f64;
 use crate::output::summary_json::{
     self, GroupSummary, IncompleteRun, OutputFile, RunSummary, Summary,
 };
 use crate::output::{curves_csv, exponents_csv, per_frame_csv, results_h5, write_atomic};
 use crate::reduce::curves::GroupCurves;
+use crate::reduce::runs::RunResult;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -191,7 +191,7 @@ mod tests {
             result("a", 64, &[Some(0.1)], 1),
             result("b", 64, &[Some(0.2), None], 1),
         ];
-        let mut groups = crate::frame::analysis::group_runs(&results, &[0.5], |_| 1);
+        let mut groups = crate::reduce::curves::group_runs(&results, &[0.5], |_| 1);
         groups[0].runs.reverse();
         let extras = run_extras(&groups, &results);
         assert_eq!(extras.len(), 1);

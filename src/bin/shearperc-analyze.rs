@@ -5,8 +5,8 @@ use anyhow::Context;
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use shearperc::analyze::{analyze, AnalyzeOptions, Progress};
-use shearperc::frame::analysis::{parse_thresholds, MAX_THRESHOLDS};
-use shearperc::frame::critical::CriticalOptions;
+use shearperc::frame::correlation::CriticalOptions;
+use shearperc::frame::thresholds::{parse_thresholds, MAX_THRESHOLDS};
 use shearperc::read::dump::PairColumns;
 use shearperc::reduce::scaling::exponents::FitOptions;
 use shearperc::reduce::scaling::power_law::RateLawOptions;
@@ -35,7 +35,7 @@ struct Args {
     /// curves.csv, f_c and the figures are in this unit; partials of the other unit
     /// among the inputs are set aside.
     #[arg(long, default_value = "force")]
-    threshold_unit: shearperc::frame::ThresholdUnit,
+    threshold_unit: shearperc::frame::thresholds::ThresholdUnit,
     /// Points of the automatic threshold grid over the whole pilot range; each rate adds 30
     /// more over its largest size's transition (docs/analyze.md).
     #[arg(long, default_value_t = 64)]

@@ -4,7 +4,7 @@
 
 use clap::{Parser, Subcommand};
 use shearperc::cli::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
-use shearperc::frame::ThresholdUnit;
+use shearperc::frame::thresholds::ThresholdUnit;
 use shearperc::output::network_graph::{self, GraphFormat};
 use shearperc::simulation::cli::{CheckArgs, DeckArgs, PruneArgs, RunArgs, SweepArgs};
 use std::path::PathBuf;

@@ -6,8 +6,9 @@
 //! exponents the insets are left out (never guessed).
 
 use super::style::{self, DrawResult, Figure, Marker, PixelRect, SeriesStyle, Swatch, Theme};
-use super::{same_rate, Collapse, FitInputs, Outcome};
+use super::{Collapse, FitInputs, Outcome};
 use crate::error::Result;
+use crate::group::same_rate;
 use crate::reduce::curves::GroupCurves;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -474,11 +475,7 @@ pub fn fig2_fss(
             .filter_map(|g| g.key.rate)
             .min_by(|a, b| a.total_cmp(b)),
     };
-    let first = usable.iter().find(|g| match (g.key.rate, rate) {
-        (Some(a), Some(b)) => same_rate(a, b),
-        (None, None) => true,
-        _ => false,
-    });
+    let first = usable.iter().find(|g| same_rate(g.key.rate, rate));
     let Some(first) = first else {
         return Ok(Outcome::Skipped(format!(
             "no group at the requested rate {rate:?}"
@@ -488,12 +485,9 @@ pub fn fig2_fss(
         .iter()
         .copied()
         .filter(|g| {
-            let same = match (g.key.rate, first.key.rate) {
-                (Some(a), Some(b)) => same_rate(a, b),
-                (None, None) => true,
-                _ => false,
-            };
-            same && g.key.phi == first.key.phi && g.key.kn == first.key.kn
+            same_rate(g.key.rate, first.key.rate)
+                && g.key.phi == first.key.phi
+                && g.key.kn == first.key.kn
         })
         .collect();
     chosen.sort_by_key(|g| g.key.n_particles);
@@ -513,7 +507,7 @@ pub fn fig2_fss(
     let collapse = fits.collapse.clone().or_else(|| {
         fits.exponents
             .iter()
-            .find(|p| rate.is_some_and(|r| same_rate(p.rate, r)))
+            .find(|p| rate.is_some() && same_rate(Some(p.rate), rate))
             .map(Collapse::from)
     });
     let collapse = collapse.filter(|c| {

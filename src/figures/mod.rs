@@ -22,7 +22,7 @@ pub(crate) mod style;
 pub mod widths;
 
 use crate::error::Result;
-use crate::frame::critical::Snapshot;
+use crate::reduce::critical::Snapshot;
 use crate::reduce::curves::GroupCurves;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -249,11 +249,6 @@ pub fn draw_from_results(
         fits: fits.clone(),
     };
     draw_figures(&data, out_dir, options)
-}
-
-/// True when two rates are the same group's (1e-9 relative, as group keys compare).
-pub(crate) fn same_rate(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
 #[cfg(test)]

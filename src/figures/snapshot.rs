@@ -13,7 +13,7 @@
 use super::style::{self, DrawResult, Figure, Swatch, Theme};
 use super::Outcome;
 use crate::error::Result;
-use crate::frame::critical::Snapshot;
+use crate::reduce::critical::Snapshot;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

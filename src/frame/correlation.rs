@@ -762,6 +762,51 @@ pub fn pair_counts_at_thresholds(
     out
 }
 
+/// Options of the critical observables. M comes from the sweep's own per-frame
+/// largest-cluster sizes; g(r) from pair counts that the sweep records at every grid
+/// threshold ([`crate::frame::correlation::pair_counts_at_thresholds`]); both are read off at
+/// f_c by linear interpolation between the two grid thresholds around it.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct CriticalOptions {
+    /// Every particle is a g(r) reference up to this N; `references` sampled above.
+    pub exact_max_n: usize,
+    /// Reference particles per frame for the sampled g(r).
+    pub references: usize,
+    /// Radial bins of g(r), log-spaced on [1, L/8] (L = sqrt(cell area)), the eta fit
+    /// window [2, L/8] inside them.
+    pub bins: usize,
+    /// Frames per block for the error bars of M and g(r).
+    pub block_frames: usize,
+    /// Seed of the reference sampling (per frame: seed ^ timestep).
+    pub seed: u64,
+}
+
+impl Default for CriticalOptions {
+    fn default() -> Self {
+        CriticalOptions {
+            exact_max_n: 512,
+            references: 128,
+            bins: 16,
+            block_frames: 10,
+            seed: 0x5eed,
+        }
+    }
+}
+
+/// The g(r) pair counts of one run at every threshold of the grid, in blocks of
+/// consecutive frames (what the critical observables of a group need from a run).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunPairCounts {
+    /// The radial bins (from the run's first frame: [1, L/8]).
+    pub bins: RadialBins,
+    /// Frames per block (the last block may hold fewer).
+    pub block_frames: usize,
+    /// Reference particles per frame (= N when every particle is one).
+    pub references: usize,
+    /// Block sums in frame order.
+    pub blocks: Vec<ThresholdPairCounts>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

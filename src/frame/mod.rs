@@ -1,50 +1,32 @@
 //! One configuration as the analyses see it: the cell, the particles by dense node
 //! index (sorted by LAMMPS id), and the contacts with their normal forces.
 
-pub mod analysis;
 pub mod correlation;
-pub mod critical;
 pub mod network;
+pub mod observables;
+pub mod pass;
 pub mod percolation;
 pub mod rigidity;
+pub mod sweep;
+pub mod thresholds;
 
 use crate::cell::Cell;
 use network::ForceNetwork;
+use std::path::PathBuf;
+use thresholds::ThresholdUnit;
 
-/// The unit of force thresholds (SPEC §4, §7).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum ThresholdUnit {
-    /// Absolute f_t in Kn d0, the paper's.
-    #[default]
-    #[serde(rename = "force")]
-    Force,
-    /// f_t in units of each frame's mean contact force (over contacts with f > 0), as
-    /// Ostojic et al. and Pathak et al.
-    #[serde(rename = "mean-force")]
-    MeanForce,
-}
-
-impl ThresholdUnit {
-    /// The name used on the command line and in files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ThresholdUnit::Force => "force",
-            ThresholdUnit::MeanForce => "mean-force",
-        }
-    }
-}
-
-impl std::str::FromStr for ThresholdUnit {
-    type Err = String;
-    fn from_str(s: &str) -> Result<ThresholdUnit, String> {
-        match s {
-            "force" => Ok(ThresholdUnit::Force),
-            "mean-force" => Ok(ThresholdUnit::MeanForce),
-            other => Err(format!(
-                "--threshold-unit {other:?}: expected force (absolute f_t, Kn d0) or mean-force (f_t / the frame's mean contact force)"
-            )),
-        }
-    }
+/// A frame that ended early at the end of its source (a dump file cut short, e.g. by a
+/// run still writing): the source drops it and says so.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Truncation {
+    /// The file.
+    pub path: PathBuf,
+    /// Line of the truncated frame's `ITEM: TIMESTEP`.
+    pub line: u64,
+    /// Its timestep, if its header was complete.
+    pub timestep: Option<i64>,
+    /// What was missing.
+    pub message: String,
 }
 
 /// A contact between nodes `i` and `j` with normal force `force` (on `i`, repulsive
@@ -134,7 +116,7 @@ pub trait FrameSource {
     /// An assembler for this source's raw frames.
     fn assembler(&self) -> Self::Assembler;
     /// Incomplete frames dropped at the end of the source.
-    fn truncations(&self) -> Vec<crate::read::dump::Truncation>;
+    fn truncations(&self) -> Vec<Truncation>;
 }
 
 /// Turns a source's raw frame into a [`Frame`] (pure, any thread).

@@ -17,7 +17,7 @@
 
 use crate::cell::Image;
 use crate::frame::network::{Bond, ForceNetwork};
-use crate::reduce::curves::FrameObservables;
+use crate::frame::observables::FrameObservables;
 
 /// The winding lattice of one cluster, as much of it as wrapping needs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

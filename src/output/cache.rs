@@ -4,7 +4,7 @@
 //! that does not parse is ignored (the run is analysed again).
 
 use crate::error::{Error, Result};
-use crate::frame::analysis::RunData;
+use crate::frame::sweep::RunData;
 use crate::output::partial::{fnv1a, RunIdentity};
 use crate::output::write_atomic;
 use crate::read::dump::{PairColumns, Run};
@@ -20,9 +20,9 @@ pub struct CacheKey<'a> {
     /// Whether rigid clusters were computed.
     pub rigidity: bool,
     /// The g(r) options (the pair counts are part of the cached data).
-    pub critical: &'a Option<crate::frame::critical::CriticalOptions>,
+    pub critical: &'a Option<crate::frame::correlation::CriticalOptions>,
     /// Unit of the thresholds.
-    pub threshold_unit: crate::frame::ThresholdUnit,
+    pub threshold_unit: crate::frame::thresholds::ThresholdUnit,
 }
 
 /// The cache file of a run in `dir`: a hash of the dumps' content identity (size and
@@ -135,7 +135,7 @@ mod tests {
             max_frames: None,
             rigidity: false,
             critical: &None,
-            threshold_unit: crate::frame::ThresholdUnit::Force,
+            threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
         };
         let cache = root.path().join(".cache");
         let a = make("a", 1);

@@ -5,14 +5,14 @@
 //!
 //! | file | module | schema type |
 //! |---|---|---|
-//! | `results.h5` | [`results_h5`] | [`crate::reduce::curves::GroupCurves`], [`crate::frame::critical::GroupCritical`], [`crate::frame::critical::Snapshot`], [`crate::reduce::fits::FitReport`] |
+//! | `results.h5` | [`results_h5`] | [`crate::reduce::curves::GroupCurves`], [`crate::reduce::critical::GroupCritical`], [`crate::reduce::critical::Snapshot`], [`crate::reduce::fits::FitReport`] |
 //! | `curves.csv` | [`curves_csv`] | [`crate::reduce::curves::GroupCurves`] (means and errors) |
-//! | `per_frame.csv` | [`per_frame_csv`] | [`crate::frame::analysis::RunResult`] |
+//! | `per_frame.csv` | [`per_frame_csv`] | [`crate::reduce::runs::RunResult`] |
 //! | `exponents.csv`, `exponents_rigid.csv` | [`exponents_csv`] | [`crate::reduce::scaling::exponents::ExponentsRow`] |
 //! | `rate_law.json` | [`rate_law_json`] | [`crate::reduce::scaling::power_law::RateLaw`] |
 //! | `summary.json` | [`summary_json`] | [`summary_json::Summary`] |
-//! | `.cache/run-HASH.json` | [`cache`] | [`crate::frame::analysis::RunData`] |
-//! | `*.partial.h5` | [`partial`] | [`partial::Partial`] (a run's [`crate::frame::analysis::RunData`] and provenance) |
+//! | `.cache/run-HASH.json` | [`cache`] | [`crate::frame::sweep::RunData`] |
+//! | `*.partial.h5` | [`partial`] | [`partial::Partial`] (a run's [`crate::frame::sweep::RunData`] and provenance) |
 //! | `REPORT.md` | [`report_md`] | built from the files above |
 //!
 //! Every file is written atomically ([`write_atomic`]); numbers are spelled by

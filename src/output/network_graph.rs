@@ -12,7 +12,8 @@
 //! around a cycle finds its winding. The graph is petgraph's `UnGraph`.
 
 use crate::frame::percolation::{clusters_at, ClusterLabels};
-use crate::frame::{Frame, ThresholdUnit};
+use crate::frame::thresholds::ThresholdUnit;
+use crate::frame::Frame;
 use petgraph::graph::UnGraph;
 use petgraph::visit::EdgeRef;
 use serde::Serialize;

@@ -15,15 +15,16 @@
 
 use crate::cell::Cell;
 use crate::error::{Error, Result};
-use crate::frame::analysis::{RunData, RunResult};
+use crate::frame::correlation::RunPairCounts;
 use crate::frame::correlation::{RadialBins, ThresholdPairCounts};
-use crate::frame::critical::RunPairCounts;
+use crate::frame::observables::FrameObservables;
 use crate::frame::percolation::SIZE_BINS;
+use crate::frame::sweep::RunData;
 use crate::frame::{Contact, Frame};
 use crate::output::seal::{self, Seal};
 use crate::output::Staged;
 use crate::read::dump::Run;
-use crate::reduce::curves::FrameObservables;
+use crate::reduce::runs::RunResult;
 use hdf5::types::VarLenUnicode;
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
@@ -262,7 +263,7 @@ pub struct PartialOptions {
     /// Rigid clusters swept too.
     pub rigidity: bool,
     /// g(r) options (None: no pair counts).
-    pub critical: Option<crate::frame::critical::CriticalOptions>,
+    pub critical: Option<crate::frame::correlation::CriticalOptions>,
 }
 
 impl PartialOptions {

@@ -1,8 +1,8 @@
 //! `per_frame.csv` (`--per-frame`): one row per (run, frame, threshold) with the
 //! frame's own observables (SPEC §4) before any averaging. The one writer.
 
-use crate::frame::analysis::RunResult;
 use crate::number::fmt_f64;
+use crate::reduce::runs::RunResult;
 
 /// The columns of `per_frame.csv`.
 pub const PER_FRAME_COLUMNS: &str = "run,n_particles,rate,timestep,f_t,wrap_x,wrap_y,wrap_both,largest,largest_wrap,chi_sum,first_spanning_force";

@@ -218,7 +218,7 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
             .collect();
         let collapse = rows
             .iter()
-            .find(|r| rate.is_some_and(|x| crate::figures::same_rate(r.rate, x)))
+            .find(|r| rate.is_some() && crate::group::same_rate(Some(r.rate), rate))
             .map_or("–".to_string(), |r| pm(r.nu, r.nu_err));
         let _ = writeln!(
             md,

@@ -4,8 +4,9 @@
 //! reader of the file; written under a temporary name and renamed when complete.
 
 use crate::error::{Error, Result};
+use crate::group::GroupKey;
 use crate::output::Staged;
-use crate::reduce::curves::{GroupCurves, GroupKey, RunSums, ThresholdSums};
+use crate::reduce::curves::{GroupCurves, RunSums, ThresholdSums};
 use hdf5::types::VarLenUnicode;
 use std::path::{Path, PathBuf};
 
@@ -85,8 +86,8 @@ pub struct RunExtras {
     pub size_histogram: Vec<[f64; crate::frame::percolation::SIZE_BINS]>,
 }
 
-impl From<&crate::frame::analysis::RunResult> for RunExtras {
-    fn from(r: &crate::frame::analysis::RunResult) -> RunExtras {
+impl From<&crate::reduce::runs::RunResult> for RunExtras {
+    fn from(r: &crate::reduce::runs::RunResult) -> RunExtras {
         RunExtras {
             timesteps: r.timesteps.clone(),
             first_spanning_force: r
@@ -184,7 +185,7 @@ pub fn write_group(
 /// Write the critical-pass results under `/critical/gNNN` (same order as groups).
 pub fn write_critical(
     file: &hdf5::File,
-    critical: &[crate::frame::critical::GroupCritical],
+    critical: &[crate::reduce::critical::GroupCritical],
 ) -> hdf5::Result<()> {
     let root = file.create_group("critical")?;
     for (i, c) in critical.iter().enumerate() {
@@ -225,7 +226,10 @@ pub fn write_critical(
 }
 
 /// Write a Fig. 1 snapshot under `/snapshot`.
-pub fn write_snapshot(file: &hdf5::File, s: &crate::frame::critical::Snapshot) -> hdf5::Result<()> {
+pub fn write_snapshot(
+    file: &hdf5::File,
+    s: &crate::reduce::critical::Snapshot,
+) -> hdf5::Result<()> {
     let g = file.create_group("snapshot")?;
     attr_f64(&g, "n_particles", s.key.n_particles as f64)?;
     attr_f64(&g, "rate", s.key.rate.unwrap_or(f64::NAN))?;
@@ -387,7 +391,7 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
 }
 
 /// Read `/critical` back (empty when the file has none).
-pub fn read_critical(path: &Path) -> Result<Vec<crate::frame::critical::GroupCritical>> {
+pub fn read_critical(path: &Path) -> Result<Vec<crate::reduce::critical::GroupCritical>> {
     let e = h5err(path);
     let file = open_finished(path).map_err(&e)?;
     let Ok(root) = file.group("critical") else {
@@ -400,7 +404,7 @@ pub fn read_critical(path: &Path) -> Result<Vec<crate::frame::critical::GroupCri
         let g = root.group(&name).map_err(&e)?;
         let v =
             |n: &str| -> Result<Vec<f64>> { g.dataset(n).and_then(|d| d.read_raw()).map_err(&e) };
-        out.push(crate::frame::critical::GroupCritical {
+        out.push(crate::reduce::critical::GroupCritical {
             key: GroupKey {
                 n_particles: read_attr_f64(&g, "n_particles").unwrap_or(0.0) as usize,
                 rate: read_attr_f64(&g, "rate"),
@@ -436,7 +440,7 @@ pub fn read_critical(path: &Path) -> Result<Vec<crate::frame::critical::GroupCri
 }
 
 /// Read `/snapshot` back (None when the file has none).
-pub fn read_snapshot(path: &Path) -> Result<Option<crate::frame::critical::Snapshot>> {
+pub fn read_snapshot(path: &Path) -> Result<Option<crate::reduce::critical::Snapshot>> {
     let e = h5err(path);
     let file = open_finished(path).map_err(&e)?;
     let Ok(g) = file.group("snapshot") else {
@@ -485,7 +489,7 @@ pub fn read_snapshot(path: &Path) -> Result<Option<crate::frame::critical::Snaps
             force: force[b],
         })
         .collect();
-    Ok(Some(crate::frame::critical::Snapshot {
+    Ok(Some(crate::reduce::critical::Snapshot {
         key: GroupKey {
             n_particles: read_attr_f64(&g, "n_particles").unwrap_or(0.0) as usize,
             rate: read_attr_f64(&g, "rate"),
@@ -554,7 +558,7 @@ pub fn write_results(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reduce::curves::FrameObservables;
+    use crate::frame::observables::FrameObservables;
 
     #[test]
     fn results_h5_round_trip() {
@@ -598,7 +602,7 @@ mod tests {
 #[cfg(test)]
 mod locking_tests {
     use super::*;
-    use crate::reduce::curves::FrameObservables;
+    use crate::frame::observables::FrameObservables;
 
     /// A finished file is readable while another process-level handle still holds
     /// HDF5's lock on it (CI once saw "unable to lock file, errno = 11" there).

@@ -4,11 +4,11 @@
 //! writer ([`Summary`]) and the one reader ([`SummaryFile`], for REPORT.md).
 
 use crate::error::{Error, Result};
-use crate::frame::analysis::RunResult;
-use crate::frame::critical::GroupCritical;
+use crate::frame::Truncation;
 use crate::output::write_atomic;
-use crate::read::dump::Truncation;
+use crate::reduce::critical::GroupCritical;
 use crate::reduce::curves::GroupCurves;
+use crate::reduce::runs::RunResult;
 use crate::reduce::scaling::exponents::ExponentsRow;
 use crate::reduce::scaling::power_law::RateLaw;
 use serde::Serialize;
@@ -113,7 +113,7 @@ pub struct GroupSummary {
     /// blocks pooled; SPEC §4).
     pub resampling_units: usize,
     /// Whether the group's first frames look like the rest (None: runs too short).
-    pub start_up: Option<crate::analyze::StartUpCheck>,
+    pub start_up: Option<crate::reduce::steady_state::StartUpCheck>,
     /// The spread of the frames' first spanning forces, both units (None: too few).
     pub transition_width: Option<crate::reduce::scaling::width::TransitionWidth>,
 }
@@ -187,7 +187,9 @@ impl RunSummary {
                 .map(|(a, b)| (*a, *b)),
             mean_bonds: r.bonds.iter().map(|&b| b as f64).sum::<f64>() / n.max(1) as f64,
             mean_force: r.mean_force.iter().sum::<f64>() / n.max(1) as f64,
-            tau_int: r.tau_int(),
+            tau_int: crate::reduce::scaling::autocorrelation::integrated_autocorrelation_time(
+                &r.first_spanning_series(),
+            ),
             block_frames,
             truncations: r.truncations.clone(),
         }

@@ -297,7 +297,7 @@ mod tests {
         // Same seed, hence the same U(0,1) draws: in mean-force units every frame's
         // network and first-spanning force are those of the unscaled frame (to rounding).
         use crate::frame::percolation::first_spanning_force;
-        use crate::frame::ThresholdUnit;
+        use crate::frame::thresholds::ThresholdUnit;
         let scale = ForceScale::log_uniform(3.0).unwrap();
         let scaled = lattice_frames_scaled(LatticeKind::Square, 8, 6, 9, scale);
         let plain = lattice_frames(LatticeKind::Square, 8, 6, 9);

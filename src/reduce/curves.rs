@@ -5,54 +5,10 @@
 //! over runs (several realizations) or over blocks (one realization). Nothing here
 //! sees a file.
 
+use crate::frame::observables::FrameObservables;
+use crate::group::GroupKey;
+use crate::reduce::runs::RunResult;
 use serde::{Deserialize, Serialize};
-
-/// Observables of one frame at every threshold of the grid (SPEC §4), index-aligned
-/// with the threshold grid.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct FrameObservables {
-    /// Some cluster wraps along x (SPEC §3).
-    pub wrap_x: Vec<bool>,
-    /// Some cluster wraps along y.
-    pub wrap_y: Vec<bool>,
-    /// Some single cluster wraps along both x and y.
-    pub wrap_both: Vec<bool>,
-    /// Size (nodes) of the largest cluster.
-    pub largest: Vec<u32>,
-    /// Size of the largest spanning cluster, 0 if none spans.
-    pub largest_wrap: Vec<u32>,
-    /// Sum of s^2 over all clusters except one largest.
-    pub chi_sum: Vec<f64>,
-    /// `chi_sum` without isolated nodes (clusters of >= 2 nodes except one largest);
-    /// empty when not measured (the rigid clusters).
-    #[serde(default)]
-    pub chi_ns_sum: Vec<f64>,
-}
-
-impl FrameObservables {
-    /// Empty observables for `n` thresholds.
-    pub fn with_len(n: usize) -> FrameObservables {
-        FrameObservables {
-            wrap_x: vec![false; n],
-            wrap_y: vec![false; n],
-            wrap_both: vec![false; n],
-            largest: vec![0; n],
-            largest_wrap: vec![0; n],
-            chi_sum: vec![0.0; n],
-            chi_ns_sum: Vec::new(),
-        }
-    }
-
-    /// Number of thresholds.
-    pub fn len(&self) -> usize {
-        self.largest.len()
-    }
-
-    /// True when there are no thresholds.
-    pub fn is_empty(&self) -> bool {
-        self.largest.is_empty()
-    }
-}
 
 /// Sums over a set of frames, per threshold. Counts are stored as f64 so that sums
 /// of sums stay exact for any realistic number of frames (< 2^53).
@@ -322,55 +278,6 @@ impl Curves {
     }
 }
 
-/// The key of an ensemble: runs with equal keys are realizations of one system.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct GroupKey {
-    /// Number of particles N.
-    pub n_particles: usize,
-    /// Shear rate in 1/tau0, when known (from run.json).
-    pub rate: Option<f64>,
-    /// Packing fraction, when known.
-    pub phi: Option<f64>,
-    /// Normal stiffness Kn, when known.
-    pub kn: Option<f64>,
-}
-
-impl GroupKey {
-    /// Keys compare equal when N matches exactly and the floats agree to 1e-9 relative.
-    pub fn same_group(&self, other: &GroupKey) -> bool {
-        self.n_particles == other.n_particles && self.same_rate_group(other)
-    }
-
-    /// Keys of one rate group: equal but for N (rate, phi and Kn agree to 1e-9
-    /// relative); the sizes of a finite-size-scaling fit.
-    pub fn same_rate_group(&self, other: &GroupKey) -> bool {
-        fn close(a: Option<f64>, b: Option<f64>) -> bool {
-            match (a, b) {
-                (None, None) => true,
-                (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()),
-                _ => false,
-            }
-        }
-        close(self.rate, other.rate) && close(self.phi, other.phi) && close(self.kn, other.kn)
-    }
-}
-
-/// Partition `items` into rate groups by their keys ([`GroupKey::same_rate_group`]), in
-/// order of first appearance: the sizes a finite-size-scaling fit takes together.
-pub fn by_rate_group<T>(items: &[T], key: impl Fn(&T) -> &GroupKey) -> Vec<Vec<&T>> {
-    let mut out: Vec<Vec<&T>> = Vec::new();
-    for item in items {
-        match out
-            .iter_mut()
-            .find(|rg| key(rg[0]).same_rate_group(key(item)))
-        {
-            Some(rg) => rg.push(item),
-            None => out.push(vec![item]),
-        }
-    }
-    out
-}
-
 /// Sums of one run (realization), kept as consecutive blocks of frames.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunSums {
@@ -593,13 +500,69 @@ impl GroupCurves {
         let last = (f.len() - 1) as f64;
         let lo = f[(0.01 * last).floor() as usize];
         let hi = f[(0.99 * last).ceil() as usize];
-        (hi > lo).then(|| crate::frame::analysis::linspace(lo, hi, EXACT_SPANNING_POINTS))
+        (hi > lo).then(|| crate::frame::thresholds::linspace(lo, hi, EXACT_SPANNING_POINTS))
     }
 }
 
 /// Fewest runs (realizations) of a group for the bootstrap to resample whole runs;
 /// with fewer, it resamples the runs' blocks pooled.
 pub const MIN_RUN_UNITS: usize = 10;
+
+/// Group run results by key (order: N ascending, then rate), blocks of
+/// `block_frames(run)` frames.
+pub fn group_runs(
+    results: &[RunResult],
+    thresholds: &[f64],
+    block_frames: impl Fn(&RunResult) -> usize,
+) -> Vec<GroupCurves> {
+    group_frames(results, thresholds, block_frames, |r| &r.frames, true)
+}
+
+/// [`group_runs`] over any other per-frame observables of the runs (e.g. the rigid
+/// ones), without the first spanning forces (which belong to the connected clusters).
+pub fn group_runs_of(
+    results: &[RunResult],
+    thresholds: &[f64],
+    block_frames: impl Fn(&RunResult) -> usize,
+    frames_of: impl Fn(&RunResult) -> &[FrameObservables],
+) -> Vec<GroupCurves> {
+    group_frames(results, thresholds, block_frames, frames_of, false)
+}
+
+fn group_frames(
+    results: &[RunResult],
+    thresholds: &[f64],
+    block_frames: impl Fn(&RunResult) -> usize,
+    frames_of: impl Fn(&RunResult) -> &[FrameObservables],
+    first_spanning: bool,
+) -> Vec<GroupCurves> {
+    let mut groups: Vec<GroupCurves> = Vec::new();
+    for r in results {
+        let mut sums = RunSums::from_frames(
+            r.run.dir.display().to_string(),
+            frames_of(r),
+            block_frames(r),
+            thresholds.len(),
+        );
+        if first_spanning {
+            sums = sums.with_first_spanning(r.first_spanning_force.clone());
+        }
+        match groups.iter_mut().find(|g| g.key.same_group(&r.key)) {
+            Some(g) => g.runs.push(sums),
+            None => groups.push(GroupCurves {
+                key: r.key.clone(),
+                thresholds: thresholds.to_vec(),
+                runs: vec![sums],
+            }),
+        }
+    }
+    groups.sort_by(|a, b| {
+        (a.key.rate.unwrap_or(f64::NAN), a.key.n_particles)
+            .partial_cmp(&(b.key.rate.unwrap_or(f64::NAN), b.key.n_particles))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    groups
+}
 
 #[cfg(test)]
 mod tests {
@@ -643,7 +606,7 @@ mod tests {
         use crate::read::lattice::{Lattice, LatticeKind};
         use rand::SeedableRng;
         let lattice = Lattice::new(LatticeKind::Square, 8);
-        let grid = crate::frame::analysis::linspace(0.3, 0.7, 21);
+        let grid = crate::frame::thresholds::linspace(0.3, 0.7, 21);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
         let nets: Vec<_> = (0..60)
             .map(|_| lattice.with_random_forces(&mut rng))

@@ -3,8 +3,10 @@
 //! ([`crate::reduce::scaling`]), eta from g(r) at the fitted f_c, and the nu(rate) law when at
 //! least three rates lie above rc.
 
-use crate::frame::critical::GroupCritical;
-use crate::reduce::curves::{GroupCurves, GroupKey};
+use crate::group::same_rate;
+use crate::group::GroupKey;
+use crate::reduce::critical::GroupCritical;
+use crate::reduce::curves::GroupCurves;
 use crate::reduce::scaling::eta::{fit_eta, with_f_c_error, with_jackknife_error};
 use crate::reduce::scaling::exponents::{fit_rate_group, FitOptions, RateGroupFit};
 use crate::reduce::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
@@ -30,7 +32,7 @@ pub const ETA_WINDOW_FRACTION: f64 = 1.0;
 
 /// Partition groups into rate groups: same rate, phi and Kn, any N.
 pub fn rate_groups(groups: &[GroupCurves]) -> Vec<Vec<GroupCurves>> {
-    crate::reduce::curves::by_rate_group(groups, |g| &g.key)
+    crate::group::by_rate_group(groups, |g| &g.key)
         .into_iter()
         .map(|rg| rg.into_iter().cloned().collect())
         .collect()
@@ -77,7 +79,9 @@ impl FitReport {
     pub fn f_c_of(&self, key: &GroupKey) -> Option<f64> {
         self.fits
             .iter()
-            .find(|f| f.n_particles.contains(&key.n_particles) && same_rate(f.row.rate, key.rate))
+            .find(|f| {
+                f.n_particles.contains(&key.n_particles) && same_rate(Some(f.row.rate), key.rate)
+            })
             .map(|f| f.row.f_c)
     }
 
@@ -85,10 +89,9 @@ impl FitReport {
     pub fn add_eta_from_gr(&mut self, critical: &[GroupCritical]) {
         for fit in &mut self.fits {
             let largest = fit.n_particles.iter().copied().max().unwrap_or(0);
-            let Some(c) = critical
-                .iter()
-                .find(|c| c.key.n_particles == largest && same_rate(fit.row.rate, c.key.rate))
-            else {
+            let Some(c) = critical.iter().find(|c| {
+                c.key.n_particles == largest && same_rate(Some(fit.row.rate), c.key.rate)
+            }) else {
                 continue;
             };
             let r_max = c.r_edges.last().copied().unwrap_or(0.0) * ETA_WINDOW_FRACTION;
@@ -135,12 +138,5 @@ impl FitReport {
     /// The exponents.csv rows, one per fitted rate group.
     pub fn rows(&self) -> Vec<crate::reduce::scaling::exponents::ExponentsRow> {
         self.fits.iter().map(|f| f.row.clone()).collect()
-    }
-}
-
-fn same_rate(a: f64, b: Option<f64>) -> bool {
-    match b {
-        Some(b) => (a - b).abs() <= 1e-9 * a.abs().max(b.abs()),
-        None => a.is_nan(),
     }
 }

@@ -2,6 +2,9 @@
 //! finite-size-scaling fits ([`scaling`]) and the fit stage over rate groups
 //! ([`fits`]). Nothing here sees a file or a frame.
 
+pub mod critical;
 pub mod curves;
 pub mod fits;
+pub mod runs;
 pub mod scaling;
+pub mod steady_state;

@@ -4,9 +4,10 @@
 use super::check::{find_runs, format_statuses, run_status, RunState};
 use super::deck::write_run_dir;
 use super::params::RunParams;
+use super::plan::{Grid, Only, SweepOptions};
 use super::runner::{run_dir, LaunchKind, Launcher, RunOutcome};
 use super::slurm::{format_job_states, jobs_path};
-use super::sweep::{run_sweep, Grid, Only, SweepOptions};
+use super::sweep::run_sweep;
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;

@@ -2,7 +2,7 @@
 //! the run's variables + `lammps_inputs/in.shear`; [`params`]), running them under a
 //! per-run lock with resume and a frame check before DONE ([`runner`]), the state of
 //! every run under a root ([`check`]), and sweeps over (N, rate, realization) run
-//! locally ([`sweep`]) or as SLURM arrays with analysis and merge jobs ([`slurm`]).
+//! locally ([`sweep`], planned by [`plan`]) or as SLURM arrays with analysis and merge jobs ([`slurm`]).
 //! [`prune`] deletes a finished run's dumps once verified partial results stand for
 //! them. [`cli`] holds the `shearperc deck|run|sweep|check` argument structs so the binary
 //! stays thin.
@@ -12,6 +12,7 @@ pub mod cli;
 pub mod deck;
 pub mod frames;
 pub mod params;
+pub mod plan;
 pub mod progress;
 pub mod prune;
 pub mod runner;

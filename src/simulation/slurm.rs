@@ -10,11 +10,11 @@
 //! is successful exactly when its run is DONE. At its walltime (`--signal=B:USR1@300`)
 //! a task requeues itself with `scontrol requeue` and resumes from its last restart file.
 
-use super::runner::LaunchKind;
-use super::sweep::{
+use super::plan::{
     analyzer_has_partial, analyzer_path, estimate_walltime_seconds, find_on_path, shell_quote,
     slurm_time, Grid, SweepOptions, SweepRun,
 };
+use super::runner::LaunchKind;
 use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -406,7 +406,7 @@ pub fn submit_sweep(
         let _ = writeln!(
             sim,
             "# walltime: {:.3e} atom-steps at {speed:.3e} atom-steps/s per rank x {ranks} rank(s), x1.5 + 10 min",
-            super::sweep::run_atom_steps(&group[0].params)?
+            super::plan::run_atom_steps(&group[0].params)?
         );
         body_start(&mut sim, &grid.prologue.lines(), &run_dirs);
         let mut run_cmd = vec![

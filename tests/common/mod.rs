@@ -209,7 +209,7 @@ pub fn data_small_options(
     shearperc::analyze::AnalyzeOptions {
         inputs,
         out: out.to_path_buf(),
-        thresholds: Some(shearperc::frame::analysis::parse_thresholds(DATA_SMALL_GRID).unwrap()),
+        thresholds: Some(shearperc::frame::thresholds::parse_thresholds(DATA_SMALL_GRID).unwrap()),
         cache: false,
         figures: false,
         ..Default::default()

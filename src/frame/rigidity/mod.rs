@@ -24,7 +24,7 @@ pub use pebble::PebbleGame;
 pub use wrapping::Windings;
 
 use crate::frame::network::ForceNetwork;
-use crate::reduce::curves::FrameObservables;
+use crate::frame::observables::FrameObservables;
 
 /// One frame's rigid-cluster sweep: the observables at every threshold and the force
 /// at which a rigid cluster first spans.

@@ -14,5 +14,5 @@ pub mod run;
 pub mod writer;
 
 pub use frame::PairColumns;
-pub use reader::{BoxBounds, DumpReader, RawFrame, Truncation};
+pub use reader::{BoxBounds, DumpReader, RawFrame};
 pub use run::{discover, discover_any, discover_tree, Run, RunConfig, RunFrames, Tree};

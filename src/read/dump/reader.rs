@@ -5,6 +5,7 @@
 use super::header;
 use crate::cell::Cell;
 use crate::error::{Error, Result};
+use crate::frame::Truncation;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -52,19 +53,6 @@ pub struct RawFrame {
     pub first_line: u64,
     /// 1-based line number of the first row.
     pub body_line: u64,
-}
-
-/// A frame that ended early at the end of the file.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Truncation {
-    /// The file.
-    pub path: PathBuf,
-    /// Line of the truncated frame's `ITEM: TIMESTEP`.
-    pub line: u64,
-    /// Its timestep, if its header was complete.
-    pub timestep: Option<i64>,
-    /// What was missing.
-    pub message: String,
 }
 
 /// Streaming reader of one dump file.

@@ -2,9 +2,10 @@
 //! (SPEC §7). Runs are found recursively; their frames are matched by timestep.
 
 use super::frame::{assemble, PairColumns};
-use super::reader::{DumpReader, RawFrame, Truncation};
+use super::reader::{DumpReader, RawFrame};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::frame::Truncation;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -645,7 +645,7 @@ pub fn fit_rate_group(
     }
     let k0 = &groups[0].key;
     for g in &groups[1..] {
-        let same = crate::reduce::curves::GroupKey {
+        let same = crate::group::GroupKey {
             n_particles: k0.n_particles,
             ..g.key.clone()
         };
@@ -783,7 +783,8 @@ pub fn fit_rate_group(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reduce::curves::{GroupKey, RunSums};
+    use crate::group::GroupKey;
+    use crate::reduce::curves::RunSums;
     use crate::reduce::scaling::power_law::gaussian;
 
     /// A planted rate group: P_s = G1(x), P_inf = N^{-bn/d} G2(x), chi = N^{gn/d} G3(x),

@@ -8,8 +8,9 @@
 //! equal length (the bootstrap resamples runs, as for several realizations).
 
 use crate::frame::percolation::{first_spanning_force, sweep};
+use crate::group::GroupKey;
 use crate::read::lattice::{Lattice, LatticeKind};
-use crate::reduce::curves::{GroupCurves, GroupKey, RunSums};
+use crate::reduce::curves::{GroupCurves, RunSums};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -22,7 +23,7 @@ pub mod exact {
 }
 
 /// Evenly spaced thresholds (the analysis' own grid helper).
-pub use crate::frame::analysis::linspace as linear_grid;
+pub use crate::frame::thresholds::linspace as linear_grid;
 
 /// One size: `samples` independent lattices of linear size `l`, in `runs` runs, swept
 /// on `thresholds`. Seeded per (seed, l, run), so it does not depend on threads.

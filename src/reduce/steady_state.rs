@@ -1,5 +1,7 @@
-//! Stage 3b: drop each run's start-up transient (`--discard-strain S`), the frames
-//! sheared less than a total strain S since the shear began.
+//! The steady state of a run: whether a group's first frames look like the rest (the
+//! start-up check), and dropping each run's start-up transient (`--discard-strain S`,
+//! stage 3b of `shearperc-analyze`), the frames sheared less than a total strain S
+//! since the shear began.
 //!
 //! The decks already discard `strain_discard` (run.json, 1.0 in the campaign) before
 //! the first frame. On the campaign's rate-1e-3 runs that is not enough for the
@@ -11,10 +13,9 @@
 //! from its timestep (strain = rate x dt x timestep, run.json's `timestep_origin`),
 //! so partial results (which keep every frame) and dumps give the same analysis.
 
-use super::AnalyzeOptions;
 use crate::error::{Error, Result};
-use crate::frame::analysis::RunResult;
 use crate::reduce::curves::GroupCurves;
+use crate::reduce::runs::RunResult;
 use serde::Serialize;
 
 /// Fraction of each run's (kept) frames that the start-up check calls early.
@@ -65,7 +66,9 @@ pub fn start_up_check(runs: &[&RunResult]) -> Option<StartUpCheck> {
         early_dev += x[..k].iter().map(|v| v - mean).sum::<f64>();
         n_early += k;
         n_late += late.len() - 1;
-        tau += r.tau_int();
+        tau += crate::reduce::scaling::autocorrelation::integrated_autocorrelation_time(
+            &r.first_spanning_series(),
+        );
         checked += 1;
     }
     if checked == 0 || late_sq <= 0.0 {
@@ -134,14 +137,14 @@ fn frame_strains(run: &RunResult) -> Result<Vec<f64>> {
     }
 }
 
-/// Drop, from every run, the leading frames at a strain below `options.discard_strain`
-/// (nothing when it is None). A run left without frames is an error naming it and the
-/// strains its frames span.
+/// Drop, from every run, the leading frames at a strain below `discard_strain`
+/// (`--discard-strain`; nothing when it is None). A run left without frames is an
+/// error naming it and the strains its frames span.
 pub fn discard_start_up(
     mut results: Vec<RunResult>,
-    options: &AnalyzeOptions,
+    discard_strain: Option<f64>,
 ) -> Result<Vec<RunResult>> {
-    let Some(cut) = options.discard_strain else {
+    let Some(cut) = discard_strain else {
         return Ok(results);
     };
     if !(cut.is_finite() && cut >= 0.0) {
@@ -171,11 +174,12 @@ pub fn discard_start_up(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frame::analysis::{RunData, RunResult};
+    use crate::frame::correlation::RunPairCounts;
     use crate::frame::correlation::ThresholdPairCounts;
-    use crate::frame::critical::RunPairCounts;
+    use crate::frame::observables::FrameObservables;
+    use crate::frame::sweep::RunData;
     use crate::read::dump::{Run, RunConfig};
-    use crate::reduce::curves::FrameObservables;
+    use crate::reduce::runs::RunResult;
 
     /// A run of `n` frames every 100 timesteps from timestep 1000, rate 1e-3, dt 0.05
     /// (strain 0.05 + 0.005 k at frame k), with g(r) blocks of 4 frames.
@@ -221,13 +225,6 @@ mod tests {
             ..RunData::default()
         };
         RunResult::new(&run, data)
-    }
-
-    fn options(cut: Option<f64>) -> AnalyzeOptions {
-        AnalyzeOptions {
-            discard_strain: cut,
-            ..AnalyzeOptions::default()
-        }
     }
 
     /// A run whose first spanning forces are `series`.
@@ -282,7 +279,7 @@ mod tests {
     fn frames_below_the_strain_are_dropped_everywhere() {
         // strain of frame k: 1e-3 * 0.05 * (1000 + 100 k) = 0.05 + 0.005 k; a cut at
         // 0.075 drops frames 0-4 (0.050 ... 0.070) and keeps frame 5 (0.075) on.
-        let out = discard_start_up(vec![run(12)], &options(Some(0.075))).unwrap();
+        let out = discard_start_up(vec![run(12)], Some(0.075)).unwrap();
         let r = &out[0];
         assert_eq!(r.discarded_frames, 5);
         assert_eq!(r.timesteps.first(), Some(&1500));
@@ -300,7 +297,7 @@ mod tests {
     #[test]
     fn no_cut_and_a_cut_before_the_first_frame_change_nothing() {
         for cut in [None, Some(0.0), Some(0.05)] {
-            let out = discard_start_up(vec![run(8)], &options(cut)).unwrap();
+            let out = discard_start_up(vec![run(8)], cut).unwrap();
             assert_eq!(out[0].discarded_frames, 0, "{cut:?}");
             assert_eq!(out[0].frames.len(), 8);
             assert_eq!(out[0].pair_counts.as_ref().unwrap().blocks.len(), 2);
@@ -309,17 +306,17 @@ mod tests {
 
     #[test]
     fn a_cut_past_every_frame_or_without_rate_is_an_error_naming_the_run() {
-        let err = discard_start_up(vec![run(8)], &options(Some(10.0)))
+        let err = discard_start_up(vec![run(8)], Some(10.0))
             .unwrap_err()
             .to_string();
         assert!(err.contains("runs/N16/rate1e-3/r00"), "{err}");
         assert!(err.contains("leaves no frame"), "{err}");
         let mut no_rate = run(8);
         no_rate.run.config.as_mut().unwrap().rate = None;
-        let err = discard_start_up(vec![no_rate], &options(Some(0.06)))
+        let err = discard_start_up(vec![no_rate], Some(0.06))
             .unwrap_err()
             .to_string();
         assert!(err.contains("rate") && err.contains("r00"), "{err}");
-        assert!(discard_start_up(vec![run(8)], &options(Some(-1.0))).is_err());
+        assert!(discard_start_up(vec![run(8)], Some(-1.0)).is_err());
     }
 }

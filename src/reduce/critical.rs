@@ -4,59 +4,17 @@
 
 use crate::cell::Cell;
 use crate::error::Result;
-use crate::frame::analysis::{for_each_frame, FrameAnalysis, PassOptions, RunResult};
 use crate::frame::correlation::{self, PairCounts, RadialBins, ThresholdPairCounts};
+use crate::frame::correlation::{CriticalOptions, RunPairCounts};
 use crate::frame::network::Bond;
+use crate::frame::pass::{FrameAnalysis, PassOptions};
 use crate::frame::percolation::clusters_at;
 use crate::frame::Frame;
-use crate::reduce::curves::GroupKey;
+use crate::group::GroupKey;
+use crate::reduce::runs::for_each_frame;
+use crate::reduce::runs::RunResult;
 use rand::SeedableRng;
 use serde::Serialize;
-
-/// Options of the critical observables. M comes from the sweep's own per-frame
-/// largest-cluster sizes; g(r) from pair counts that the sweep records at every grid
-/// threshold ([`crate::frame::correlation::pair_counts_at_thresholds`]); both are read off at
-/// f_c by linear interpolation between the two grid thresholds around it.
-#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
-pub struct CriticalOptions {
-    /// Every particle is a g(r) reference up to this N; `references` sampled above.
-    pub exact_max_n: usize,
-    /// Reference particles per frame for the sampled g(r).
-    pub references: usize,
-    /// Radial bins of g(r), log-spaced on [1, L/8] (L = sqrt(cell area)), the eta fit
-    /// window [2, L/8] inside them.
-    pub bins: usize,
-    /// Frames per block for the error bars of M and g(r).
-    pub block_frames: usize,
-    /// Seed of the reference sampling (per frame: seed ^ timestep).
-    pub seed: u64,
-}
-
-impl Default for CriticalOptions {
-    fn default() -> Self {
-        CriticalOptions {
-            exact_max_n: 512,
-            references: 128,
-            bins: 16,
-            block_frames: 10,
-            seed: 0x5eed,
-        }
-    }
-}
-
-/// The g(r) pair counts of one run at every threshold of the grid, in blocks of
-/// consecutive frames (what the critical observables of a group need from a run).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct RunPairCounts {
-    /// The radial bins (from the run's first frame: [1, L/8]).
-    pub bins: RadialBins,
-    /// Frames per block (the last block may hold fewer).
-    pub block_frames: usize,
-    /// Reference particles per frame (= N when every particle is one).
-    pub references: usize,
-    /// Block sums in frame order.
-    pub blocks: Vec<ThresholdPairCounts>,
-}
 
 /// Critical-point observables of one group.
 #[derive(Clone, Debug, Serialize)]
@@ -125,7 +83,7 @@ impl Snapshot {
         frame: &Frame,
         key: GroupKey,
         thresholds: [f64; 3],
-        unit: crate::frame::ThresholdUnit,
+        unit: crate::frame::thresholds::ThresholdUnit,
     ) -> Snapshot {
         let (net, _) = frame.network_in(unit);
         let mut roots: [Vec<u32>; 3] = Default::default();
@@ -156,7 +114,7 @@ struct AtThreshold<'a> {
     f_c: f64,
     options: &'a CriticalOptions,
     bins: &'a RadialBins,
-    unit: crate::frame::ThresholdUnit,
+    unit: crate::frame::thresholds::ThresholdUnit,
 }
 
 impl FrameAnalysis for AtThreshold<'_> {
