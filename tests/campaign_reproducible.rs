@@ -9,9 +9,8 @@
 
 mod common;
 
-use shearperc::reduce::runs::analyse_run;
+use shearperc::reduce::runs::{analyse_run, SweepSpec};
 
-use shearperc::frame::pass::PassOptions;
 use shearperc::output::partial;
 use shearperc::read::dump::discover;
 use std::path::Path;
@@ -59,14 +58,11 @@ fn cheapest_committed_run_regenerates_its_partial() {
     );
 
     let runs = discover(&[dir.path().to_path_buf()]).unwrap();
-    let pass = PassOptions {
-        batch: 8,
-        pair_columns: stored.options.pair_columns.clone(),
-        rigidity: stored.options.rigidity,
-        pair_counts: stored.options.critical.clone(),
-        threshold_unit: stored.options.threshold_unit.parse().unwrap(),
+    let pass = SweepSpec {
         max_frames: None,
-    };
+        ..stored.options.clone()
+    }
+    .pass(8);
     let again = analyse_run(&runs[0], &stored.thresholds(), &pass, &|_| {}).unwrap();
     assert_eq!(again.timesteps, stored.result.timesteps[..FRAMES]);
     // Partials committed before chi_ns was measured lack it: compare what they hold.

@@ -3,7 +3,6 @@
 //! warnings of the sweep; the start-up checks and transition widths of each group.
 
 use super::{AnalyzeOptions, Grid};
-use crate::frame::thresholds::ThresholdUnit;
 pub use crate::output::summary_json::IncompleteRun;
 use crate::reduce::curves::GroupCurves;
 use crate::reduce::runs::RunResult;
@@ -62,7 +61,6 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         .iter()
         .map(|runs| crate::reduce::steady_state::start_up_check(runs))
         .collect();
-    let mean_force_unit = options.threshold_unit == ThresholdUnit::MeanForce;
     let widths = groups
         .iter()
         .zip(&group_runs)
@@ -78,7 +76,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
             transition_width(
                 g.key.n_particles,
                 &frames,
-                mean_force_unit,
+                options.threshold_unit,
                 g.key.n_particles as u64,
             )
         })

@@ -5,8 +5,9 @@
 
 use super::{AnalyzeOptions, Grid, RunSource};
 use crate::error::{Error, Result};
-use crate::output::partial::{self, DumpsDeleted, Partial, PartialOptions, RunIdentity};
+use crate::output::partial::{self, DumpsDeleted, Partial, RunIdentity};
 use crate::read::dump::{self, Run};
+use crate::reduce::runs::SweepSpec;
 use std::path::PathBuf;
 
 /// Run directories and partial results below the inputs.
@@ -51,9 +52,7 @@ pub fn discover_inputs(options: &AnalyzeOptions) -> Result<Inputs> {
     let mut inputs = Inputs::discover(&options.inputs)?;
     let unit = options.threshold_unit;
     let before = inputs.partials.len();
-    inputs
-        .partials
-        .retain(|p| p.options.threshold_unit == unit.as_str());
+    inputs.partials.retain(|p| p.options.threshold_unit == unit);
     let aside = before - inputs.partials.len();
     if aside > 0 {
         inputs.warnings.push(format!(
@@ -134,7 +133,7 @@ impl Inputs {
     /// that no partial stands for. Refuses partials made with other options or
     /// another grid than `grid`, and any run given twice.
     pub fn sources(&self, options: &AnalyzeOptions, grid: &Grid) -> Result<Vec<RunSource>> {
-        let wanted = partial_options(options, &grid.thresholds);
+        let wanted = options.sweep_spec(&grid.thresholds);
         self.check_partials(&wanted, options.thresholds.is_some())?;
         let mut sources: Vec<RunSource> = Vec::new();
         for run in &self.runs {
@@ -151,7 +150,7 @@ impl Inputs {
         Ok(sources)
     }
 
-    fn check_partials(&self, wanted: &PartialOptions, grid_given: bool) -> Result<()> {
+    fn check_partials(&self, wanted: &SweepSpec, grid_given: bool) -> Result<()> {
         for (i, p) in self.partials.iter().enumerate() {
             if let Some(q) = self.partials[..i].iter().find(|q| q.options != p.options) {
                 return Err(Error::Invalid(format!(
@@ -223,17 +222,5 @@ impl Inputs {
             ))),
             (None, None) => Ok(false),
         }
-    }
-}
-
-/// What a partial's content depends on, for these options and this grid.
-pub fn partial_options(options: &AnalyzeOptions, thresholds: &[f64]) -> PartialOptions {
-    PartialOptions {
-        thresholds: thresholds.iter().map(|t| t.to_bits()).collect(),
-        threshold_unit: options.threshold_unit.as_str().into(),
-        pair_columns: options.pair_columns.clone(),
-        max_frames: options.max_frames,
-        rigidity: options.rigidity,
-        critical: options.critical.clone(),
     }
 }

@@ -41,7 +41,7 @@ use crate::output::commit::{OutLock, StagedOutputs};
 use crate::read::dump::PairColumns;
 use crate::reduce::critical::GroupCritical;
 use crate::reduce::curves::GroupCurves;
-use crate::reduce::runs::RunResult;
+use crate::reduce::runs::{RunResult, SweepSpec};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -125,16 +125,23 @@ impl Default for AnalyzeOptions {
 }
 
 impl AnalyzeOptions {
-    /// The options of a pass over the runs' frames.
-    pub fn pass(&self) -> PassOptions {
-        PassOptions {
-            rigidity: self.rigidity,
+    /// The sweep these options ask for on `thresholds` (ascending): what every run's
+    /// result, its cache entry and its partial depend on besides its frames.
+    pub fn sweep_spec(&self, thresholds: &[f64]) -> SweepSpec {
+        SweepSpec {
+            thresholds: thresholds.iter().map(|t| t.to_bits()).collect(),
+            threshold_unit: self.threshold_unit,
             pair_columns: self.pair_columns.clone(),
             max_frames: self.max_frames,
-            batch: 4 * rayon::current_num_threads().max(1),
-            pair_counts: self.critical.clone(),
-            threshold_unit: self.threshold_unit,
+            rigidity: self.rigidity,
+            critical: self.critical.clone(),
         }
+    }
+
+    /// The options of a pass over the runs' frames (any grid: passes take theirs).
+    pub fn pass(&self) -> PassOptions {
+        self.sweep_spec(&[])
+            .pass(4 * rayon::current_num_threads().max(1))
     }
 }
 

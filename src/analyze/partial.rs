@@ -1,7 +1,6 @@
 //! `--partial FILE`: sweep the one run of the inputs and write its partial result
 //! ([`crate::output::partial`]) instead of the analysis' files.
 
-use super::inputs::partial_options;
 use super::{AnalyzeOptions, AnalyzeOutcome, Progress};
 use crate::error::{Error, Result};
 
@@ -77,7 +76,7 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
     let written = partial::write(
         dest,
         &result,
-        &partial_options(options, &thresholds),
+        &options.sweep_spec(&thresholds),
         &identity,
         first_frame.as_ref(),
     )?;

@@ -80,19 +80,11 @@ fn sweep_run(
     progress: &dyn Progress,
 ) -> Result<(RunResult, Option<PathBuf>)> {
     let advance = |n: u64| progress.advance(n);
-    let key = cache::CacheKey {
-        pair_columns: &options.pair_columns,
-        max_frames: options.max_frames,
-        rigidity: options.rigidity,
-        critical: &options.critical,
-        threshold_unit: options.threshold_unit,
-    };
     let entry = match options.cache {
         true => Some(cache::entry(
             &options.out.join(".cache"),
             run,
-            &grid.thresholds,
-            key,
+            &options.sweep_spec(&grid.thresholds),
         )?),
         false => None,
     };

@@ -144,7 +144,7 @@ pub fn write_summary(
         shearperc_version: env!("CARGO_PKG_VERSION"),
         command: provenance.command,
         threshold_source: provenance.grid.source.as_str(),
-        threshold_unit: options.threshold_unit.as_str(),
+        threshold_unit: options.threshold_unit,
         thresholds: &provenance.grid.thresholds,
         groups: grouped
             .groups

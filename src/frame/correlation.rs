@@ -766,7 +766,7 @@ pub fn pair_counts_at_thresholds(
 /// largest-cluster sizes; g(r) from pair counts that the sweep records at every grid
 /// threshold ([`crate::frame::correlation::pair_counts_at_thresholds`]); both are read off at
 /// f_c by linear interpolation between the two grid thresholds around it.
-#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
 pub struct CriticalOptions {
     /// Every particle is a g(r) reference up to this N; `references` sampled above.
     pub exact_max_n: usize,

@@ -4,7 +4,9 @@
 use crate::error::{Error, Result};
 
 /// The unit of force thresholds (SPEC §4, §7).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum ThresholdUnit {
     /// Absolute f_t in Kn d0, the paper's.
     #[default]

@@ -7,32 +7,18 @@ use crate::error::{Error, Result};
 use crate::frame::sweep::RunData;
 use crate::output::partial::{fnv1a, RunIdentity};
 use crate::output::write_atomic;
-use crate::read::dump::{PairColumns, Run};
+use crate::read::dump::Run;
+use crate::reduce::runs::SweepSpec;
 use std::path::{Path, PathBuf};
-
-/// What a run's result depends on besides its files and the threshold grid.
-#[derive(Clone, Copy, Debug)]
-pub struct CacheKey<'a> {
-    /// Pair-column roles from the command line.
-    pub pair_columns: &'a Option<PairColumns>,
-    /// Frame limit per run.
-    pub max_frames: Option<usize>,
-    /// Whether rigid clusters were computed.
-    pub rigidity: bool,
-    /// The g(r) options (the pair counts are part of the cached data).
-    pub critical: &'a Option<crate::frame::correlation::CriticalOptions>,
-    /// Unit of the thresholds.
-    pub threshold_unit: crate::frame::thresholds::ThresholdUnit,
-}
 
 /// The cache file of a run in `dir`: a hash of the dumps' content identity (size and
 /// the xxh3-128 hash of every byte, beside the hashes of their first and last 64 KiB:
 /// [`RunIdentity`], the same identity a partial result records), run.json's bytes, the
-/// grid and `key`. An edit anywhere in a dump, even one that keeps its size, both ends
+/// sweep `spec` (grid and options). An edit anywhere in a dump, even one that keeps its size, both ends
 /// and its modification time, gets a new entry. Neither paths nor
 /// modification times enter: a copy that keeps both (`cp -p`, `rsync -a`) but changes
 /// the content gets a new entry, and a moved run keeps its entry.
-pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> Result<PathBuf> {
+pub fn entry(dir: &Path, run: &Run, spec: &SweepSpec) -> Result<PathBuf> {
     let identity = RunIdentity::of(run)?;
     let run_json = std::fs::read(run.dir.join("run.json")).unwrap_or_default();
     let text = format!(
@@ -50,12 +36,12 @@ pub fn entry(dir: &Path, run: &Run, thresholds: &[f64], key: CacheKey) -> Result
             identity.pairs.content
         ),
         fnv1a(&run_json),
-        thresholds.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
-        key.pair_columns,
-        key.critical,
-        key.threshold_unit.as_str(),
-        key.max_frames,
-        key.rigidity,
+        spec.thresholds,
+        spec.pair_columns,
+        spec.critical,
+        spec.threshold_unit.as_str(),
+        spec.max_frames,
+        spec.rigidity,
     );
     Ok(dir.join(format!("{PREFIX}{:016x}.json", fnv1a(text.as_bytes()))))
 }
@@ -130,25 +116,30 @@ mod tests {
             .unwrap();
             Run::open(&dir).unwrap()
         };
-        let key = CacheKey {
-            pair_columns: &None,
+        let key = SweepSpec {
+            thresholds: vec![0.5f64.to_bits()],
+            threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
+            pair_columns: None,
             max_frames: None,
             rigidity: false,
-            critical: &None,
-            threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
+            critical: None,
         };
         let cache = root.path().join(".cache");
         let a = make("a", 1);
         let moved = make("b", 1);
         let other = make("c", 2);
-        let entry_a = entry(&cache, &a, &[0.5], key).unwrap();
+        let entry_a = entry(&cache, &a, &key).unwrap();
         assert_eq!(
             entry_a,
-            entry(&cache, &moved, &[0.5], key).unwrap(),
+            entry(&cache, &moved, &key).unwrap(),
             "same content, same entry"
         );
-        assert_ne!(entry_a, entry(&cache, &other, &[0.5], key).unwrap());
-        assert_ne!(entry_a, entry(&cache, &a, &[0.25], key).unwrap());
+        assert_ne!(entry_a, entry(&cache, &other, &key).unwrap());
+        let other_grid = SweepSpec {
+            thresholds: vec![0.25f64.to_bits()],
+            ..key.clone()
+        };
+        assert_ne!(entry_a, entry(&cache, &a, &other_grid).unwrap());
         // same size and mtime, other content
         let atoms = std::fs::read(&a.atoms).unwrap();
         let mtime = std::fs::metadata(&a.atoms).unwrap().modified().unwrap();
@@ -162,9 +153,9 @@ mod tests {
             .unwrap()
             .set_modified(mtime)
             .unwrap();
-        assert_ne!(entry_a, entry(&cache, &a, &[0.5], key).unwrap());
+        assert_ne!(entry_a, entry(&cache, &a, &key).unwrap());
         write(&entry_a, &RunData::default()).unwrap();
-        let kept = entry(&cache, &other, &[0.5], key).unwrap();
+        let kept = entry(&cache, &other, &key).unwrap();
         write(&kept, &RunData::default()).unwrap();
         assert_eq!(clean(&cache, std::slice::from_ref(&kept)).unwrap(), 1);
         assert!(kept.is_file() && !entry_a.exists());

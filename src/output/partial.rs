@@ -24,7 +24,7 @@ use crate::frame::{Contact, Frame};
 use crate::output::seal::{self, Seal};
 use crate::output::Staged;
 use crate::read::dump::Run;
-use crate::reduce::runs::RunResult;
+use crate::reduce::runs::{RunResult, SweepSpec};
 use hdf5::types::VarLenUnicode;
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
@@ -248,52 +248,6 @@ impl DumpsDeleted {
     }
 }
 
-/// Everything a partial's content depends on besides the dumps; partials merge only
-/// when these agree exactly.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PartialOptions {
-    /// Threshold grid, ascending, as f64 bit patterns (exact comparison).
-    pub thresholds: Vec<u64>,
-    /// Unit of the thresholds ("force": absolute f_t in Kn d0).
-    pub threshold_unit: String,
-    /// Pair column roles given on the command line, if any.
-    pub pair_columns: Option<crate::read::dump::PairColumns>,
-    /// Frame limit per run.
-    pub max_frames: Option<usize>,
-    /// Rigid clusters swept too.
-    pub rigidity: bool,
-    /// g(r) options (None: no pair counts).
-    pub critical: Option<crate::frame::correlation::CriticalOptions>,
-}
-
-impl PartialOptions {
-    /// Names of the options in which `self` and `other` differ.
-    pub fn differences(&self, other: &PartialOptions) -> Vec<&'static str> {
-        let mut d = Vec::new();
-        if self.thresholds != other.thresholds {
-            d.push("threshold grid");
-        }
-        if self.threshold_unit != other.threshold_unit {
-            d.push("threshold unit");
-        }
-        if self.pair_columns != other.pair_columns {
-            d.push("--pair-columns");
-        }
-        if self.max_frames != other.max_frames {
-            d.push("--max-frames");
-        }
-        if self.rigidity != other.rigidity {
-            d.push("--rigidity");
-        }
-        if self.critical != other.critical {
-            d.push(
-                "g(r) options (--no-critical, --gr-bins, --gr-references, --critical-block-frames)",
-            );
-        }
-        d
-    }
-}
-
 /// A partial read back.
 #[derive(Clone, Debug)]
 pub struct Partial {
@@ -302,7 +256,7 @@ pub struct Partial {
     /// The run's result, as computed from its dumps.
     pub result: RunResult,
     /// The options it was made with.
-    pub options: PartialOptions,
+    pub options: SweepSpec,
     /// Its dumps' identity.
     pub identity: RunIdentity,
     /// The first frame, for runs up to [`SNAPSHOT_MAX_N`].
@@ -314,11 +268,7 @@ pub struct Partial {
 impl Partial {
     /// The threshold grid.
     pub fn thresholds(&self) -> Vec<f64> {
-        self.options
-            .thresholds
-            .iter()
-            .map(|&b| f64::from_bits(b))
-            .collect()
+        self.options.thresholds()
     }
 }
 
@@ -405,7 +355,7 @@ fn write_observables(g: &hdf5::Group, frames: &[FrameObservables], k: usize) -> 
 pub fn write(
     dest: &Path,
     result: &RunResult,
-    options: &PartialOptions,
+    options: &SweepSpec,
     identity: &RunIdentity,
     first_frame: Option<&Frame>,
 ) -> Result<PathBuf> {
@@ -419,7 +369,7 @@ pub fn write(
 fn write_file(
     path: &Path,
     r: &RunResult,
-    options: &PartialOptions,
+    options: &SweepSpec,
     identity: &RunIdentity,
     first_frame: Option<&Frame>,
 ) -> hdf5::Result<()> {
@@ -849,7 +799,7 @@ const MAX_PARTICLES: u64 = u32::MAX as u64;
 
 fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     let path = r.path;
-    let options: PartialOptions = parse_json(path, "options", &r.str_attr(file, "options")?)?;
+    let options: SweepSpec = parse_json(path, "options", &r.str_attr(file, "options")?)?;
     let identity: RunIdentity = parse_json(path, "identity", &r.str_attr(file, "identity")?)?;
     let truncations = parse_json(path, "truncations", &r.str_attr(file, "truncations")?)?;
     let k = options.thresholds.len();

@@ -200,7 +200,7 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
         md,
         "\n### nu from the width of the transition (no collapse)\n\n\
          | rate | sizes | nu, width, force | nu, width, mean-force | nu, P_s collapse ({}) | slope of sd(<f>) against N |\n|---|---|---|---|---|---|",
-        summary.threshold_unit()
+        summary.threshold_unit().as_str()
     );
     let law = |l: &serde_json::Value| {
         pm(

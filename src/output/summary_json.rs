@@ -35,7 +35,7 @@ pub struct Summary<'a> {
     /// `given` or `auto` (from pilot frames).
     pub threshold_source: &'a str,
     /// `force` (absolute f_t, Kn d0) or `mean-force` (f_t / each frame's mean force).
-    pub threshold_unit: &'a str,
+    pub threshold_unit: crate::frame::thresholds::ThresholdUnit,
     /// The threshold grid.
     pub thresholds: &'a [f64],
     /// One entry per group of runs.
@@ -231,9 +231,12 @@ impl SummaryFile {
         self.0["seconds"].as_f64().unwrap_or(f64::NAN)
     }
 
-    /// The threshold unit of the analysis ("force" when absent: older summaries).
-    pub fn threshold_unit(&self) -> &str {
-        self.0["threshold_unit"].as_str().unwrap_or("force")
+    /// The threshold unit of the analysis (force when absent: older summaries).
+    pub fn threshold_unit(&self) -> crate::frame::thresholds::ThresholdUnit {
+        self.0["threshold_unit"]
+            .as_str()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_default()
     }
 
     /// The command line ("" when absent).

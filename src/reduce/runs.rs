@@ -1,14 +1,17 @@
 //! Runs as the reducers take them: a run's [`RunResult`] (the run, its ensemble key,
 //! and what the sweep computed), made by sweeping its frames ([`analyse_run`]), and
-//! any other per-frame analysis streamed over a run's frames ([`for_each_frame`]).
+//! any other per-frame analysis streamed over a run's frames ([`for_each_frame`]);
+//! and what a sweep is ([`SweepSpec`]).
 
 use crate::error::Result;
-use crate::frame::correlation::RadialBins;
+use crate::frame::correlation::{CriticalOptions, RadialBins};
 use crate::frame::pass::{FrameAnalysis, PassOptions};
 use crate::frame::sweep::{sweep_frames, RunData};
+use crate::frame::thresholds::ThresholdUnit;
 use crate::frame::Truncation;
 use crate::group::GroupKey;
-use crate::read::dump::Run;
+use crate::read::dump::{PairColumns, Run};
+use serde::{Deserialize, Serialize};
 
 /// What one run produced: the run, its ensemble key, and the computed [`RunData`]
 /// (reachable directly through `Deref`, e.g. `result.frames`).
@@ -110,4 +113,69 @@ pub fn for_each_frame<A: FrameAnalysis>(
         analysis,
         sink,
     )
+}
+
+/// What a run's sweep is: everything its result depends on besides the frames. The
+/// analysis sweeps by it ([`SweepSpec::pass`]), the cache key hashes it, a partial
+/// records it (its `options` attribute, as JSON) and partials merge only when theirs
+/// agree exactly ([`SweepSpec::differences`]).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct SweepSpec {
+    /// Threshold grid, ascending, as f64 bit patterns (exact comparison).
+    pub thresholds: Vec<u64>,
+    /// Unit of the thresholds.
+    pub threshold_unit: ThresholdUnit,
+    /// Pair column roles given on the command line, if any.
+    pub pair_columns: Option<PairColumns>,
+    /// Frame limit per run.
+    pub max_frames: Option<usize>,
+    /// Rigid clusters swept too.
+    pub rigidity: bool,
+    /// g(r) options (None: no pair counts).
+    pub critical: Option<CriticalOptions>,
+}
+
+impl SweepSpec {
+    /// The threshold grid.
+    pub fn thresholds(&self) -> Vec<f64> {
+        self.thresholds.iter().map(|&b| f64::from_bits(b)).collect()
+    }
+
+    /// The options of a pass that sweeps by this spec, `batch` frames at a time.
+    pub fn pass(&self, batch: usize) -> PassOptions {
+        PassOptions {
+            rigidity: self.rigidity,
+            pair_columns: self.pair_columns.clone(),
+            max_frames: self.max_frames,
+            batch,
+            pair_counts: self.critical.clone(),
+            threshold_unit: self.threshold_unit,
+        }
+    }
+
+    /// Names of the options in which `self` and `other` differ.
+    pub fn differences(&self, other: &SweepSpec) -> Vec<&'static str> {
+        let mut d = Vec::new();
+        if self.thresholds != other.thresholds {
+            d.push("threshold grid");
+        }
+        if self.threshold_unit != other.threshold_unit {
+            d.push("threshold unit");
+        }
+        if self.pair_columns != other.pair_columns {
+            d.push("--pair-columns");
+        }
+        if self.max_frames != other.max_frames {
+            d.push("--max-frames");
+        }
+        if self.rigidity != other.rigidity {
+            d.push("--rigidity");
+        }
+        if self.critical != other.critical {
+            d.push(
+                "g(r) options (--no-critical, --gr-bins, --gr-references, --critical-block-frames)",
+            );
+        }
+        d
+    }
 }

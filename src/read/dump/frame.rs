@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 /// Names of the pairs-dump columns that hold the two atom ids and the normal force.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct PairColumns {
     /// Column of the first atom id (e.g. `c_prl[1]` for `property/local patom1`).
     pub id1: String,

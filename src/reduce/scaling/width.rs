@@ -24,6 +24,7 @@
 
 use super::bootstrap::draw_indices;
 use super::DIMENSION;
+use crate::frame::thresholds::ThresholdUnit;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -108,13 +109,13 @@ fn widths(pairs: &[(f64, f64)]) -> Widths {
 /// Bootstrap replicates of the widths.
 pub const WIDTH_REPLICATES: usize = 400;
 
-/// The width of one size from its runs (`mean_force_unit`: the first spanning forces
-/// are in units of each frame's <f>, else absolute). None with fewer than 4 spanning
+/// The width of one size from its runs, whose first spanning forces are in `unit`
+/// (the width itself is always of the absolute forces and of f / <f>). None with fewer than 4 spanning
 /// frames or a frame whose <f> is not positive.
 pub fn transition_width(
     n_particles: usize,
     runs: &[RunFrames],
-    mean_force_unit: bool,
+    unit: ThresholdUnit,
     seed: u64,
 ) -> Option<TransitionWidth> {
     let mut blocks: Vec<Vec<(f64, f64)>> = Vec::new();
@@ -125,7 +126,13 @@ pub fn transition_width(
             match f {
                 None => never_spanned += 1,
                 Some(_) if m.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) => return None,
-                Some(f) => pairs.push((if mean_force_unit { f * m } else { *f }, m)),
+                Some(f) => pairs.push((
+                    match unit {
+                        ThresholdUnit::MeanForce => f * m,
+                        ThresholdUnit::Force => *f,
+                    },
+                    m,
+                )),
             }
         }
         let b = run.block_frames.max(1);
@@ -295,7 +302,7 @@ mod tests {
     fn widths_of_four_frames_by_hand() {
         let f = [Some(1.0), Some(3.0), None, Some(1.0), Some(3.0)];
         let m = [1.0, 1.0, 7.0, 2.0, 2.0];
-        let w = transition_width(64, &[run(&f, &m, 1)], false, 1).unwrap();
+        let w = transition_width(64, &[run(&f, &m, 1)], ThresholdUnit::Force, 1).unwrap();
         assert_eq!((w.frames, w.never_spanned), (4, 1));
         assert!((w.mean_first_spanning - 2.0).abs() < 1e-12);
         assert!((w.width_force - 0.5).abs() < 1e-12);
@@ -312,8 +319,8 @@ mod tests {
         let f_abs = [1.2, 1.5, 1.6, 1.0, 1.4, 1.3];
         let abs: Vec<Option<f64>> = f_abs.iter().map(|&f| Some(f)).collect();
         let rel: Vec<Option<f64>> = f_abs.iter().zip(&m).map(|(f, m)| Some(f / m)).collect();
-        let a = transition_width(100, &[run(&abs, &m, 2)], false, 3).unwrap();
-        let b = transition_width(100, &[run(&rel, &m, 2)], true, 3).unwrap();
+        let a = transition_width(100, &[run(&abs, &m, 2)], ThresholdUnit::Force, 3).unwrap();
+        let b = transition_width(100, &[run(&rel, &m, 2)], ThresholdUnit::MeanForce, 3).unwrap();
         for (x, y) in [
             (a.width_force, b.width_force),
             (a.width_mean_force, b.width_mean_force),
@@ -370,7 +377,7 @@ mod tests {
             .iter()
             .map(|&m| Some(1.4 * m + 0.01 * (rng.random::<f64>() - 0.5)))
             .collect();
-        let w = transition_width(1000, &[run(&f, &m, 5)], false, 2).unwrap();
+        let w = transition_width(1000, &[run(&f, &m, 5)], ThresholdUnit::Force, 2).unwrap();
         assert!(w.correlation > 0.95, "{}", w.correlation);
         assert!(w.width_mean_force < 0.25 * w.width_force, "{w:?}");
     }
