@@ -3,17 +3,21 @@
 //! Force-network percolation of sheared 2D granular packings, after Dashti, Saberi,
 //! Rahbari and Kurths, *Emergence of Rigidity Percolation in Flowing Granular Systems*.
 //!
-//! The layers, bottom up (see `docs/architecture.md`):
-//! - [`cell`], [`number`], [`reference`], [`error`]: the periodic Lees-Edwards cell
-//!   (owner of all image arithmetic), number spelling, reference exponents, errors;
+//! The layers, bottom up (each imports only from below it; see `docs/architecture.md`):
+//! - [`cell`], [`number`], [`mod@reference`], [`error`], [`lock`], [`group`]: the periodic
+//!   Lees-Edwards cell (owner of all image arithmetic), number spelling, reference
+//!   exponents, errors, file locks, ensemble keys and the one rate comparison;
+//! - [`frame`]: one frame and what is computed on it (force network, percolation,
+//!   rigidity, correlation, thresholds), the pass protocol over any frame source and the
+//!   threshold sweep;
 //! - [`read`]: sources of frames (LAMMPS dumps, synthetic lattices);
-//! - [`frame`]: one frame and its consumers (force network, percolation, rigidity,
-//!   correlation, the critical pass), and the passes that run them over a source;
-//! - [`reduce`]: curves per group, the finite-size-scaling fits;
+//! - [`reduce`]: runs swept and grouped into curves, the critical observables, the
+//!   steady state, the finite-size-scaling fits;
 //! - [`output`]: one module per file written or read back;
 //! - [`figures`]: the paper's figures from in-memory results;
+//! - [`simulation`]: LAMMPS decks, runs and sweeps (local or SLURM);
 //! - [`analyze`]: `shearperc-analyze` as a sequence of stages;
-//! - [`simulation`]: LAMMPS decks, runs and sweeps.
+//! - [`cli`]: the `shearperc` subcommands' arguments.
 //!
 //! Units: lengths in the small-particle diameter d0 = 1 ... (radii 0.5 and 0.7),
 //! forces in Kn * d0, time in tau0 = gamma_n d0^2 / Kn.

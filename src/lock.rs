@@ -1,4 +1,5 @@
-//! Exclusive locks on a file (`flock`), taken without waiting, with a record of the
+//! Exclusive locks on a file (`flock`), taken without waiting (or, for a queue of
+//! submissions, waiting: [`FileLock::take_waiting`]), with a record of the
 //! holder (pid, host, SLURM job) written into the file so that a refused process can
 //! name it. A run directory's `lock` (held by `shearperc run` and inherited by its
 //! `lmp`) and an analysis' `OUT/.lock` are both one of these.
@@ -73,6 +74,31 @@ impl FileLock {
                 remove_on_drop,
             }));
         }
+    }
+
+    /// Take the lock on `path` (created when missing), waiting as long as another
+    /// process holds it; the holder record is written as by [`FileLock::try_take`].
+    pub fn take_waiting(path: &Path) -> io::Result<FileLock> {
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)?;
+        // SAFETY: flock on a descriptor this File owns; no memory is passed.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) } != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        let holder = holder_record();
+        file.set_len(0)?;
+        file.rewind()?;
+        file.write_all(format!("{holder}\n").as_bytes())?;
+        Ok(FileLock {
+            file,
+            path: path.to_path_buf(),
+            holder,
+            remove_on_drop: false,
+        })
     }
 
     /// The lock's descriptor (for a child process to inherit).

@@ -24,7 +24,7 @@ pub struct FitReport {
 }
 
 /// Window of the g(r) power-law fit, in units of the largest bin edge R (L/8, see
-/// [`crate::correlation::RadialBins::up_to_eta_window`]): r in [2 d0, R] = [2, L/8],
+/// [`crate::frame::correlation::RadialBins::up_to_eta_window`]): r in [2 d0, R] = [2, L/8],
 /// above the contact scale and well below the periodic images. On the square lattice at L = 256 this
 /// window gives eta = 0.2008(9) (exact 5/24 = 0.2083); windows reaching L/4 give
 /// 0.190-0.196 (docs/scaling.md).
