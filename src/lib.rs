@@ -16,15 +16,15 @@
 //! - [`output`]: one module per file written or read back;
 //! - [`figures`]: the paper's figures from in-memory results;
 //! - [`simulation`]: LAMMPS decks, runs and sweeps (local or SLURM);
-//! - [`analyze`]: `shearperc-analyze` as a sequence of stages;
-//! - [`cli`]: the `shearperc` subcommands' arguments.
+//! - [`analyze`]: `shearperc-analyze` as a sequence of stages.
+//!
+//! The binaries (`src/bin/`) hold every command-line argument (clap) and the exit code.
 //!
 //! Units: lengths in the small-particle diameter d0 = 1 ... (radii 0.5 and 0.7),
 //! forces in Kn * d0, time in tau0 = gamma_n d0^2 / Kn.
 
 pub mod analyze;
 pub mod cell;
-pub mod cli;
 pub mod error;
 pub mod figures;
 pub mod frame;

@@ -1,6 +1,9 @@
 //! `shearperc-analyze RUNS... --out DIR`: force-network percolation curves (and,
 //! with enough sizes, the scaling fits) from LAMMPS dumps. See `--help`.
 
+#[path = "common/exit.rs"]
+mod exit;
+
 use anyhow::Context;
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -167,7 +170,7 @@ impl Progress for Bar {
 }
 
 fn main() -> std::process::ExitCode {
-    shearperc::cli::exit_status(run(Args::parse()))
+    exit::exit_status(run(Args::parse()))
 }
 
 /// Analyse as `args` asks; errors go back to `main`, which prints them without a backtrace.

@@ -4,11 +4,9 @@
 //! every run under a root ([`check`]), and sweeps over (N, rate, realization) run
 //! locally ([`sweep`], planned by [`plan`]) or as SLURM arrays with analysis and merge jobs ([`slurm`]).
 //! [`prune`] deletes a finished run's dumps once verified partial results stand for
-//! them. [`cli`] holds the `shearperc deck|run|sweep|check` argument structs so the binary
-//! stays thin.
+//! them. The arguments of `shearperc deck|run|sweep|check|prune` live in the binary.
 
 pub mod check;
-pub mod cli;
 pub mod deck;
 pub mod frames;
 pub mod params;

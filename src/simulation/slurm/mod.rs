@@ -30,7 +30,12 @@ mod script;
 mod submit;
 
 pub(crate) use jobs::*;
-pub(crate) use mpi::*;
 pub(crate) use sbatch::*;
 pub(crate) use script::*;
-pub(crate) use submit::*;
+
+// the public face of the SLURM side (the rest is the crate's)
+pub use jobs::{jobs_path, read_jobs, JobRecord, JobsFile};
+pub use mpi::{choose_launch, lmp_mpi, srun_mpi_types, LmpMpi, SlurmLaunch};
+pub use sbatch::{format_job_states, job_states};
+pub use script::REQUEUE_SIGNAL_SECONDS;
+pub use submit::submit_sweep;

@@ -1,12 +1,17 @@
-//! `shearperc`: make the data (LAMMPS decks, runs, sweeps), refit and redraw. The work
-//! lives in the library (`shearperc::simulation`, `shearperc::cli`); this binary only
-//! parses arguments and dispatches.
+//! `shearperc`: make the data (LAMMPS decks, runs, sweeps), refit and redraw. The
+//! arguments live here (`analysis_commands`, `simulation_commands`: clap structs and
+//! the few lines that hand them to the library); the work is the library's.
 
+mod analysis_commands;
+#[path = "../common/exit.rs"]
+mod exit;
+mod simulation_commands;
+
+use analysis_commands::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
 use clap::{Parser, Subcommand};
-use shearperc::cli::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
 use shearperc::frame::thresholds::ThresholdUnit;
 use shearperc::output::network_graph::{self, GraphFormat};
-use shearperc::simulation::cli::{CheckArgs, DeckArgs, PruneArgs, RunArgs, SweepArgs};
+use simulation_commands::{CheckArgs, DeckArgs, PruneArgs, RunArgs, SweepArgs};
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -117,5 +122,5 @@ fn main() -> std::process::ExitCode {
         Command::RateLaw(args) => args.run().map_err(Into::into),
         Command::Network(args) => args.run(),
     };
-    shearperc::cli::exit_status(result)
+    exit::exit_status(result)
 }

@@ -1,15 +1,15 @@
 //! Arguments and actions of the `shearperc` subcommands that make data
 //! (`deck`, `run`, `sweep`, `check`); `src/bin/shearperc.rs` only dispatches to them.
 
-use super::check::{find_runs, format_statuses, run_status, RunState};
-use super::deck::write_run_dir;
-use super::params::RunParams;
-use super::plan::{Grid, Only, SweepOptions};
-use super::runner::{run_dir, LaunchKind, Launcher, RunOutcome};
-use super::slurm::{format_job_states, jobs_path};
-use super::sweep::run_sweep;
 use anyhow::Context;
 use clap::Args;
+use shearperc::simulation::check::{find_runs, format_statuses, run_status, RunState};
+use shearperc::simulation::deck::write_run_dir;
+use shearperc::simulation::params::RunParams;
+use shearperc::simulation::plan::{Grid, Only, SweepOptions};
+use shearperc::simulation::runner::{run_dir, LaunchKind, Launcher, RunOutcome};
+use shearperc::simulation::slurm::{format_job_states, jobs_path};
+use shearperc::simulation::sweep::run_sweep;
 use std::path::PathBuf;
 
 /// `shearperc deck`: write one run directory (in.lmp + run.json).
@@ -165,7 +165,7 @@ impl CheckArgs {
 }
 
 /// `shearperc prune`: delete finished runs' dumps once partial results are verified to
-/// hold every frame of them (see [`super::prune`]).
+/// hold every frame of them (see [`shearperc::simulation::prune`]).
 #[derive(Debug, Args)]
 pub struct PruneArgs {
     /// Run directories or roots (every directory below holding a run.json is a run).
@@ -182,7 +182,8 @@ pub struct PruneArgs {
 
 impl PruneArgs {
     pub fn run(&self) -> anyhow::Result<()> {
-        let (lines, kept) = super::prune::prune_all(&self.roots, &self.partials, self.dry_run)?;
+        let (lines, kept) =
+            shearperc::simulation::prune::prune_all(&self.roots, &self.partials, self.dry_run)?;
         for line in &lines {
             println!("{line}");
         }

@@ -1,12 +1,12 @@
 //! Arguments and entry points of the `shearperc` subcommands that belong to the
 //! analysis side (`fit`, `lattice`); the simulation side lives in
-//! [`crate::simulation::cli`].
+//! [`shearperc::simulation::cli`].
 
-use crate::error::{Error, Result};
-use crate::read::dump::writer::{write_run, WriteOptions};
-use crate::read::lattice::{lattice_frames_scaled, ForceScale, LatticeKind};
-use crate::reduce::scaling::exponents::FitOptions;
-use crate::reduce::scaling::power_law::RateLawOptions;
+use shearperc::error::{Error, Result};
+use shearperc::read::dump::writer::{write_run, WriteOptions};
+use shearperc::read::lattice::{lattice_frames_scaled, ForceScale, LatticeKind};
+use shearperc::reduce::scaling::exponents::FitOptions;
+use shearperc::reduce::scaling::power_law::RateLawOptions;
 use std::path::PathBuf;
 
 /// `shearperc fit RESULTS_H5`: rerun only the scaling fits of an existing analysis.
@@ -54,7 +54,7 @@ impl FitArgs {
             .out
             .clone()
             .unwrap_or_else(|| self.results.parent().map(PathBuf::from).unwrap_or_default());
-        let report = crate::analyze::refit(
+        let report = shearperc::analyze::refit(
             &self.results,
             &out,
             &FitOptions {
@@ -110,7 +110,7 @@ impl DriftArgs {
             )));
         }
         let results = results_file(&self.results)?;
-        let d = crate::analyze::drift(
+        let d = shearperc::analyze::drift(
             &results,
             &self.out,
             &FitOptions {
@@ -159,7 +159,7 @@ pub struct RateLawArgs {
 impl RateLawArgs {
     /// Run the subcommand.
     pub fn run(self) -> Result<()> {
-        let c = crate::analyze::combine_rates(
+        let c = shearperc::analyze::combine_rates(
             &self.analyses,
             &self.out,
             &RateLawOptions {
@@ -217,13 +217,13 @@ impl FiguresArgs {
         self.results = results_file(&self.results)?;
         let dir = self.results.parent().map(PathBuf::from).unwrap_or_default();
         let out = self.out.clone().unwrap_or_else(|| dir.join("figures"));
-        let fits = crate::figures::FitInputs::read(&dir)?;
-        let options = crate::figures::FigureOptions {
+        let fits = shearperc::figures::FitInputs::read(&dir)?;
+        let options = shearperc::figures::FigureOptions {
             fig2_rate: self.fig2_rate,
         };
         // Into an analysis directory (the default, figures/ beside results.h5) the
         // figures are committed as the analysis commits them: under its lock, staged,
-        // summary.json last with their hashes and lines (crate::output::commit).
+        // summary.json last with their hashes and lines (shearperc::output::commit).
         let same = |a: &std::path::Path, b: &std::path::Path| {
             a == b
                 || a.canonicalize()
@@ -234,16 +234,16 @@ impl FiguresArgs {
             true => (dir.clone(), PathBuf::from("figures")),
             false => (out.clone(), PathBuf::new()),
         };
-        let owned: Vec<PathBuf> = crate::output::FIGURE_NAMES
+        let owned: Vec<PathBuf> = shearperc::output::FIGURE_NAMES
             .iter()
             .flat_map(|name| ["png", "svg"].map(|ext| sub.join(format!("{name}.{ext}"))))
             .collect();
         let lines = std::cell::RefCell::new(Vec::new());
-        crate::output::commit::rewrite_outputs(
+        shearperc::output::commit::rewrite_outputs(
             &root,
             &owned,
             |staging| {
-                let report = crate::figures::draw_from_results(
+                let report = shearperc::figures::draw_from_results(
                     &self.results,
                     &fits,
                     &staging.join(&sub),
@@ -265,7 +265,7 @@ impl FiguresArgs {
             || {
                 Ok(vec![(
                     "figures",
-                    crate::output::commit::summary_value(&*lines.borrow())?,
+                    shearperc::output::commit::summary_value(&*lines.borrow())?,
                 )])
             },
         )?;
@@ -293,7 +293,7 @@ impl ReportArgs {
             Some(p) => Some(std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?),
             None => None,
         };
-        let path = crate::output::report_md::write(&self.dir, table.as_deref())?;
+        let path = shearperc::output::report_md::write(&self.dir, table.as_deref())?;
         eprintln!("wrote {}", path.display());
         Ok(())
     }
@@ -386,41 +386,9 @@ impl LatticeArgs {
     }
 }
 
-/// Exit status of a binary whose command failed on its input (clap's usage errors use
-/// the same code).
-pub const ERROR_EXIT: u8 = 2;
-
-/// The exit of a binary's `main`: nothing on success; on failure `error: MESSAGE: CAUSE...`
-/// on stderr and [`ERROR_EXIT`]. The error is printed here rather than returned from
-/// `main` because anyhow prints a returned error with its backtrace whenever
-/// RUST_BACKTRACE is set, which buries the message of an ordinary input error. Causes
-/// that a message already quotes are not repeated.
-pub fn exit_status(result: anyhow::Result<()>) -> std::process::ExitCode {
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {}", error_message(&e));
-            std::process::ExitCode::from(ERROR_EXIT)
-        }
-    }
-}
-
-/// The error and its causes on one line, each cause once.
-pub fn error_message(error: &anyhow::Error) -> String {
-    let mut message = error.to_string();
-    for cause in error.chain().skip(1) {
-        let cause = cause.to_string();
-        if !message.contains(&cause) {
-            message = format!("{message}: {cause}");
-        }
-    }
-    message
-}
-
 #[cfg(test)]
-mod exit_tests {
+mod tests {
     use super::*;
-    use anyhow::Context;
 
     #[test]
     fn a_results_argument_may_be_the_analysis_directory() {
@@ -439,17 +407,5 @@ mod exit_tests {
         );
         let file = dir.path().join("results.h5");
         assert_eq!(results_file(&file).unwrap(), file);
-    }
-
-    #[test]
-    fn causes_are_joined_once() {
-        let io = std::io::Error::from_raw_os_error(17);
-        let quoted = format!("creating out/a: {io}");
-        let inner: anyhow::Result<()> = Err(io).context(quoted);
-        let e = inner.context("writing the outputs").unwrap_err();
-        assert_eq!(
-            error_message(&e),
-            "writing the outputs: creating out/a: File exists (os error 17)"
-        );
     }
 }
