@@ -34,7 +34,7 @@ fn best_of(reps: usize, mut f: impl FnMut()) -> f64 {
 struct Contacts;
 impl FrameAnalysis for Contacts {
     type Output = usize;
-    fn analyse(&self, frame: &Frame) -> Result<usize> {
+    fn analyze(&self, frame: &Frame) -> Result<usize> {
         Ok(frame.contacts.len())
     }
 }

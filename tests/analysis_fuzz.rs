@@ -2,7 +2,7 @@
 //! (`tests/fuzz_corpus/analysis/`: the first frames of a data_small run and two
 //! `shearperc lattice` runs) has its dumps or run.json mutated (bytes flipped, lines
 //! cut, repeated or swapped, numbers replaced by absurd ones, the file cut short) and
-//! is analysed end to end with varied options (given or automatic grid, critical
+//! is analyzed end to end with varied options (given or automatic grid, critical
 //! observables, rigidity, figures, a partial and its merge). Every analysis must
 //! return Ok or a clean Err, never panic.
 //!
@@ -208,7 +208,7 @@ impl Case {
         }
     }
 
-    /// Analyse the case in a fresh directory: Ok(analysis result) or Err(panic message).
+    /// Analyze the case in a fresh directory: Ok(analysis result) or Err(panic message).
     fn run(&self, scratch: &Path) -> Result<Result<(), String>, String> {
         let run = scratch.join("run");
         let _ = std::fs::remove_dir_all(scratch);
@@ -296,7 +296,7 @@ fn mutations_of(seed: u64) -> usize {
     1 + (seed % 4) as usize
 }
 
-/// The seeds analyse cleanly, every saved regression case and a fixed number of
+/// The seeds analyze cleanly, every saved regression case and a fixed number of
 /// mutated cases end in Ok or a clean error, never a panic.
 #[test]
 fn analysis_never_panics_on_mutated_runs() {

@@ -543,7 +543,7 @@ fn a_failed_reanalysis_leaves_no_summary_beside_a_mix() {
 }
 
 /// Two roles mapped to one pair column, and a run holding both a plain and a gzipped
-/// dump, are refused instead of analysed (issue 13: P_s = 0 everywhere; the plain
+/// dump, are refused instead of analyzed (issue 13: P_s = 0 everywhere; the plain
 /// dump used without a word).
 #[test]
 fn ambiguous_columns_and_dumps_are_refused() {

@@ -1,5 +1,5 @@
 //! The fit stage end to end through the command-line tools: lattice runs at four sizes
-//! (`shearperc lattice`) analysed by `shearperc-analyze` give one exponents.csv row with
+//! (`shearperc lattice`) analyzed by `shearperc-analyze` give one exponents.csv row with
 //! f_c near the exact 1/2, and `shearperc fit results.h5` reproduces it exactly.
 
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! Invariances that must leave every number unchanged (issue 3, item 7): the same
 //! frames written with shuffled rows, swapped pair ids, relabelled ids, a flipped
-//! cell, gzip or zstd analyse to identical curves.
+//! cell, gzip or zstd analyze to identical curves.
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::read::dump::writer::{write_run, WriteOptions};

@@ -9,7 +9,7 @@
 
 mod common;
 
-use shearperc::reduce::runs::{analyse_run, SweepSpec};
+use shearperc::reduce::runs::{analyze_run, SweepSpec};
 
 use shearperc::output::partial;
 use shearperc::read::dump::discover;
@@ -63,7 +63,7 @@ fn cheapest_committed_run_regenerates_its_partial() {
         ..stored.options.clone()
     }
     .pass(8);
-    let again = analyse_run(&runs[0], &stored.thresholds(), &pass, &|_| {}).unwrap();
+    let again = analyze_run(&runs[0], &stored.thresholds(), &pass, &|_| {}).unwrap();
     assert_eq!(again.timesteps, stored.result.timesteps[..FRAMES]);
     // Partials committed before chi_ns was measured lack it: compare what they hold.
     let again_frames: Vec<_> = again

@@ -2,7 +2,7 @@
 //! thresholds around f_c, g(r) from pair counts recorded at every threshold) agree
 //! within their error bars with a second pass over the dumps at exactly f_c.
 
-use shearperc::reduce::runs::analyse_run;
+use shearperc::reduce::runs::analyze_run;
 
 use shearperc::frame::correlation::CriticalOptions;
 use shearperc::frame::pass::PassOptions;
@@ -20,7 +20,7 @@ fn check(run_dir: &Path, thresholds: &[f64]) {
         ..PassOptions::default()
     };
     let runs = discover(&[run_dir.to_path_buf()]).unwrap();
-    let result = analyse_run(&runs[0], thresholds, &pass, &|_| {}).unwrap();
+    let result = analyze_run(&runs[0], thresholds, &pass, &|_| {}).unwrap();
     let members = vec![&result];
     let f_c = median_first_spanning(&members).expect("frames span");
     let swept = group_critical(&result.key, &members, thresholds, f_c, "median", &options)

@@ -1,4 +1,4 @@
-//! Real parts, really used: a tiny deck run by real LAMMPS is analysed end to end, and
+//! Real parts, really used: a tiny deck run by real LAMMPS is analyzed end to end, and
 //! so are the committed real runs in data_small/.
 
 mod common;

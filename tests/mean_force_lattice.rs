@@ -58,8 +58,8 @@ fn mean_sd(x: &[f64]) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-/// Analyse `runs` in `unit` on `grid`; exponents.csv and per_frame.csv texts.
-fn analyse(runs: &Path, out: &Path, unit: &str, grid: &str) -> (String, String) {
+/// Analyze `runs` in `unit` on `grid`; exponents.csv and per_frame.csv texts.
+fn analyze(runs: &Path, out: &Path, unit: &str, grid: &str) -> (String, String) {
     run(
         env!("CARGO_BIN_EXE_shearperc-analyze"),
         &[
@@ -118,14 +118,14 @@ fn mean_force_unit_recovers_f_c_one_when_the_force_scale_fluctuates() {
     assert_eq!(params["scale_spread"], 2.0, "{params}");
 
     let exact = critical_threshold_mean_force(LatticeKind::Square);
-    let (mf_exponents, mf_per_frame) = analyse(
+    let (mf_exponents, mf_per_frame) = analyze(
         &runs,
         &dir.path().join("mean-force"),
         "mean-force",
         "lin:0.8:1.2:41",
     );
     let (f_exponents, f_per_frame) =
-        analyse(&runs, &dir.path().join("force"), "force", "lin:0.1:1.3:61");
+        analyze(&runs, &dir.path().join("force"), "force", "lin:0.1:1.3:61");
     let (f_c, f_c_err) = (
         column(&mf_exponents, "f_c"),
         column(&mf_exponents, "f_c_err"),

@@ -1,4 +1,4 @@
-//! Per-run partial results: analysing runs one at a time and merging the partials
+//! Per-run partial results: analyzing runs one at a time and merging the partials
 //! gives the same files as one analysis of all the dumps; partials that do not belong
 //! together are refused naming both files.
 
@@ -46,7 +46,7 @@ fn data_small_runs() -> Vec<PathBuf> {
 }
 
 /// Real LAMMPS runs (data_small): curves.csv, the figures and the per-run summaries
-/// are byte-identical whether the dumps are analysed together or as merged partials.
+/// are byte-identical whether the dumps are analyzed together or as merged partials.
 #[test]
 fn merged_partials_of_real_runs_equal_one_analysis() {
     let dir = tempfile::tempdir().unwrap();
@@ -326,7 +326,7 @@ fn incompleteness_is_carried_through_partials() {
     .unwrap();
 }
 
-/// `--discard-strain`: real runs (data_small) analysed from their dumps and from
+/// `--discard-strain`: real runs (data_small) analyzed from their dumps and from
 /// merged partials give the same curves and summaries; the frames kept are exactly
 /// those at strain >= S (from each frame's timestep), and P_s at every threshold is
 /// the mean over just those frames of the full analysis' per-frame wrap flags.

@@ -1,6 +1,6 @@
 //! `shearperc rate-law`: the nu(rate) law across several analyses. Each analysis holds
 //! one threshold grid, and with absolute thresholds every rate has its own (the
-//! campaign's per-rate grids), so a study of many rates is analysed rate by rate and
+//! campaign's per-rate grids), so a study of many rates is analyzed rate by rate and
 //! combined here: the analyses' exponents.csv rows into one exponents.csv, the law
 //! fitted over them (SPEC §5, three rates above rc or more), and Figs. 3-5 drawn from
 //! them beside the paper's law. The same law is also fitted through nu from the width

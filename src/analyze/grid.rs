@@ -101,7 +101,7 @@ struct FirstSpanning {
 impl FrameAnalysis for FirstSpanning {
     /// (connected, rigid, N)
     type Output = (Option<f64>, Option<f64>, usize);
-    fn analyse(&self, frame: &Frame) -> Result<Self::Output> {
+    fn analyze(&self, frame: &Frame) -> Result<Self::Output> {
         let (net, _) = frame.network_in(self.unit);
         let rigid = if self.rigidity {
             crate::frame::rigidity::bonds_to_first_rigid_span(&net).map(|k| net.bonds[k - 1].force)

@@ -7,7 +7,7 @@ pub use crate::output::summary_json::IncompleteRun;
 use crate::reduce::curves::GroupCurves;
 use crate::reduce::runs::RunResult;
 use crate::reduce::scaling::width::{
-    transition_width, width_scaling, RunFrames, TransitionWidth, WidthScaling,
+    transition_width, width_scaling, RunSpanningSeries, TransitionWidth, WidthScaling,
 };
 
 /// The groups of an analysis.
@@ -65,9 +65,9 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         .iter()
         .zip(&group_runs)
         .map(|(g, runs)| {
-            let frames: Vec<RunFrames> = runs
+            let frames: Vec<RunSpanningSeries> = runs
                 .iter()
-                .map(|r| RunFrames {
+                .map(|r| RunSpanningSeries {
                     first_spanning: &r.first_spanning_force,
                     mean_force: &r.mean_force,
                     block_frames: block_of(r),

@@ -81,13 +81,13 @@ pub struct AnalyzeOptions {
     pub cache: bool,
     /// The critical observables (M, g(r) at f_c, snapshot); None skips them.
     pub critical: Option<crate::frame::correlation::CriticalOptions>,
-    /// Analyse the one run of the inputs into this partial result file and write
+    /// Analyze the one run of the inputs into this partial result file and write
     /// nothing else ([`crate::output::partial`]).
     pub partial: Option<PathBuf>,
     /// Unit of the thresholds: absolute force (the paper's) or each frame's mean
     /// contact force. Partials of the other unit among the inputs are set aside.
     pub threshold_unit: crate::frame::thresholds::ThresholdUnit,
-    /// Analyse incomplete runs (fewer frames than run.json plans, no DONE, frames
+    /// Analyze incomplete runs (fewer frames than run.json plans, no DONE, frames
     /// cut short) without failing; summary.json still lists them and says
     /// `"complete": false`.
     pub allow_incomplete: bool,

@@ -50,7 +50,7 @@ struct Args {
     /// (default: run.json's map, else columns named id1 id2 force).
     #[arg(long)]
     pair_columns: Option<String>,
-    /// Analyse at most this many frames per run.
+    /// Analyze at most this many frames per run.
     #[arg(long)]
     max_frames: Option<usize>,
     /// Frames per resampling block for the error bars (default: automatic).
@@ -100,12 +100,12 @@ struct Args {
     /// analysis resume with the runs it had finished).
     #[arg(long)]
     no_cache: bool,
-    /// Analyse the one run directory given into this partial result (HDF5, name
+    /// Analyze the one run directory given into this partial result (HDF5, name
     /// ending in .partial.h5) and write nothing else; partials are inputs like run
     /// directories, and merging them gives the outputs of one analysis of all the dumps.
     #[arg(long, value_name = "FILE")]
     partial: Option<PathBuf>,
-    /// Analyse incomplete runs (fewer frames than run.json plans, no DONE marker, a
+    /// Analyze incomplete runs (fewer frames than run.json plans, no DONE marker, a
     /// frame cut short) instead of failing; summary.json lists them either way and
     /// then says "complete": false.
     #[arg(long)]
@@ -173,7 +173,7 @@ fn main() -> std::process::ExitCode {
     exit::exit_status(run(Args::parse()))
 }
 
-/// Analyse as `args` asks; errors go back to `main`, which prints them without a backtrace.
+/// Analyze as `args` asks; errors go back to `main`, which prints them without a backtrace.
 fn run(args: Args) -> anyhow::Result<()> {
     check_limits(&args)?;
     if let Some(t) = args.threads {

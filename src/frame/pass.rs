@@ -1,5 +1,5 @@
 //! The pass protocol: an analysis over the frames of any [`FrameSource`], frames
-//! assembled and analysed in parallel (rayon), outputs taken in frame order
+//! assembled and analyzed in parallel (rayon), outputs taken in frame order
 //! (MDAnalysis's `AnalysisBase`: prepare, single frame, conclude).
 
 use crate::error::Result;
@@ -13,7 +13,7 @@ use rayon::prelude::*;
 pub struct PassOptions {
     /// Pair column roles from the command line (else run.json, else defaults).
     pub pair_columns: Option<PairColumns>,
-    /// Analyse at most this many frames per run (None: all).
+    /// Analyze at most this many frames per run (None: all).
     pub max_frames: Option<usize>,
     /// Frames handed to the thread pool at once per run.
     pub batch: usize,
@@ -27,12 +27,12 @@ pub struct PassOptions {
 }
 
 /// The per-frame part of an analysis: one frame in, plain data out. Pure, so frames
-/// are analysed in parallel.
+/// are analyzed in parallel.
 pub trait FrameAnalysis: Sync {
     /// Per-frame output.
     type Output: Send;
-    /// Analyse one frame.
-    fn analyse(&self, frame: &Frame) -> Result<Self::Output>;
+    /// Analyze one frame.
+    fn analyze(&self, frame: &Frame) -> Result<Self::Output>;
 }
 
 /// An analysis over a stream of frames with a life cycle (MDAnalysis's
@@ -67,10 +67,10 @@ pub fn run_analysis<S: FrameSource + Send, A: RunAnalysis>(
     analysis.conclude(truncations)
 }
 
-/// Read `source` and analyse its frames on the thread pool, in order, handing each
+/// Read `source` and analyze its frames on the thread pool, in order, handing each
 /// output to `sink`. Returns the truncated frames dropped at the end.
 ///
-/// With one worker thread, reading and analysing alternate on this thread. With more,
+/// With one worker thread, reading and analyzing alternate on this thread. With more,
 /// a reader thread reads (and decompresses) ahead while the pool assembles and
 /// analyses the previous batch: reading is serial, and without the overlap it was
 /// the whole cost of a gz or zstd run on one core while the others waited. At most
@@ -84,12 +84,12 @@ pub fn stream<S: FrameSource + Send, A: FrameAnalysis>(
     let assembler = source.assembler();
     let batch = options.batch.max(1);
     let limit = options.max_frames.unwrap_or(usize::MAX);
-    let mut analyse_batch = |raws: &[S::Raw]| -> Result<()> {
+    let mut analyze_batch = |raws: &[S::Raw]| -> Result<()> {
         let outputs: Vec<Result<(i64, A::Output)>> = raws
             .par_iter()
             .map(|raw| {
                 let frame = assembler.assemble(raw)?;
-                Ok((frame.timestep, analysis.analyse(&frame)?))
+                Ok((frame.timestep, analysis.analyze(&frame)?))
             })
             .collect();
         for o in outputs {
@@ -99,7 +99,7 @@ pub fn stream<S: FrameSource + Send, A: FrameAnalysis>(
         Ok(())
     };
     if rayon::current_num_threads() < 2 {
-        in_batches(batch, limit, || source.next_raw(), &mut analyse_batch)?;
+        in_batches(batch, limit, || source.next_raw(), &mut analyze_batch)?;
         return Ok(source.truncations());
     }
     std::thread::scope(|scope| {
@@ -123,7 +123,7 @@ pub fn stream<S: FrameSource + Send, A: FrameAnalysis>(
         });
         // the reader is ahead unless it is done; a closed channel is the end
         let received = || rx.recv().map_or(Ok(None), |raw| raw.map(Some));
-        let consumed = in_batches(batch, limit, received, &mut analyse_batch);
+        let consumed = in_batches(batch, limit, received, &mut analyze_batch);
         drop(rx); // unblocks a reader waiting to send, after an error
         let truncations = reader
             .join()
@@ -133,14 +133,14 @@ pub fn stream<S: FrameSource + Send, A: FrameAnalysis>(
     })
 }
 
-/// Hand the raw frames `next` yields to `analyse_batch`, `batch` at a time and at
+/// Hand the raw frames `next` yields to `analyze_batch`, `batch` at a time and at
 /// most `limit` in all, until `next` says there are no more; the first error of
 /// either ends it.
 fn in_batches<R>(
     batch: usize,
     limit: usize,
     mut next: impl FnMut() -> Result<Option<R>>,
-    mut analyse_batch: impl FnMut(&[R]) -> Result<()>,
+    mut analyze_batch: impl FnMut(&[R]) -> Result<()>,
 ) -> Result<()> {
     let mut done = 0usize;
     while done < limit {
@@ -155,7 +155,7 @@ fn in_batches<R>(
             break;
         }
         done += raws.len();
-        analyse_batch(&raws)?;
+        analyze_batch(&raws)?;
     }
     Ok(())
 }
@@ -191,7 +191,7 @@ mod tests {
     struct Contacts;
     impl FrameAnalysis for Contacts {
         type Output = usize;
-        fn analyse(&self, frame: &Frame) -> Result<usize> {
+        fn analyze(&self, frame: &Frame) -> Result<usize> {
             Ok(frame.contacts.len())
         }
     }
@@ -211,7 +211,7 @@ mod tests {
         }
     }
 
-    /// `f(threads)` on a pool of one thread (reading and analysing alternate) and of
+    /// `f(threads)` on a pool of one thread (reading and analyzing alternate) and of
     /// two (a reader thread reads ahead of the pool).
     fn on_one_and_two_threads(f: impl Fn(usize) + Send + Sync) {
         for threads in [1, 2] {

@@ -17,7 +17,7 @@ use std::path::Path;
 pub struct RunData {
     /// Particles per frame.
     pub n_particles: usize,
-    /// Timesteps of the analysed frames, in order.
+    /// Timesteps of the analyzed frames, in order.
     pub timesteps: Vec<i64>,
     /// Observables per frame at every threshold.
     pub frames: Vec<FrameObservables>,
@@ -95,7 +95,7 @@ pub struct SweepOutput {
 
 impl FrameAnalysis for Sweep<'_> {
     type Output = SweepOutput;
-    fn analyse(&self, frame: &Frame) -> Result<SweepOutput> {
+    fn analyze(&self, frame: &Frame) -> Result<SweepOutput> {
         // mean_force stays absolute (Kn d0) in either unit.
         let (net, mean_force) = frame.network_in(self.unit);
         let bonds = net.bonds.len() as u32;
@@ -180,7 +180,7 @@ pub fn sweep_frames<S: FrameSource + Send>(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RunData> {
     let pair_counts = options.pair_counts.as_ref().zip(bins);
-    let sweep = SweepRun {
+    let sweep = SweepAccumulator {
         source_path,
         expected_n,
         thresholds,
@@ -205,7 +205,7 @@ pub fn sweep_frames<S: FrameSource + Send>(
 }
 
 /// [`Sweep`] over a whole run, reduced into its [`RunData`].
-struct SweepRun<'a> {
+struct SweepAccumulator<'a> {
     /// The file the frames come from, named in errors.
     source_path: &'a Path,
     /// N that run.json promises, if it does.
@@ -227,7 +227,7 @@ struct SweepRun<'a> {
     mismatch: Option<(i64, usize)>,
 }
 
-impl<'a> RunAnalysis for SweepRun<'a> {
+impl<'a> RunAnalysis for SweepAccumulator<'a> {
     type PerFrame = Sweep<'a>;
     type Output = RunData;
 

@@ -1,7 +1,7 @@
 //! The per-run cache in `OUT/.cache/run-HASH.json`: a finished run's
 //! [`RunData`] as JSON, so a killed analysis resumes with the runs it had done.
 //! The file name is a hash of everything the result depends on; a cache file
-//! that does not parse is ignored (the run is analysed again).
+//! that does not parse is ignored (the run is analyzed again).
 
 use crate::error::{Error, Result};
 use crate::frame::sweep::RunData;

@@ -9,7 +9,7 @@ use crate::reduce::curves::GroupCurves;
 pub const CURVES_COLUMNS: &str = "n_particles,rate,phi,kn,f_t,frames,runs,P_s,R_x,R_y,R_both,P_inf,P_max,chi,P_s_err,R_x_err,R_y_err,R_both_err,P_inf_err,P_max_err,chi_err,chi_ns,chi_ns_err";
 
 // chi_ns (chi without isolated nodes, issue 11) is nan for groups holding runs
-// analysed before it was measured (older partials).
+// analyzed before it was measured (older partials).
 
 /// The extra columns of `curves.csv` with `--rigidity` (SPEC §7).
 pub const RIGID_COLUMNS: &str = "rigid_P_s,rigid_P_inf,rigid_P_max,rigid_chi,rigid_P_s_err,rigid_P_inf_err,rigid_P_max_err,rigid_chi_err";

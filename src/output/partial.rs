@@ -1,5 +1,5 @@
 //! Per-run partial results (`*.partial.h5`): everything the analysis of a set of runs
-//! needs from one run, so that runs can be analysed one at a time (a SLURM analysis
+//! needs from one run, so that runs can be analyzed one at a time (a SLURM analysis
 //! task per run, a campaign that commits results instead of dumps) and merged later
 //! with the same outputs, byte for byte, as one process reading every dump.
 //!
@@ -350,7 +350,7 @@ fn write_observables(g: &hdf5::Group, frames: &[FrameObservables], k: usize) -> 
     Ok(())
 }
 
-/// Write the partial of one analysed run to `dest` (atomically: a killed writer
+/// Write the partial of one analyzed run to `dest` (atomically: a killed writer
 /// leaves no file under `dest`).
 pub fn write(
     dest: &Path,

@@ -7,7 +7,7 @@ use crate::reduce::runs::RunResult;
 /// The columns of `per_frame.csv`.
 pub const PER_FRAME_COLUMNS: &str = "run,n_particles,rate,timestep,f_t,wrap_x,wrap_y,wrap_both,largest,largest_wrap,chi_sum,first_spanning_force";
 
-/// The column added when the runs were analysed with `--rigidity`: the frame's first
+/// The column added when the runs were analyzed with `--rigidity`: the frame's first
 /// rigid spanning force (empty: never spans).
 pub const RIGID_FIRST_SPANNING_COLUMN: &str = "rigid_first_spanning_force";
 

@@ -1,5 +1,5 @@
 //! `REPORT.md` of an analysis: our exponents with errors beside the paper's values,
-//! the rate law when fitted, the figures, what was analysed and how long it took,
+//! the rate law when fitted, the figures, what was analyzed and how long it took,
 //! and (when a speed-vs-error table is given) how the errors shrink with effort.
 //! Everything is read from the analysis' own files, never typed in.
 

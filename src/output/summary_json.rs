@@ -58,7 +58,7 @@ pub struct Summary<'a> {
     pub seconds: f64,
     /// One line per figure drawn or skipped.
     pub figures: Vec<String>,
-    /// Frames analysed, over all runs.
+    /// Frames analyzed, over all runs.
     pub frames: usize,
     /// Contacts (bonds with force > 0) over all frames.
     pub contacts: u64,
@@ -70,7 +70,7 @@ pub struct Summary<'a> {
 pub struct IncompleteRun {
     /// Run directory.
     pub run: String,
-    /// Frames analysed.
+    /// Frames analyzed.
     pub frames: usize,
     /// Frames run.json plans (`configs`), if it says.
     pub planned_frames: Option<u64>,
@@ -144,7 +144,7 @@ pub struct RunSummary {
     pub n_particles: usize,
     /// Shear rate, if known.
     pub rate: Option<f64>,
-    /// Frames analysed.
+    /// Frames analyzed.
     pub frames: usize,
     /// Leading frames dropped as the start-up transient (`--discard-strain`).
     pub discarded_frames: usize,
@@ -216,7 +216,7 @@ impl SummaryFile {
             .map_err(|e| Error::input(path, format!("not JSON: {e}")))
     }
 
-    /// Frames analysed, as written.
+    /// Frames analyzed, as written.
     pub fn frames(&self) -> &serde_json::Value {
         &self.0["frames"]
     }

@@ -25,7 +25,7 @@ pub struct GroupCritical {
     pub f_c: f64,
     /// Where f_c came from ("fit", "median first spanning force", "given").
     pub f_c_source: String,
-    /// Frames analysed.
+    /// Frames analyzed.
     pub frames: usize,
     /// M = <largest> at f_c, and its standard error.
     pub m: f64,
@@ -119,7 +119,7 @@ struct AtThreshold<'a> {
 
 impl FrameAnalysis for AtThreshold<'_> {
     type Output = (u32, u32, PairCounts);
-    fn analyse(&self, frame: &Frame) -> Result<Self::Output> {
+    fn analyze(&self, frame: &Frame) -> Result<Self::Output> {
         let (net, _) = frame.network_in(self.unit);
         let labels = clusters_at(&net, self.f_c);
         let mut largest = 0;

@@ -1,5 +1,5 @@
 //! Runs as the reducers take them: a run's [`RunResult`] (the run, its ensemble key,
-//! and what the sweep computed), made by sweeping its frames ([`analyse_run`]), and
+//! and what the sweep computed), made by sweeping its frames ([`analyze_run`]), and
 //! any other per-frame analysis streamed over a run's frames ([`for_each_frame`]);
 //! and what a sweep is ([`SweepSpec`]).
 
@@ -72,7 +72,7 @@ impl RunResult {
 }
 
 /// Sweep every frame of one run.
-pub fn analyse_run(
+pub fn analyze_run(
     run: &Run,
     thresholds: &[f64],
     options: &PassOptions,
@@ -99,7 +99,7 @@ pub fn analyse_run(
     Ok(RunResult::new(run, data))
 }
 
-/// Stream the frames of `run`, analysing each on the thread pool, in order, and
+/// Stream the frames of `run`, analyzing each on the thread pool, in order, and
 /// hand each output to `sink`. Returns the truncated frames dropped at the end.
 pub fn for_each_frame<A: FrameAnalysis>(
     run: &Run,

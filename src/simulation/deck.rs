@@ -62,7 +62,7 @@ pub enum DeckError {
 
 /// File names a run leaves behind.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunFiles {
+pub struct RunFileNames {
     pub atoms: String,
     pub pairs: String,
     pub log: String,
@@ -78,10 +78,10 @@ fn assembled_name() -> String {
     ASSEMBLED_FILE.into()
 }
 
-impl RunFiles {
-    pub fn new(compression: Compression) -> RunFiles {
+impl RunFileNames {
+    pub fn new(compression: Compression) -> RunFileNames {
         let ext = compression.dump_ext();
-        RunFiles {
+        RunFileNames {
             atoms: format!("atoms{ext}"),
             pairs: format!("pairs{ext}"),
             log: "log.lammps".into(),
@@ -113,7 +113,7 @@ pub struct RunDescription {
     pub box_lx: f64,
     pub box_ly: f64,
     pub plan: RunPlan,
-    pub files: RunFiles,
+    pub files: RunFileNames,
     pub columns: Columns,
     /// Banner of the `lmp` found when the deck was written, `None` if none was found.
     pub lammps_version: Option<String>,
@@ -138,7 +138,7 @@ impl RunDescription {
             box_lx: plan.box_side,
             box_ly: plan.box_side,
             plan: plan.clone(),
-            files: RunFiles::new(params.compression),
+            files: RunFileNames::new(params.compression),
             columns: Columns {
                 atoms: params.atom_columns.clone(),
                 pairs,
@@ -571,7 +571,7 @@ mod tests {
         for line in ["custom/zstd", "local/zstd", "dump_ext string .dump.zst"] {
             assert!(changed.iter().any(|l| l.contains(line)), "{line}");
         }
-        assert_eq!(RunFiles::new(Compression::Zstd).pairs, "pairs.dump.zst");
+        assert_eq!(RunFileNames::new(Compression::Zstd).pairs, "pairs.dump.zst");
     }
 
     /// run.json files written before `compression` existed (`"gzip": true|false`) read

@@ -67,7 +67,7 @@ impl Lines {
 /// paper's grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct Grid {
+pub struct ParameterGrid {
     /// Free text, ignored.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub comment: Option<String>,
@@ -103,11 +103,11 @@ pub struct Grid {
     pub analysis: Vec<String>,
 }
 
-impl Default for Grid {
+impl Default for ParameterGrid {
     /// The paper's grid (SPEC §1), with the paper's run parameters of [`RunParams::paper`].
-    fn default() -> Grid {
+    fn default() -> ParameterGrid {
         let paper = RunParams::paper(2048, 1e-3, 1);
-        Grid {
+        ParameterGrid {
             comment: None,
             root: PathBuf::from("runs/paper"),
             n_particles: vec![2048, 4096, 8192, 16384, 32768, 65536],
@@ -215,9 +215,9 @@ impl Only {
     }
 }
 
-impl Grid {
+impl ParameterGrid {
     /// Reads a grid file (JSON).
-    pub fn from_file(path: &Path) -> anyhow::Result<Grid> {
+    pub fn from_file(path: &Path) -> anyhow::Result<ParameterGrid> {
         let text = fs::read_to_string(path)
             .with_context(|| format!("reading sweep file {}", path.display()))?;
         serde_json::from_str(&text).with_context(|| {
@@ -371,7 +371,7 @@ pub const DEFAULT_ANALYSIS_GRID: [&str; 4] = [
     "lin:0.8:2.2:141",
 ];
 
-impl Grid {
+impl ParameterGrid {
     /// Options of the per-run analyses and the merge: the sweep file's `analysis`,
     /// with [`DEFAULT_ANALYSIS_GRID`] when it gives no `--thresholds` (every partial
     /// of a group must share one grid, so the analysis tasks cannot choose their own).
@@ -441,8 +441,8 @@ mod tests {
 
     #[test]
     fn the_default_grid_is_the_papers() {
-        let grid: Grid = serde_json::from_str("{}").unwrap();
-        assert_eq!(grid, Grid::default());
+        let grid: ParameterGrid = serde_json::from_str("{}").unwrap();
+        assert_eq!(grid, ParameterGrid::default());
         let runs = grid.runs(Path::new("runs")).unwrap();
         assert_eq!(runs.len(), 6 * 11 * 10);
         let seeds: std::collections::HashSet<u64> = runs.iter().map(|r| r.params.seed).collect();
@@ -452,14 +452,14 @@ mod tests {
 
     #[test]
     fn unknown_grid_keys_are_rejected() {
-        assert!(serde_json::from_str::<Grid>("{\"rate\": [1e-3]}").is_err());
+        assert!(serde_json::from_str::<ParameterGrid>("{\"rate\": [1e-3]}").is_err());
     }
 
     #[test]
     fn invalid_grid_parameters_name_the_run() {
-        let grid = Grid {
+        let grid = ParameterGrid {
             n_particles: vec![101],
-            ..Grid::default()
+            ..ParameterGrid::default()
         };
         let err = format!("{:#}", grid.runs(Path::new("r")).unwrap_err());
         assert!(err.contains("N = 101") && err.contains("even"), "{err}");
@@ -498,12 +498,12 @@ mod tests {
         // the formula of scripts/campaign.sh: printf %s N2048/rate1e-3/r00 | cksum
         let crc = posix_cksum(b"N2048/rate1e-3/r00") as u64;
         assert_eq!(run_seed("N2048/rate1e-3/r00", 0), 1 + 2 * (crc % (1 << 29)));
-        let whole = Grid::default().runs(Path::new("runs")).unwrap();
-        let part = Grid {
+        let whole = ParameterGrid::default().runs(Path::new("runs")).unwrap();
+        let part = ParameterGrid {
             n_particles: vec![8192],
             rates: vec![1e-4, 1e-3],
             realizations: 3,
-            ..Grid::default()
+            ..ParameterGrid::default()
         }
         .runs(Path::new("runs"))
         .unwrap();
@@ -520,9 +520,9 @@ mod tests {
             2 * whole.len(),
             "seed and seed + 1 distinct over the grid"
         );
-        let offset = Grid {
+        let offset = ParameterGrid {
             seed_base: 7,
-            ..Grid::default()
+            ..ParameterGrid::default()
         };
         assert_ne!(
             offset.runs(Path::new("runs")).unwrap()[0].params.seed,
@@ -533,7 +533,7 @@ mod tests {
     #[test]
     fn only_selects_by_n_rate_and_realization() {
         let only: Only = "N=2048,rate=1e-3".parse().unwrap();
-        let runs = Grid::default().runs(Path::new("runs")).unwrap();
+        let runs = ParameterGrid::default().runs(Path::new("runs")).unwrap();
         let picked: Vec<_> = runs.iter().filter(|r| only.matches(r)).collect();
         assert_eq!(picked.len(), 10);
         assert!(picked
@@ -553,7 +553,7 @@ mod tests {
 
     #[test]
     fn ranks_per_n_and_prologue_from_the_grid_file() {
-        let grid: Grid = serde_json::from_str(
+        let grid: ParameterGrid = serde_json::from_str(
             r#"{"n_particles": [2048, 65536], "rates": [1e-3], "realizations": 1,
                 "ranks": {"65536": 8}, "prologue": "module load lammps\nexport OMP_NUM_THREADS=1"}"#,
         )
@@ -564,7 +564,8 @@ mod tests {
             grid.prologue.lines(),
             vec!["module load lammps", "export OMP_NUM_THREADS=1"]
         );
-        let all: Grid = serde_json::from_str(r#"{"ranks": 4, "prologue": ["a", "b"]}"#).unwrap();
+        let all: ParameterGrid =
+            serde_json::from_str(r#"{"ranks": 4, "prologue": ["a", "b"]}"#).unwrap();
         assert_eq!(all.ranks.for_n(123), 4);
         assert_eq!(all.prologue.lines(), vec!["a", "b"]);
     }

@@ -11,8 +11,8 @@
 use super::deck::{write_run_dir, DeckError, DONE_FILE};
 use super::params::measured_speed;
 use super::plan::{
-    analyzer_has_partial, analyzer_path, on_path, run_atom_steps, Grid, Scheduler, SweepOptions,
-    SweepRun,
+    analyzer_has_partial, analyzer_path, on_path, run_atom_steps, ParameterGrid, Scheduler,
+    SweepOptions, SweepRun,
 };
 
 use super::runner::{read_description, run_dir, Launcher, RunOutcome};
@@ -25,8 +25,8 @@ use std::sync::Mutex;
 /// Writes missing decks, then runs (local) or submits (SLURM) every unfinished run.
 pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
     let grid = match &options.grid {
-        Some(path) => Grid::from_file(path)?,
-        None => Grid::default(),
+        Some(path) => ParameterGrid::from_file(path)?,
+        None => ParameterGrid::default(),
     };
     let root = options.root.clone().unwrap_or_else(|| grid.root.clone());
     let mut runs = grid.runs(&root)?;
@@ -166,7 +166,7 @@ fn prepare_run(run: &SweepRun, lmp: &str) -> anyhow::Result<bool> {
 }
 
 /// Runs `runs` on this machine, `jobs` at a time; reports every failure at the end.
-/// When this `shearperc-analyze` writes partial results, each finished run is analysed
+/// When this `shearperc-analyze` writes partial results, each finished run is analyzed
 /// into `RUN/analysis.partial.h5` (then, with `delete_dumps`, its dumps deleted once
 /// the partial is verified) and the root merged into `ROOT/analysis` at the end.
 pub fn run_local(
@@ -196,7 +196,7 @@ pub fn run_local(
                 };
                 let mut result = run_dir(&run.dir, &launcher).map_err(anyhow::Error::from);
                 if partials && matches!(result, Ok(RunOutcome::Finished)) {
-                    if let Err(e) = analyse_partial(analyzer, &run.dir, analysis_options) {
+                    if let Err(e) = analyze_partial(analyzer, &run.dir, analysis_options) {
                         result = Err(e);
                     } else if analysis.delete_dumps {
                         if let Err(e) = super::prune::prune_run(&run.dir, &[], false) {
@@ -264,7 +264,7 @@ pub fn run_local(
 }
 
 /// `shearperc-analyze RUN --partial RUN/analysis.partial.h5 [options]`.
-fn analyse_partial(analyzer: &Path, dir: &Path, options: &[String]) -> anyhow::Result<()> {
+fn analyze_partial(analyzer: &Path, dir: &Path, options: &[String]) -> anyhow::Result<()> {
     let status = Command::new(analyzer)
         .arg(dir)
         .arg("--partial")

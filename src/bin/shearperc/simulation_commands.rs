@@ -6,7 +6,7 @@ use clap::Args;
 use shearperc::simulation::check::{find_runs, format_statuses, run_status, RunState};
 use shearperc::simulation::deck::write_run_dir;
 use shearperc::simulation::params::RunParams;
-use shearperc::simulation::plan::{Grid, Only, SweepOptions};
+use shearperc::simulation::plan::{Only, ParameterGrid, SweepOptions};
 use shearperc::simulation::runner::{run_dir, LaunchKind, Launcher, RunOutcome};
 use shearperc::simulation::slurm::{format_job_states, jobs_path};
 use shearperc::simulation::sweep::run_sweep;
@@ -260,8 +260,8 @@ impl SweepArgs {
     pub fn run(&self) -> anyhow::Result<()> {
         if self.status {
             let grid = match &self.grid {
-                Some(path) => Grid::from_file(path)?,
-                None => Grid::default(),
+                Some(path) => ParameterGrid::from_file(path)?,
+                None => ParameterGrid::default(),
             };
             let root = self.root.clone().unwrap_or(grid.root);
             return CheckArgs {

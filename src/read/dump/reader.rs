@@ -68,7 +68,7 @@ pub struct DumpReader {
     text_bound: Option<u64>,
     /// The file's compression (read errors of a compressed one likely mean a corrupt
     /// stream).
-    compression: Compression,
+    compression: DetectedCompression,
     /// The last frame's row count and the line that gave it: a frame header that is
     /// not where that count puts it most likely means the count is wrong.
     last_count: Option<(usize, u64)>,
@@ -76,7 +76,7 @@ pub struct DumpReader {
 
 /// How a dump file is stored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Compression {
+enum DetectedCompression {
     None,
     Gzip,
     Zstd,
@@ -107,29 +107,29 @@ impl DumpReader {
         let file = File::open(path).map_err(|e| Error::io(path, e))?;
         let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
         let compression = if n >= 2 && magic[..2] == [0x1f, 0x8b] {
-            Compression::Gzip
+            DetectedCompression::Gzip
         } else if n == 4 && magic == ZSTD_MAGIC {
-            Compression::Zstd
+            DetectedCompression::Zstd
         } else {
-            Compression::None
+            DetectedCompression::None
         };
         let input: Box<dyn BufRead + Send> = match compression {
-            Compression::Gzip => Box::new(BufReader::with_capacity(
+            DetectedCompression::Gzip => Box::new(BufReader::with_capacity(
                 1 << 18,
                 flate2::read::MultiGzDecoder::new(BufReader::with_capacity(1 << 16, file)),
             )),
-            Compression::Zstd => Box::new(BufReader::with_capacity(
+            DetectedCompression::Zstd => Box::new(BufReader::with_capacity(
                 1 << 18,
                 zstd::stream::read::Decoder::new(file).map_err(|e| Error::io(path, e))?,
             )),
-            Compression::None => Box::new(BufReader::with_capacity(1 << 18, file)),
+            DetectedCompression::None => Box::new(BufReader::with_capacity(1 << 18, file)),
         };
         let mut reader = DumpReader::from_reader(path, input);
         reader.compression = compression;
         reader.text_bound = Some(match compression {
-            Compression::Gzip => size.saturating_mul(DEFLATE_MAX_RATIO),
-            Compression::Zstd => size.saturating_mul(ZSTD_MAX_RATIO),
-            Compression::None => size,
+            DetectedCompression::Gzip => size.saturating_mul(DEFLATE_MAX_RATIO),
+            DetectedCompression::Zstd => size.saturating_mul(ZSTD_MAX_RATIO),
+            DetectedCompression::None => size,
         });
         Ok(reader)
     }
@@ -144,7 +144,7 @@ impl DumpReader {
             truncation: None,
             frames_read: 0,
             text_bound: None,
-            compression: Compression::None,
+            compression: DetectedCompression::None,
             last_count: None,
         }
     }
@@ -192,7 +192,9 @@ impl DumpReader {
     }
 
     fn io_error(&self, e: std::io::Error) -> Error {
-        if self.compression == Compression::None && e.kind() == std::io::ErrorKind::InvalidData {
+        if self.compression == DetectedCompression::None
+            && e.kind() == std::io::ErrorKind::InvalidData
+        {
             return Error::parse(
                 &self.path,
                 self.line + 1,
@@ -212,9 +214,9 @@ impl DumpReader {
     /// What a failed read most likely means.
     fn read_hint(&self) -> &'static str {
         match self.compression {
-            Compression::Gzip => " (a corrupt or truncated gzip stream?)",
-            Compression::Zstd => " (a corrupt or truncated zstd stream?)",
-            Compression::None => "",
+            DetectedCompression::Gzip => " (a corrupt or truncated gzip stream?)",
+            DetectedCompression::Zstd => " (a corrupt or truncated zstd stream?)",
+            DetectedCompression::None => "",
         }
     }
 

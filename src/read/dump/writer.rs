@@ -1,7 +1,7 @@
 //! Writing frames as LAMMPS text dumps (the same layout our decks produce), for
 //! synthetic data (lattices) and for invariance tests: the same physical frame
 //! written with shuffled rows, swapped pair ids, relabelled ids, a flipped cell
-//! description, or gzip must analyse to identical numbers.
+//! description, or gzip must analyze to identical numbers.
 
 use crate::cell::Cell;
 use crate::error::{Error, Result};

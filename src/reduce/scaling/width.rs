@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 /// threshold unit (None: the frame never spans), its mean contact force (Kn d0), and
 /// the run's resampling block length in frames.
 #[derive(Clone, Copy, Debug)]
-pub struct RunFrames<'a> {
+pub struct RunSpanningSeries<'a> {
     /// Per frame, the first spanning force in the analysis' unit.
     pub first_spanning: &'a [Option<f64>],
     /// Per frame, the mean force over its contacts with f > 0 (Kn d0).
@@ -114,7 +114,7 @@ pub const WIDTH_REPLICATES: usize = 400;
 /// frames or a frame whose <f> is not positive.
 pub fn transition_width(
     n_particles: usize,
-    runs: &[RunFrames],
+    runs: &[RunSpanningSeries],
     unit: ThresholdUnit,
     seed: u64,
 ) -> Option<TransitionWidth> {
@@ -287,8 +287,8 @@ pub fn width_scaling(rate: Option<f64>, widths: &[TransitionWidth]) -> Option<Wi
 mod tests {
     use super::*;
 
-    fn run<'a>(f: &'a [Option<f64>], m: &'a [f64], b: usize) -> RunFrames<'a> {
-        RunFrames {
+    fn run<'a>(f: &'a [Option<f64>], m: &'a [f64], b: usize) -> RunSpanningSeries<'a> {
+        RunSpanningSeries {
             first_spanning: f,
             mean_force: m,
             block_frames: b,

@@ -12,7 +12,7 @@
 
 use crate::simulation::plan::{
     analyzer_has_partial, analyzer_path, estimate_walltime_seconds, find_on_path, shell_quote,
-    slurm_time, Grid, SweepOptions, SweepRun,
+    slurm_time, ParameterGrid, SweepOptions, SweepRun,
 };
 use crate::simulation::runner::LaunchKind;
 use anyhow::{bail, Context};

@@ -25,7 +25,7 @@ pub(crate) fn write_analysis_script(
     script: &AnalysisScript,
     slurm_dir: &Path,
     slurm_dir_absolute: &Path,
-    grid: &Grid,
+    grid: &ParameterGrid,
     run_dirs: &BTreeMap<u64, PathBuf>,
     analyzer: &Path,
     options: &SweepOptions,
@@ -62,7 +62,7 @@ pub(crate) fn write_analysis_script(
         .collect();
     let analyzer_q = shell_quote(&analyzer.display().to_string());
     // with --delete-dumps the dumps go once the partial is written and verified
-    let analyse = match options.delete_dumps {
+    let analyze = match options.delete_dumps {
         false => format!(
             "exec {analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {}",
             options_text.join(" ")
@@ -82,7 +82,7 @@ pub(crate) fn write_analysis_script(
         "\
 if [ ! -e \"$run/DONE\" ]; then echo \"shearperc: $run is not DONE: nothing to analyse\" >&2; exit 1; fi
 if {analyzer_q} --help | grep -q -- --partial; then
-  {analyse}
+  {analyze}
 else
   echo \"shearperc: this shearperc-analyze cannot write partial results (no --partial); the merge job analyses the dumps\"
 fi"

@@ -12,7 +12,7 @@ use crate::simulation::runner::lock_holder;
 /// `--dry-run`, submits them with their analysis arrays and one merge job.
 pub fn submit_sweep(
     root: &Path,
-    grid: &Grid,
+    grid: &ParameterGrid,
     runs: &[SweepRun],
     pending: &[SweepRun],
     options: &SweepOptions,
@@ -119,7 +119,7 @@ fn task_list(tasks: &[u64]) -> String {
 /// path (jobs may start elsewhere and without this shell's PATH).
 struct Submission<'a> {
     root: &'a Path,
-    grid: &'a Grid,
+    grid: &'a ParameterGrid,
     options: &'a SweepOptions,
     /// `ROOT/slurm` (as given).
     slurm_dir: PathBuf,
@@ -130,7 +130,11 @@ struct Submission<'a> {
 }
 
 impl<'a> Submission<'a> {
-    fn new(root: &'a Path, grid: &'a Grid, options: &'a SweepOptions) -> anyhow::Result<Self> {
+    fn new(
+        root: &'a Path,
+        grid: &'a ParameterGrid,
+        options: &'a SweepOptions,
+    ) -> anyhow::Result<Self> {
         let slurm_dir = root.join("slurm");
         fs::create_dir_all(slurm_dir.join("logs"))
             .with_context(|| format!("creating {}", slurm_dir.display()))?;
