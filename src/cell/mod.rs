@@ -8,6 +8,8 @@
 //! changes `b` to `b - a`, which is the same lattice of images. Every analysis
 //! takes a [`Cell`] and never does its own modulo arithmetic.
 
+pub mod neighbours;
+
 use serde::{Deserialize, Serialize};
 
 /// `x.round()` (half away from zero), bit for bit, without the libm call that
