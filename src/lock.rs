@@ -32,12 +32,7 @@ impl FileLock {
         remove_on_drop: bool,
     ) -> io::Result<Result<FileLock, String>> {
         loop {
-            let mut file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(path)?;
+            let mut file = open_lock_file(path)?;
             let mut taken = false;
             for attempt in 0..attempts.max(1) {
                 if attempt > 0 {
@@ -63,10 +58,7 @@ impl FileLock {
             if !is_file_at(&file, path) {
                 continue;
             }
-            let holder = holder_record();
-            file.set_len(0)?;
-            file.rewind()?;
-            file.write_all(format!("{holder}\n").as_bytes())?;
+            let holder = write_holder_record(&mut file)?;
             return Ok(Ok(FileLock {
                 file,
                 path: path.to_path_buf(),
@@ -79,20 +71,12 @@ impl FileLock {
     /// Take the lock on `path` (created when missing), waiting as long as another
     /// process holds it; the holder record is written as by [`FileLock::try_take`].
     pub fn take_waiting(path: &Path) -> io::Result<FileLock> {
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(path)?;
+        let mut file = open_lock_file(path)?;
         // SAFETY: flock on a descriptor this File owns; no memory is passed.
         if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) } != 0 {
             return Err(io::Error::last_os_error());
         }
-        let holder = holder_record();
-        file.set_len(0)?;
-        file.rewind()?;
-        file.write_all(format!("{holder}\n").as_bytes())?;
+        let holder = write_holder_record(&mut file)?;
         Ok(FileLock {
             file,
             path: path.to_path_buf(),
@@ -114,6 +98,26 @@ impl Drop for FileLock {
             let _ = fs::remove_file(&self.path);
         }
     }
+}
+
+/// The lock file at `path`, opened for reading the holder and writing its own record
+/// (created when missing, never truncated before the lock is held).
+fn open_lock_file(path: &Path) -> io::Result<File> {
+    OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+}
+
+/// Replace the record in a held lock file with this process's; the record.
+fn write_holder_record(file: &mut File) -> io::Result<String> {
+    let holder = holder_record();
+    file.set_len(0)?;
+    file.rewind()?;
+    file.write_all(format!("{holder}\n").as_bytes())?;
+    Ok(holder)
 }
 
 /// Whether `file` is the file at `path` (same device and inode).

@@ -252,18 +252,18 @@ impl<'a> RunAnalysis for SweepAccumulator<'a> {
         let result = &mut self.data;
         result.timesteps.push(t);
         result.frames.push(out.observables);
+        // per-frame records that older results may lack (None), pushed when present
+        let push =
+            |series: &mut Option<Vec<Option<f64>>>, v| series.get_or_insert_with(Vec::new).push(v);
         if out.rigid.is_some() {
-            result
-                .rigid_first_spanning_force
-                .get_or_insert_with(Vec::new)
-                .push(out.rigid_first_spanning_force);
+            push(
+                &mut result.rigid_first_spanning_force,
+                out.rigid_first_spanning_force,
+            );
         }
         result.rigid_frames.extend(out.rigid);
         result.first_spanning_force.push(out.first_spanning_force);
-        result
-            .first_spanning_kept
-            .get_or_insert_with(Vec::new)
-            .push(out.first_spanning_kept);
+        push(&mut result.first_spanning_kept, out.first_spanning_kept);
         result.bonds.push(out.bonds);
         result.mean_force.push(out.mean_force);
         for (acc, h) in result.size_histogram.iter_mut().zip(&out.size_histogram) {

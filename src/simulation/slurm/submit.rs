@@ -187,6 +187,25 @@ impl<'a> Submission<'a> {
             .collect()
     }
 
+    /// A script's #SBATCH header, its log `log` in `ROOT/slurm/logs/`.
+    fn header(
+        &self,
+        job_name: String,
+        tasks: Vec<u64>,
+        ntasks: u32,
+        time: String,
+        log: &str,
+    ) -> ScriptHeader {
+        ScriptHeader {
+            job_name,
+            tasks,
+            ntasks,
+            time,
+            output: format!("{}/logs/{log}", self.absolute(&self.slurm_dir).display()),
+            sbatch_options: self.options.sbatch_options.clone(),
+        }
+    }
+
     /// The walltime cap, seconds (`--max-walltime-hours`).
     fn cap(&self) -> f64 {
         self.options.max_walltime_hours * 3600.0
@@ -330,18 +349,15 @@ impl<'a> Submission<'a> {
         estimate: f64,
         run_dirs: &BTreeMap<u64, PathBuf>,
     ) -> anyhow::Result<PathBuf> {
-        let header = ScriptHeader {
-            job_name: format!("shearperc-{name}"),
-            tasks: tasks.to_vec(),
-            ntasks: ranks,
-            time: slurm_time(estimate.min(self.cap())),
-            output: format!(
-                "{}/logs/{name}_%A_%a.out",
-                self.absolute(&self.slurm_dir).display()
-            ),
-            sbatch_options: self.options.sbatch_options.clone(),
-        };
-        let mut sim = header.render();
+        let mut sim = self
+            .header(
+                format!("shearperc-{name}"),
+                tasks.to_vec(),
+                ranks,
+                slurm_time(estimate.min(self.cap())),
+                &format!("{name}_%A_%a.out"),
+            )
+            .render();
         let _ = writeln!(
             sim,
             "#SBATCH --signal=B:USR1@{REQUEUE_SIGNAL_SECONDS}\n\
@@ -462,18 +478,15 @@ exit \"$status\"",
     /// One merge job after every analysis array of this submission.
     fn submit_merge(&self, analysis_ids: &[String]) -> anyhow::Result<()> {
         let root = self.root;
-        let merge_header = ScriptHeader {
-            job_name: "shearperc-merge".into(),
-            tasks: Vec::new(),
-            ntasks: 1,
-            time: slurm_time((4.0 * 3600.0_f64).min(self.cap())),
-            output: format!(
-                "{}/logs/merge_%j.out",
-                self.absolute(&self.slurm_dir).display()
-            ),
-            sbatch_options: self.options.sbatch_options.clone(),
-        };
-        let mut merge = merge_header.render();
+        let mut merge = self
+            .header(
+                "shearperc-merge".into(),
+                Vec::new(),
+                1,
+                slurm_time((4.0 * 3600.0_f64).min(self.cap())),
+                "merge_%j.out",
+            )
+            .render();
         let _ = writeln!(
             merge,
             "#SBATCH --kill-on-invalid-dep=yes\n# the grid's results directory from every run under the root, after all analysis tasks"
