@@ -1,6 +1,8 @@
 //! Bad input gets a clear error naming the file, the line and what was expected,
 //! and a failed analysis leaves no output that looks complete (issue 3, item 6).
 
+mod common;
+
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::read::dump::writer::{frame_text, write_run, WriteOptions};
 use shearperc::read::lattice::{lattice_frames, LatticeKind};
@@ -264,7 +266,7 @@ fn runs_short_of_their_plan_or_without_done_are_incomplete() {
         .unwrap()
     };
     let cli = |out: &str, extra: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+        common::analyzer()
             .arg(&dir)
             .args(["--thresholds", "0.25,0.5,0.75", "--no-figures", "--out"])
             .arg(root.path().join(out))
@@ -355,7 +357,7 @@ fn cli_reports_errors_and_exits_nonzero() {
         ),
     )
     .unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+    let out = common::analyzer()
         .arg(&dir)
         .arg("--out")
         .arg(root.path().join("o"))
@@ -432,7 +434,7 @@ fn cli_refuses_absurd_sizes() {
         (&["--threshold-count", "0"], "--threshold-count 0"),
     ];
     for (flags, expected) in cases {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+        let out = common::analyzer()
             .arg(&dir)
             .arg("--out")
             .arg(root.path().join("o"))
@@ -445,7 +447,7 @@ fn cli_refuses_absurd_sizes() {
         assert!(!root.path().join("o").join("curves.csv").exists());
     }
     // `-5,-1` reaches the threshold parser (and passes it) instead of being a flag
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+    let out = common::analyzer()
         .arg(&dir)
         .arg("--out")
         .arg(root.path().join("neg"))
@@ -549,7 +551,7 @@ fn a_failed_reanalysis_leaves_no_summary_beside_a_mix() {
 fn ambiguous_columns_and_dumps_are_refused() {
     let root = tempfile::tempdir().unwrap();
     let (dir, _, _) = good_run(root.path(), "ambiguous");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+    let out = common::analyzer()
         .arg(&dir)
         .args([
             "--pair-columns",

@@ -7,7 +7,7 @@ mod common;
 use std::fs;
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 const GRID: &str = r#"{
   "root": "unused",
@@ -21,7 +21,7 @@ const GRID: &str = r#"{
 }"#;
 
 fn sweep(cwd: &Path, path_prefix: Option<&Path>, args: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shearperc"));
+    let mut cmd = common::shearperc();
     cmd.arg("sweep").args(args).current_dir(cwd);
     if let Some(prefix) = path_prefix {
         let path = std::env::var("PATH").unwrap_or_default();
@@ -386,7 +386,7 @@ fn delete_dumps_keeps_the_partials_and_the_merge() {
     }
     let merged = tmp.path().join("runs/analysis/curves.csv");
     assert!(merged.is_file(), "{}", text(&out));
-    let check = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+    let check = common::shearperc()
         .args(["check", "runs"])
         .current_dir(tmp.path())
         .output()

@@ -11,7 +11,6 @@
 use shearperc::read::lattice::{critical_threshold_mean_force, LatticeKind};
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::Command;
 
 const SIZES: [usize; 4] = [16, 24, 32, 48];
 const RUNS_PER_SIZE: usize = 2;
@@ -220,7 +219,7 @@ fn scale_spreads_below_one_are_refused_without_writing_a_run() {
     let dir = tempfile::tempdir().unwrap();
     for spread in ["0.5", "nan", "-1"] {
         let out = dir.path().join(format!("run{spread}"));
-        let result = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+        let result = common::shearperc()
             .args(["lattice", "--l", "4", "--frames", "2"])
             .arg(format!("--scale-spread={spread}"))
             .args(["--out", out.to_str().unwrap()])

@@ -5,6 +5,8 @@
 //! cluster agree with the analysis' per-frame observables at the same threshold.
 //! networkx comes from scripts/setup.sh (target/py).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -54,7 +56,7 @@ fn networkx_finds_our_clusters_in_the_exported_graphml() {
     let threshold = 0.012;
     let frame = 3;
     let graphml = tmp.path().join("frame.graphml");
-    let o = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+    let o = common::shearperc()
         .args([
             "network",
             run.to_str().unwrap(),
@@ -92,7 +94,7 @@ fn networkx_finds_our_clusters_in_the_exported_graphml() {
 /// (largest, largest_wrap) of frame `frame` at `threshold` from `--per-frame`.
 fn analysed_row(run: &Path, threshold: f64, frame: usize, tmp: &Path) -> (u64, u64) {
     let out = tmp.join("analysis");
-    let o = Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+    let o = common::analyzer()
         .arg(run)
         .args([
             "--out",

@@ -573,10 +573,7 @@ fn a_foreign_staging_directory_is_kept_and_an_interrupted_commit_stops_fit_and_f
         ],
         vec!["fit".to_string(), done.to_str().unwrap().to_string()],
     ] {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc"))
-            .args(&args)
-            .output()
-            .unwrap();
+        let o = common::shearperc().args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{args:?} ran on a mixed directory");
         assert!(

@@ -1,6 +1,8 @@
 //! The committed campaign results (results/rate-law: partials, no dumps) merge into
 //! curves and exponents in both threshold units, the way `make reproduce-rate-law` does.
 
+mod common;
+
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::frame::thresholds::ThresholdUnit;
 use std::path::Path;
@@ -146,7 +148,7 @@ fn drift_tails_reproduce_the_full_fit_and_its_refit_without_the_smallest() {
     let mut sizes: Vec<usize> = outcome.groups.iter().map(|g| g.key.n_particles).collect();
     sizes.sort_unstable();
     let drift_dir = dir.path().join("drift");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_shearperc"))
+    let status = common::shearperc()
         .arg("drift")
         .arg(&out)
         .arg("--out")

@@ -3,8 +3,9 @@
 //! it holds the run's lock, so a resume refuses. A stand-in lmp (a shell script that
 //! records its pid and sleeps) takes LAMMPS' place.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
 
 /// Whether `pid` runs (a zombie that no reaper has collected yet has ended).
 fn alive(pid: i32) -> bool {
@@ -32,7 +33,7 @@ fn wait_for(tries: u32, ready: impl Fn() -> bool) -> bool {
 fn terminating_run_terminates_its_lmp() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let deck = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+    let deck = common::shearperc()
         .args([
             "deck",
             "--n",
@@ -64,7 +65,7 @@ fn terminating_run_terminates_its_lmp() {
     .unwrap();
     use std::os::unix::fs::PermissionsExt;
     std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let mut run = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+    let mut run = common::shearperc()
         .args(["run", "--lmp"])
         .arg(&fake)
         .arg(&dir)
@@ -83,7 +84,7 @@ fn terminating_run_terminates_its_lmp() {
     assert_eq!(group, lmp, "lmp leads a process group of its own");
     assert_ne!(group, runner_group);
     // while lmp lives a resume refuses, naming the holder
-    let resume = Command::new(env!("CARGO_BIN_EXE_shearperc"))
+    let resume = common::shearperc()
         .args(["run", "--lmp"])
         .arg(&fake)
         .arg(&dir)

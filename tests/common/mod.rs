@@ -11,6 +11,16 @@ use std::io::Read;
 use std::path::Path;
 use std::process::Command;
 
+/// `shearperc-analyze` as Cargo built it for these tests.
+pub fn analyzer() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_shearperc-analyze"))
+}
+
+/// `shearperc` as Cargo built it for these tests.
+pub fn shearperc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_shearperc"))
+}
+
 /// Run one of the crate's binaries (or any tool) and fail with its stderr unless it succeeds.
 pub fn run_tool(bin: &str, args: &[&str]) {
     let out = Command::new(bin).args(args).output().unwrap();
