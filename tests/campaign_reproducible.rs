@@ -63,7 +63,14 @@ fn cheapest_committed_run_regenerates_its_partial() {
         ..stored.options.clone()
     }
     .pass(8);
-    let again = analyze_run(&runs[0], &stored.thresholds(), &pass, &|_| {}).unwrap();
+    let again = analyze_run(
+        &runs[0],
+        stored.options.pair_columns.as_ref(),
+        &stored.thresholds(),
+        &pass,
+        &|_| {},
+    )
+    .unwrap();
     assert_eq!(again.timesteps, stored.result.timesteps[..FRAMES]);
     // Partials committed before chi_ns was measured lack it: compare what they hold.
     let again_frames: Vec<_> = again

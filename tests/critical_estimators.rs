@@ -20,7 +20,7 @@ fn check(run_dir: &Path, thresholds: &[f64]) {
         ..PassOptions::default()
     };
     let runs = discover(&[run_dir.to_path_buf()]).unwrap();
-    let result = analyze_run(&runs[0], thresholds, &pass, &|_| {}).unwrap();
+    let result = analyze_run(&runs[0], None, thresholds, &pass, &|_| {}).unwrap();
     let members = vec![&result];
     let f_c = median_first_spanning(&members).expect("frames span");
     let swept = group_critical(&result.key, &members, thresholds, f_c, "median", &options)
@@ -30,6 +30,7 @@ fn check(run_dir: &Path, thresholds: &[f64]) {
         &members,
         f_c,
         "median",
+        None,
         &pass,
         &options,
         10_000,

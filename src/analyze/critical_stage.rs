@@ -6,6 +6,7 @@
 use super::{AnalyzeOptions, Grid, Grouped, Progress, RunSource};
 use crate::error::Result;
 use crate::frame::pass::PassOptions;
+use crate::read::dump::PairColumns;
 use crate::reduce::critical::{GroupCritical, Snapshot};
 use crate::reduce::curves::GroupCurves;
 use crate::reduce::fits::FitReport;
@@ -55,7 +56,13 @@ pub fn critical_stage(
             )
         })
         .collect();
-    let snapshot = snapshot_of(results, sources, &groups, pass)?;
+    let snapshot = snapshot_of(
+        results,
+        sources,
+        &groups,
+        options.pair_columns.as_ref(),
+        pass,
+    )?;
     Ok(AtCritical { groups, snapshot })
 }
 
@@ -94,6 +101,7 @@ fn snapshot_of(
     results: &[RunResult],
     sources: &[RunSource],
     critical: &[GroupCritical],
+    columns: Option<&PairColumns>,
     pass: &PassOptions,
 ) -> Result<Option<Snapshot>> {
     let Some(c) = snapshot_group(critical) else {
@@ -107,12 +115,7 @@ fn snapshot_of(
             Some(frame) => frame.clone(),
             None => return Ok(None),
         },
-        _ => match run
-            .run
-            .frames(pass.pair_columns.as_ref())?
-            .next()
-            .transpose()?
-        {
+        _ => match run.run.frames(columns)?.next().transpose()? {
             Some(frame) => frame,
             None => return Ok(None),
         },

@@ -169,7 +169,7 @@ fn pilot_forces(
                 n_particles: 0,
             };
             let (n, forces) = crate::frame::pass::run_analysis(
-                run.frames(pilot.pair_columns.as_ref())?,
+                run.frames(options.pair_columns.as_ref())?,
                 &pilot,
                 analysis,
             )?;

@@ -44,8 +44,13 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
     progress.stage("sweeping thresholds", None);
     let identity = RunIdentity::of(run)?;
     let pass = options.pass();
-    let result =
-        crate::reduce::runs::analyze_run(run, &thresholds, &pass, &|n| progress.advance(n))?;
+    let result = crate::reduce::runs::analyze_run(
+        run,
+        options.pair_columns.as_ref(),
+        &thresholds,
+        &pass,
+        &|n| progress.advance(n),
+    )?;
     let incomplete =
         super::group::incomplete_runs(std::slice::from_ref(&result), options.max_frames);
     if let Some(r) = incomplete.first().filter(|_| !options.allow_incomplete) {

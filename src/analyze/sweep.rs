@@ -92,7 +92,13 @@ fn sweep_run(
         advance(cached.frames.len() as u64);
         return Ok((RunResult::new(run, cached), entry));
     }
-    let result = crate::reduce::runs::analyze_run(run, &grid.thresholds, pass, &advance)?;
+    let result = crate::reduce::runs::analyze_run(
+        run,
+        options.pair_columns.as_ref(),
+        &grid.thresholds,
+        pass,
+        &advance,
+    )?;
     if let Some(path) = &entry {
         cache::write(path, &result.data)?;
     }

@@ -5,14 +5,11 @@
 use crate::error::Result;
 use crate::frame::Truncation;
 use crate::frame::{AssembleFrame, Frame, FrameSource};
-use crate::read::dump::PairColumns;
 use rayon::prelude::*;
 
 /// Options of a pass over runs.
 #[derive(Clone, Debug, Default)]
 pub struct PassOptions {
-    /// Pair column roles from the command line (else run.json, else defaults).
-    pub pair_columns: Option<PairColumns>,
     /// Analyze at most this many frames per run (None: all).
     pub max_frames: Option<usize>,
     /// Frames handed to the thread pool at once per run.

@@ -11,6 +11,7 @@ use crate::frame::pass::{FrameAnalysis, PassOptions};
 use crate::frame::percolation::clusters_at;
 use crate::frame::Frame;
 use crate::group::GroupKey;
+use crate::read::dump::PairColumns;
 use crate::reduce::runs::for_each_frame;
 use crate::reduce::runs::RunResult;
 use rand::SeedableRng;
@@ -280,13 +281,14 @@ pub fn group_critical_from_dumps(
     runs: &[&RunResult],
     f_c: f64,
     f_c_source: &str,
+    columns: Option<&PairColumns>,
     pass: &PassOptions,
     options: &CriticalOptions,
     frames_per_run: usize,
 ) -> Result<GroupCritical> {
     let first = runs.first().expect("a group has at least one run");
     // Bins from the first frame's cell of the first run (the cell area is fixed by N, phi).
-    let mut frames = first.run.frames(pass.pair_columns.as_ref())?;
+    let mut frames = first.run.frames(columns)?;
     let cell = match frames.next() {
         Some(f) => f?.cell,
         None => {
@@ -313,7 +315,7 @@ pub fn group_critical_from_dumps(
     for r in runs {
         let mut block = PairCounts::zeros(bins.len());
         let mut in_block = 0usize;
-        for_each_frame(&r.run, &pass, &analysis, |_, (l, s, c)| {
+        for_each_frame(&r.run, columns, &pass, &analysis, |_, (l, s, c)| {
             largest.push(l as f64);
             spanning.push(s as f64);
             block.add(&c);

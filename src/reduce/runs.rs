@@ -71,9 +71,11 @@ impl RunResult {
     }
 }
 
-/// Sweep every frame of one run.
+/// Sweep every frame of one run (`columns`: the pair column roles given on the command
+/// line, else run.json's, else the defaults).
 pub fn analyze_run(
     run: &Run,
+    columns: Option<&PairColumns>,
     thresholds: &[f64],
     options: &PassOptions,
     progress: &(dyn Fn(u64) + Sync),
@@ -81,14 +83,14 @@ pub fn analyze_run(
     // g(r) bins from the first frame's cell (its area, so every frame's).
     let bins = match &options.pair_counts {
         Some(c) => run
-            .frames(options.pair_columns.as_ref())?
+            .frames(columns)?
             .next()
             .transpose()?
             .map(|frame| RadialBins::up_to_eta_window(&frame.cell, c.bins)),
         None => None,
     };
     let data = sweep_frames(
-        run.frames(options.pair_columns.as_ref())?,
+        run.frames(columns)?,
         &run.atoms,
         run.config.as_ref().and_then(|c| c.n_particles),
         thresholds,
@@ -103,16 +105,12 @@ pub fn analyze_run(
 /// hand each output to `sink`. Returns the truncated frames dropped at the end.
 pub fn for_each_frame<A: FrameAnalysis>(
     run: &Run,
+    columns: Option<&PairColumns>,
     options: &PassOptions,
     analysis: &A,
     sink: impl FnMut(i64, A::Output),
 ) -> Result<Vec<Truncation>> {
-    crate::frame::pass::stream(
-        run.frames(options.pair_columns.as_ref())?,
-        options,
-        analysis,
-        sink,
-    )
+    crate::frame::pass::stream(run.frames(columns)?, options, analysis, sink)
 }
 
 /// What a run's sweep is: everything its result depends on besides the frames. The
@@ -145,7 +143,6 @@ impl SweepSpec {
     pub fn pass(&self, batch: usize) -> PassOptions {
         PassOptions {
             rigidity: self.rigidity,
-            pair_columns: self.pair_columns.clone(),
             max_frames: self.max_frames,
             batch,
             pair_counts: self.critical.clone(),
