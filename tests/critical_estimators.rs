@@ -25,17 +25,8 @@ fn check(run_dir: &Path, thresholds: &[f64]) {
     let f_c = median_first_spanning(&members).expect("frames span");
     let swept = group_critical(&result.key, &members, thresholds, f_c, "median", &options)
         .expect("f_c inside the grid");
-    let exact = group_critical_from_dumps(
-        &result.key,
-        &members,
-        f_c,
-        "median",
-        None,
-        &pass,
-        &options,
-        10_000,
-    )
-    .unwrap();
+    let exact =
+        group_critical_from_dumps(&members, f_c, "median", None, &pass, &options, 10_000).unwrap();
     // g's slope with the threshold: g(r) at the two grid thresholds around f_c, each
     // read off the sweep on its own, and g(f_c) on the straight line between them
     let k = thresholds.partition_point(|&t| t <= f_c) - 1;

@@ -275,9 +275,9 @@ impl PerFrameAtCritical {
 /// The reference estimator of the same observables: a second pass over the dumps at
 /// exactly f_c (clusters at f_c, M and <largest spanning> per frame, g(r) over all
 /// pairs up to N = `exact_max_n`, sampled references above) on the first
-/// `frames_per_run` frames of each run. Kept to validate [`group_critical`].
+/// `frames_per_run` frames of each of `runs`, the runs of one group (its key is the
+/// first run's). Kept to validate [`group_critical`].
 pub fn group_critical_from_dumps(
-    key: &GroupKey,
     runs: &[&RunResult],
     f_c: f64,
     f_c_source: &str,
@@ -287,6 +287,7 @@ pub fn group_critical_from_dumps(
     frames_per_run: usize,
 ) -> Result<GroupCritical> {
     let first = runs.first().expect("a group has at least one run");
+    let key = &first.key;
     // Bins from the first frame's cell of the first run (the cell area is fixed by N, phi).
     let mut frames = first.run.frames(columns)?;
     let cell = match frames.next() {
