@@ -681,6 +681,24 @@ impl Datasets<'_> {
     }
 
     /// Refuse unless every value satisfies `ok`; `rule` says what was expected.
+    /// The dataset `first_spanning_force` of `loc`: one per frame, each a finite
+    /// threshold >= 0 or NaN (never spans).
+    fn first_spanning_forces(&self, loc: &hdf5::Group, frames: usize) -> Result<Vec<f64>> {
+        let (f, full) = self.vec::<f64>(
+            loc,
+            "first_spanning_force",
+            Some(frames),
+            "one per frame (the length of `timesteps`)",
+        )?;
+        self.values(
+            &full,
+            f.iter().copied(),
+            "a finite threshold >= 0, or NaN (never spans)",
+            |v| v.is_nan() || (v.is_finite() && v >= 0.0),
+        )?;
+        Ok(f)
+    }
+
     fn values<T: Copy + std::fmt::Debug>(
         &self,
         full: &str,
@@ -853,13 +871,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     }
     let frames = timesteps.len();
     let per_frame = "one per frame (the length of `timesteps`)";
-    let (fsf, full) = r.vec::<f64>(&root, "first_spanning_force", Some(frames), per_frame)?;
-    r.values(
-        &full,
-        fsf.iter().copied(),
-        "a finite threshold >= 0, or NaN (never spans)",
-        |v| v.is_nan() || (v.is_finite() && v >= 0.0),
-    )?;
+    let fsf = r.first_spanning_forces(&root, frames)?;
     // optional (partials written before it lack it): q*, NaN exactly where f* is
     let kept = match root.dataset("first_spanning_kept_fraction") {
         Ok(_) => {
@@ -932,14 +944,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
             // optional (partials written before it lack it)
             let first = match g.dataset("first_spanning_force") {
                 Ok(_) => {
-                    let (f, full) =
-                        r.vec::<f64>(&g, "first_spanning_force", Some(frames), per_frame)?;
-                    r.values(
-                        &full,
-                        f.iter().copied(),
-                        "a finite threshold >= 0, or NaN (never spans)",
-                        |v| v.is_nan() || (v.is_finite() && v >= 0.0),
-                    )?;
+                    let f = r.first_spanning_forces(&g, frames)?;
                     spanning_agrees_with_first_spanning_force(r, "rigid ", &obs, &f, &grid)?;
                     Some(f.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect())
                 }
