@@ -76,6 +76,7 @@ mod tests {
             warnings: Vec::new(),
             start_up: Vec::new(),
             widths: Vec::new(),
+            transitions: Vec::new(),
         };
         assert!(fit_stage(&grouped, &options, &super::super::Quiet)
             .fits
@@ -103,6 +104,7 @@ mod tests {
             warnings: Vec::new(),
             start_up: vec![None, None],
             widths: vec![None, None],
+            transitions: vec![None, None],
         };
         let options = AnalyzeOptions::default();
         let report = fit_stage(&grouped, &options, &super::super::Quiet);

@@ -28,6 +28,9 @@ pub struct Grouped {
     /// Per group (index-aligned with `groups`), the spread of its frames' first
     /// spanning forces in both units ([`crate::reduce::scaling::width`]).
     pub widths: Vec<Option<TransitionWidth>>,
+    /// Per group (index-aligned with `groups`), its frames' connected and rigid
+    /// transitions ([`crate::reduce::transitions`]).
+    pub transitions: Vec<Option<crate::reduce::transitions::Transitions>>,
 }
 
 /// Frames per resampling block of a run: from the integrated autocorrelation time of
@@ -81,6 +84,13 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
             )
         })
         .collect();
+    let transitions = group_runs
+        .iter()
+        .map(|runs| {
+            let runs: Vec<_> = runs.iter().map(|r| (&r.data, block_of(r))).collect();
+            crate::reduce::transitions::transitions(&runs)
+        })
+        .collect();
     let transients = groups.iter().zip(&start_up).filter_map(|(g, c)| {
         c.as_ref()
             .and_then(|c| crate::reduce::steady_state::start_up_warning(g, c))
@@ -96,6 +106,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
         rigid,
         start_up,
         widths,
+        transitions,
     }
 }
 

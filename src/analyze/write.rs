@@ -151,9 +151,11 @@ pub fn write_summary(
             .iter()
             .zip(&grouped.start_up)
             .zip(&grouped.widths)
-            .map(|((g, c), w)| GroupSummary {
+            .zip(&grouped.transitions)
+            .map(|(((g, c), w), t)| GroupSummary {
                 start_up: *c,
                 transition_width: *w,
+                transitions: *t,
                 ..GroupSummary::of(g)
             })
             .collect(),

@@ -7,6 +7,7 @@ use crate::error::{Error, Result};
 use crate::frame::observables::FrameObservables;
 use crate::frame::pass::{run_analysis, FrameAnalysis, PassOptions, RunAnalysis};
 use crate::frame::percolation::{self, SIZE_BINS};
+use crate::frame::rigidity::SpanningClusterRigidity;
 use crate::frame::{Frame, FrameSource, Truncation};
 use rand::SeedableRng;
 use std::path::Path;
@@ -44,6 +45,16 @@ pub struct RunData {
     /// it was recorded.
     #[serde(default)]
     pub rigid_first_spanning_force: Option<Vec<Option<f64>>>,
+    /// Per frame, the fraction of its bonds kept at the rigid first spanning force
+    /// (None: never spans rigidly), when the pass asked for rigidity. None for results
+    /// read from partials written before it was recorded.
+    #[serde(default)]
+    pub rigid_first_spanning_kept: Option<Vec<Option<f64>>>,
+    /// Per frame, the spanning force cluster at the connected first spanning force and
+    /// its rigid part (None: never spans), when the pass asked for rigidity. None for
+    /// results read from partials written before it was recorded.
+    #[serde(default)]
+    pub spanning_cluster_rigidity: Option<Vec<Option<SpanningClusterRigidity>>>,
     /// g(r) pair counts at every threshold, in blocks of frames (None when the pass
     /// did not ask for the critical observables).
     #[serde(default)]
@@ -89,6 +100,10 @@ pub struct SweepOutput {
     pub rigid: Option<FrameObservables>,
     /// First rigid spanning force, when rigid clusters were asked for.
     pub rigid_first_spanning_force: Option<f64>,
+    /// Fraction of the bonds kept at the first rigid spanning force.
+    pub rigid_first_spanning_kept: Option<f64>,
+    /// The spanning force cluster's rigid part at the connected f*.
+    pub spanning_cluster_rigidity: Option<SpanningClusterRigidity>,
     /// g(r) pair counts at every threshold, when asked for.
     pub pair_counts: Option<crate::frame::correlation::ThresholdPairCounts>,
 }
@@ -113,6 +128,8 @@ impl FrameAnalysis for Sweep<'_> {
             mean_force,
             n_particles: frame.n_particles(),
             rigid_first_spanning_force: rigid.as_ref().and_then(|r| r.first_spanning_force),
+            rigid_first_spanning_kept: rigid.as_ref().and_then(|r| r.first_spanning_kept),
+            spanning_cluster_rigidity: rigid.as_ref().and_then(|r| r.spanning_cluster),
             rigid: rigid.map(|r| r.observables),
             pair_counts: self.pair_counts.map(|(options, bins)| {
                 let n = frame.n_particles();
@@ -152,8 +169,17 @@ impl RunData {
         }
         self.bonds.drain(..k.min(self.bonds.len()));
         self.mean_force.drain(..k.min(self.mean_force.len()));
-        if let Some(rigid) = self.rigid_first_spanning_force.as_mut() {
+        for rigid in [
+            self.rigid_first_spanning_force.as_mut(),
+            self.rigid_first_spanning_kept.as_mut(),
+        ]
+        .into_iter()
+        .flatten()
+        {
             rigid.drain(..k.min(rigid.len()));
+        }
+        if let Some(s) = self.spanning_cluster_rigidity.as_mut() {
+            s.drain(..k.min(s.len()));
         }
         if !self.rigid_frames.is_empty() {
             self.rigid_frames.drain(..k.min(self.rigid_frames.len()));
@@ -260,6 +286,14 @@ impl<'a> RunAnalysis for SweepAccumulator<'a> {
                 &mut result.rigid_first_spanning_force,
                 out.rigid_first_spanning_force,
             );
+            push(
+                &mut result.rigid_first_spanning_kept,
+                out.rigid_first_spanning_kept,
+            );
+            result
+                .spanning_cluster_rigidity
+                .get_or_insert_with(Vec::new)
+                .push(out.spanning_cluster_rigidity);
         }
         result.rigid_frames.extend(out.rigid);
         result.first_spanning_force.push(out.first_spanning_force);

@@ -19,6 +19,7 @@ use crate::frame::correlation::RunPairCounts;
 use crate::frame::correlation::{RadialBins, ThresholdPairCounts};
 use crate::frame::observables::FrameObservables;
 use crate::frame::percolation::SIZE_BINS;
+use crate::frame::rigidity::SpanningClusterRigidity;
 use crate::frame::sweep::RunData;
 use crate::frame::{Contact, Frame};
 use crate::output::seal::{self, Seal};
@@ -429,9 +430,32 @@ fn write_file(
     if options.rigidity {
         let rigid = file.create_group("rigid_frames")?;
         write_observables(&rigid, &d.rigid_frames, k)?;
+        let nan_for_none =
+            |v: &[Option<f64>]| Array1::from_iter(v.iter().map(|f| f.unwrap_or(f64::NAN)));
         if let Some(f) = &d.rigid_first_spanning_force {
-            let f: Vec<f64> = f.iter().map(|f| f.unwrap_or(f64::NAN)).collect();
-            put(&rigid, "first_spanning_force", &Array1::from(f))?;
+            put(&rigid, "first_spanning_force", &nan_for_none(f))?;
+        }
+        if let Some(q) = &d.rigid_first_spanning_kept {
+            put(&rigid, "first_spanning_kept_fraction", &nan_for_none(q))?;
+        }
+        if let Some(s) = &d.spanning_cluster_rigidity {
+            let particles = Array1::from_iter(s.iter().map(|s| s.map_or(0, |s| s.particles)));
+            put(&rigid, "spanning_cluster_particles", &particles)?;
+            let largest: Vec<_> = s
+                .iter()
+                .map(|s| s.map(|s| s.largest_rigid_fraction))
+                .collect();
+            put(
+                &rigid,
+                "spanning_cluster_largest_rigid_fraction",
+                &nan_for_none(&largest),
+            )?;
+            let rigid_part: Vec<_> = s.iter().map(|s| s.map(|s| s.rigid_fraction)).collect();
+            put(
+                &rigid,
+                "spanning_cluster_rigid_fraction",
+                &nan_for_none(&rigid_part),
+            )?;
         }
     }
     if let Some(pc) = &d.pair_counts {
@@ -680,7 +704,28 @@ impl Datasets<'_> {
         get_str(loc, name).map_err(|e| self.bad(format_args!("attribute `{name}`: HDF5: {e}")))
     }
 
-    /// Refuse unless every value satisfies `ok`; `rule` says what was expected.
+    /// The optional dataset `first_spanning_kept_fraction` of `loc` (partials written
+    /// before it lack it): one per frame, a fraction in (0, 1] exactly where the
+    /// matching first spanning force `fsf` is not NaN.
+    fn kept_fractions(&self, loc: &hdf5::Group, fsf: &[f64]) -> Result<Option<Vec<Option<f64>>>> {
+        let name = "first_spanning_kept_fraction";
+        if loc.dataset(name).is_err() {
+            return Ok(None);
+        }
+        let per_frame = "one per frame (the length of `timesteps`)";
+        let (q, full) = self.vec::<f64>(loc, name, Some(fsf.len()), per_frame)?;
+        if let Some((i, (q, f))) = q.iter().zip(fsf).enumerate().find(|(_, (q, f))| {
+            q.is_nan() != f.is_nan() || !(q.is_nan() || (**q > 0.0 && **q <= 1.0))
+        }) {
+            return Err(self.bad(format_args!(
+                "dataset `{full}`: frame {i}: kept fraction {q} with first spanning force {f}; expected a fraction in (0, 1] where the frame spans, NaN where it never does"
+            )));
+        }
+        Ok(Some(
+            q.into_iter().map(|q| (!q.is_nan()).then_some(q)).collect(),
+        ))
+    }
+
     /// The dataset `first_spanning_force` of `loc`: one per frame, each a finite
     /// threshold >= 0 or NaN (never spans).
     fn first_spanning_forces(&self, loc: &hdf5::Group, frames: usize) -> Result<Vec<f64>> {
@@ -713,6 +758,97 @@ impl Datasets<'_> {
             ))),
         }
     }
+}
+
+/// What a partial records of the rigid clusters (`rigid_frames`); the per-frame
+/// series are None in partials written before they were recorded.
+#[derive(Default)]
+struct RigidRecords {
+    frames: Vec<FrameObservables>,
+    first_spanning_force: Option<Vec<Option<f64>>>,
+    first_spanning_kept: Option<Vec<Option<f64>>>,
+    spanning_cluster: Option<Vec<Option<SpanningClusterRigidity>>>,
+}
+
+/// The group `rigid_frames`, checked: the observables as the connected ones; the rigid
+/// f* agreeing with the wrap flags and q* with it; the spanning force cluster present
+/// exactly where the connected f* (`fsf`) is, with at most N particles and its rigid
+/// fractions in (0, 1] (the largest rigid cluster) and [0, 1] (rigid clusters of >= 3).
+fn read_rigid(
+    r: &Datasets,
+    g: &hdf5::Group,
+    frames: usize,
+    k: usize,
+    n_particles: usize,
+    grid: &[f64],
+    fsf: &[f64],
+) -> Result<RigidRecords> {
+    let obs = read_observables(r, g, frames, k, n_particles, false)?;
+    let (first_spanning_force, first_spanning_kept) = match g.dataset("first_spanning_force") {
+        Ok(_) => {
+            let f = r.first_spanning_forces(g, frames)?;
+            spanning_agrees_with_first_spanning_force(r, "rigid ", &obs, &f, grid)?;
+            let kept = r.kept_fractions(g, &f)?;
+            (
+                Some(f.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect()),
+                kept,
+            )
+        }
+        Err(_) => (None, None),
+    };
+    let spanning_cluster = match g.dataset("spanning_cluster_particles") {
+        Ok(_) => {
+            let per_frame = "one per frame (the length of `timesteps`)";
+            let (particles, full) =
+                r.vec::<u32>(g, "spanning_cluster_particles", Some(frames), per_frame)?;
+            if let Some((i, (p, f))) = particles
+                .iter()
+                .zip(fsf)
+                .enumerate()
+                .find(|(_, (p, f))| (**p == 0) != f.is_nan() || **p as usize > n_particles)
+            {
+                return Err(r.bad(format_args!(
+                    "dataset `{full}`: frame {i}: {p} particles with first spanning force {f}; expected 1 to N = {n_particles} where the frame spans, 0 where it never does"
+                )));
+            }
+            let fraction = |name: &str, low: f64| -> Result<Vec<f64>> {
+                let (v, full) = r.vec::<f64>(g, name, Some(frames), per_frame)?;
+                if let Some((i, (v, p))) =
+                    v.iter().zip(&particles).enumerate().find(|(_, (v, p))| {
+                        v.is_nan() != (**p == 0) || !(v.is_nan() || (**v >= low && **v <= 1.0))
+                    })
+                {
+                    return Err(r.bad(format_args!(
+                        "dataset `{full}`: frame {i}: fraction {v} of a spanning cluster of {p} particles; expected a fraction in {} where the frame spans, NaN where it never does",
+                        if low == 0.0 { "[0, 1]" } else { "(0, 1]" }
+                    )));
+                }
+                Ok(v)
+            };
+            let largest = fraction("spanning_cluster_largest_rigid_fraction", f64::MIN_POSITIVE)?;
+            let rigid = fraction("spanning_cluster_rigid_fraction", 0.0)?;
+            Some(
+                particles
+                    .iter()
+                    .zip(largest.iter().zip(&rigid))
+                    .map(|(&particles, (&largest_rigid_fraction, &rigid_fraction))| {
+                        (particles > 0).then_some(SpanningClusterRigidity {
+                            particles,
+                            largest_rigid_fraction,
+                            rigid_fraction,
+                        })
+                    })
+                    .collect(),
+            )
+        }
+        Err(_) => None,
+    };
+    Ok(RigidRecords {
+        frames: obs,
+        first_spanning_force,
+        first_spanning_kept,
+        spanning_cluster,
+    })
 }
 
 /// The per-frame observables of one group (`frames` or `rigid_frames`), each checked:
@@ -872,26 +1008,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     let frames = timesteps.len();
     let per_frame = "one per frame (the length of `timesteps`)";
     let fsf = r.first_spanning_forces(&root, frames)?;
-    // optional (partials written before it lack it): q*, NaN exactly where f* is
-    let kept = match root.dataset("first_spanning_kept_fraction") {
-        Ok(_) => {
-            let (q, full) = r.vec::<f64>(
-                &root,
-                "first_spanning_kept_fraction",
-                Some(frames),
-                per_frame,
-            )?;
-            if let Some((i, (q, f))) = q.iter().zip(&fsf).enumerate().find(|(_, (q, f))| {
-                q.is_nan() != f.is_nan() || !(q.is_nan() || (**q > 0.0 && **q <= 1.0))
-            }) {
-                return Err(r.bad(format_args!(
-                    "dataset `{full}`: frame {i}: kept fraction {q} with first spanning force {f}; expected a fraction in (0, 1] where the frame spans, NaN where it never does"
-                )));
-            }
-            Some(q.into_iter().map(|q| (!q.is_nan()).then_some(q)).collect())
-        }
-        Err(_) => None,
-    };
+    let kept = r.kept_fractions(&root, &fsf)?;
     let (bonds, full) = r.vec::<u32>(&root, "bonds", Some(frames), per_frame)?;
     let max_bonds = 16 * n_particles as u64;
     r.values(
@@ -938,24 +1055,12 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         true,
     )?;
     spanning_agrees_with_first_spanning_force(r, "", &frame_obs, &fsf, &grid)?;
-    let (rigid_frames, rigid_first_spanning_force) = match group("rigid_frames") {
-        Some(g) => {
-            let obs = read_observables(r, &g, frames, k, n_particles, false)?;
-            // optional (partials written before it lack it)
-            let first = match g.dataset("first_spanning_force") {
-                Ok(_) => {
-                    let f = r.first_spanning_forces(&g, frames)?;
-                    spanning_agrees_with_first_spanning_force(r, "rigid ", &obs, &f, &grid)?;
-                    Some(f.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect())
-                }
-                Err(_) => None,
-            };
-            (obs, first)
-        }
+    let rigid = match group("rigid_frames") {
+        Some(g) => read_rigid(r, &g, frames, k, n_particles, &grid, &fsf)?,
         None if options.rigidity => {
             return Err(r.bad("group `rigid_frames` is missing, but the options say --rigidity"))
         }
-        None => (Vec::new(), None),
+        None => RigidRecords::default(),
     };
     let pair_counts = match group("pair_counts") {
         Some(g) => Some(read_pair_counts(r, &g, frames, k, n_particles)?),
@@ -974,8 +1079,10 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         mean_force,
         truncations,
         size_histogram,
-        rigid_frames,
-        rigid_first_spanning_force,
+        rigid_frames: rigid.frames,
+        rigid_first_spanning_force: rigid.first_spanning_force,
+        rigid_first_spanning_kept: rigid.first_spanning_kept,
+        spanning_cluster_rigidity: rigid.spanning_cluster,
         pair_counts,
         discarded_frames: 0,
     };

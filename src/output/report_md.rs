@@ -243,6 +243,69 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
     );
 }
 
+/// The frames' two transitions (summary.json's `transitions` of every group), when any
+/// group has them: where force chains and where rigid clusters first span, the kept
+/// network's mean degree at each, and the spanning force cluster's rigid part.
+fn transitions_section(md: &mut String, summary: &SummaryFile) {
+    let groups: Vec<&serde_json::Value> = summary
+        .groups()
+        .filter(|g| g["transitions"].is_object())
+        .collect();
+    if groups.is_empty() {
+        return;
+    }
+    let unit = summary.threshold_unit().as_str();
+    let _ = writeln!(
+        md,
+        "\n## Force chains and rigid clusters, frame by frame\n\n\
+         Each frame's own transitions ({unit} unit): the first spanning force f* of the force \
+         chains (connected clusters) and of the rigid clusters (pebble game), the mean degree \
+         z = 2 (bonds kept) / N of the kept network at each, and, at the force chains' f*, the \
+         spanning cluster's share of the particles and how much of it is rigid (its largest \
+         rigid cluster; all its rigid clusters of 3 or more particles). Means over the frames, \
+         errors from blocks of the resampling length. A 2D network of frictionless discs is \
+         rigid as a whole only from z = 4.\n\n\
+         | N | rate | frames (never span: chains, rigid) | f*, chains | z at f* | f*, rigid | z at rigid f* | rigid f* / f* | spanning cluster / N | its largest rigid cluster | in rigid clusters |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let spread = |v: &serde_json::Value| {
+        pm(
+            v["mean"].as_f64().unwrap_or(f64::NAN),
+            v["mean_err"].as_f64().unwrap_or(f64::NAN),
+        )
+    };
+    for g in groups {
+        let t = &g["transitions"];
+        let (c, r, s) = (&t["connected"], &t["rigid"], &t["spanning_cluster"]);
+        let mean = |v: &serde_json::Value| v["first_spanning_force"]["mean"].as_f64();
+        let ratio = match (mean(r), mean(c)) {
+            (Some(r), Some(c)) if c > 0.0 => format!("{:.3}", r / c),
+            _ => "–".into(),
+        };
+        let never = |v: &serde_json::Value| {
+            v["never_spans"]
+                .as_u64()
+                .map_or("–".into(), |n| n.to_string())
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} ({}, {}) | {} | {} | {} | {} | {ratio} | {} | {} | {} |",
+            g["n_particles"],
+            g["rate"],
+            g["frames"],
+            never(c),
+            never(r),
+            spread(&c["first_spanning_force"]),
+            spread(&c["mean_degree"]),
+            spread(&r["first_spanning_force"]),
+            spread(&r["mean_degree"]),
+            spread(&s["particle_fraction"]),
+            spread(&s["largest_rigid_fraction"]),
+            spread(&s["rigid_fraction"]),
+        );
+    }
+}
+
 /// What exponents_rigid.csv says of the rigid clusters' f_c, beside connectivity's.
 fn rigid_note(dir: &Path) -> String {
     let rigid = exponents_csv::read(&dir.join("exponents_rigid.csv")).unwrap_or_default();
@@ -352,6 +415,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
          the resampling units: whole runs when a group has 10 or more, else blocks of 4 tau_int \
          frames pooled across its runs (SPEC §4)."
     );
+    transitions_section(&mut md, &summary);
     let _ = writeln!(
         md,
         "\n## Exponents (finite-size scaling, bootstrap errors)\n"

@@ -116,6 +116,9 @@ pub struct GroupSummary {
     pub start_up: Option<crate::reduce::steady_state::StartUpCheck>,
     /// The spread of the frames' first spanning forces, both units (None: too few).
     pub transition_width: Option<crate::reduce::scaling::width::TransitionWidth>,
+    /// The frames' connected and rigid first spanning forces, the mean degree at each,
+    /// and the spanning force cluster's rigid part (None: no frame spans).
+    pub transitions: Option<crate::reduce::transitions::Transitions>,
 }
 
 impl GroupSummary {
@@ -131,6 +134,7 @@ impl GroupSummary {
             resampling_units: g.resampling_units().len(),
             start_up: None,
             transition_width: None,
+            transitions: None,
         }
     }
 }

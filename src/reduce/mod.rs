@@ -8,3 +8,4 @@ pub mod fits;
 pub mod runs;
 pub mod scaling;
 pub mod steady_state;
+pub mod transitions;

@@ -25,9 +25,10 @@ pub use wrapping::Windings;
 
 use crate::frame::network::ForceNetwork;
 use crate::frame::observables::FrameObservables;
+use crate::frame::percolation::WrappingClusters;
 
-/// One frame's rigid-cluster sweep: the observables at every threshold and the force
-/// at which a rigid cluster first spans.
+/// One frame's rigid-cluster sweep: the observables at every threshold, the force at
+/// which a rigid cluster first spans, and how rigid the spanning force cluster is.
 pub struct RigidSweep {
     /// Observables at every threshold, in the shape of the connectivity sweep's.
     pub observables: FrameObservables,
@@ -35,35 +36,90 @@ pub struct RigidSweep {
     /// span the cell for the first time: the frame's rigid f* (None: the whole network
     /// never does). A rigid cluster spans at `f_t` iff `f_t <= f*`.
     pub first_spanning_force: Option<f64>,
+    /// The fraction of the frame's bonds kept at the rigid f* (its ties included, as
+    /// the inclusive threshold keeps them): the rigid transition's bond occupation.
+    /// The kept network's mean degree there is `2 q bonds / N`.
+    pub first_spanning_kept: Option<f64>,
+    /// The spanning force cluster at the connected f* and its rigid part (None: the
+    /// network never spans).
+    pub spanning_cluster: Option<SpanningClusterRigidity>,
+}
+
+/// How rigid the connected spanning cluster is at the frame's own connected first
+/// spanning force f*, where the force chains first span (every bond with `f >= f*`
+/// kept). A rigid cluster is a set of bonds; one bond alone is trivially rigid (two
+/// particles at a fixed distance), so "rigid" below means a rigid cluster of at least
+/// three particles. When several clusters span at once, they are taken together.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpanningClusterRigidity {
+    /// Particles of the spanning cluster(s).
+    pub particles: u32,
+    /// The fraction of those particles in the largest rigid cluster among them (a
+    /// single bond, 2 particles, when none is larger); 1 when the spanning cluster is
+    /// rigid as a whole.
+    pub largest_rigid_fraction: f64,
+    /// The fraction of those particles in some rigid cluster of at least 3 particles.
+    pub rigid_fraction: f64,
+}
+
+impl SpanningClusterRigidity {
+    /// The spanning cluster(s) of the bonds added to `connected` so far, measured
+    /// against the rigid clusters of the same bonds in `rigid`.
+    fn of(connected: &mut WrappingClusters, rigid: &RigidityState) -> SpanningClusterRigidity {
+        let labels = connected.labels();
+        let spanning: Vec<bool> = labels
+            .root
+            .iter()
+            .map(|&r| labels.windings[r as usize].spans())
+            .collect();
+        let particles = spanning.iter().filter(|&&s| s).count() as u32;
+        let mut in_rigid = vec![false; spanning.len()];
+        let mut largest = 0u32;
+        for c in rigid.clusters() {
+            // a rigid cluster's bonds are connected: its nodes share one cluster
+            if !spanning[c.nodes[0] as usize] {
+                continue;
+            }
+            largest = largest.max(c.nodes.len() as u32);
+            if c.nodes.len() >= 3 {
+                for &n in &c.nodes {
+                    in_rigid[n as usize] = true;
+                }
+            }
+        }
+        let rigid_particles = in_rigid.iter().filter(|&&r| r).count();
+        SpanningClusterRigidity {
+            particles,
+            largest_rigid_fraction: largest as f64 / particles as f64,
+            rigid_fraction: rigid_particles as f64 / particles as f64,
+        }
+    }
 }
 
 /// Rigid-cluster observables of one frame at every threshold (ascending, in the
 /// network's force units), in the same shape as the connectivity sweep's: a bond is
-/// present at `f_t` when its force is `>= f_t`. One pass over the bonds, strongest first;
-/// when no rigid cluster spans at the lowest threshold the pass goes on below it, only to
-/// find the first spanning force.
+/// present at `f_t` when its force is `>= f_t`. One pass over the bonds, strongest
+/// first, with the connected clusters kept alongside to find the connected f* and
+/// measure the spanning cluster there; when no rigid cluster spans at the lowest
+/// threshold the pass goes on below it, only to find the rigid first spanning force.
 pub fn rigid_sweep(net: &ForceNetwork, thresholds_ascending: &[f64]) -> RigidSweep {
     assert!(
         thresholds_ascending.windows(2).all(|w| w[0] <= w[1]),
         "thresholds must be ascending"
     );
-    let mut state = RigidityState::new(net.n_nodes);
-    let mut obs = FrameObservables::with_len(thresholds_ascending.len());
-    let mut first_spanning_force = None;
-    let mut next = 0;
-    let mut add_next = |state: &mut RigidityState, next: &mut usize| {
-        let b = net.bonds[*next];
-        state.add_bond(b.i, b.j, b.image);
-        *next += 1;
-        if first_spanning_force.is_none() && state.spans() {
-            first_spanning_force = Some(b.force);
-        }
+    let mut pass = RigidPass {
+        net,
+        rigid: RigidityState::new(net.n_nodes),
+        connected: WrappingClusters::new(net.n_nodes),
+        next: 0,
+        rigid_first: None,
+        connected_first: None,
+        spanning_cluster: None,
     };
+    let mut obs = FrameObservables::with_len(thresholds_ascending.len());
     for (k, &threshold) in thresholds_ascending.iter().enumerate().rev() {
-        while next < net.bonds.len() && net.bonds[next].force >= threshold {
-            add_next(&mut state, &mut next);
-        }
-        let s = state.snapshot();
+        pass.add_down_to(threshold);
+        let s = pass.rigid.snapshot();
         obs.wrap_x[k] = s.wrap_x;
         obs.wrap_y[k] = s.wrap_y;
         obs.wrap_both[k] = s.wrap_both;
@@ -71,12 +127,74 @@ pub fn rigid_sweep(net: &ForceNetwork, thresholds_ascending: &[f64]) -> RigidSwe
         obs.largest_wrap[k] = s.largest_wrap;
         obs.chi_sum[k] = s.chi_sum;
     }
-    while !state.spans() && next < net.bonds.len() {
-        add_next(&mut state, &mut next);
+    while !pass.rigid.spans() && pass.next < net.bonds.len() {
+        pass.add_next();
     }
+    // a rigid cluster spans only where a connected one does, so the connected f* is
+    // passed by now; bonds tied with it may be left
+    if let (Some(f), None) = (pass.connected_first, pass.spanning_cluster) {
+        pass.add_down_to(f);
+        pass.spanning_cluster = Some(SpanningClusterRigidity::of(
+            &mut pass.connected,
+            &pass.rigid,
+        ));
+    }
+    let first_spanning_kept = pass
+        .rigid_first
+        .map(|f| net.bonds_at_or_above(f) as f64 / net.bonds.len() as f64);
     RigidSweep {
         observables: obs,
-        first_spanning_force,
+        first_spanning_force: pass.rigid_first,
+        first_spanning_kept,
+        spanning_cluster: pass.spanning_cluster,
+    }
+}
+
+/// The state of [`rigid_sweep`]'s pass: bonds `..next` (strongest first) added to both
+/// the rigid and the connected clusters.
+struct RigidPass<'a> {
+    net: &'a ForceNetwork,
+    rigid: RigidityState,
+    connected: WrappingClusters,
+    next: usize,
+    rigid_first: Option<f64>,
+    connected_first: Option<f64>,
+    spanning_cluster: Option<SpanningClusterRigidity>,
+}
+
+impl RigidPass<'_> {
+    /// Add every bond with force `>= floor` not added yet.
+    fn add_down_to(&mut self, floor: f64) {
+        while self.next < self.net.bonds.len() && self.net.bonds[self.next].force >= floor {
+            self.add_next();
+        }
+    }
+
+    /// Add the next bond; the spanning cluster is measured just before the first bond
+    /// below the connected f*, when exactly the bonds kept there are in.
+    fn add_next(&mut self) {
+        let b = self.net.bonds[self.next];
+        if let (Some(f), None) = (self.connected_first, self.spanning_cluster) {
+            if b.force < f {
+                self.spanning_cluster = Some(SpanningClusterRigidity::of(
+                    &mut self.connected,
+                    &self.rigid,
+                ));
+            }
+        }
+        self.rigid.add_bond(b.i, b.j, b.image);
+        self.next += 1;
+        if self.rigid_first.is_none() && self.rigid.spans() {
+            self.rigid_first = Some(b.force);
+        }
+        if self.connected_first.is_none() {
+            self.connected.add_bond(&b);
+            if self.connected.wraps_x() || self.connected.wraps_y() {
+                self.connected_first = Some(b.force);
+            }
+        } else if self.spanning_cluster.is_none() {
+            self.connected.add_bond(&b);
+        }
     }
 }
 
@@ -436,6 +554,81 @@ mod tests {
         let net =
             ForceNetwork::from_bonds(3, vec![bond(0, 1, 0.5), bond(1, 2, 0.3), bond(2, 0, 0.7)]);
         assert_eq!(rigid_sweep(&net, &[0.4]).first_spanning_force, None);
+    }
+
+    /// A network small enough to check by hand: a ring of 4 particles winding once
+    /// along x with a triangle on one of its bonds, and apart from it a rigid pair of
+    /// triangles (4 particles) that does not span. At the connected f* (0.6, the bond
+    /// that closes the ring) the spanning cluster is {0..4}; its rigid part is the
+    /// triangle {0, 1, 4} (the ring with the triangle has 6 bonds, 2 * 5 - 3 = 7 would
+    /// be needed for it to be rigid), so 3 of its 5 particles. The larger rigid cluster
+    /// outside it does not count. No rigid cluster ever spans.
+    #[test]
+    fn spanning_cluster_rigidity_by_hand() {
+        use crate::frame::network::{Bond, ForceNetwork};
+        let bond = |i, j, image, force| Bond { i, j, image, force };
+        let net = ForceNetwork::from_bonds(
+            9,
+            vec![
+                bond(0, 1, [0, 0], 0.9),
+                bond(1, 2, [0, 0], 0.8),
+                bond(2, 3, [0, 0], 0.85),
+                bond(3, 0, [1, 0], 0.6),
+                bond(0, 4, [0, 0], 0.95),
+                bond(1, 4, [0, 0], 0.7),
+                bond(5, 6, [0, 0], 0.99),
+                bond(6, 7, [0, 0], 0.99),
+                bond(7, 5, [0, 0], 0.99),
+                bond(5, 8, [0, 0], 0.98),
+                bond(6, 8, [0, 0], 0.98),
+                bond(2, 5, [0, 0], 0.5),
+            ],
+        );
+        for grid in [&[0.1, 0.65, 0.9][..], &[][..], &[0.6][..]] {
+            let sweep = rigid_sweep(&net, grid);
+            let s = sweep.spanning_cluster.expect("the ring spans");
+            assert_eq!(s.particles, 5, "grid {grid:?}");
+            assert_eq!(s.largest_rigid_fraction, 3.0 / 5.0);
+            assert_eq!(s.rigid_fraction, 3.0 / 5.0);
+            assert_eq!(sweep.first_spanning_force, None);
+            assert_eq!(sweep.first_spanning_kept, None);
+        }
+        // without the ring's closing bond nothing spans
+        let open = ForceNetwork::from_bonds(
+            9,
+            net.bonds
+                .iter()
+                .copied()
+                .filter(|b| b.image == [0, 0])
+                .collect(),
+        );
+        assert_eq!(rigid_sweep(&open, &[0.5]).spanning_cluster, None);
+    }
+
+    /// The spanning cluster is the one the connectivity sweep sees at the connected f*
+    /// (its size is `largest_wrap` there, as computed by the plain union-find); on the
+    /// full triangular lattice with equal forces every bond comes in at once, and the
+    /// spanning cluster is the whole lattice, rigid as a whole.
+    #[test]
+    fn spanning_cluster_is_the_connected_one_at_its_first_spanning_force() {
+        let lattice = Lattice::new(LatticeKind::Triangular, 12);
+        for seed in 0..6 {
+            let net = lattice.with_random_forces(&mut Pcg64::seed_from_u64(700 + seed));
+            let f = crate::frame::percolation::first_spanning_force(&net).unwrap();
+            let connected = crate::frame::percolation::sweep(&net, &[f]);
+            let s = rigid_sweep(&net, &[0.2, 0.5]).spanning_cluster.unwrap();
+            assert_eq!(s.particles, connected.largest_wrap[0], "seed {seed}");
+            assert!(s.largest_rigid_fraction <= 1.0 && s.rigid_fraction <= 1.0);
+            assert!(s.rigid_fraction >= s.largest_rigid_fraction || s.rigid_fraction == 0.0);
+        }
+        let mut net = lattice.with_random_forces(&mut Pcg64::seed_from_u64(1));
+        net.bonds.iter_mut().for_each(|b| b.force = 0.5);
+        let sweep = rigid_sweep(&net, &[0.1]);
+        let s = sweep.spanning_cluster.unwrap();
+        assert_eq!(s.particles as usize, 144);
+        assert_eq!((s.largest_rigid_fraction, s.rigid_fraction), (1.0, 1.0));
+        assert_eq!(sweep.first_spanning_force, Some(0.5));
+        assert_eq!(sweep.first_spanning_kept, Some(1.0));
     }
 
     /// Measurement for docs/rigidity.md: p_c(L) for L = 16 ... 128 (minutes of CPU).
