@@ -14,6 +14,7 @@ use crate::figures::Outcome;
 use crate::group::same_rate;
 use crate::output::summary_json::SummaryFile;
 use crate::output::{exponents_csv, rate_law_json, write_atomic};
+use crate::reduce::scaling::crossover::{fit_crossover, CrossoverLaw, MIN_RATES};
 use crate::reduce::scaling::exponents::ExponentsRow;
 use crate::reduce::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
 use serde::Serialize;
@@ -28,6 +29,9 @@ pub struct AcrossRates {
     pub law: Option<RateLaw>,
     /// The law through the transition widths' nu, in both units.
     pub width_laws: WidthLaws,
+    /// The crossover with rc and nu0 free, over every fitted rate (None: fewer than
+    /// [`crate::reduce::scaling::crossover::MIN_RATES`] rates, or a singular fit).
+    pub crossover: Option<CrossoverLaw>,
     /// Why the law was not fitted, or figure notes.
     pub notes: Vec<String>,
 }
@@ -106,6 +110,18 @@ pub fn combine_rates(
             }
         }
     };
+    let crossover = fit_crossover(
+        &points
+            .iter()
+            .map(|p| (p.rate, p.nu, p.nu_err))
+            .collect::<Vec<_>>(),
+    );
+    if crossover.is_none() {
+        notes.push(format!(
+            "crossover (rc and nu0 free) not fitted: {} fitted rate(s), it needs {MIN_RATES}",
+            points.len()
+        ));
+    }
     let widths = rate_widths(analyses)?;
     let width_laws = fit_width_laws(&widths, options, &mut notes);
     crate::output::create_out_dir(out)?;
@@ -117,6 +133,15 @@ pub fn combine_rates(
         let json = serde_json::to_vec_pretty(&width_laws)
             .map_err(|e| Error::Invalid(format!("rate_law_widths.json: {e}")))?;
         write_atomic(&widths_path, &json)?;
+    }
+    let crossover_path = out.join("rate_law_crossover.json");
+    match &crossover {
+        Some(c) => {
+            let json = serde_json::to_vec_pretty(c)
+                .map_err(|e| Error::Invalid(format!("rate_law_crossover.json: {e}")))?;
+            write_atomic(&crossover_path, &json)?;
+        }
+        None => remove_if_present(&crossover_path)?,
     }
     let law_path = out.join("rate_law.json");
     match &law {
@@ -148,6 +173,7 @@ pub fn combine_rates(
         rows,
         law,
         width_laws,
+        crossover,
         notes,
     })
 }

@@ -179,6 +179,12 @@ impl RateLawArgs {
                 l.a, l.a_err, l.b, l.b_err, l.a_prime, l.a_prime_err
             );
         }
+        if let Some(x) = &c.crossover {
+            eprintln!(
+                "crossover (rc, nu0 free): nu0 = {} +- {}, a = {} +- {}, b = {} +- {}, rc = {} +- {}, chi2 = {} ({} dof)",
+                x.nu0, x.nu0_err, x.a, x.a_err, x.b, x.b_err, x.rc, x.rc_err, x.chi2, x.dof
+            );
+        }
         for (unit, law) in [
             ("absolute-force", &c.width_laws.force),
             ("mean-force", &c.width_laws.mean_force),

@@ -22,6 +22,7 @@
 pub mod autocorrelation;
 pub mod bootstrap;
 pub mod collapse;
+pub mod crossover;
 pub mod eta;
 pub mod exponents;
 pub mod lattice_validation;

@@ -249,7 +249,7 @@ impl Default for RateLaw {
     }
 }
 
-fn reduced(rate: f64, rc: f64) -> f64 {
+pub(super) fn reduced(rate: f64, rc: f64) -> f64 {
     (rate - rc) / rc
 }
 
@@ -271,7 +271,7 @@ fn profile_a(pts: &[(f64, f64, f64)], b: f64, rc: f64) -> (f64, f64) {
 }
 
 /// Golden-section minimum of `f` on `[lo, hi]`.
-fn golden(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+pub(super) fn golden(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let mut c = hi - g * (hi - lo);
     let mut d = lo + g * (hi - lo);
@@ -299,7 +299,7 @@ fn golden(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 
 /// Minimum of `f` over `grid` (ascending), refined by golden section between the
 /// grid neighbours of the best grid point.
-fn grid_then_golden(f: &dyn Fn(f64) -> f64, grid: &[f64]) -> f64 {
+pub(super) fn grid_then_golden(f: &dyn Fn(f64) -> f64, grid: &[f64]) -> f64 {
     let k = (0..grid.len())
         .min_by(|&i, &j| f(grid[i]).total_cmp(&f(grid[j])))
         .unwrap_or(0);
@@ -335,7 +335,7 @@ fn fit_params(pts: &[(f64, f64, f64)], rc0: f64, fit_rc: bool) -> (f64, f64, f64
 }
 
 /// Inverse of a small symmetric positive matrix (Gauss-Jordan); None when singular.
-fn invert(m: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+pub(super) fn invert(m: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
     let n = m.len();
     let mut a: Vec<Vec<f64>> = m.to_vec();
     let mut inv: Vec<Vec<f64>> = (0..n)
