@@ -6,7 +6,7 @@ ANALYZE := target/release/shearperc-analyze
 SMALL := out/reproduce-small
 
 .PHONY: setup build test sweep sweep-small data-small analyze-small reproduce-small \
-	campaign reproduce-rate-law \
+	campaign reproduce-rate-law reproduce-slow-end \
 	bench-producer bench-data bench bench-read accuracy figures
 
 ## setup: apt-get the system packages when missing (lammps, openmpi, hdf5), build in release
@@ -95,3 +95,9 @@ campaign: setup
 ## units, out/rate-law/REPORT.md (seconds; no LAMMPS)
 reproduce-rate-law: build
 	bash scripts/reproduce_rate_law.sh results/rate-law out/rate-law
+
+## reproduce-slow-end: issue 26 C from the committed partials only: the slow end with rigid
+## clusters beside the fast end, every rate combined (Fig. 3, the crossover with rc free),
+## out/slow-end/REPORT.md (under a minute; no LAMMPS)
+reproduce-slow-end: build
+	bash scripts/reproduce_slow_end.sh results/slow-end results/rate-law out/slow-end

@@ -25,6 +25,8 @@ use std::path::{Path, PathBuf};
 pub struct AcrossRates {
     /// Every analysis' rows, sorted by rate.
     pub rows: Vec<ExponentsRow>,
+    /// Every analysis' rigid-cluster rows (exponents_rigid.csv), sorted by rate.
+    pub rigid_rows: Vec<ExponentsRow>,
     /// The law, when fitted.
     pub law: Option<RateLaw>,
     /// The law through the transition widths' nu, in both units.
@@ -61,12 +63,19 @@ pub fn combine_rates(
     options: &RateLawOptions,
 ) -> Result<AcrossRates> {
     let mut rows: Vec<(ExponentsRow, PathBuf)> = Vec::new();
+    let mut unfitted = Vec::new();
     for dir in analyses {
         let path = dir.join("exponents.csv");
         if !path.exists() {
+            // an analysis of fewer than three sizes still has its frames' transitions
+            // and widths to show
+            if dir.join("summary.json").exists() {
+                unfitted.push(dir.display().to_string());
+                continue;
+            }
             return Err(Error::input(
                 &path,
-                "no exponents.csv: is this an analysis directory of shearperc-analyze with three or more sizes?",
+                "no exponents.csv and no summary.json: is this an analysis directory of shearperc-analyze?",
             ));
         }
         for row in exponents_csv::read(&path)? {
@@ -88,7 +97,23 @@ pub fn combine_rates(
     }
     let mut rows: Vec<ExponentsRow> = rows.into_iter().map(|(r, _)| r).collect();
     rows.sort_by(|a, b| a.rate.total_cmp(&b.rate));
-    let mut notes = Vec::new();
+    // the rigid clusters' fits of the same analyses, where made
+    let mut rigid_rows: Vec<ExponentsRow> = Vec::new();
+    for dir in analyses {
+        let path = dir.join("exponents_rigid.csv");
+        if path.exists() {
+            rigid_rows.extend(exponents_csv::read(&path)?);
+        }
+    }
+    rigid_rows.sort_by(|a, b| a.rate.total_cmp(&b.rate));
+    let mut notes: Vec<String> = unfitted
+        .iter()
+        .map(|d| {
+            format!(
+                "{d}: no exponents.csv (fewer than three sizes), its transitions and widths only"
+            )
+        })
+        .collect();
     let points: Vec<RatePoint> = rows
         .iter()
         .map(RatePoint::from)
@@ -126,6 +151,12 @@ pub fn combine_rates(
     let width_laws = fit_width_laws(&widths, options, &mut notes);
     crate::output::create_out_dir(out)?;
     exponents_csv::write(&out.join("exponents.csv"), &rows)?;
+    let rigid_path = out.join("exponents_rigid.csv");
+    if rigid_rows.is_empty() {
+        remove_if_present(&rigid_path)?;
+    } else {
+        exponents_csv::write(&rigid_path, &rigid_rows)?;
+    }
     let widths_path = out.join("rate_law_widths.json");
     if width_laws.force_points.is_empty() {
         remove_if_present(&widths_path)?;
@@ -169,8 +200,35 @@ pub fn combine_rates(
             Outcome::Skipped(why) => format!("{name}: skipped ({why})"),
         });
     }
+    let mut summaries = Vec::new();
+    for dir in analyses {
+        let path = dir.join("summary.json");
+        if path.exists() {
+            summaries.push(SummaryFile::read(&path)?);
+        }
+    }
+    summaries.sort_by(|a, b| {
+        let rate = |s: &SummaryFile| {
+            s.groups()
+                .find_map(|g| g["rate"].as_f64())
+                .unwrap_or(f64::NAN)
+        };
+        rate(a).total_cmp(&rate(b))
+    });
+    let report = crate::output::report_across_rates::build(
+        &crate::output::report_across_rates::AcrossRatesReport {
+            rows: &rows,
+            rigid_rows: &rigid_rows,
+            law: law.as_ref(),
+            crossover: crossover.as_ref(),
+            summaries: &summaries,
+            notes: &notes,
+        },
+    );
+    write_atomic(&out.join("REPORT.md"), report.as_bytes())?;
     Ok(AcrossRates {
         rows,
+        rigid_rows,
         law,
         width_laws,
         crossover,

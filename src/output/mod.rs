@@ -27,6 +27,7 @@ pub mod network_graph;
 pub mod partial;
 pub mod per_frame_csv;
 pub mod rate_law_json;
+pub mod report_across_rates;
 pub mod report_md;
 pub mod results_h5;
 pub mod seal;

@@ -11,7 +11,7 @@ use crate::reference::{paper, rigidity_percolation as rp};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-fn pm(v: f64, e: f64) -> String {
+pub(crate) fn pm(v: f64, e: f64) -> String {
     if !v.is_finite() {
         return "–".into();
     }
@@ -247,14 +247,25 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
 /// group has them: where force chains and where rigid clusters first span, the kept
 /// network's mean degree at each, and the spanning force cluster's rigid part.
 fn transitions_section(md: &mut String, summary: &SummaryFile) {
-    let groups: Vec<&serde_json::Value> = summary
-        .groups()
-        .filter(|g| g["transitions"].is_object())
+    let groups: Vec<&serde_json::Value> = summary.groups().collect();
+    transitions_table(md, summary.threshold_unit().as_str(), &groups);
+}
+
+/// The table of [`transitions_section`] for summary.json `groups` of one threshold
+/// `unit` (those without `transitions` left out; nothing when none has them).
+pub(crate) fn transitions_table(md: &mut String, unit: &str, groups: &[&serde_json::Value]) {
+    let groups: Vec<&serde_json::Value> = groups
+        .iter()
+        .copied()
+        .filter(|g| {
+            let t = &g["transitions"];
+            // the first spanning force alone is in the groups table's analyses already
+            t["rigid"].is_object() || t["connected"]["mean_degree"].is_object()
+        })
         .collect();
     if groups.is_empty() {
         return;
     }
-    let unit = summary.threshold_unit().as_str();
     let _ = writeln!(
         md,
         "\n## Force chains and rigid clusters, frame by frame\n\n\

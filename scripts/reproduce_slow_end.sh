@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# `make reproduce-slow-end`: issue 26 C from committed partials only (no dumps, no
+# LAMMPS). The slow end (results/slow-end, every run with rigid clusters) and the fast
+# end (results/rate-law) merged rate by rate in both threshold units, then combined
+# across every rate with `shearperc rate-law` (Fig. 3 from 1e-6 to 1e-3 with the
+# rigidity-percolation band, the crossover with rc free), into out/slow-end/REPORT.md:
+# what each group cost, the frames' force-chain and rigid transitions at every slow
+# rate, the exponents of both, and the crossover. A rate committed in both roots is
+# taken from the slow end (its runs carry the rigid clusters; one analysis holds one
+# threshold grid, so the two are not merged).
+#   scripts/reproduce_slow_end.sh [SLOW_RESULTS] [FAST_RESULTS] [OUT]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+slow=${1:-results/slow-end}
+fast=${2:-results/rate-law}
+out=${3:-out/slow-end}
+analyze=${ANALYZE:-target/release/shearperc-analyze}
+shearperc=${SHEARPERC:-target/release/shearperc}
+# frames sheared less than this total strain are the start-up transient (as in
+# reproduce_rate_law.sh; docs/steady-state.md)
+discard=${DISCARD_STRAIN:-2}
+rates_of() { (cd "$1" 2>/dev/null && ls -d rate* 2>/dev/null | sed 's/^rate//') || true; }
+slow_rates=$(rates_of "$slow")
+[ -n "$slow_rates" ] || { echo "reproduce-slow-end: no rate*/ in $slow" >&2; exit 2; }
+mkdir -p "$out"
+rm -rf "$out"/force "$out"/mean-force
+# one analysis per rate and unit: quiet lines of what was skipped go to a log
+log="$out/analyze.log"
+: > "$log"
+merge() { # root rate unit extra-flags...
+  local root=$1 rate=$2 unit=$3
+  shift 3
+  # shellcheck disable=SC2046
+  "$analyze" $(ls -d "$root"/N*/"rate$rate") --out "$out/$unit/rate$rate" --threshold-unit "$unit" \
+    --discard-strain "$discard" --quiet "$@" >> "$log" 2>&1
+  "$shearperc" report "$out/$unit/rate$rate" > /dev/null
+}
+for rate in $slow_rates; do
+  for unit in force mean-force; do merge "$slow" "$rate" "$unit" --rigidity; done
+done
+for rate in $(rates_of "$fast"); do
+  echo " $slow_rates " | grep -q " $rate " && continue
+  for unit in force mean-force; do merge "$fast" "$rate" "$unit" --no-figures; done
+done
+for unit in force mean-force; do
+  # shellcheck disable=SC2046
+  "$shearperc" rate-law $(ls -d "$out/$unit"/rate*/) --out "$out/$unit/all-rates" \
+    > /dev/null 2> "$out/$unit/all-rates.log"
+done
+# the slowest slow rate's Figs. 1-2 (the paper's are at 1e-6)
+slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
+{
+  echo "# The slow end: force chains and rigid clusters in the same frames"
+  echo
+  echo "From the committed partials in \`$slow\` (every run with rigid clusters) and \`$fast\`;"
+  echo "frames sheared less than a strain of $discard left out. Written by"
+  echo "\`scripts/reproduce_slow_end.sh\`; numbers from the files below, none typed in."
+  echo
+  echo "## What the slow-end runs cost"
+  echo
+  echo "LAMMPS' \"Loop time of T on P procs\" summed over each run's log (log.lammps.gz), times P:"
+  echo "CPU time of the simulation itself (wall time of runs that shared the machine with other work)."
+  echo
+  echo "| N | rate | runs | CPU-hours |"
+  echo "|---|---|---|---|"
+  total=0
+  for d in "$slow"/N*/rate*; do
+    [ -d "$d" ] || continue
+    n=${d#"$slow"/N}; n=${n%%/*}; rate=${d##*/rate}
+    runs=0; secs=0
+    for log_gz in "$d"/r*/log.lammps.gz; do
+      [ -f "$log_gz" ] || continue
+      runs=$((runs + 1))
+      s=$(zcat "$log_gz" | awk '/^Loop time of/ {t += $4 * $6} END {printf "%.0f", t}')
+      secs=$((secs + s))
+    done
+    total=$((total + secs))
+    echo "$n $rate $runs $secs"
+  done | sort -k2,2g -k1,1n | awk '{printf "| %s | %s | %s | %.2f |\n", $1, $2, $3, $4 / 3600}'
+  zcat "$slow"/N*/rate*/r*/log.lammps.gz 2>/dev/null |
+    awk '/^Loop time of/ {t += $4 * $6} END {printf "\nIn all: %.2f CPU-hours.\n", t / 3600}'
+  for unit in force mean-force; do
+    echo
+    echo "## In the $unit unit"
+    echo
+    sed -n '2,$p' "$out/$unit/all-rates/REPORT.md" | sed 's/^## /### /'
+  done
+  echo
+  echo "## Figures"
+  echo
+  echo "- Figs. 1-2 at the slowest rate, $slowest: \`$unit/rate$slowest/figures/\` (force unit: \`force/rate$slowest/figures/\`)"
+  echo "- Fig. 3 across every rate with the rigidity-percolation band, and Figs. 4-5: \`force/all-rates/figures/\`, \`mean-force/all-rates/figures/\`"
+  for f in "$out/force/rate$slowest/figures/fig1_snapshots.png" "$out/force/rate$slowest/figures/fig2_fss.png" \
+           "$out/force/all-rates/figures/fig3_exponents.png"; do
+    [ -f "$f" ] && echo && echo "![${f##*/}](${f#"$out"/})"
+  done
+} > "$out/REPORT.md"
+echo "reproduce-slow-end: see $out/REPORT.md"

@@ -1,0 +1,119 @@
+//! `make reproduce-slow-end` (scripts/reproduce_slow_end.sh) on the committed partials
+//! (results/slow-end with rigid clusters, results/rate-law): its REPORT.md holds the
+//! cost, both transitions frame by frame and the combination across rates, and the
+//! quantities that do not depend on the threshold unit agree between the two units.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+/// The rows of the "frame by frame" table of one unit's section, keyed by (N, rate).
+fn transition_rows(section: &str) -> HashMap<(String, String), Vec<String>> {
+    section
+        .lines()
+        .skip_while(|l| !l.starts_with("### Force chains and rigid clusters, frame by frame"))
+        .skip_while(|l| !l.starts_with("|---"))
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| {
+            let cells: Vec<String> = l.split('|').map(|c| c.trim().to_string()).collect();
+            ((cells[1].clone(), cells[2].clone()), cells)
+        })
+        .collect()
+}
+
+/// The mean of a `mean ± error` cell.
+fn mean(cell: &str) -> f64 {
+    cell.split('±')
+        .next()
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap_or(f64::NAN)
+}
+
+#[test]
+fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("slow-end");
+    let run = std::process::Command::new("bash")
+        .arg(root.join("scripts/reproduce_slow_end.sh"))
+        .arg(root.join("results/slow-end"))
+        .arg(root.join("results/rate-law"))
+        .arg(&out)
+        .env("ANALYZE", env!("CARGO_BIN_EXE_shearperc-analyze"))
+        .env("SHEARPERC", env!("CARGO_BIN_EXE_shearperc"))
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    for section in [
+        "## What the slow-end runs cost",
+        "## In the force unit",
+        "## In the mean-force unit",
+        "### Force chains: exponents at every fitted rate",
+        "### The crossover, rc and nu0 free",
+        "### The rate law at the paper's rc, nu0 = 1.21",
+    ] {
+        assert!(report.contains(section), "no {section:?} in\n{report}");
+    }
+    // the cost: every committed slow-end run's log counted
+    let runs = std::fs::read_dir(root.join("results/slow-end"))
+        .unwrap()
+        .flatten()
+        .filter(|n| n.file_name().to_string_lossy().starts_with('N'))
+        .flat_map(|n| std::fs::read_dir(n.path()).unwrap().flatten())
+        .flat_map(|r| std::fs::read_dir(r.path()).unwrap().flatten())
+        .filter(|r| r.path().join("log.lammps.gz").is_file())
+        .count();
+    let counted: usize = report
+        .lines()
+        .skip_while(|l| !l.starts_with("## What the slow-end runs cost"))
+        .skip_while(|l| !l.starts_with("|---"))
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| {
+            l.split('|')
+                .nth(3)
+                .unwrap()
+                .trim()
+                .parse::<usize>()
+                .unwrap()
+        })
+        .sum();
+    assert_eq!(counted, runs, "{report}");
+    let (force, mean_force) = report.split_once("## In the mean-force unit").unwrap();
+    let (f_rows, m_rows) = (transition_rows(force), transition_rows(mean_force));
+    let slow: Vec<_> = f_rows.iter().filter(|(_, c)| c[6] != "–").collect();
+    assert!(!slow.is_empty(), "no group with rigid clusters\n{report}");
+    for (key, f) in slow {
+        let m = &m_rows[key];
+        // the kept fractions, hence the mean degrees, and the spanning cluster are
+        // blind to each frame's force scale: the same means in both units
+        for column in [5, 7, 9, 10, 11] {
+            assert_eq!(
+                mean(&f[column]),
+                mean(&m[column]),
+                "{key:?} column {column}"
+            );
+        }
+        let (z_chains, z_rigid) = (mean(&f[5]), mean(&f[7]));
+        assert!(z_chains > 0.0 && z_chains < z_rigid, "{key:?}: {f:?}");
+        // rigid clusters span later (lower f_t) than the force chains
+        assert!(mean(&f[6]) < mean(&f[4]), "{key:?}: {f:?}");
+        for column in [9, 10, 11] {
+            let x = mean(&f[column]);
+            assert!((0.0..=1.0).contains(&x), "{key:?} column {column}: {x}");
+        }
+    }
+    // Fig. 3 across the rates, and the slowest slow rate's Figs. 1-2
+    assert!(out
+        .join("force/all-rates/figures/fig3_exponents.png")
+        .is_file());
+    assert!(report.contains("fig2_fss.png"), "{report}");
+}
