@@ -88,9 +88,11 @@ slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
   echo
   echo "## Figures"
   echo
-  echo "- Figs. 1-2 at the slowest rate, $slowest: \`$unit/rate$slowest/figures/\` (force unit: \`force/rate$slowest/figures/\`)"
+  echo "- Figs. 1-2 at the slowest rate, $slowest: \`force/rate$slowest/figures/\` and \`mean-force/rate$slowest/figures/\`"
   echo "- Fig. 3 across every rate with the rigidity-percolation band, and Figs. 4-5: \`force/all-rates/figures/\`, \`mean-force/all-rates/figures/\`"
+  echo "- Fig. 2 of the rigid clusters of the same frames at every slow rate: \`force/rate*/figures/fig2_fss_rigid.png\`"
   for f in "$out/force/rate$slowest/figures/fig1_snapshots.png" "$out/force/rate$slowest/figures/fig2_fss.png" \
+           "$out/force/rate$slowest/figures/fig2_fss_rigid.png" \
            "$out/force/all-rates/figures/fig3_exponents.png"; do
     [ -f "$f" ] && echo && echo "![${f##*/}](${f#"$out"/})"
   done

@@ -115,5 +115,7 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
     assert!(out
         .join("force/all-rates/figures/fig3_exponents.png")
         .is_file());
-    assert!(report.contains("fig2_fss.png"), "{report}");
+    assert!(report.contains("![fig2_fss.png]"), "{report}");
+    // and the rigid clusters' own Fig. 2 of the same frames
+    assert!(report.contains("![fig2_fss_rigid.png]"), "{report}");
 }

@@ -44,7 +44,17 @@ pub fn draw_stage(
 ) -> Result<Drawn> {
     progress.stage("figures", None);
     let data = figure_data(grouped, fits, critical);
-    let report = figures::draw_figures(&data, &out.join("figures"), &Default::default())?;
+    let mut report = figures::draw_figures(&data, &out.join("figures"), &Default::default())?;
+    if let Some(rigid) = grouped.rigid.as_ref().filter(|r| !r.is_empty()) {
+        let fits = FitInputs {
+            exponents: fits.rigid_rows.clone(),
+            ..FitInputs::default()
+        };
+        report.push(
+            "fig2_fss_rigid",
+            figures::fss::fig2_fss_rigid(rigid, &fits, None, &out.join("figures")),
+        )?;
+    }
     Ok(Drawn {
         files: report
             .drawn

@@ -32,6 +32,8 @@ struct SizeCurves {
 }
 
 struct Fig2 {
+    /// What percolates, when not the force chains (the legend's first words).
+    clusters: Option<&'static str>,
     sizes: Vec<SizeCurves>,
     collapse: Option<Collapse>,
     rate: Option<f64>,
@@ -437,6 +439,10 @@ impl Figure for Fig2 {
             ),
             None => "shear rate unknown:".into(),
         };
+        let rate = match self.clusters {
+            Some(c) => format!("{c}, {rate}"),
+            None => rate,
+        };
         let mut entries: Vec<(Swatch, String)> = vec![(Swatch::Text, rate)];
         entries.extend(self.sizes.iter().enumerate().map(|(i, s)| {
             (
@@ -461,6 +467,28 @@ pub fn fig2_fss(
     fits: &FitInputs,
     rate: Option<f64>,
     dir: &Path,
+) -> Result<Outcome> {
+    draw_fig2(groups, fits, rate, dir, None)
+}
+
+/// Fig. 2 of the rigid clusters (`--rigidity`): the same panels from the rigid-cluster
+/// curves of the same frames, with the rigid clusters' collapses as insets, as
+/// `fig2_fss_rigid`; beside `fig2_fss` it shows where each kind of cluster percolates.
+pub fn fig2_fss_rigid(
+    rigid_groups: &[GroupCurves],
+    rigid_fits: &FitInputs,
+    rate: Option<f64>,
+    dir: &Path,
+) -> Result<Outcome> {
+    draw_fig2(rigid_groups, rigid_fits, rate, dir, Some("rigid clusters"))
+}
+
+fn draw_fig2(
+    groups: &[GroupCurves],
+    fits: &FitInputs,
+    rate: Option<f64>,
+    dir: &Path,
+    clusters: Option<&'static str>,
 ) -> Result<Outcome> {
     let usable: Vec<&GroupCurves> = groups.iter().filter(|g| g.thresholds.len() >= 2).collect();
     if usable.is_empty() {
@@ -534,12 +562,18 @@ pub fn fig2_fss(
     );
     let size = (2400, 1300);
     let fig = Fig2 {
+        clusters,
         sizes,
         collapse,
         rate,
         theme: Theme::for_width(size.0),
         size,
     };
-    let (png, svg) = style::render(&fig, dir, "fig2_fss")?;
+    let name = if clusters.is_some() {
+        "fig2_fss_rigid"
+    } else {
+        "fig2_fss"
+    };
+    let (png, svg) = style::render(&fig, dir, name)?;
     Ok(Outcome::Drawn { png, svg, note })
 }

@@ -164,7 +164,8 @@ impl FigureReport {
         out
     }
 
-    fn push(&mut self, name: &str, outcome: Result<Outcome>) -> Result<()> {
+    /// Record one figure's outcome under `name`.
+    pub fn push(&mut self, name: &str, outcome: Result<Outcome>) -> Result<()> {
         match outcome? {
             Outcome::Drawn { png, svg, note } => self.drawn.push(DrawnFigure {
                 name: name.into(),

@@ -514,7 +514,11 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
     for f in summary.figures() {
         let _ = writeln!(md, "- {f}");
     }
-    for name in crate::figures::FIGURE_NAMES {
+    for name in crate::figures::FIGURE_NAMES
+        .iter()
+        .copied()
+        .chain(["fig2_fss_rigid"])
+    {
         if dir.join("figures").join(format!("{name}.png")).exists() {
             let _ = writeln!(md, "\n![{name}](figures/{name}.png)");
         }
