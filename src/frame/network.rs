@@ -67,19 +67,52 @@ impl ForceNetwork {
     }
 }
 
-/// Sort by decreasing force. The order among equal forces is irrelevant: every bond
-/// with f >= f_t is added before a threshold is measured. NaN never reaches here (the
-/// reader rejects it). An unstable sort on a compact (force, index) key is ~3x faster
-/// than a stable sort of 32-byte bonds.
+/// Sort by decreasing force, ties in input order. The order among equal forces does
+/// not change any observable (every bond with f >= f_t is added before a threshold is
+/// measured), but a fixed one keeps every output byte-identical. NaN never reaches
+/// here (the reader rejects it). A least-significant-digit radix sort of compact
+/// (key, index) pairs, byte by byte and stable, skipping the bytes all keys share (the
+/// exponent bytes of forces within a few decades): the same order as a comparison
+/// sort of (key, index), in linear time.
 fn sort_strongest_first(bonds: &mut Vec<Bond>) {
-    let mut keys: Vec<(u64, u32)> = bonds
+    let keys: Vec<(u64, u32)> = bonds
         .iter()
         .enumerate()
         .map(|(k, b)| (descending_key(b.force), k as u32))
         .collect();
-    keys.sort_unstable();
+    let keys = radix_sort_by_key(keys);
     let sorted: Vec<Bond> = keys.iter().map(|&(_, k)| bonds[k as usize]).collect();
     *bonds = sorted;
+}
+
+/// `items` sorted by their `u64` key, stably (equal keys keep their order).
+fn radix_sort_by_key(mut items: Vec<(u64, u32)>) -> Vec<(u64, u32)> {
+    let mut counts = [[0usize; 256]; 8];
+    for &(key, _) in &items {
+        for (byte, c) in counts.iter_mut().enumerate() {
+            c[((key >> (8 * byte)) & 0xff) as usize] += 1;
+        }
+    }
+    let mut scratch = vec![(0u64, 0u32); items.len()];
+    for (byte, c) in counts.iter().enumerate() {
+        // a byte every key shares leaves the order as it is
+        if c.iter().any(|&n| n == items.len()) {
+            continue;
+        }
+        let mut start = [0usize; 256];
+        let mut sum = 0;
+        for (s, &n) in start.iter_mut().zip(c) {
+            *s = sum;
+            sum += n;
+        }
+        for &item in &items {
+            let d = ((item.0 >> (8 * byte)) & 0xff) as usize;
+            scratch[start[d]] = item;
+            start[d] += 1;
+        }
+        std::mem::swap(&mut items, &mut scratch);
+    }
+    items
 }
 
 /// An integer key whose ascending order is the descending order of `f` (finite f).
@@ -103,6 +136,37 @@ mod tests {
         let mut v = [0.5, -1.0, 3.0, 0.0, 1e-300, 2.5, -0.0];
         v.sort_by_key(|&f| descending_key(f));
         assert_eq!(v, [3.0, 2.5, 0.5, 1e-300, 0.0, -0.0, -1.0]);
+    }
+
+    /// The radix sort gives the order of a comparison sort of (key, index): by key,
+    /// ties in input order; on keys that share bytes, that differ only in one byte, and
+    /// on many ties.
+    #[test]
+    fn radix_sort_is_a_stable_sort_by_key() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(4);
+        let cases: Vec<Vec<u64>> = vec![
+            Vec::new(),
+            vec![7],
+            (0..1000).map(|_| rng.random::<u64>()).collect(),
+            (0..1000)
+                .map(|_| descending_key(rng.random::<f64>() * 0.02))
+                .collect(),
+            (0..1000)
+                .map(|_| 0xabcd_0000_0000_0000 | rng.random_range(0..256u64) << 24)
+                .collect(),
+            (0..1000).map(|_| rng.random_range(0..5u64)).collect(),
+        ];
+        for keys in cases {
+            let items: Vec<(u64, u32)> = keys
+                .iter()
+                .enumerate()
+                .map(|(k, &key)| (key, k as u32))
+                .collect();
+            let mut expected = items.clone();
+            expected.sort_unstable();
+            assert_eq!(radix_sort_by_key(items), expected);
+        }
     }
 
     #[test]

@@ -348,16 +348,17 @@ impl ClusterLabels {
 /// pass over the bonds from the strongest down. A bond exists at `f_t` when its
 /// force `f >= f_t` (SPEC §2).
 pub fn sweep(net: &ForceNetwork, thresholds: &[f64]) -> FrameObservables {
-    sweep_with(net, thresholds, |_, _| {})
+    sweep_with(net, thresholds, |_, _| {}).0
 }
 
 /// [`sweep`], also adding each threshold's cluster-size histogram (log2 bins) into
-/// `histograms[k]` (one row per threshold).
+/// `histograms[k]` (one row per threshold), and [`first_spanning`] found in the same
+/// pass (bonds below the lowest threshold are added only until the network spans).
 pub fn sweep_with_sizes(
     net: &ForceNetwork,
     thresholds: &[f64],
     histograms: &mut [[f64; SIZE_BINS]],
-) -> FrameObservables {
+) -> (FrameObservables, Option<(f64, f64)>) {
     assert_eq!(histograms.len(), thresholds.len());
     sweep_with(net, thresholds, |k, c| {
         for (h, &v) in histograms[k].iter_mut().zip(c.size_histogram()) {
@@ -370,7 +371,7 @@ fn sweep_with(
     net: &ForceNetwork,
     thresholds: &[f64],
     mut at_threshold: impl FnMut(usize, &WrappingClusters),
-) -> FrameObservables {
+) -> (FrameObservables, Option<(f64, f64)>) {
     debug_assert!(
         thresholds.windows(2).all(|w| w[0] <= w[1]),
         "thresholds must ascend"
@@ -379,11 +380,19 @@ fn sweep_with(
     let mut obs = FrameObservables::with_len(thresholds.len());
     obs.chi_ns_sum = vec![0.0; thresholds.len()];
     let mut next = 0usize;
+    let mut first: Option<f64> = None;
+    let add = |clusters: &mut WrappingClusters, next: &mut usize, first: &mut Option<f64>| {
+        let b = &net.bonds[*next];
+        clusters.add_bond(b);
+        *next += 1;
+        if first.is_none() && (clusters.wraps_x() || clusters.wraps_y()) {
+            *first = Some(b.force);
+        }
+    };
     for k in (0..thresholds.len()).rev() {
         let t = thresholds[k];
         while next < net.bonds.len() && net.bonds[next].force >= t {
-            clusters.add_bond(&net.bonds[next]);
-            next += 1;
+            add(&mut clusters, &mut next, &mut first);
         }
         obs.wrap_x[k] = clusters.wraps_x();
         obs.wrap_y[k] = clusters.wraps_y();
@@ -394,7 +403,11 @@ fn sweep_with(
         obs.chi_ns_sum[k] = clusters.chi_sum_without_singletons();
         at_threshold(k, &clusters);
     }
-    obs
+    while first.is_none() && next < net.bonds.len() {
+        add(&mut clusters, &mut next, &mut first);
+    }
+    let first = first.map(|f| (f, net.bonds_at_or_above(f) as f64 / net.bonds.len() as f64));
+    (obs, first)
 }
 
 /// The force of the bond whose addition (strongest first) first makes some cluster
@@ -466,6 +479,28 @@ mod tests {
     /// q* is blind to any per-frame increasing change of the forces (a scale, a power),
     /// and on the square lattice with uniform forces it is 1 - f* up to the sampling of
     /// the forces, near q_c = 1/2.
+    #[test]
+    fn the_sweep_finds_the_first_spanning_force_of_the_plain_pass() {
+        for (kind, l) in [(LatticeKind::Square, 24), (LatticeKind::Triangular, 16)] {
+            let lattice = Lattice::new(kind, l);
+            for seed in 0..8 {
+                let net = lattice.with_random_forces(&mut rand_pcg::Pcg64::seed_from_u64(seed));
+                let plain = first_spanning(&net);
+                let (f, _) = plain.unwrap();
+                // grids that hold f*, stop above it, lie below it, and none
+                let holds: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+                let above = vec![f + 0.01, f + 0.2];
+                let below = vec![f * 0.5, f * 0.9];
+                for grid in [&holds, &above, &below, &Vec::new()] {
+                    let mut h = vec![[0.0; SIZE_BINS]; grid.len()];
+                    let (obs, first) = sweep_with_sizes(&net, grid, &mut h);
+                    assert_eq!(first, plain, "{kind:?} seed {seed} grid {grid:?}");
+                    assert_eq!(obs, sweep(&net, grid));
+                }
+            }
+        }
+    }
+
     #[test]
     fn kept_fraction_is_invariant_under_monotone_force_changes() {
         let lat = Lattice::new(LatticeKind::Square, 32);

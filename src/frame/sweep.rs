@@ -115,12 +115,13 @@ impl FrameAnalysis for Sweep<'_> {
         let (net, mean_force) = frame.network_in(self.unit);
         let bonds = net.bonds.len() as u32;
         let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
-        let first_spanning = percolation::first_spanning(&net);
+        let (observables, first_spanning) =
+            percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram);
         let rigid = self
             .rigidity
             .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds));
         Ok(SweepOutput {
-            observables: percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram),
+            observables,
             size_histogram,
             first_spanning_force: first_spanning.map(|(f, _)| f),
             first_spanning_kept: first_spanning.map(|(_, q)| q),
