@@ -96,7 +96,7 @@ fn radix_sort_by_key(mut items: Vec<(u64, u32)>) -> Vec<(u64, u32)> {
     let mut scratch = vec![(0u64, 0u32); items.len()];
     for (byte, c) in counts.iter().enumerate() {
         // a byte every key shares leaves the order as it is
-        if c.iter().any(|&n| n == items.len()) {
+        if c.contains(&items.len()) {
             continue;
         }
         let mut start = [0usize; 256];
