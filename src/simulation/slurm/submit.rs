@@ -65,9 +65,13 @@ pub fn submit_sweep(
     // analyzer had --partial): analysis tasks with nothing to wait for
     if analyzer_has_partial(&s.analyzer) {
         for (n, rate) in size_rate_groups(runs) {
-            if let Some(id) = s.submit_reanalysis(n, rate, &group_of(runs, n, rate))? {
-                analysis_ids.extend(id);
-                any_group = true;
+            match s.submit_reanalysis(n, rate, &group_of(runs, n, rate))? {
+                Reanalysis::NothingToDo => {}
+                Reanalysis::Written => any_group = true,
+                Reanalysis::Submitted(id) => {
+                    analysis_ids.push(id);
+                    any_group = true;
+                }
             }
         }
     }
@@ -426,14 +430,13 @@ exit \"$status\"",
         run_cmd.join(" ")
     }
 
-    /// An analysis array for one group's DONE runs that have no partial result yet
-    /// (None when there are none); Some(None) on a dry run.
+    /// An analysis array for one group's DONE runs that have no partial result yet.
     fn submit_reanalysis(
         &self,
         n: u64,
         rate: f64,
         group: &[&SweepRun],
-    ) -> anyhow::Result<Option<Option<String>>> {
+    ) -> anyhow::Result<Reanalysis> {
         let tasks: Vec<u64> = group
             .iter()
             .filter(|r| {
@@ -442,7 +445,7 @@ exit \"$status\"",
             .map(|r| r.realization)
             .collect();
         if tasks.is_empty() {
-            return Ok(None);
+            return Ok(Reanalysis::NothingToDo);
         }
         let run_dirs = self.run_dirs(group);
         let name = format!("reanalysis-N{n}_rate{rate:e}");
@@ -464,7 +467,7 @@ exit \"$status\"",
         )?;
         if self.options.dry_run {
             println!("wrote {} (dry run: not submitted)", path.display());
-            return Ok(Some(None));
+            return Ok(Reanalysis::Written);
         }
         let runs = tasks.iter().map(|k| (*k, run_dirs[k].clone())).collect();
         let id = self.submit("analysis", &name, &path, &tasks, runs, None)?;
@@ -472,7 +475,7 @@ exit \"$status\"",
             "{name}: analysis array job {id} for DONE runs without a partial result (tasks {})",
             task_list(&tasks)
         );
-        Ok(Some(Some(id)))
+        Ok(Reanalysis::Submitted(id))
     }
 
     /// One merge job after every analysis array of this submission.
@@ -535,4 +538,14 @@ exit \"$status\"",
         );
         Ok(())
     }
+}
+
+/// What [`Submission::submit_reanalysis`] did for one group.
+enum Reanalysis {
+    /// Every DONE run of the group has its partial result.
+    NothingToDo,
+    /// The script was written but not submitted (a dry run).
+    Written,
+    /// The array job was submitted, with this id.
+    Submitted(String),
 }
