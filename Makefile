@@ -6,7 +6,7 @@ ANALYZE := target/release/shearperc-analyze
 SMALL := out/reproduce-small
 
 .PHONY: setup build test sweep sweep-small data-small analyze-small reproduce-small \
-	campaign reproduce-rate-law reproduce-slow-end \
+	campaign campaign-slow-end reproduce-rate-law reproduce-slow-end \
 	bench-producer bench-data bench bench-read accuracy figures
 
 ## setup: apt-get the system packages when missing (lammps, openmpi, hdf5), build in release
@@ -43,7 +43,9 @@ analyze-small: build
 ## reproduce-small (the README's main job): setup; N = 256..2048 at rates 1e-3 and 1e-4,
 ## 3 realizations x 100 configurations (sweeps/reproduce-small.json); analysis, fits,
 ## figures; the square-lattice speed-vs-error table; REPORT.md in out/reproduce-small/, with
-## the same runs in mean-force threshold units beside (out/reproduce-small-mean-force/)
+## the same runs in mean-force threshold units beside (out/reproduce-small-mean-force/); then
+## the committed campaign's rate law and slow end (out/rate-law, out/slow-end, ~3 min) put on
+## top of REPORT.md, so that it opens with Figs. 1-5 and the exponents beside the paper's
 reproduce-small: setup
 	$(SHEARPERC) sweep --grid sweeps/reproduce-small.json --scheduler local --jobs 2
 	$(ANALYZE) runs/reproduce-small --out $(SMALL)
@@ -55,6 +57,9 @@ reproduce-small: setup
 	$(ANALYZE) runs/reproduce-small --out $(SMALL)-mean-force --threshold-unit mean-force
 	$(SHEARPERC) report $(SMALL)-mean-force
 	python3 scripts/units_side_by_side.py $(SMALL) $(SMALL)-mean-force >> $(SMALL)/REPORT.md
+	bash scripts/reproduce_rate_law.sh results/rate-law out/rate-law
+	bash scripts/reproduce_slow_end.sh results/slow-end results/rate-law out/slow-end
+	bash scripts/paper_first.sh $(SMALL)/REPORT.md out/rate-law out/slow-end
 	@echo "reproduce-small: see $(SMALL)/REPORT.md and $(SMALL)/figures/"
 
 ## figures: redraw the figures of out/reproduce-small from its results.h5
@@ -90,6 +95,12 @@ bench-producer: build
 JOBS ?= 2
 campaign: setup
 	bash scripts/campaign.sh --grid sweeps/rate-law.json --jobs $(JOBS) --commit
+
+## campaign-slow-end: the slow-end runs (sweeps/slow-end.json, issue 26: rates 1e-5 to 1e-6 with
+## rigid clusters), resumable; commits each run's results under results/slow-end (one job: the
+## runs are long and the machine's second core stays free)
+campaign-slow-end: setup
+	bash scripts/campaign.sh --grid sweeps/slow-end.json --jobs 1 --commit
 
 ## reproduce-rate-law: from the committed partials only: merge, fit, draw in both threshold
 ## units, out/rate-law/REPORT.md (seconds; no LAMMPS)

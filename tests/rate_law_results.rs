@@ -327,6 +327,53 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
         .unwrap();
     assert!(cpu_hours > 1.0, "{measured}");
 
+    // `make reproduce-small`'s last step puts this on top of the small sweep's report
+    // (scripts/paper_first.sh): Figs. 1-5 and the exponents beside the paper's first,
+    // the small sweep's own report after, whole
+    let small = tmp.path().join("small");
+    std::fs::create_dir_all(&small).unwrap();
+    let body = "# shearperc report\n\nthe small sweep's own numbers\n";
+    std::fs::write(small.join("REPORT.md"), body).unwrap();
+    let first = std::process::Command::new("bash")
+        .arg(root.join("scripts/paper_first.sh"))
+        .arg(small.join("REPORT.md"))
+        .arg(&out)
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let combined = std::fs::read_to_string(small.join("REPORT.md")).unwrap();
+    let (top, rest) = combined.split_once("# Your small fresh sweep").unwrap();
+    assert_eq!(rest, "\n\nthe small sweep's own numbers\n");
+    for fig in [
+        "fig1_snapshots",
+        "fig2_fss",
+        "fig3_exponents",
+        "fig4_eta",
+        "fig5_rate_law",
+    ] {
+        let link = top
+            .lines()
+            .find(|l| l.starts_with(&format!("![{fig}](")))
+            .unwrap_or_else(|| panic!("no {fig} in\n{top}"));
+        let path = &link[fig.len() + 4..link.len() - 1];
+        assert!(small.join(path).is_file(), "{link}: no file");
+    }
+    for unit in ["mean-force", "force"] {
+        assert!(
+            top.contains(&format!("## The campaign, {unit} unit")),
+            "{top}"
+        );
+    }
+    assert!(
+        top.contains("| 0.001 |") && top.contains("(paper: a = 0.027(4), b = 0.73(4))"),
+        "{top}"
+    );
+
     // the collapse check fails when an exponent is not where the collapse puts it:
     // rate 2e-4's curves with gamma/nu moved by 0.01 in its exponents.csv
     let tampered = tmp.path().join("tampered");
