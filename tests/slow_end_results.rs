@@ -3,6 +3,8 @@
 //! cost, both transitions frame by frame and the combination across rates, and the
 //! quantities that do not depend on the threshold unit agree between the two units.
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -36,20 +38,13 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("slow-end");
-    let run = std::process::Command::new("bash")
-        .arg(root.join("scripts/reproduce_slow_end.sh"))
-        .arg(root.join("results/slow-end"))
-        .arg(root.join("results/rate-law"))
-        .arg(&out)
-        .env("ANALYZE", env!("CARGO_BIN_EXE_shearperc-analyze"))
-        .env("SHEARPERC", env!("CARGO_BIN_EXE_shearperc"))
-        .current_dir(root)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    common::run_script(
+        "reproduce_slow_end.sh",
+        &[
+            &root.join("results/slow-end"),
+            &root.join("results/rate-law"),
+            &out,
+        ],
     );
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     for section in [

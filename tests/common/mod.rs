@@ -21,6 +21,26 @@ pub fn shearperc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_shearperc"))
 }
 
+/// Run one of the project's scripts (`scripts/NAME`) with bash from the project's root,
+/// with `ANALYZE` and `SHEARPERC` set to the binaries Cargo built for these tests; fail
+/// with its stderr unless it succeeds.
+pub fn run_script(name: &str, args: &[&Path]) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let run = Command::new("bash")
+        .arg(root.join("scripts").join(name))
+        .args(args)
+        .env("ANALYZE", env!("CARGO_BIN_EXE_shearperc-analyze"))
+        .env("SHEARPERC", env!("CARGO_BIN_EXE_shearperc"))
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "scripts/{name}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 /// Run one of the crate's binaries (or any tool) and fail with its stderr unless it succeeds.
 pub fn run_tool(bin: &str, args: &[&str]) {
     let out = Command::new(bin).args(args).output().unwrap();

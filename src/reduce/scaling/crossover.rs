@@ -7,7 +7,7 @@
 //! at each rc, rc on a log grid refined by golden section; errors and correlations from
 //! the inverse of J^T W J at the minimum (joint, all four).
 
-use super::power_law::{golden, grid_then_golden, invert, reduced};
+use super::power_law::{golden, grid_then_golden, invert, reduced, weighted_line};
 use serde::{Deserialize, Serialize};
 
 /// The fitted crossover law.
@@ -54,26 +54,10 @@ fn linear(pts: &[(f64, f64, f64)], rc: f64, b: f64) -> Option<(f64, f64, f64)> {
             0.0
         }
     };
-    let (mut s, mut su, mut suu, mut sy, mut suy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for &(rate, y, e) in pts {
-        let (w, u) = (1.0 / (e * e), u(rate));
-        s += w;
-        su += w * u;
-        suu += w * u * u;
-        sy += w * y;
-        suy += w * u * y;
-    }
-    let det = s * suu - su * su;
-    if det.abs() <= 1e-12 * s * suu.max(1e-300) {
-        return None;
-    }
-    let a = (s * suy - su * sy) / det;
-    let nu0 = (suu * sy - su * suy) / det;
-    let chi2 = pts
-        .iter()
-        .map(|&(rate, y, e)| ((y - nu0 - a * u(rate)) / e).powi(2))
-        .sum();
-    Some((nu0, a, chi2))
+    // every rate at or below rc: u = 0 throughout, a is not determined
+    let scale: f64 = pts.iter().map(|&(r, _, e)| (u(r) / e).powi(2)).sum::<f64>()
+        * pts.iter().map(|&(_, _, e)| 1.0 / (e * e)).sum::<f64>();
+    weighted_line(pts, u, 1e-12 * scale.max(1e-300))
 }
 
 /// Fit the crossover law to `(rate, nu, nu_err)` points (rates > 0, errors > 0). rc is

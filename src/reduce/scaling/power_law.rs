@@ -407,30 +407,7 @@ fn fit_free_baseline(pts: &[(f64, f64, f64)], rc: f64) -> Option<([f64; 3], f64,
     if pts.len() < 4 {
         return None;
     }
-    let linear = |b: f64| -> Option<(f64, f64, f64)> {
-        // normal equations of y = c + a u, u = x^b, weights 1/e^2
-        let (mut s, mut su, mut suu, mut sy, mut suy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for &(rate, y, e) in pts {
-            let w = 1.0 / (e * e);
-            let u = reduced(rate, rc).powf(b);
-            s += w;
-            su += w * u;
-            suu += w * u * u;
-            sy += w * y;
-            suy += w * u * y;
-        }
-        let det = s * suu - su * su;
-        if det.abs() < 1e-300 {
-            return None;
-        }
-        let a = (s * suy - su * sy) / det;
-        let c = (suu * sy - su * suy) / det;
-        let chi2 = pts
-            .iter()
-            .map(|&(rate, y, e)| ((y - c - a * reduced(rate, rc).powf(b)) / e).powi(2))
-            .sum();
-        Some((c, a, chi2))
-    };
+    let linear = |b: f64| weighted_line(pts, |rate| reduced(rate, rc).powf(b), 1e-300);
     let grid: Vec<f64> = (0..=100).map(|k| 0.01 + 4.99 * k as f64 / 100.0).collect();
     let b = grid_then_golden(&|b| linear(b).map_or(f64::INFINITY, |l| l.2), &grid);
     let (c, a, chi2) = linear(b)?;
@@ -447,6 +424,36 @@ fn fit_free_baseline(pts: &[(f64, f64, f64)], rc: f64) -> Option<([f64; 3], f64,
         }
     }
     Some(([c, a, b], chi2, invert(&jtj)?))
+}
+
+/// The weighted least-squares line `y = c + a u(rate)` through `(rate, y, error)`
+/// points (weights 1/error^2), by its normal equations: `(c, a, chi^2)`; None when
+/// the determinant is at most `singular` (u constant over the points).
+pub(super) fn weighted_line(
+    pts: &[(f64, f64, f64)],
+    u: impl Fn(f64) -> f64,
+    singular: f64,
+) -> Option<(f64, f64, f64)> {
+    let (mut s, mut su, mut suu, mut sy, mut suy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(rate, y, e) in pts {
+        let (w, u) = (1.0 / (e * e), u(rate));
+        s += w;
+        su += w * u;
+        suu += w * u * u;
+        sy += w * y;
+        suy += w * u * y;
+    }
+    let det = s * suu - su * su;
+    if det.abs() <= singular {
+        return None;
+    }
+    let a = (s * suy - su * sy) / det;
+    let c = (suu * sy - su * suy) / det;
+    let chi2 = pts
+        .iter()
+        .map(|&(rate, y, e)| ((y - c - a * u(rate)) / e).powi(2))
+        .sum();
+    Some((c, a, chi2))
 }
 
 /// P(X >= x) for X chi^2-distributed with `dof` degrees of freedom: the regularised
