@@ -209,19 +209,9 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("rate-law");
-    let run = std::process::Command::new("bash")
-        .arg(root.join("scripts/reproduce_rate_law.sh"))
-        .arg(root.join("results/rate-law"))
-        .arg(&out)
-        .env("ANALYZE", env!("CARGO_BIN_EXE_shearperc-analyze"))
-        .env("SHEARPERC", env!("CARGO_BIN_EXE_shearperc"))
-        .current_dir(root)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    common::run_script(
+        "reproduce_rate_law.sh",
+        &[&root.join("results/rate-law"), &out],
     );
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     for section in [
@@ -334,18 +324,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     std::fs::create_dir_all(&small).unwrap();
     let body = "# shearperc report\n\nthe small sweep's own numbers\n";
     std::fs::write(small.join("REPORT.md"), body).unwrap();
-    let first = std::process::Command::new("bash")
-        .arg(root.join("scripts/paper_first.sh"))
-        .arg(small.join("REPORT.md"))
-        .arg(&out)
-        .current_dir(root)
-        .output()
-        .unwrap();
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    common::run_script("paper_first.sh", &[&small.join("REPORT.md"), &out]);
     let combined = std::fs::read_to_string(small.join("REPORT.md")).unwrap();
     let (top, rest) = combined.split_once("# Your small fresh sweep").unwrap();
     assert_eq!(rest, "\n\nthe small sweep's own numbers\n");
