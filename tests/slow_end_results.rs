@@ -113,4 +113,54 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
     assert!(report.contains("![fig2_fss.png]"), "{report}");
     // and the rigid clusters' own Fig. 2 of the same frames
     assert!(report.contains("![fig2_fss_rigid.png]"), "{report}");
+
+    // per_frame.csv carries the same per-frame records: the mean of each frame's
+    // spanning cluster / N over the per-frame rows is the summary's, and every rigid
+    // fraction is a fraction
+    let n2048 = tmp.path().join("n2048");
+    common::run_tool(
+        env!("CARGO_BIN_EXE_shearperc-analyze"),
+        &[
+            root.join("results/slow-end/N2048/rate1e-5")
+                .to_str()
+                .unwrap(),
+            "--rigidity",
+            "--per-frame",
+            "--no-figures",
+            "--no-fit",
+            "-q",
+            "--out",
+            n2048.to_str().unwrap(),
+        ],
+    );
+    let csv = std::fs::read_to_string(n2048.join("per_frame.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (run, ts, particles, largest, rigid) = (
+        at("run"),
+        at("timestep"),
+        at("spanning_cluster_particles"),
+        at("spanning_cluster_largest_rigid_fraction"),
+        at("spanning_cluster_rigid_fraction"),
+    );
+    let mut frames = std::collections::BTreeMap::new();
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        let key = (v[run].to_string(), v[ts].to_string());
+        let p: f64 = v[particles].parse().unwrap();
+        for column in [largest, rigid] {
+            let x: f64 = v[column].parse().unwrap();
+            assert!((0.0..=1.0).contains(&x), "{line}");
+        }
+        frames.insert(key, p / 2048.0);
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(n2048.join("summary.json")).unwrap()).unwrap();
+    let expected = summary["groups"][0]["transitions"]["spanning_cluster"]["particle_fraction"]
+        ["mean"]
+        .as_f64()
+        .unwrap();
+    let mean = frames.values().sum::<f64>() / frames.len() as f64;
+    assert!((mean - expected).abs() < 1e-12, "{mean} vs {expected}");
 }

@@ -7,12 +7,38 @@ use crate::reduce::runs::RunResult;
 /// The columns of `per_frame.csv`.
 pub const PER_FRAME_COLUMNS: &str = "run,n_particles,rate,timestep,f_t,wrap_x,wrap_y,wrap_both,largest,largest_wrap,chi_sum,first_spanning_force";
 
-/// The column added when the runs were analyzed with `--rigidity`: the frame's first
-/// rigid spanning force (empty: never spans).
-pub const RIGID_FIRST_SPANNING_COLUMN: &str = "rigid_first_spanning_force";
+/// The columns added when the runs were analyzed with `--rigidity`, per frame (empty
+/// where a frame has no value, or its partial predates the record): the first rigid
+/// spanning force, the fraction of the frame's bonds kept there, and at the connected
+/// first spanning force the spanning cluster's particles and the fractions of them in
+/// its largest rigid cluster and in rigid clusters of >= 3 particles.
+pub const RIGID_COLUMNS: &str = "rigid_first_spanning_force,rigid_first_spanning_kept_fraction,spanning_cluster_particles,spanning_cluster_largest_rigid_fraction,spanning_cluster_rigid_fraction";
 
-/// `per_frame.csv` text: one row per (run, frame, threshold); with rigid clusters, one
-/// more column, [`RIGID_FIRST_SPANNING_COLUMN`].
+/// The [`RIGID_COLUMNS`] cells of frame `f` of `r`, each led by a comma.
+fn rigid_cells(r: &RunResult, f: usize) -> String {
+    let at = |v: &Option<Vec<Option<f64>>>| {
+        v.as_ref()
+            .and_then(|v| v.get(f).copied().flatten())
+            .map(fmt_f64)
+            .unwrap_or_default()
+    };
+    let s = r
+        .spanning_cluster_rigidity
+        .as_ref()
+        .and_then(|v| v.get(f).copied().flatten());
+    format!(
+        ",{},{},{},{},{}",
+        at(&r.rigid_first_spanning_force),
+        at(&r.rigid_first_spanning_kept),
+        s.map(|s| s.particles.to_string()).unwrap_or_default(),
+        s.map(|s| fmt_f64(s.largest_rigid_fraction))
+            .unwrap_or_default(),
+        s.map(|s| fmt_f64(s.rigid_fraction)).unwrap_or_default(),
+    )
+}
+
+/// `per_frame.csv` text: one row per (run, frame, threshold); with rigid clusters, the
+/// [`RIGID_COLUMNS`] too.
 pub fn per_frame_csv(results: &[RunResult], thresholds: &[f64]) -> String {
     let rigid = results
         .iter()
@@ -20,7 +46,7 @@ pub fn per_frame_csv(results: &[RunResult], thresholds: &[f64]) -> String {
     let mut out = String::from(PER_FRAME_COLUMNS);
     if rigid {
         out.push(',');
-        out.push_str(RIGID_FIRST_SPANNING_COLUMN);
+        out.push_str(RIGID_COLUMNS);
     }
     out.push('\n');
     for r in results {
@@ -28,13 +54,10 @@ pub fn per_frame_csv(results: &[RunResult], thresholds: &[f64]) -> String {
         let rate = r.key.rate.map(fmt_f64).unwrap_or_default();
         for (f, obs) in r.frames.iter().enumerate() {
             let fs = r.first_spanning_force[f].map(fmt_f64).unwrap_or_default();
-            let rigid_fs = match &r.rigid_first_spanning_force {
-                Some(v) if rigid => format!(
-                    ",{}",
-                    v.get(f).copied().flatten().map(fmt_f64).unwrap_or_default()
-                ),
-                _ if rigid => ",".to_string(),
-                _ => String::new(),
+            let rigid_fs = if rigid {
+                rigid_cells(r, f)
+            } else {
+                String::new()
             };
             for (k, &t) in thresholds.iter().enumerate() {
                 out.push_str(&format!(
