@@ -63,7 +63,7 @@ slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
   echo
   echo "| N | rate | runs | CPU-hours |"
   echo "|---|---|---|---|"
-  total=0
+  # each log read once: the groups' rows and the total from the same seconds
   for d in "$slow"/N*/rate*; do
     [ -d "$d" ] || continue
     n=${d#"$slow"/N}; n=${n%%/*}; rate=${d##*/rate}
@@ -71,14 +71,12 @@ slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
     for log_gz in "$d"/r*/log.lammps.gz; do
       [ -f "$log_gz" ] || continue
       runs=$((runs + 1))
-      s=$(zcat "$log_gz" | awk '/^Loop time of/ {t += $4 * $6} END {printf "%.0f", t}')
-      secs=$((secs + s))
+      secs=$(zcat "$log_gz" | awk -v s="$secs" '/^Loop time of/ {s += $4 * $6} END {printf "%.3f", s}')
     done
-    total=$((total + secs))
     echo "$n $rate $runs $secs"
-  done | sort -k2,2g -k1,1n | awk '{printf "| %s | %s | %s | %.2f |\n", $1, $2, $3, $4 / 3600}'
-  zcat "$slow"/N*/rate*/r*/log.lammps.gz 2>/dev/null |
-    awk '/^Loop time of/ {t += $4 * $6} END {printf "\nIn all: %.2f CPU-hours.\n", t / 3600}'
+  done | sort -k2,2g -k1,1n |
+    awk '{printf "| %s | %s | %s | %.2f |\n", $1, $2, $3, $4 / 3600; t += $4}
+         END {printf "\nIn all: %.2f CPU-hours.\n", t / 3600}'
   for unit in force mean-force; do
     echo
     echo "## In the $unit unit"

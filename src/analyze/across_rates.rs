@@ -147,7 +147,15 @@ pub fn combine_rates(
             points.len()
         ));
     }
-    let widths = rate_widths(analyses)?;
+    // every analysis' summary.json, read once, in the order given
+    let mut summaries = Vec::new();
+    for dir in analyses {
+        let path = dir.join("summary.json");
+        if path.exists() {
+            summaries.push(SummaryFile::read(&path)?);
+        }
+    }
+    let widths = rate_widths(&summaries);
     let width_laws = fit_width_laws(&widths, options, &mut notes);
     crate::output::create_out_dir(out)?;
     exponents_csv::write(&out.join("exponents.csv"), &rows)?;
@@ -200,13 +208,6 @@ pub fn combine_rates(
             Outcome::Skipped(why) => format!("{name}: skipped ({why})"),
         });
     }
-    let mut summaries = Vec::new();
-    for dir in analyses {
-        let path = dir.join("summary.json");
-        if path.exists() {
-            summaries.push(SummaryFile::read(&path)?);
-        }
-    }
     summaries.sort_by(|a, b| {
         let rate = |s: &SummaryFile| {
             s.groups()
@@ -249,14 +250,9 @@ fn remove_if_present(path: &Path) -> Result<()> {
 /// rate: each size's width (`groups[].transition_width`) and the fitted line
 /// (`width_scaling`) in both units. A null (a width that did not shrink) reads as NaN
 /// and is left out of the fits.
-fn rate_widths(analyses: &[PathBuf]) -> Result<Vec<RateWidths>> {
+fn rate_widths(summaries: &[SummaryFile]) -> Vec<RateWidths> {
     let mut out: Vec<RateWidths> = Vec::new();
-    for dir in analyses {
-        let path = dir.join("summary.json");
-        if !path.exists() {
-            continue;
-        }
-        let summary = SummaryFile::read(&path)?;
+    for summary in summaries {
         for w in summary.width_scaling() {
             let Some(rate) = w["rate"].as_f64() else {
                 continue;
@@ -302,7 +298,7 @@ fn rate_widths(analyses: &[PathBuf]) -> Result<Vec<RateWidths>> {
         }
     }
     out.sort_by(|a, b| a.rate.total_cmp(&b.rate));
-    Ok(out)
+    out
 }
 
 /// The law through the widths' nu in each unit; a note when a unit's fit fails (fewer

@@ -65,6 +65,12 @@ impl ForceNetwork {
     pub fn bonds_at_or_above(&self, threshold: f64) -> usize {
         self.bonds.partition_point(|b| b.force >= threshold)
     }
+
+    /// The fraction of the bonds kept at `threshold` (those with force >= it): the
+    /// bond occupation there.
+    pub fn kept_fraction(&self, threshold: f64) -> f64 {
+        self.bonds_at_or_above(threshold) as f64 / self.bonds.len() as f64
+    }
 }
 
 /// Sort by decreasing force, ties in input order. The order among equal forces does

@@ -351,6 +351,15 @@ pub fn sweep(net: &ForceNetwork, thresholds: &[f64]) -> FrameObservables {
     sweep_with(net, thresholds, |_, _| {}).0
 }
 
+/// [`sweep`] and [`first_spanning`] in one pass (bonds below the lowest threshold are
+/// added only until the network spans).
+pub fn sweep_and_first_spanning(
+    net: &ForceNetwork,
+    thresholds: &[f64],
+) -> (FrameObservables, Option<(f64, f64)>) {
+    sweep_with(net, thresholds, |_, _| {})
+}
+
 /// [`sweep`], also adding each threshold's cluster-size histogram (log2 bins) into
 /// `histograms[k]` (one row per threshold), and [`first_spanning`] found in the same
 /// pass (bonds below the lowest threshold are added only until the network spans).
@@ -406,7 +415,7 @@ fn sweep_with(
     while first.is_none() && next < net.bonds.len() {
         add(&mut clusters, &mut next, &mut first);
     }
-    let first = first.map(|f| (f, net.bonds_at_or_above(f) as f64 / net.bonds.len() as f64));
+    let first = first.map(|f| (f, net.kept_fraction(f)));
     (obs, first)
 }
 
@@ -427,8 +436,7 @@ pub fn first_spanning(net: &ForceNetwork) -> Option<(f64, f64)> {
     for b in &net.bonds {
         clusters.add_bond(b);
         if clusters.wraps_x() || clusters.wraps_y() {
-            let kept = net.bonds_at_or_above(b.force);
-            return Some((b.force, kept as f64 / net.bonds.len() as f64));
+            return Some((b.force, net.kept_fraction(b.force)));
         }
     }
     None

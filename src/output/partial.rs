@@ -316,6 +316,11 @@ fn put<'a, T: hdf5::H5Type + 'a, D: ndarray::Dimension>(
     Ok(())
 }
 
+/// A per-frame series as a dataset: NaN where a frame has no value (never spans).
+fn nan_for_none(v: &[Option<f64>]) -> Array1<f64> {
+    v.iter().map(|f| f.unwrap_or(f64::NAN)).collect()
+}
+
 fn write_observables(g: &hdf5::Group, frames: &[FrameObservables], k: usize) -> hdf5::Result<()> {
     let f = frames.len();
     let flags = |pick: fn(&FrameObservables) -> &Vec<bool>| {
@@ -410,15 +415,13 @@ fn write_file(
         .collect();
     put(&file, "thresholds", &Array1::from(thresholds))?;
     put(&file, "timesteps", &Array1::from(d.timesteps.clone()))?;
-    let fsf: Vec<f64> = d
-        .first_spanning_force
-        .iter()
-        .map(|f| f.unwrap_or(f64::NAN))
-        .collect();
-    put(&file, "first_spanning_force", &Array1::from(fsf))?;
+    put(
+        &file,
+        "first_spanning_force",
+        &nan_for_none(&d.first_spanning_force),
+    )?;
     if let Some(kept) = &d.first_spanning_kept {
-        let kept: Vec<f64> = kept.iter().map(|q| q.unwrap_or(f64::NAN)).collect();
-        put(&file, "first_spanning_kept_fraction", &Array1::from(kept))?;
+        put(&file, "first_spanning_kept_fraction", &nan_for_none(kept))?;
     }
     put(&file, "bonds", &Array1::from(d.bonds.clone()))?;
     put(&file, "mean_force", &Array1::from(d.mean_force.clone()))?;
@@ -430,8 +433,6 @@ fn write_file(
     if options.rigidity {
         let rigid = file.create_group("rigid_frames")?;
         write_observables(&rigid, &d.rigid_frames, k)?;
-        let nan_for_none =
-            |v: &[Option<f64>]| Array1::from_iter(v.iter().map(|f| f.unwrap_or(f64::NAN)));
         if let Some(f) = &d.rigid_first_spanning_force {
             put(&rigid, "first_spanning_force", &nan_for_none(f))?;
         }

@@ -134,14 +134,9 @@ pub fn rigid_sweep(net: &ForceNetwork, thresholds_ascending: &[f64]) -> RigidSwe
     // passed by now; bonds tied with it may be left
     if let (Some(f), None) = (pass.connected_first, pass.spanning_cluster) {
         pass.add_down_to(f);
-        pass.spanning_cluster = Some(SpanningClusterRigidity::of(
-            &mut pass.connected,
-            &pass.rigid,
-        ));
+        pass.measure_spanning_cluster();
     }
-    let first_spanning_kept = pass
-        .rigid_first
-        .map(|f| net.bonds_at_or_above(f) as f64 / net.bonds.len() as f64);
+    let first_spanning_kept = pass.rigid_first.map(|f| net.kept_fraction(f));
     RigidSweep {
         observables: obs,
         first_spanning_force: pass.rigid_first,
@@ -163,6 +158,15 @@ struct RigidPass<'a> {
 }
 
 impl RigidPass<'_> {
+    /// Measure the spanning cluster of the bonds added so far against their rigid
+    /// clusters (once: the connected clusters stop growing after it).
+    fn measure_spanning_cluster(&mut self) {
+        self.spanning_cluster = Some(SpanningClusterRigidity::of(
+            &mut self.connected,
+            &self.rigid,
+        ));
+    }
+
     /// Add every bond with force `>= floor` not added yet.
     fn add_down_to(&mut self, floor: f64) {
         while self.next < self.net.bonds.len() && self.net.bonds[self.next].force >= floor {
@@ -176,10 +180,7 @@ impl RigidPass<'_> {
         let b = self.net.bonds[self.next];
         if let (Some(f), None) = (self.connected_first, self.spanning_cluster) {
             if b.force < f {
-                self.spanning_cluster = Some(SpanningClusterRigidity::of(
-                    &mut self.connected,
-                    &self.rigid,
-                ));
+                self.measure_spanning_cluster();
             }
         }
         self.rigid.add_bond(b.i, b.j, b.image);

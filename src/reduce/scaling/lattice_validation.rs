@@ -7,7 +7,7 @@
 //! Samples are independent, so each size's samples are split into `runs` runs of
 //! equal length (the bootstrap resamples runs, as for several realizations).
 
-use crate::frame::percolation::{first_spanning_force, sweep};
+use crate::frame::percolation::sweep_and_first_spanning;
 use crate::group::GroupKey;
 use crate::read::lattice::{Lattice, LatticeKind};
 use crate::reduce::curves::{GroupCurves, RunSums};
@@ -63,7 +63,8 @@ pub fn square_lattice_group_in_blocks(
             let (frames, first_spanning): (Vec<_>, Vec<_>) = (0..per_run)
                 .map(|_| {
                     let net = lattice.with_random_forces(&mut rng);
-                    (sweep(&net, thresholds), first_spanning_force(&net))
+                    let (obs, first) = sweep_and_first_spanning(&net, thresholds);
+                    (obs, first.map(|(f, _)| f))
                 })
                 .unzip();
             let block = block_frames.unwrap_or(per_run).clamp(1, per_run.max(1));
