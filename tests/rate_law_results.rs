@@ -65,6 +65,7 @@ fn committed_partials_merge_in_both_units() {
         let own = &scaling[match unit {
             ThresholdUnit::Force => "force",
             ThresholdUnit::MeanForce => "mean_force",
+            ThresholdUnit::Rank => "rank",
         }];
         let (nu, err) = (own["nu"].as_f64().unwrap(), own["nu_err"].as_f64().unwrap());
         assert!(

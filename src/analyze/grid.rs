@@ -108,9 +108,11 @@ impl FrameAnalysis for FirstSpanning {
         } else {
             None
         };
+        // in the user's unit (q = 1 - the sweep's threshold in the rank unit)
+        let user = |t: Option<f64>| t.map(|t| self.unit.user_threshold(t));
         Ok((
-            percolation::first_spanning_force(&net),
-            rigid,
+            user(percolation::first_spanning_force(&net)),
+            user(rigid),
             frame.ids.len(),
         ))
     }

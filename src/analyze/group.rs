@@ -48,12 +48,25 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
             .block_frames
             .unwrap_or_else(|| default_block_frames(r))
     };
-    let groups = crate::reduce::curves::group_runs(results, &grid.thresholds, block_of);
+    let in_unit = |mut groups: Vec<GroupCurves>| {
+        for g in &mut groups {
+            g.threshold_unit = options.threshold_unit;
+        }
+        groups
+    };
+    let groups = in_unit(crate::reduce::curves::group_runs(
+        results,
+        &grid.thresholds,
+        block_of,
+    ));
     let incomplete = incomplete_runs(results, options.max_frames);
     let rigid = options.rigidity.then(|| {
-        crate::reduce::curves::group_runs_of(results, &grid.thresholds, block_of, |r| {
-            &r.rigid_frames
-        })
+        in_unit(crate::reduce::curves::group_runs_of(
+            results,
+            &grid.thresholds,
+            block_of,
+            |r| &r.rigid_frames,
+        ))
     });
     // each group's runs, matched once for both per-group checks
     let group_runs: Vec<Vec<&RunResult>> = groups
@@ -74,6 +87,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
                     first_spanning: &r.first_spanning_force,
                     mean_force: &r.mean_force,
                     block_frames: block_of(r),
+                    kept: r.data.first_spanning_kept.as_deref(),
                 })
                 .collect();
             transition_width(

@@ -33,8 +33,10 @@ struct Args {
     /// the transition from the first spanning forces of pilot frames).
     #[arg(long, allow_hyphen_values = true)]
     thresholds: Option<String>,
-    /// Unit of the thresholds: force (absolute f_t in Kn d0, the paper's) or mean-force
-    /// (every frame's forces divided by its mean over contacts with f > 0). f_t in
+    /// Unit of the thresholds: force (absolute f_t in Kn d0, the paper's), mean-force
+    /// (every frame's forces divided by its mean over contacts with f > 0) or rank (q,
+    /// the fraction of each frame's bonds kept, the strongest first: the analogue of
+    /// the bond occupation, P_s rising with it, blind to the frame's force scale). f_t in
     /// curves.csv, f_c and the figures are in this unit; partials of the other unit
     /// among the inputs are set aside.
     #[arg(long, default_value = "force")]

@@ -8,6 +8,7 @@
 use super::style::{self, DrawResult, Figure, Marker, PixelRect, SeriesStyle, Swatch, Theme};
 use super::{Collapse, FitInputs, Outcome};
 use crate::error::Result;
+use crate::frame::thresholds::ThresholdUnit;
 use crate::group::same_rate;
 use crate::reduce::curves::GroupCurves;
 use plotters::coord::Shift;
@@ -34,6 +35,8 @@ struct SizeCurves {
 struct Fig2 {
     /// What percolates, when not the force chains (the legend's first words).
     clusters: Option<&'static str>,
+    /// Unit of the thresholds (the x axis).
+    unit: ThresholdUnit,
     sizes: Vec<SizeCurves>,
     collapse: Option<Collapse>,
     rate: Option<f64>,
@@ -209,7 +212,7 @@ impl Fig2 {
             root,
             area_rect,
             plot,
-            &["threshold force f_{t} (K_{n}d_{0})", "f_{t} (K_{n}d_{0})"],
+            &x_titles(self.unit),
             &Y_TITLES[k],
             th.text,
         )?;
@@ -295,7 +298,11 @@ impl Fig2 {
             root,
             (corner.0, corner.1, corner.0 + iw, corner.1 + ih),
             iplot,
-            &["N^{1/2\u{03BD}}(f_{t} \u{2212} f_{c})"],
+            &[if self.unit == ThresholdUnit::Rank {
+                "N^{1/2\u{03BD}}(q \u{2212} q_{c})"
+            } else {
+                "N^{1/2\u{03BD}}(f_{t} \u{2212} f_{c})"
+            }],
             &[INSET_Y[k]],
             small,
         )?;
@@ -313,7 +320,12 @@ impl Fig2 {
         // Above the inset's plot, so it never covers a point, and inside the inset's
         // width: the full form when it fits at >= 3/4 of the inset's text size, else
         // the exponent alone (f_c is in panel A's title), shrunk to fit if need be.
-        let full = format!("f_{{c}} = {}, {label}", style::fmt_sig(c.f_c, 4));
+        let critical = if self.unit == ThresholdUnit::Rank {
+            "q_{c}"
+        } else {
+            "f_{c}"
+        };
+        let full = format!("{critical} = {}, {label}", style::fmt_sig(c.f_c, 4));
         let room = (iw - 8).max(1) as f64;
         let fit = |t: &str| (room / style::rich_width(root, t, small)).min(1.0);
         let (text, size) = if fit(&full) >= 0.75 || k == 0 {
@@ -461,6 +473,18 @@ impl Figure for Fig2 {
     }
 }
 
+/// Titles of the threshold axis (long, short) in `unit`.
+fn x_titles(unit: ThresholdUnit) -> [&'static str; 2] {
+    match unit {
+        ThresholdUnit::Force => ["threshold force f_{t} (K_{n}d_{0})", "f_{t} (K_{n}d_{0})"],
+        ThresholdUnit::MeanForce => [
+            "threshold f_{t} / <f> (the frame's mean force)",
+            "f_{t} / <f>",
+        ],
+        ThresholdUnit::Rank => ["kept fraction of contacts q (strongest first)", "q"],
+    }
+}
+
 /// Draw Fig. 2 for the rate group `rate` (None: the lowest known rate) into `dir`.
 pub fn fig2_fss(
     groups: &[GroupCurves],
@@ -563,6 +587,7 @@ fn draw_fig2(
     let size = (2400, 1300);
     let fig = Fig2 {
         clusters,
+        unit: first.threshold_unit,
         sizes,
         collapse,
         rate,

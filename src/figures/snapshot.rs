@@ -13,6 +13,7 @@
 use super::style::{self, DrawResult, Figure, Swatch, Theme};
 use super::Outcome;
 use crate::error::Result;
+use crate::frame::thresholds::ThresholdUnit;
 use crate::reduce::critical::Snapshot;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -125,7 +126,7 @@ impl Fig1<'_> {
 
     fn make_links(&self, k: usize) -> Vec<Link> {
         let s = self.snap;
-        let t = s.thresholds[k];
+        let t = s.kept_from[k];
         let mut links: Vec<Link> = s
             .bonds
             .iter()
@@ -284,13 +285,14 @@ impl Fig1<'_> {
         let letter = ["A", "B", "C"][k];
         let fc = s.thresholds[1];
         let rel = ["<", "=", ">"][k];
+        let (t, c) = match s.unit {
+            ThresholdUnit::Rank => ("q", "q_{c}"),
+            _ => ("f_{t}", "f_{c}"),
+        };
         let title = if k == 1 {
-            format!("f_{{t}} = f_{{c}} = {}", style::fmt_sig(fc, 4))
+            format!("{t} = {c} = {}", style::fmt_sig(fc, 4))
         } else {
-            format!(
-                "f_{{t}} = {} {rel} f_{{c}}",
-                style::fmt_sig(s.thresholds[k], 4)
-            )
+            format!("{t} = {} {rel} {c}", style::fmt_sig(s.thresholds[k], 4))
         };
         let top = px.iter().map(|p| p.1).min().unwrap_or(bx.1);
         let cx = (bx.0 + bx.2) / 2;
@@ -378,6 +380,7 @@ impl Figure for Fig1<'_> {
                 self.panel(root, k, bx, f_ref, View::Window(win))?;
             }
         }
+        let rank = s.unit == ThresholdUnit::Rank;
         let entries = vec![
             (Swatch::Lines(vec![LARGEST]), "largest cluster".to_string()),
             (
@@ -386,11 +389,19 @@ impl Figure for Fig1<'_> {
                     CLUSTER_COLOURS[1],
                     CLUSTER_COLOURS[2],
                 ]),
-                "other clusters (f \u{2265} f_{t})".to_string(),
+                if rank {
+                    "other clusters (kept)".to_string()
+                } else {
+                    "other clusters (f \u{2265} f_{t})".to_string()
+                },
             ),
             (
                 Swatch::Lines(vec![DILUTED]),
-                "diluted, f < f_{t}".to_string(),
+                if rank {
+                    "diluted, the weakest 1 \u{2212} q".to_string()
+                } else {
+                    "diluted, f < f_{t}".to_string()
+                },
             ),
         ];
         let y_legend = h as i32 - (2.5 * th.text) as i32;
@@ -462,8 +473,16 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
         png,
         svg,
         note: format!(
-            "N = {}, f_t = {:.4} / {:.4} / {:.4}",
-            snap.key.n_particles, snap.thresholds[0], snap.thresholds[1], snap.thresholds[2]
+            "N = {}, {} = {:.4} / {:.4} / {:.4}",
+            snap.key.n_particles,
+            if snap.unit == ThresholdUnit::Rank {
+                "q"
+            } else {
+                "f_t"
+            },
+            snap.thresholds[0],
+            snap.thresholds[1],
+            snap.thresholds[2]
         ),
     })
 }

@@ -486,6 +486,17 @@ pub struct ThresholdPairCounts {
 }
 
 impl ThresholdPairCounts {
+    /// Reverse the order of the thresholds (threshold-major rows of the connected
+    /// counts; the rank unit's sweep runs over 1 - q).
+    pub fn reverse_thresholds(&mut self) {
+        let bins = self.pairs.len();
+        if bins == 0 {
+            return;
+        }
+        let rows: Vec<&[f64]> = self.connected.chunks(bins).rev().collect();
+        self.connected = rows.concat();
+    }
+
     /// Zero counts for `n_thresholds` x `n_bins`.
     pub fn zeros(n_thresholds: usize, n_bins: usize) -> ThresholdPairCounts {
         ThresholdPairCounts {

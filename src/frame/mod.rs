@@ -83,11 +83,16 @@ impl Frame {
         } else {
             net.bonds.iter().map(|b| b.force).sum::<f64>() / net.bonds.len() as f64
         };
-        if unit == ThresholdUnit::MeanForce && mean > 0.0 {
+        match unit {
+            ThresholdUnit::Force => {}
             // Dividing by a positive constant keeps the strongest-first order.
-            for b in &mut net.bonds {
-                b.force /= mean;
+            ThresholdUnit::MeanForce if mean > 0.0 => {
+                for b in &mut net.bonds {
+                    b.force /= mean;
+                }
             }
+            ThresholdUnit::MeanForce => {}
+            ThresholdUnit::Rank => to_rank_unit(&mut net),
         }
         (net, mean)
     }
@@ -96,6 +101,24 @@ impl Frame {
     pub fn packing_fraction(&self) -> Option<f64> {
         let r = self.radii.as_ref()?;
         Some(r.iter().map(|r| std::f64::consts::PI * r * r).sum::<f64>() / self.cell.area())
+    }
+}
+
+/// Replace each bond's force (the bonds sorted strongest first) by `1 - (k + 1)/B`, k
+/// its 0-based rank and B the bonds; bonds tied in force share the rank of the first of
+/// them, so that the order and the ties, hence every observable, are kept. A threshold
+/// `t = 1 - q` then keeps the `floor(q B)` strongest bonds (and any tied with the
+/// last): the rank unit's kept fraction q ([`ThresholdUnit::Rank`]).
+pub fn to_rank_unit(net: &mut ForceNetwork) {
+    let total = net.bonds.len() as f64;
+    let mut rank = 0;
+    let mut previous = f64::NAN;
+    for (k, b) in net.bonds.iter_mut().enumerate() {
+        if b.force != previous {
+            rank = k;
+            previous = b.force;
+        }
+        b.force = 1.0 - (rank + 1) as f64 / total;
     }
 }
 
@@ -123,4 +146,37 @@ pub trait FrameSource {
 pub trait AssembleFrame<Raw>: Sync {
     /// Assemble one raw frame.
     fn assemble(&self, raw: &Raw) -> crate::error::Result<Frame>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::network::Bond;
+
+    /// Ranks by hand: five bonds, two tied; the tied ones share the first one's rank.
+    #[test]
+    fn rank_unit_by_hand() {
+        let bond = |force| Bond {
+            i: 0,
+            j: 1,
+            image: [0, 0],
+            force,
+        };
+        let mut net = ForceNetwork::from_bonds(
+            2,
+            vec![bond(0.2), bond(0.9), bond(0.5), bond(0.5), bond(0.1)],
+        );
+        to_rank_unit(&mut net);
+        let ranks: Vec<f64> = net.bonds.iter().map(|b| b.force).collect();
+        for (r, e) in ranks.iter().zip([0.8, 0.6, 0.6, 0.2, 0.0]) {
+            assert!((r - e).abs() < 1e-12, "{ranks:?}");
+        }
+        // kept at t = 1 - q: the floor(q B) strongest, ties with the last included
+        assert_eq!(net.bonds_at_or_above(1.0 - 0.8), 4);
+        assert_eq!(net.bonds_at_or_above(1.0 - 0.6), 3);
+        assert_eq!(net.bonds_at_or_above(1.0 - 0.4), 3);
+        assert_eq!(net.bonds_at_or_above(1.0 - 0.2), 1);
+        assert_eq!(net.bonds_at_or_above(1.0 - 1.0), 5);
+        assert_eq!(net.bonds_at_or_above(1.0 - 0.1), 0);
+    }
 }

@@ -26,6 +26,18 @@ pub struct FrameObservables {
 }
 
 impl FrameObservables {
+    /// Reverse the order of the thresholds in every record (the rank unit's sweep
+    /// runs over 1 - q: [`crate::frame::sweep::Sweep`]).
+    pub fn reverse_thresholds(&mut self) {
+        self.wrap_x.reverse();
+        self.wrap_y.reverse();
+        self.wrap_both.reverse();
+        self.largest.reverse();
+        self.largest_wrap.reverse();
+        self.chi_sum.reverse();
+        self.chi_ns_sum.reverse();
+    }
+
     /// Empty observables for `n` thresholds.
     pub fn with_len(n: usize) -> FrameObservables {
         FrameObservables {

@@ -111,16 +111,50 @@ pub struct SweepOutput {
 impl FrameAnalysis for Sweep<'_> {
     type Output = SweepOutput;
     fn analyze(&self, frame: &Frame) -> Result<SweepOutput> {
-        // mean_force stays absolute (Kn d0) in either unit.
+        if !self.unit.spans_above() {
+            return Ok(self.analyze_on(frame, self.thresholds));
+        }
+        // The rank unit: the sweep keeps bonds from a threshold down, so the user's
+        // ascending q are swept as the ascending 1 - q, and every per-threshold
+        // output is turned back to the user's order and every threshold to q.
+        let unit = self.unit;
+        let sweep: Vec<f64> = self
+            .thresholds
+            .iter()
+            .rev()
+            .map(|&q| unit.sweep_threshold(q))
+            .collect();
+        let mut out = self.analyze_on(frame, &sweep);
+        out.observables.reverse_thresholds();
+        out.size_histogram.reverse();
+        if let Some(r) = out.rigid.as_mut() {
+            r.reverse_thresholds();
+        }
+        if let Some(p) = out.pair_counts.as_mut() {
+            p.reverse_thresholds();
+        }
+        out.first_spanning_force = out.first_spanning_force.map(|t| unit.user_threshold(t));
+        out.rigid_first_spanning_force = out
+            .rigid_first_spanning_force
+            .map(|t| unit.user_threshold(t));
+        Ok(out)
+    }
+}
+
+impl Sweep<'_> {
+    /// The sweep of one frame on `thresholds` as the sweep uses them (ascending; bonds
+    /// kept from a threshold down).
+    fn analyze_on(&self, frame: &Frame, thresholds: &[f64]) -> SweepOutput {
+        // mean_force stays absolute (Kn d0) in every unit.
         let (net, mean_force) = frame.network_in(self.unit);
         let bonds = net.bonds.len() as u32;
-        let mut size_histogram = vec![[0.0; SIZE_BINS]; self.thresholds.len()];
+        let mut size_histogram = vec![[0.0; SIZE_BINS]; thresholds.len()];
         let (observables, first_spanning) =
-            percolation::sweep_with_sizes(&net, self.thresholds, &mut size_histogram);
+            percolation::sweep_with_sizes(&net, thresholds, &mut size_histogram);
         let rigid = self
             .rigidity
-            .then(|| crate::frame::rigidity::rigid_sweep(&net, self.thresholds));
-        Ok(SweepOutput {
+            .then(|| crate::frame::rigidity::rigid_sweep(&net, thresholds));
+        SweepOutput {
             observables,
             size_histogram,
             first_spanning_force: first_spanning.map(|(f, _)| f),
@@ -145,12 +179,12 @@ impl FrameAnalysis for Sweep<'_> {
                     &frame.positions,
                     &net,
                     bins,
-                    self.thresholds,
+                    thresholds,
                     references,
                     &mut rng,
                 )
             }),
-        })
+        }
     }
 }
 

@@ -16,6 +16,13 @@ pub enum ThresholdUnit {
     /// Ostojic et al. and Pathak et al.
     #[serde(rename = "mean-force")]
     MeanForce,
+    /// q, the fraction of each frame's bonds (contacts with f > 0) kept, the strongest
+    /// first: the analogue of the bond occupation p, so P_s rises with q and a square
+    /// lattice has q_c = 1/2. Blind to any monotone change of a frame's forces, its
+    /// scale included (SPEC §4's rank unit). The sweep itself keeps bonds from a
+    /// threshold down ([`ThresholdUnit::sweep_threshold`]).
+    #[serde(rename = "rank")]
+    Rank,
 }
 
 impl ThresholdUnit {
@@ -24,7 +31,32 @@ impl ThresholdUnit {
         match self {
             ThresholdUnit::Force => "force",
             ThresholdUnit::MeanForce => "mean-force",
+            ThresholdUnit::Rank => "rank",
         }
+    }
+
+    /// The threshold the sweep uses for the user's `value` in this unit. The sweep
+    /// keeps a bond when its value is at least the threshold; in the force units that
+    /// is the user's f_t itself, and in the rank unit, whose bonds carry `1 - (k + 1)/B`
+    /// ([`crate::frame::to_rank_unit`]), it is `1 - q`. Its own inverse.
+    pub fn sweep_threshold(self, value: f64) -> f64 {
+        match self {
+            ThresholdUnit::Force | ThresholdUnit::MeanForce => value,
+            ThresholdUnit::Rank => 1.0 - value,
+        }
+    }
+
+    /// The user's value of a threshold of the sweep (the inverse of
+    /// [`ThresholdUnit::sweep_threshold`], which is its own inverse).
+    pub fn user_threshold(self, sweep: f64) -> f64 {
+        self.sweep_threshold(sweep)
+    }
+
+    /// Does a frame span at user thresholds above its first spanning one (the rank
+    /// unit: P_s rises with q), rather than below (the force units: P_s falls with
+    /// f_t)?
+    pub fn spans_above(self) -> bool {
+        self == ThresholdUnit::Rank
     }
 }
 
@@ -34,8 +66,9 @@ impl std::str::FromStr for ThresholdUnit {
         match s {
             "force" => Ok(ThresholdUnit::Force),
             "mean-force" => Ok(ThresholdUnit::MeanForce),
+            "rank" => Ok(ThresholdUnit::Rank),
             other => Err(format!(
-                "--threshold-unit {other:?}: expected force (absolute f_t, Kn d0) or mean-force (f_t / the frame's mean contact force)"
+                "--threshold-unit {other:?}: expected force (absolute f_t, Kn d0), mean-force (f_t / the frame's mean contact force) or rank (q = the fraction of the frame's bonds kept, strongest first)"
             )),
         }
     }

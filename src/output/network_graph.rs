@@ -44,7 +44,9 @@ pub struct Particle {
 pub struct Link {
     /// Normal contact force, Kn d0.
     pub force: f64,
-    /// The force in the threshold's unit (f / the frame's mean force for mean-force).
+    /// The force in the threshold's unit (f / the frame's mean force for mean-force;
+    /// for rank, the kept fraction q from which the bond is kept, (k + 1)/B for the
+    /// k-th strongest of B bonds).
     pub force_in_unit: f64,
     /// Lattice translation of the far end (in cell vectors a, b).
     pub image_a: i64,
@@ -66,7 +68,8 @@ pub struct FrameGraph {
 /// Build the graph of `frame` at `threshold` (in `unit`).
 pub fn frame_graph(frame: &Frame, threshold: f64, unit: ThresholdUnit) -> FrameGraph {
     let (net, mean_force) = frame.network_in(unit);
-    let labels: ClusterLabels = clusters_at(&net, threshold);
+    let sweep = unit.sweep_threshold(threshold);
+    let labels: ClusterLabels = clusters_at(&net, sweep);
     let n = frame.n_particles();
     // a cluster's label is its smallest node index
     let mut smallest = vec![u32::MAX; n];
@@ -93,13 +96,22 @@ pub fn frame_graph(frame: &Frame, threshold: f64, unit: ThresholdUnit) -> FrameG
     } else {
         1.0
     };
-    for b in net.bonds.iter().take_while(|b| b.force >= threshold) {
+    // a rank does not give the force back: the absolute network, in the same order
+    let absolute = (unit == ThresholdUnit::Rank).then(|| frame.network());
+    for (k, b) in net
+        .bonds
+        .iter()
+        .enumerate()
+        .take_while(|(_, b)| b.force >= sweep)
+    {
         graph.add_edge(
             petgraph::graph::NodeIndex::new(b.i as usize),
             petgraph::graph::NodeIndex::new(b.j as usize),
             Link {
-                force: b.force * scale,
-                force_in_unit: b.force,
+                force: absolute
+                    .as_ref()
+                    .map_or(b.force * scale, |a| a.bonds[k].force),
+                force_in_unit: unit.user_threshold(b.force),
                 image_a: b.image[0],
                 image_b: b.image[1],
             },

@@ -199,7 +199,7 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
     let _ = writeln!(
         md,
         "\n### nu from the width of the transition (no collapse)\n\n\
-         | rate | sizes | nu, width, force | nu, width, mean-force | nu, P_s collapse ({}) | slope of sd(<f>) against N |\n|---|---|---|---|---|---|",
+         | rate | sizes | nu, width, force | nu, width, mean-force | nu, width, rank | nu, P_s collapse ({}) | slope of sd(<f>) against N |\n|---|---|---|---|---|---|---|",
         summary.threshold_unit().as_str()
     );
     let law = |l: &serde_json::Value| {
@@ -222,13 +222,14 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
             .map_or("–".to_string(), |r| pm(r.nu, r.nu_err));
         let _ = writeln!(
             md,
-            "| {} | {}–{} ({}) | {} | {} | {} | {:.2} |",
+            "| {} | {}–{} ({}) | {} | {} | {} | {} | {:.2} |",
             rate.map_or("–".to_string(), |r| r.to_string()),
             sizes.first().copied().unwrap_or(0),
             sizes.last().copied().unwrap_or(0),
             sizes.len(),
             law(&w["force"]),
             law(&w["mean_force"]),
+            law(&w["rank"]),
             collapse,
             w["of_mean_force"]["slope"].as_f64().unwrap_or(f64::NAN)
         );
@@ -236,7 +237,9 @@ fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) 
     let _ = writeln!(
         md,
         "\nThe spread of the frames' first spanning forces shrinks as N^(-1/(2 nu)); fitted in \
-         absolute force and in units of each frame's mean force <f>. The frames' <f> spreads as \
+         absolute force, in units of each frame's mean force <f>, and as the fraction q* of the \
+         frame's contacts kept there (the rank unit, blind to every per-frame monotone change \
+         of the forces; NaN where the partials predate q*). The frames' <f> spreads as \
          N^(-1/2) and the first spanning force follows it, so the absolute-force width holds a \
          part that shrinks as nu = 1 would, which the mean-force unit removes \
          (docs/scaling.md, \"Threshold units and the width of the transition\")."

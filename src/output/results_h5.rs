@@ -4,6 +4,7 @@
 //! reader of the file; written under a temporary name and renamed when complete.
 
 use crate::error::{Error, Result};
+use crate::frame::thresholds::ThresholdUnit;
 use crate::group::GroupKey;
 use crate::output::Staged;
 use crate::reduce::curves::{GroupCurves, RunSums, ThresholdSums};
@@ -272,6 +273,10 @@ pub fn write_snapshot(
     g.new_dataset_builder()
         .with_data(&s.thresholds[..])
         .create("thresholds")?;
+    g.new_dataset_builder()
+        .with_data(&s.kept_from[..])
+        .create("kept_from")?;
+    attr_str(&g, "threshold_unit", s.unit.as_str())?;
     let roots = ndarray::Array2::from_shape_fn((3, s.positions.len()), |(k, i)| s.roots[k][i]);
     g.new_dataset_builder()
         .with_data(&roots)
@@ -309,6 +314,11 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
     let e = h5err(path);
     let file = open_finished(path).map_err(&e)?;
     let groups = file.group("groups").map_err(&e)?;
+    // older files without it: the force unit
+    let threshold_unit = match read_attr_str(&file, "threshold_unit") {
+        None => ThresholdUnit::Force,
+        Some(u) => u.parse().map_err(|m: String| Error::input(path, &m))?,
+    };
     let mut names = groups.member_names().map_err(&e)?;
     names.sort();
     let mut out = Vec::new();
@@ -385,6 +395,7 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
             key,
             thresholds,
             runs,
+            threshold_unit,
         });
     }
     Ok(out)
@@ -467,6 +478,11 @@ pub fn read_snapshot(path: &Path) -> Result<Option<crate::reduce::critical::Snap
         .dataset("thresholds")
         .and_then(|d| d.read_raw())
         .map_err(&e)?;
+    let kept_from: Option<Vec<f64>> = g.dataset("kept_from").and_then(|d| d.read_raw()).ok();
+    let unit = match read_attr_str(&g, "threshold_unit") {
+        None => ThresholdUnit::Force,
+        Some(u) => u.parse().map_err(|m: String| Error::input(path, &m))?,
+    };
     let roots: ndarray::Array2<u32> = g
         .dataset("cluster_root")
         .and_then(|d| d.read_2d())
@@ -502,6 +518,12 @@ pub fn read_snapshot(path: &Path) -> Result<Option<crate::reduce::critical::Snap
         radii: g.dataset("radii").and_then(|d| d.read_raw()).map_err(&e)?,
         bonds,
         thresholds: [thresholds[0], thresholds[1], thresholds[2]],
+        // older files: the force units, where a bond is kept from the threshold
+        unit,
+        kept_from: match kept_from.as_deref() {
+            Some(&[a, b, c]) => [a, b, c],
+            _ => [thresholds[0], thresholds[1], thresholds[2]],
+        },
         roots: [
             roots.row(0).to_vec(),
             roots.row(1).to_vec(),
@@ -581,6 +603,7 @@ mod tests {
                 kn: Some(1.0),
             },
             thresholds: vec![0.1, 0.2],
+            threshold_unit: Default::default(),
             runs,
         };
         let path = dir.path().join("results.h5");
@@ -624,6 +647,7 @@ mod locking_tests {
                 kn: None,
             },
             thresholds: vec![0.5],
+            threshold_unit: Default::default(),
             runs,
         };
         write_results(&path, std::slice::from_ref(&g), &[], &[], |_| Ok(())).unwrap();

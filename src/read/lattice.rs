@@ -10,6 +10,10 @@
 //! `s_k f_c`, and the ensemble's transition is smeared over the distribution of `s`,
 //! while in units of each frame's mean force (`--threshold-unit mean-force`) the
 //! threshold is again exactly known, [`critical_threshold_mean_force`].
+//!
+//! [`ForceScale::with_shape`] also changes the shape of each frame's force
+//! distribution, `u -> u^{a_k}` with `a_k` drawn per frame: a monotone change that the
+//! mean-force unit cannot undo and the rank unit (q = the kept fraction) does not see.
 
 use crate::cell::Cell;
 use crate::frame::network::{Bond, ForceNetwork};
@@ -135,11 +139,17 @@ pub fn critical_threshold_mean_force(kind: LatticeKind) -> f64 {
 pub struct ForceScale {
     /// `S >= 1`: `ln s_k` is uniform on `[-ln S, ln S]` (log-uniform on `[1/S, S]`).
     spread: f64,
+    /// `W >= 1`: frame k's forces are `s_k u^{a_k}`, `a_k` log-uniform on `[1/W, W]`
+    /// (1: the U(0,1) shape).
+    shape: f64,
 }
 
 impl ForceScale {
     /// Every frame keeps its U(0,1) forces (`S = 1`, [`lattice_frames`]).
-    pub const FIXED: ForceScale = ForceScale { spread: 1.0 };
+    pub const FIXED: ForceScale = ForceScale {
+        spread: 1.0,
+        shape: 1.0,
+    };
 
     /// Scales log-uniform on `[1/S, S]`, independently per frame; `S = 1` is
     /// [`ForceScale::FIXED`]. Refuses `S < 1` and non-finite `S`.
@@ -149,7 +159,19 @@ impl ForceScale {
                 "force-scale spread {spread}: expected a finite S >= 1 (scales log-uniform on [1/S, S])"
             )));
         }
-        Ok(ForceScale { spread })
+        Ok(ForceScale { spread, shape: 1.0 })
+    }
+
+    /// Also change the shape of every frame's distribution: frame k's forces become
+    /// `s_k u^{a_k}`, `a_k` log-uniform on `[1/W, W]` (a monotone change per frame: the
+    /// order of the frame's forces, hence its rank-unit curves, stay). Refuses `W < 1`.
+    pub fn with_shape(self, shape: f64) -> crate::error::Result<ForceScale> {
+        if !(shape.is_finite() && shape >= 1.0) {
+            return Err(crate::error::Error::Invalid(format!(
+                "force-shape spread {shape}: expected a finite W >= 1 (exponents log-uniform on [1/W, W])"
+            )));
+        }
+        Ok(ForceScale { shape, ..self })
     }
 
     /// The spread S.
@@ -157,23 +179,41 @@ impl ForceScale {
         self.spread
     }
 
+    /// The shape spread W.
+    pub fn shape(self) -> f64 {
+        self.shape
+    }
+
+    /// The exponents `a_k` of `frames` frames drawn from `seed`, from a stream of
+    /// their own (so the forces and scales of a seed are the same whatever W).
+    pub fn exponents(self, frames: usize, seed: u64) -> Vec<f64> {
+        /// Stream (odd increment) of the exponent generator.
+        const SHAPE_STREAM: u128 = 0x54a9_e54a_9e54_a9e5_4a9e_54a9_e54a_9e55;
+        log_uniform_draws(self.shape, frames, seed, SHAPE_STREAM)
+    }
+
     /// The scales `s_k` of `frames` frames drawn from `seed`. They come from a PCG
     /// stream of their own, so the U(0,1) forces of a seed are the same whatever S,
     /// and S = 1 gives scales exactly 1.
     pub fn scales(self, frames: usize, seed: u64) -> Vec<f64> {
-        use rand::Rng;
         /// Stream (odd increment) of the scale generator, distinct from the
         /// force generator's `seed_from_u64` stream.
         const SCALE_STREAM: u128 = 0x5ca1_e5ca_1e5c_a1e5_ca1e_5ca1_e5ca_1e51;
-        if self.spread == 1.0 {
-            return vec![1.0; frames];
-        }
-        let mut rng = rand_pcg::Pcg64::new(u128::from(seed), SCALE_STREAM);
-        let ln_s = self.spread.ln();
-        (0..frames)
-            .map(|_| (ln_s * (2.0 * rng.random::<f64>() - 1.0)).exp())
-            .collect()
+        log_uniform_draws(self.spread, frames, seed, SCALE_STREAM)
     }
+}
+
+/// `frames` draws log-uniform on `[1/S, S]` from the PCG stream `stream` of `seed`;
+/// exactly 1 when S = 1.
+fn log_uniform_draws(spread: f64, frames: usize, seed: u64, stream: u128) -> Vec<f64> {
+    if spread == 1.0 {
+        return vec![1.0; frames];
+    }
+    let mut rng = rand_pcg::Pcg64::new(u128::from(seed), stream);
+    let ln_s = spread.ln();
+    (0..frames)
+        .map(|_| (ln_s * (2.0 * rng.random::<f64>() - 1.0)).exp())
+        .collect()
 }
 
 /// Frames of independent lattice realizations, as the dump writer takes them
@@ -202,12 +242,13 @@ pub fn lattice_frames_scaled(
     let lat = Lattice::new(kind, l);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     let scales = scale.scales(frames, seed);
+    let exponents = scale.exponents(frames, seed);
     (0..frames)
         .map(|f| {
             let mut bonds = lat.random_forces(&mut rng);
             if scale != ForceScale::FIXED {
                 for b in &mut bonds {
-                    b.force *= scales[f];
+                    b.force = scales[f] * b.force.powf(exponents[f]);
                 }
             }
             crate::frame::Frame {

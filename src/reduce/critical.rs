@@ -9,6 +9,7 @@ use crate::frame::correlation::{CriticalOptions, RunPairCounts};
 use crate::frame::network::Bond;
 use crate::frame::pass::{FrameAnalysis, PassOptions};
 use crate::frame::percolation::clusters_at;
+use crate::frame::thresholds::ThresholdUnit;
 use crate::frame::Frame;
 use crate::group::GroupKey;
 use crate::read::dump::PairColumns;
@@ -70,8 +71,15 @@ pub struct Snapshot {
     pub radii: Vec<f64>,
     /// Bonds (force > 0) with their images.
     pub bonds: Vec<Bond>,
-    /// f_t below, at and above f_c.
+    /// f_t below, at and above f_c, in `unit`.
     pub thresholds: [f64; 3],
+    /// Unit of `thresholds`.
+    pub unit: ThresholdUnit,
+    /// At each threshold, the bond force from which bonds are kept (a bond with
+    /// `force < kept_from[k]` is diluted): the threshold itself in the force units,
+    /// and in the rank unit the absolute force of the weakest kept bond (infinite when
+    /// none is kept), the bonds then carrying their absolute forces (Kn d0).
+    pub kept_from: [f64; 3],
     /// Cluster root of each node at each threshold.
     pub roots: [Vec<u32>; 3],
     /// Root of the largest cluster at each threshold.
@@ -79,20 +87,26 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Build from a frame at `thresholds` (in `unit`; the bonds keep that unit).
-    pub fn of(
-        frame: &Frame,
-        key: GroupKey,
-        thresholds: [f64; 3],
-        unit: crate::frame::thresholds::ThresholdUnit,
-    ) -> Snapshot {
+    /// Build from a frame at `thresholds` (in `unit`; the bonds keep that unit, but
+    /// for the rank unit, whose values are not forces: they keep their absolute forces).
+    pub fn of(frame: &Frame, key: GroupKey, thresholds: [f64; 3], unit: ThresholdUnit) -> Snapshot {
         let (net, _) = frame.network_in(unit);
         let mut roots: [Vec<u32>; 3] = Default::default();
         let mut largest_root = [0u32; 3];
+        let mut kept_from = thresholds;
+        // the rank unit orders the bonds as the absolute network does
+        let absolute = (unit == ThresholdUnit::Rank).then(|| frame.network());
         for (k, &t) in thresholds.iter().enumerate() {
-            let labels = clusters_at(&net, t);
+            let sweep = unit.sweep_threshold(t);
+            let labels = clusters_at(&net, sweep);
             largest_root[k] = labels.largest_root().unwrap_or(0);
             roots[k] = labels.root;
+            if let Some(a) = &absolute {
+                kept_from[k] = match net.bonds_at_or_above(sweep) {
+                    0 => f64::INFINITY,
+                    kept => a.bonds[kept - 1].force,
+                };
+            }
         }
         Snapshot {
             key,
@@ -103,8 +117,10 @@ impl Snapshot {
                 .radii
                 .clone()
                 .unwrap_or_else(|| vec![0.5; frame.n_particles()]),
-            bonds: net.bonds,
+            bonds: absolute.map_or(net.bonds, |a| a.bonds),
             thresholds,
+            unit,
+            kept_from,
             roots,
             largest_root,
         }
@@ -122,7 +138,7 @@ impl FrameAnalysis for AtThreshold<'_> {
     type Output = (u32, u32, PairCounts);
     fn analyze(&self, frame: &Frame) -> Result<Self::Output> {
         let (net, _) = frame.network_in(self.unit);
-        let labels = clusters_at(&net, self.f_c);
+        let labels = clusters_at(&net, self.unit.sweep_threshold(self.f_c));
         let mut largest = 0;
         let mut largest_spanning = 0;
         for (x, &r) in labels.root.iter().enumerate() {

@@ -361,12 +361,19 @@ impl RunSums {
 pub const EXACT_SPANNING_POINTS: usize = 61;
 
 /// Frames of `forces` that span at each threshold of `grid`: those whose first
-/// spanning force is >= the threshold.
-pub fn spanning_counts(forces: &[Option<f64>], grid: &[f64]) -> Vec<f64> {
+/// spanning force is >= the threshold, or, when frames span above it
+/// (`spans_above`: the rank unit, whose q* is the kept fraction), <= it.
+pub fn spanning_counts(forces: &[Option<f64>], grid: &[f64], spans_above: bool) -> Vec<f64> {
     let mut f: Vec<f64> = forces.iter().flatten().copied().collect();
     f.sort_by(f64::total_cmp);
     grid.iter()
-        .map(|&t| (f.len() - f.partition_point(|&x| x < t)) as f64)
+        .map(|&t| {
+            if spans_above {
+                f.partition_point(|&x| x <= t) as f64
+            } else {
+                (f.len() - f.partition_point(|&x| x < t)) as f64
+            }
+        })
         .collect()
 }
 
@@ -379,6 +386,11 @@ pub struct GroupCurves {
     pub thresholds: Vec<f64>,
     /// Runs of the group.
     pub runs: Vec<RunSums>,
+    /// Unit of the thresholds (in the rank unit frames span above their first
+    /// spanning threshold, P_s rising with q:
+    /// [`crate::frame::thresholds::ThresholdUnit::spans_above`]).
+    #[serde(default)]
+    pub threshold_unit: crate::frame::thresholds::ThresholdUnit,
 }
 
 impl GroupCurves {
@@ -451,7 +463,7 @@ impl GroupCurves {
         let grid = self.spanning_grid();
         let with_exact = |mut unit: ThresholdSums, forces: &[Option<f64>]| {
             if let Some(g) = &grid {
-                unit.spans_exact = spanning_counts(forces, g);
+                unit.spans_exact = spanning_counts(forces, g, self.threshold_unit.spans_above());
             }
             unit
         };
@@ -553,6 +565,7 @@ fn group_frames(
                 key: r.key.clone(),
                 thresholds: thresholds.to_vec(),
                 runs: vec![sums],
+                threshold_unit: Default::default(),
             }),
         }
     }
@@ -617,7 +630,7 @@ mod tests {
             .with_first_spanning(forces.clone());
         let swept = run.total(grid.len()).wrap_any;
         assert!(swept.iter().any(|&c| c > 0.0 && c < 60.0), "{swept:?}");
-        assert_eq!(spanning_counts(&forces, &grid), swept);
+        assert_eq!(spanning_counts(&forces, &grid, false), swept);
 
         // each pooled block carries the exact counts of its own frames
         let group = GroupCurves {
@@ -628,6 +641,7 @@ mod tests {
                 kn: None,
             },
             thresholds: grid.clone(),
+            threshold_unit: Default::default(),
             runs: vec![run],
         };
         let exact_grid = group.spanning_grid().expect("first spanning forces known");
@@ -636,7 +650,7 @@ mod tests {
         assert_eq!(units.len(), 9);
         for (k, u) in units.iter().enumerate() {
             let own = &forces[7 * k..(7 * k + 7).min(60)];
-            assert_eq!(u.spans_exact, spanning_counts(own, &exact_grid));
+            assert_eq!(u.spans_exact, spanning_counts(own, &exact_grid, false));
         }
         // the exact P_s falls from ~0.99 to ~0.01 across its grid
         let mut all = units[0].clone();
@@ -662,6 +676,7 @@ mod tests {
                 kn: None,
             },
             thresholds: vec![0.1],
+            threshold_unit: Default::default(),
             runs: vec![RunSums::from_frames("r".into(), &frames, 1, 1)],
         };
         assert!(group.spanning_grid().is_none());

@@ -327,6 +327,11 @@ pub struct LatticeArgs {
     /// the U(0,1) forces.
     #[arg(long, default_value_t = 1.0)]
     pub scale_spread: f64,
+    /// Per-frame force shape spread W >= 1: frame k's forces are s_k u^{a_k}, a_k
+    /// log-uniform on [1/W, W] (a monotone change of each frame's distribution that the
+    /// mean-force unit cannot undo and the rank unit does not see). 1: the U(0,1) shape.
+    #[arg(long, default_value_t = 1.0)]
+    pub shape_spread: f64,
     /// A rate to record in run.json (groups lattices like a rate group).
     #[arg(long)]
     pub rate: Option<f64>,
@@ -362,12 +367,19 @@ impl LatticeArgs {
                 self.scale_spread
             ))
         })?;
+        let scale = scale.with_shape(self.shape_spread).map_err(|_| {
+            Error::Invalid(format!(
+                "--shape-spread {}: expected a finite W >= 1 (exponents log-uniform on [1/W, W])",
+                self.shape_spread
+            ))
+        })?;
         let frames = lattice_frames_scaled(kind, self.l, self.frames, self.seed, scale);
         let mut params = serde_json::json!({
             "n_particles": self.l * self.l,
             "lattice": self.kind,
             "seed": self.seed,
             "scale_spread": scale.spread(),
+            "shape_spread": scale.shape(),
         });
         if let Some(r) = self.rate {
             params["rate"] = serde_json::json!(r);

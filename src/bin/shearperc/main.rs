@@ -65,7 +65,8 @@ struct NetworkArgs {
     /// Keep contacts with f >= this threshold (in --threshold-unit).
     #[arg(long)]
     threshold: f64,
-    /// force (Kn d0) or mean-force (f / the frame's mean contact force).
+    /// force (Kn d0), mean-force (f / the frame's mean contact force) or rank (q:
+    /// keep this fraction of the frame's bonds, the strongest first).
     #[arg(long, default_value = "force")]
     threshold_unit: ThresholdUnit,
     /// graphml, dot or json (default: from --out's extension, else graphml).

@@ -839,6 +839,7 @@ mod tests {
                 kn: Some(1.0),
             },
             thresholds,
+            threshold_unit: Default::default(),
             runs,
         }
     }

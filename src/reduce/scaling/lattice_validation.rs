@@ -79,6 +79,7 @@ pub fn square_lattice_group_in_blocks(
             phi: None,
             kn: None,
         },
+        threshold_unit: Default::default(),
         thresholds: thresholds.to_vec(),
         runs: run_sums,
     }

@@ -40,6 +40,9 @@ pub struct RunSpanningSeries<'a> {
     pub mean_force: &'a [f64],
     /// Frames per resampling block.
     pub block_frames: usize,
+    /// Per frame, the fraction of its bonds kept at the first spanning force, its q*
+    /// (None: not recorded, partials from before it was).
+    pub kept: Option<&'a [Option<f64>]>,
 }
 
 /// The transition width of one size, from every frame that spans.
@@ -67,9 +70,21 @@ pub struct TransitionWidth {
     pub width_of_mean_force_err: f64,
     /// Pearson correlation of f* with <f> over the frames.
     pub correlation: f64,
+    /// sd(q*) / mean(q*), q* the fraction of the frame's bonds kept at f* (the rank
+    /// unit's width, blind to every per-frame monotone change of the forces); NaN when
+    /// some run did not record q*.
+    #[serde(default = "nan")]
+    pub width_rank: f64,
+    /// Bootstrap error of `width_rank`.
+    #[serde(default = "nan")]
+    pub width_rank_err: f64,
 }
 
-/// Relative widths and correlation of paired samples (f*, <f>).
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// Relative widths and correlation of samples (f*, <f>, q*).
 #[derive(Clone, Copy, Debug)]
 struct Widths {
     force: f64,
@@ -77,10 +92,18 @@ struct Widths {
     of_mean: f64,
     correlation: f64,
     mean_first: f64,
+    rank: f64,
 }
 
-fn widths(pairs: &[(f64, f64)]) -> Widths {
+/// One frame's (f*, <f>, q*).
+type Sample = (f64, f64, f64);
+
+fn widths(samples: &[Sample]) -> Widths {
+    let pairs: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, s.1)).collect();
     let n = pairs.len() as f64;
+    let q: Vec<f64> = samples.iter().map(|s| s.2).collect();
+    let mq = q.iter().sum::<f64>() / n;
+    let rank = (q.iter().map(|x| (x - mq).powi(2)).sum::<f64>() / n).sqrt() / mq;
     let mean = |f: &dyn Fn(&(f64, f64)) -> f64| pairs.iter().map(f).sum::<f64>() / n;
     let (mf, mm) = (mean(&|p| p.0), mean(&|p| p.1));
     let mr = mean(&|p| p.0 / p.1);
@@ -103,6 +126,7 @@ fn widths(pairs: &[(f64, f64)]) -> Widths {
             f64::NAN
         },
         mean_first: mf,
+        rank,
     }
 }
 
@@ -110,35 +134,40 @@ fn widths(pairs: &[(f64, f64)]) -> Widths {
 pub const WIDTH_REPLICATES: usize = 400;
 
 /// The width of one size from its runs, whose first spanning forces are in `unit`
-/// (the width itself is always of the absolute forces and of f / <f>). None with fewer than 4 spanning
-/// frames or a frame whose <f> is not positive.
+/// (the width itself is always of the absolute forces, of f / <f> and of the kept
+/// fraction q*). None with fewer than 4 spanning frames or a frame whose <f> is not
+/// positive. In the rank unit, whose f* (a kept fraction) does not give back the
+/// absolute force, only the rank width and the stress spread are known (the others
+/// NaN).
 pub fn transition_width(
     n_particles: usize,
     runs: &[RunSpanningSeries],
     unit: ThresholdUnit,
     seed: u64,
 ) -> Option<TransitionWidth> {
-    let mut blocks: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut blocks: Vec<Vec<Sample>> = Vec::new();
     let mut never_spanned = 0;
     for run in runs {
-        let mut pairs = Vec::with_capacity(run.first_spanning.len());
-        for (f, &m) in run.first_spanning.iter().zip(run.mean_force) {
+        let mut samples = Vec::with_capacity(run.first_spanning.len());
+        for (k, (f, &m)) in run.first_spanning.iter().zip(run.mean_force).enumerate() {
+            let q = run
+                .kept
+                .and_then(|kept| kept.get(k).copied().flatten())
+                .unwrap_or(f64::NAN);
             match f {
                 None => never_spanned += 1,
                 Some(_) if m.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) => return None,
-                Some(f) => pairs.push((
-                    match unit {
-                        ThresholdUnit::MeanForce => f * m,
-                        ThresholdUnit::Force => *f,
-                    },
-                    m,
-                )),
+                Some(f) => samples.push(match unit {
+                    ThresholdUnit::Force => (*f, m, q),
+                    ThresholdUnit::MeanForce => (f * m, m, q),
+                    ThresholdUnit::Rank => (f64::NAN, m, *f),
+                }),
             }
         }
         let b = run.block_frames.max(1);
-        blocks.extend(pairs.chunks(b).map(<[_]>::to_vec));
+        blocks.extend(samples.chunks(b).map(<[_]>::to_vec));
     }
-    let all: Vec<(f64, f64)> = blocks.iter().flatten().copied().collect();
+    let all: Vec<Sample> = blocks.iter().flatten().copied().collect();
     if all.len() < 4 {
         return None;
     }
@@ -146,7 +175,7 @@ pub fn transition_width(
     let mut rng = Pcg64::seed_from_u64(seed);
     let reps: Vec<Widths> = (0..WIDTH_REPLICATES)
         .map(|_| {
-            let drawn: Vec<(f64, f64)> = draw_indices(blocks.len(), &mut rng)
+            let drawn: Vec<Sample> = draw_indices(blocks.len(), &mut rng)
                 .into_iter()
                 .flat_map(|i| blocks[i].iter().copied())
                 .collect();
@@ -170,6 +199,8 @@ pub fn transition_width(
         width_of_mean_force: full.of_mean,
         width_of_mean_force_err: sd(&|w| w.of_mean),
         correlation: full.correlation,
+        width_rank: full.rank,
+        width_rank_err: sd(&|w| w.rank),
     })
 }
 
@@ -201,6 +232,24 @@ pub struct WidthScaling {
     pub mean_force: WidthLaw,
     /// The frames' stress spread sd(<f>)/mean(<f>); the central limit gives slope -1/2.
     pub of_mean_force: WidthLaw,
+    /// sd(q*)/mean(q*) of the kept fraction at f*, the rank unit (NaN where q* was not
+    /// recorded).
+    #[serde(default = "WidthLaw::unknown")]
+    pub rank: WidthLaw,
+}
+
+impl WidthLaw {
+    /// No law (too few usable widths).
+    pub fn unknown() -> WidthLaw {
+        let nan = f64::NAN;
+        WidthLaw {
+            slope: nan,
+            slope_err: nan,
+            nu: nan,
+            nu_err: nan,
+            chi2_per_dof: nan,
+        }
+    }
 }
 
 /// Weighted straight line through (ln N, ln w) with errors err/w.
@@ -220,14 +269,7 @@ pub fn width_law(points: &[(usize, f64, f64)]) -> WidthLaw {
     }
     let det = sw * sxx - sx * sx;
     if pts.len() < 2 || det <= 0.0 {
-        let nan = f64::NAN;
-        return WidthLaw {
-            slope: nan,
-            slope_err: nan,
-            nu: nan,
-            nu_err: nan,
-            chi2_per_dof: nan,
-        };
+        return WidthLaw::unknown();
     }
     let slope = (sw * sxy - sx * sy) / det;
     let intercept = (sxx * sy - sx * sxy) / det;
@@ -280,6 +322,7 @@ pub fn width_scaling(rate: Option<f64>, widths: &[TransitionWidth]) -> Option<Wi
         force: law(&|t| (t.width_force, t.width_force_err)),
         mean_force: law(&|t| (t.width_mean_force, t.width_mean_force_err)),
         of_mean_force: law(&|t| (t.width_of_mean_force, t.width_of_mean_force_err)),
+        rank: law(&|t| (t.width_rank, t.width_rank_err)),
     })
 }
 
@@ -292,6 +335,7 @@ mod tests {
             first_spanning: f,
             mean_force: m,
             block_frames: b,
+            kept: None,
         }
     }
 
@@ -350,6 +394,8 @@ mod tests {
                 width_of_mean_force: 0.5 / (n as f64).sqrt(),
                 width_of_mean_force_err: 0.01 / (n as f64).sqrt(),
                 correlation: 0.5,
+                width_rank: w(n, 1.3),
+                width_rank_err: 0.02 * w(n, 1.3),
             })
             .rev()
             .collect();
@@ -358,6 +404,7 @@ mod tests {
         assert!((s.force.nu - 1.8).abs() < 1e-9, "{:?}", s.force);
         assert!((s.mean_force.nu - 2.2).abs() < 1e-9);
         assert!((s.of_mean_force.slope + 0.5).abs() < 1e-9);
+        assert!((s.rank.nu - 1.3).abs() < 1e-9);
         assert!(s.force.chi2_per_dof < 1e-12);
         // 2% errors on each width: the slope's error is that over the lever arm
         assert!(s.force.slope_err > 0.0 && s.force.nu_err > 0.0);
