@@ -15,8 +15,10 @@
 # - Seeds: 1 + 2 * (POSIX cksum of the run name "N{n}/rate{rate}/r{rr}" mod 2^29), so a
 #   run's seed does not depend on which other runs the grid lists.
 # - LAMMPS runs under `nice`, so that builds and tests on the same machine keep their speed.
-# - Two partials per run, one per threshold unit: analysis.partial.h5 (absolute force)
-#   and analysis-mean-force.partial.h5 (f / the frame's mean contact force). Each rate's
+# - Three partials per run, one per threshold unit: analysis.partial.h5 (absolute force),
+#   analysis-mean-force.partial.h5 (f / the frame's mean contact force) and
+#   analysis-rank.partial.h5 (q, the fraction of the frame's contacts kept; a run
+#   committed before it gets it from its dumps while they are here). Each rate's
 #   grid is made once from its first finished run (a pilot: the median m and spread s of
 #   the per-frame first spanning forces; points every s/30 within m +- 1.5 s, every s/3
 #   out to m +- 6 s) and committed as results/.../rate*/thresholds-UNIT.txt, so every
@@ -101,7 +103,7 @@ seed_of() { # POSIX cksum of the run name, folded into LAMMPS's positive 32-bit 
 
 supports_partial() { "$analyze" --help 2>/dev/null | grep -q -- '--partial'; }
 
-units="force mean-force"
+units="force mean-force rank"
 partial_name() { if [ "$1" = force ]; then echo analysis.partial.h5; else echo "analysis-$1.partial.h5"; fi; }
 
 # The grid of one rate and unit: made from the pilot run (the first finished run of that
@@ -171,7 +173,7 @@ make_partials() {
     (
       flock 9
       git add "$res" "$rate_dir"/thresholds-*.txt &&
-        git commit -q -m "campaign: $name partial results (both threshold units), run.json, in.lmp" -- "$res" "$rate_dir"
+        git commit -q -m "campaign: $name partial results (force, mean-force and rank units), run.json, in.lmp" -- "$res" "$rate_dir"
     ) 9>".git/campaign.lock"
   fi
   echo "campaign: $name: partials written to $res ($(du -sh "$res" | cut -f1))"
@@ -185,12 +187,25 @@ all_partials() {
   for unit in $units; do [ -f "$res/$(partial_name "$unit")" ] || return 1; done
 }
 
+# A run committed before one of the units was made (the rank unit, issue 27) gets the
+# missing partials from its dumps, when they are still here; it is never re-simulated
+# for them.
+committed() {
+  local name=$1 dir=$2 res=$3 rigidity=$4
+  [ -f "$res/$(partial_name force)" ] || return 1
+  all_partials "$res" && { echo "campaign: $name: partials committed, skipped"; return 0; }
+  if [ -f "$dir/DONE" ] && supports_partial; then
+    echo "campaign: $name: committed; the partials of the units it lacks, from its dumps"
+    make_partials "$name" "$dir" "$res" "$rigidity"
+  else
+    echo "campaign: $name: committed without every unit's partial, and its dumps are gone; skipped"
+  fi
+  return 0
+}
+
 one_run() {
   local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7 ranks=${8:-1} dt=${9:-default} rigidity=${10:-0}
-  if all_partials "$res"; then
-    echo "campaign: $name: partials committed, skipped"
-    return 0
-  fi
+  committed "$name" "$dir" "$res" "$rigidity" && return 0
   if [ "$partials_only" = 1 ]; then
     [ -f "$dir/DONE" ] || return 0
   else
@@ -217,6 +232,7 @@ if [ "$list_only" = 1 ]; then
   expand | while read -r name n rate r configs dir res ranks dt rigidity; do
     state=pending
     [ -f "$dir/DONE" ] && state=simulated
+    [ -f "$res/$(partial_name force)" ] && state="committed (without every unit's partial)"
     all_partials "$res" && state=committed
     echo "$name seed=$(seed_of "$name") configs=$configs ranks=$ranks dt=$dt rigidity=$rigidity $state"
   done
@@ -228,8 +244,8 @@ running=0
 while read -r line; do
   # shellcheck disable=SC2086
   set -- $line
-  if all_partials "$7"; then
-    echo "campaign: $1: partials committed, skipped"
+  if all_partials "$7" || { [ -f "$7/$(partial_name force)" ] && [ ! -f "$6/DONE" ]; }; then
+    committed "$1" "$6" "$7" "${10:-0}"
     continue
   fi
   if [ "${8:-1}" -gt 1 ]; then
