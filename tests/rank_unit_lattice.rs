@@ -220,3 +220,53 @@ fn rank_unit_rigid_clusters_cross_at_the_rigidity_threshold() {
     }
     assert!(compared > 400, "{compared} frames span rigidly");
 }
+
+/// Rank-unit partials merge into the same curves.csv and exponents.csv, byte for byte,
+/// as the dumps analysed in one process (SPEC §7), and are read back with the rank
+/// unit's direction (a higher q keeps more bonds, the frames span from q* up). Both
+/// without the critical observables (`analyze` passes --no-critical).
+#[test]
+fn rank_unit_partials_merge_into_the_same_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = dir.path().join("runs");
+    square_lattices(&runs, ["2", "2"]);
+    let grid = "lin:0.4:0.6:21";
+    let direct = analyze(
+        &runs,
+        &dir.path().join("direct"),
+        "rank",
+        grid,
+        &["--rigidity"],
+    );
+    let partials = dir.path().join("partials");
+    for l in SIZES {
+        let p = partials.join(format!("L{l}.partial.h5"));
+        run(
+            env!("CARGO_BIN_EXE_shearperc-analyze"),
+            &[
+                runs.join(format!("L{l}")).to_str().unwrap(),
+                "--partial",
+                p.to_str().unwrap(),
+                "--threshold-unit",
+                "rank",
+                "--thresholds",
+                grid,
+                "--rigidity",
+                "--no-critical",
+                "-q",
+            ],
+        );
+    }
+    let merged = analyze(
+        &partials,
+        &dir.path().join("merged"),
+        "rank",
+        grid,
+        &["--rigidity"],
+    );
+    assert!(!direct.0.is_empty() && !direct.1.is_empty());
+    assert_eq!(
+        direct, merged,
+        "partials and dumps disagree in the rank unit"
+    );
+}

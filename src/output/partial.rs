@@ -570,7 +570,11 @@ pub fn read(path: &Path) -> Result<Partial> {
             "unfinished partial (its writer stopped before the end): remake it",
         ));
     }
-    let reader = Datasets { path, file_size };
+    let reader = Datasets {
+        path,
+        file_size,
+        spans_above: false,
+    };
     let mut partial = read_body(&reader, &file)?;
     partial.seal = seal;
     Ok(partial)
@@ -597,7 +601,8 @@ fn spanning_agrees_with_first_spanning_force(
     for (i, (obs, f)) in frames.iter().zip(first_spanning_force).enumerate() {
         for (t, &th) in grid.iter().enumerate() {
             let spans = obs.wrap_x[t] || obs.wrap_y[t];
-            if spans != (*f >= th) || spans != (obs.largest_wrap[t] > 0) {
+            let spanning = if r.spans_above { *f <= th } else { *f >= th };
+            if spans != spanning || spans != (obs.largest_wrap[t] > 0) {
                 return Err(r.bad(format_args!(
                     "frame {i}, threshold {th}: the {what}wrap flags (spanning: {spans}), the largest spanning {what}cluster ({}) and the first spanning force ({f}) disagree",
                     obs.largest_wrap[t]
@@ -608,9 +613,13 @@ fn spanning_agrees_with_first_spanning_force(
     Ok(())
 }
 
+#[derive(Clone, Copy)]
 struct Datasets<'a> {
     path: &'a Path,
     file_size: u64,
+    /// Frames span above their first spanning threshold (the rank unit, P_s rising
+    /// with q) rather than below it: the direction of the checks that follow it.
+    spans_above: bool,
 }
 
 impl Datasets<'_> {
@@ -854,7 +863,8 @@ fn read_rigid(
 
 /// The per-frame observables of one group (`frames` or `rigid_frames`), each checked:
 /// flags 0 or 1, 0 <= largest_wrap <= largest <= N, largest not growing as the
-/// threshold rises (a higher threshold keeps a subset of the bonds), 0 <= chi <= N^2,
+/// threshold rises (a higher threshold keeps a subset of the bonds; in the rank unit a
+/// superset, so not shrinking), 0 <= chi <= N^2,
 /// and, when the clusters `partition` the nodes (connected clusters; rigid clusters
 /// share nodes), N - largest <= chi <= (N - largest)^2.
 fn read_observables(
@@ -881,12 +891,15 @@ fn read_observables(
         |v| v as usize <= n,
     )?;
     for (i, row) in largest.rows().into_iter().enumerate() {
-        if let Some(t) = (1..row.len()).find(|&t| row[t] > row[t - 1]) {
+        // in the rank unit a higher q keeps more bonds
+        let against = |a: u32, b: u32| if r.spans_above { b < a } else { b > a };
+        if let Some(t) = (1..row.len()).find(|&t| against(row[t - 1], row[t])) {
             return Err(r.bad(format_args!(
-                "dataset `{full_l}`: frame {i}: the largest cluster grows from {} to {} between thresholds {} and {t}; a higher threshold keeps fewer bonds",
+                "dataset `{full_l}`: frame {i}: the largest cluster goes from {} to {} between thresholds {} and {t}; a higher threshold keeps {} bonds",
                 row[t - 1],
                 row[t],
-                t - 1
+                t - 1,
+                if r.spans_above { "more (the rank unit)" } else { "fewer" }
             )));
         }
     }
@@ -955,6 +968,10 @@ const MAX_PARTICLES: u64 = u32::MAX as u64;
 fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     let path = r.path;
     let options: SweepSpec = parse_json(path, "options", &r.str_attr(file, "options")?)?;
+    let r = &Datasets {
+        spans_above: options.threshold_unit.spans_above(),
+        ..*r
+    };
     let identity: RunIdentity = parse_json(path, "identity", &r.str_attr(file, "identity")?)?;
     let truncations = parse_json(path, "truncations", &r.str_attr(file, "truncations")?)?;
     let k = options.thresholds.len();
