@@ -7,6 +7,10 @@ pub(crate) fn fmt_tick(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
+    if !v.is_finite() {
+        // NaN or infinite: printed as such (fmt_power would hand it back here)
+        return format!("{v}").replace('-', "\u{2212}");
+    }
     let a = v.abs();
     if !(1e-3..1e4).contains(&a) {
         return fmt_power(v);
@@ -132,6 +136,9 @@ pub(crate) fn superscript(n: i32) -> String {
 
 /// `10⁻⁵` for powers of ten, `3×10⁻⁵` otherwise.
 pub(crate) fn fmt_power(v: f64) -> String {
+    if !v.is_finite() {
+        return fmt_tick(v);
+    }
     if let Some(e) = decade(v) {
         return format!("10{}", superscript(e));
     }
@@ -148,6 +155,15 @@ pub(crate) fn fmt_log_tick(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A value that is not a number is printed, not recursed on (a NaN tick from an
+    /// axis over NaN data overflowed the stack).
+    #[test]
+    fn non_finite_ticks_are_printed() {
+        assert_eq!(fmt_tick(f64::NAN), "NaN");
+        assert_eq!(fmt_tick(f64::NEG_INFINITY), "\u{2212}inf");
+        assert_eq!(fmt_power(f64::INFINITY), "inf");
+    }
     use crate::figures::style::decades_around;
 
     #[test]
