@@ -4,6 +4,9 @@
 # end (results/rate-law) merged rate by rate in both threshold units, then combined
 # across every rate with `shearperc rate-law` (Fig. 3 from 1e-6 to 1e-3 with the
 # rigidity-percolation band, the crossover with rc free), into out/slow-end/REPORT.md:
+# in the rank unit too (q, the fraction of each frame's contacts kept) at the rates
+# whose every run has its rank partial (runs made since issue 27; the fast end's
+# dumps were pruned before, so it has none);
 # what each group cost, the frames' force-chain and rigid transitions at every slow
 # rate, the exponents of both, and the crossover. A rate committed in both roots is
 # taken from the slow end (its runs carry the rigid clusters; one analysis holds one
@@ -23,7 +26,10 @@ rates_of() { (cd "$1" 2>/dev/null && ls -d rate* 2>/dev/null | sed 's/^rate//') 
 slow_rates=$(rates_of "$slow")
 [ -n "$slow_rates" ] || { echo "reproduce-slow-end: no rate*/ in $slow" >&2; exit 2; }
 mkdir -p "$out"
-rm -rf "$out"/force "$out"/mean-force
+rm -rf "$out"/force "$out"/mean-force "$out"/rank
+# every run of the rate has a partial in the rank unit
+has_rank() { ! ls -d "$1"/N*/"rate$2"/r* | while read -r d; do [ -f "$d/analysis-rank.partial.h5" ] || echo missing; done | grep -q .; }
+units="force mean-force"
 # one analysis per rate and unit: quiet lines of what was skipped go to a log
 log="$out/analyze.log"
 : > "$log"
@@ -37,12 +43,16 @@ merge() { # root rate unit extra-flags...
 }
 for rate in $slow_rates; do
   for unit in force mean-force; do merge "$slow" "$rate" "$unit" --rigidity; done
+  if has_rank "$slow" "$rate"; then
+    merge "$slow" "$rate" rank --rigidity
+    units="force mean-force rank"
+  fi
 done
 for rate in $(rates_of "$fast"); do
   echo " $slow_rates " | grep -q " $rate " && continue
   for unit in force mean-force; do merge "$fast" "$rate" "$unit" --no-figures; done
 done
-for unit in force mean-force; do
+for unit in $units; do
   # shellcheck disable=SC2046
   "$shearperc" rate-law $(ls -d "$out/$unit"/rate*/) --out "$out/$unit/all-rates" \
     > /dev/null 2> "$out/$unit/all-rates.log"
@@ -77,10 +87,11 @@ slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
   done | sort -k2,2g -k1,1n |
     awk '{printf "| %s | %s | %s | %.2f |\n", $1, $2, $3, $4 / 3600; t += $4}
          END {printf "\nIn all: %.2f CPU-hours.\n", t / 3600}'
-  for unit in force mean-force; do
+  for unit in $units; do
     echo
     echo "## In the $unit unit"
     echo
+    [ "$unit" = rank ] && echo "Only the slow-end rates whose every run has its rank partial: $(cd "$out/rank" && ls -d rate* | sed 's/^rate//' | tr '\n' ' ')(q_c is a kept fraction; P_s rises with it)." && echo
     sed -n '2,$p' "$out/$unit/all-rates/REPORT.md" | sed 's/^## /### /'
   done
   echo

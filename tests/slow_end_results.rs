@@ -84,6 +84,29 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
     assert_eq!(counted, runs, "{report}");
     let (force, mean_force) = report.split_once("## In the mean-force unit").unwrap();
     let (f_rows, m_rows) = (transition_rows(force), transition_rows(mean_force));
+    // the rank unit, at the rates whose every run has its rank partial (all committed
+    // slow-end runs since issue 27): the same per-frame degrees and spanning clusters,
+    // the rigid clusters spanning at a larger kept fraction q than the force chains
+    let (_, rank) = report
+        .split_once("## In the rank unit")
+        .unwrap_or_else(|| panic!("no rank section in\n{report}"));
+    let r_rows = transition_rows(rank);
+    assert!(!r_rows.is_empty(), "no rank-unit transitions\n{report}");
+    for (key, r) in &r_rows {
+        let f = &f_rows[key];
+        for column in [5, 7, 9, 10, 11] {
+            assert_eq!(
+                mean(&f[column]),
+                mean(&r[column]),
+                "rank {key:?} column {column}"
+            );
+        }
+        let (q_chains, q_rigid) = (mean(&r[4]), mean(&r[6]));
+        assert!(
+            0.0 < q_chains && q_chains < q_rigid && q_rigid < 1.0,
+            "{key:?}: {r:?}"
+        );
+    }
     let slow: Vec<_> = f_rows.iter().filter(|(_, c)| c[6] != "–").collect();
     assert!(!slow.is_empty(), "no group with rigid clusters\n{report}");
     for (key, f) in slow {

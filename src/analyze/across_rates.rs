@@ -273,6 +273,7 @@ fn rate_widths(summaries: &[SummaryFile]) -> Vec<RateWidths> {
             let series = |unit: &str, key: &str| {
                 let get = |k: &str| w[unit][k].as_f64().unwrap_or(f64::NAN);
                 let number = |t: &serde_json::Value, k: &str| t[k].as_f64().unwrap_or(f64::NAN);
+                // a unit the analysis could not measure (NaN) has no points
                 let mut points: Vec<(f64, f64, f64)> = widths
                     .iter()
                     .map(|t| {
@@ -282,6 +283,7 @@ fn rate_widths(summaries: &[SummaryFile]) -> Vec<RateWidths> {
                             number(t, &format!("{key}_err")),
                         )
                     })
+                    .filter(|p| p.1.is_finite())
                     .collect();
                 points.sort_by(|a, b| a.0.total_cmp(&b.0));
                 WidthSeries {
@@ -294,6 +296,7 @@ fn rate_widths(summaries: &[SummaryFile]) -> Vec<RateWidths> {
                 rate,
                 force: series("force", "width_force"),
                 mean_force: series("mean_force", "width_mean_force"),
+                rank: series("rank", "width_rank"),
             });
         }
     }

@@ -1,7 +1,8 @@
 //! The width figure: the width of the percolation transition against N on log-log
 //! axes, one colour per rate. Panel A: sd(f*)/mean(f*) of the frames' first spanning
 //! forces f* in absolute force; panel B: the same of f*/<f>, in units of each frame's
-//! mean contact force. Finite-size scaling gives width ~ N^{-1/(2 nu)}; each rate's
+//! mean contact force; panel C, when any rate has it: the same of q*, the fraction of
+//! the frame's contacts kept at f* (the rank unit). Finite-size scaling gives width ~ N^{-1/(2 nu)}; each rate's
 //! fitted line is drawn through its points, and a dashed grey line of slope -1/2
 //! (nu = 1: what the frames' global-stress spread alone would give) for reference.
 
@@ -24,7 +25,7 @@ pub struct WidthSeries {
     pub nu: (f64, f64),
 }
 
-/// The widths of one rate in both threshold units.
+/// The widths of one rate in the three threshold units.
 #[derive(Clone, Debug, Default)]
 pub struct RateWidths {
     /// Shear rate (1/tau0).
@@ -33,6 +34,17 @@ pub struct RateWidths {
     pub force: WidthSeries,
     /// In units of each frame's mean contact force.
     pub mean_force: WidthSeries,
+    /// Of the kept fraction q* (the rank unit); no points where q* was not recorded.
+    pub rank: WidthSeries,
+}
+
+impl RateWidths {
+    /// The units with at least two sizes' widths, in panel order A, B, C.
+    fn units(&self) -> impl Iterator<Item = &WidthSeries> {
+        [&self.force, &self.mean_force, &self.rank]
+            .into_iter()
+            .filter(|s| s.points.iter().filter(|p| p.1 > 0.0).count() >= 2)
+    }
 }
 
 /// Which unit's series of a rate a panel shows.
@@ -42,8 +54,44 @@ const REFERENCE: RGBColor = RGBColor(150, 150, 150);
 
 struct FigWidths<'a> {
     rates: &'a [RateWidths],
+    /// The panels: force and mean-force always, rank when any rate has its widths.
+    units: Vec<(Unit, [&'static str; 2])>,
     theme: Theme,
     size: (u32, u32),
+}
+
+/// The panels of `rates`: absolute force, mean-force and the rank unit, each when some
+/// rate has the widths of two sizes in it (an analysis in the rank unit has only the
+/// last: its f* is a kept fraction, not a force).
+fn panels(rates: &[RateWidths]) -> Vec<(Unit, [&'static str; 2])> {
+    let candidates: [(Unit, [&'static str; 2]); 3] = [
+        (
+            |r| &r.force,
+            ["width sd(f*)/mean(f*), absolute force", "sd(f*)/mean(f*)"],
+        ),
+        (
+            |r| &r.mean_force,
+            [
+                "width of f*/\u{27E8}f\u{27E9}, mean-force units",
+                "sd/mean of f*/\u{27E8}f\u{27E9}",
+            ],
+        ),
+        (
+            |r| &r.rank,
+            [
+                "width sd(q*)/mean(q*), kept fraction (rank)",
+                "sd(q*)/mean(q*)",
+            ],
+        ),
+    ];
+    candidates
+        .into_iter()
+        .filter(|(get, _)| {
+            rates
+                .iter()
+                .any(|r| get(r).points.iter().filter(|p| p.1 > 0.0).count() >= 2)
+        })
+        .collect()
 }
 
 /// The line of slope `slope` through the weighted centroid of `points` in ln-ln (the
@@ -77,10 +125,18 @@ impl Figure for FigWidths<'_> {
                 (
                     Swatch::Point(style::size_colour(i), Marker::Circle),
                     format!(
-                        "\u{03B3}\u{0307} = {}: \u{03BD} = {} (A), {} (B)",
+                        "\u{03B3}\u{0307} = {}: \u{03BD} = {}",
                         r.rate,
-                        style::fmt_paren(r.force.nu.0, r.force.nu.1),
-                        style::fmt_paren(r.mean_force.nu.0, r.mean_force.nu.1)
+                        self.units
+                            .iter()
+                            .zip(["A", "B", "C"])
+                            .filter(|((get, _), _)| get(r).nu.0.is_finite())
+                            .map(|((get, _), letter)| {
+                                let nu = get(r).nu;
+                                format!("{} ({letter})", style::fmt_paren(nu.0, nu.1))
+                            })
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ),
                 )
             })
@@ -92,31 +148,22 @@ impl Figure for FigWidths<'_> {
         let top = style::legend_height(root, &entries, w, &th);
         style::legend(root, &entries, (0, w), 0, &th)?;
         let (_, body) = root.split_vertically(top);
-        let panels = body.split_evenly((1, 2));
+        let panels = body.split_evenly((1, self.units.len()));
         let all = |get: fn(&RateWidths) -> &WidthSeries| {
             self.rates
                 .iter()
                 .flat_map(move |r| get(r).points.iter().copied())
                 .filter(|p| p.0 > 0.0 && p.1 > 0.0)
         };
-        let (n_min, n_max) =
-            style::finite_range(all(|r| &r.force).chain(all(|r| &r.mean_force)).map(|p| p.0))
-                .unwrap_or((1.0, 10.0));
+        let (n_min, n_max) = style::finite_range(
+            self.units
+                .iter()
+                .flat_map(|(get, _)| all(*get))
+                .map(|p| p.0),
+        )
+        .unwrap_or((1.0, 10.0));
         let (x_lo, x_hi) = (n_min / 1.4, n_max * 1.4);
-        let units: [(Unit, [&str; 2]); 2] = [
-            (
-                |r| &r.force,
-                ["width sd(f*)/mean(f*), absolute force", "sd(f*)/mean(f*)"],
-            ),
-            (
-                |r| &r.mean_force,
-                [
-                    "width of f*/\u{27E8}f\u{27E9}, mean-force units",
-                    "sd/mean of f*/\u{27E8}f\u{27E9}",
-                ],
-            ),
-        ];
-        for (k, (get, y_title)) in units.iter().enumerate() {
+        for (k, (get, y_title)) in self.units.iter().enumerate() {
             let area = &panels[k];
             let ys = all(*get).flat_map(|p| [p.1, (p.1 - p.2).max(p.1 * 0.5), p.1 + p.2]);
             let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
@@ -214,7 +261,7 @@ impl Figure for FigWidths<'_> {
                 y_title,
                 th.text,
             )?;
-            style::panel_letter(root, style::pixel_rect(area), ["A", "B"][k], &th)?;
+            style::panel_letter(root, style::pixel_rect(area), ["A", "B", "C"][k], &th)?;
         }
         Ok(())
     }
@@ -225,7 +272,7 @@ impl Figure for FigWidths<'_> {
 pub fn fig_widths(rates: &[RateWidths], dir: &Path) -> Result<Outcome> {
     let drawn: Vec<RateWidths> = rates
         .iter()
-        .filter(|r| r.force.points.len() >= 2 || r.mean_force.points.len() >= 2)
+        .filter(|r| r.units().next().is_some())
         .cloned()
         .collect();
     if drawn.is_empty() {
@@ -233,9 +280,11 @@ pub fn fig_widths(rates: &[RateWidths], dir: &Path) -> Result<Outcome> {
             "no rate has the transition widths of two sizes".into(),
         ));
     }
-    let size = (2400, 1150);
+    let units = panels(&drawn);
+    let size = (1200 * units.len() as u32, 1150);
     let fig = FigWidths {
         rates: &drawn,
+        units,
         theme: Theme::for_width(size.0),
         size,
     };
@@ -261,7 +310,7 @@ mod tests {
     }
 
     #[test]
-    fn draws_two_panels_and_skips_without_widths() {
+    fn draws_a_panel_per_unit_and_skips_without_widths() {
         let tmp = tempfile::tempdir().unwrap();
         let series = |nu: f64| WidthSeries {
             points: [2048.0, 4096.0, 8192.0]
@@ -276,11 +325,13 @@ mod tests {
                 rate: 1e-3,
                 force: series(1.8),
                 mean_force: series(2.2),
+                rank: series(1.3),
             },
             RateWidths {
                 rate: 1e-4,
                 force: series(1.2),
                 mean_force: series(1.5),
+                rank: WidthSeries::default(),
             },
         ];
         match fig_widths(&rates, tmp.path()).unwrap() {
@@ -288,7 +339,9 @@ mod tests {
                 assert!(png.is_file() && svg.is_file());
                 let text = std::fs::read_to_string(svg).unwrap();
                 assert!(
-                    text.contains("1.80(3)") && text.contains("1.50(3)"),
+                    text.contains("1.80(3)")
+                        && text.contains("1.50(3)")
+                        && text.contains("1.30(3)"),
                     "legend"
                 );
             }
