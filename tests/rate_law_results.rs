@@ -83,6 +83,49 @@ fn committed_partials_merge_in_both_units() {
             .nth(1)
             .unwrap_or_else(|| panic!("no width section in\n{report}"));
         assert!(section.contains("| 0.001 | 2048–"), "{section}");
+        // the third estimator, pair by pair (issue 27.3): every consecutive pair of sizes
+        // at 1e-3 crosses inside the grid and gives a finite nu from P_s and from the
+        // spread of f*, whose mean over the pairs is within 0.5 of the width fit's nu (the
+        // same spread, pair by pair; at 1e-3 the pairs drift from 1.2 to 2.5)
+        let pairs: Vec<&serde_json::Value> = summary["quotient"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["rate"] == 1e-3)
+            .collect();
+        let of = |name: &str| -> Vec<&serde_json::Value> {
+            pairs
+                .iter()
+                .copied()
+                .filter(|p| p["observable"] == name)
+                .collect()
+        };
+        assert_eq!(of("P_s").len(), sizes - 1, "{pairs:?}");
+        let grid = summary["thresholds"].as_array().unwrap();
+        let (lo, hi) = (
+            grid[0].as_f64().unwrap(),
+            grid[grid.len() - 1].as_f64().unwrap(),
+        );
+        for p in of("P_s") {
+            let x = p["crossing"].as_f64().unwrap();
+            assert!(lo < x && x < hi && p["nu"].as_f64().unwrap() > 0.5, "{p}");
+        }
+        let spread = of("f*_spread");
+        assert_eq!(spread.len(), sizes - 1);
+        let mean_nu = spread
+            .iter()
+            .map(|p| p["nu"].as_f64().unwrap())
+            .sum::<f64>()
+            / spread.len() as f64;
+        let width_nu = own["nu"].as_f64().unwrap();
+        assert!(
+            (mean_nu - width_nu).abs() < 0.5,
+            "pairs {mean_nu}, width {width_nu}"
+        );
+        assert!(
+            report.contains("### nu pair by pair (no collapse)"),
+            "{report}"
+        );
     }
     // both units' analyses measure the same widths (the frames are the same; only the
     // block lengths, hence the errors, differ)

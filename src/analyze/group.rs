@@ -146,6 +146,31 @@ pub fn width_scalings(grouped: &Grouped) -> Vec<WidthScaling> {
     out
 }
 
+/// nu size pair by size pair in every rate group with >= 2 sizes
+/// ([`crate::reduce::scaling::quotient::pair_estimates`]), in the groups' order.
+pub fn quotient_pairs(grouped: &Grouped) -> Vec<crate::reduce::scaling::quotient::PairNu> {
+    use crate::reduce::scaling::quotient::{pair_estimates, QUOTIENT_REPLICATES};
+    let mut seen: Vec<&GroupCurves> = Vec::new();
+    let mut out = Vec::new();
+    for g in &grouped.groups {
+        if seen.iter().any(|s| s.key.same_rate_group(&g.key)) {
+            continue;
+        }
+        seen.push(g);
+        let members: Vec<&GroupCurves> = grouped
+            .groups
+            .iter()
+            .filter(|h| h.key.same_rate_group(&g.key))
+            .collect();
+        out.extend(pair_estimates(
+            &members,
+            QUOTIENT_REPLICATES,
+            g.key.n_particles as u64,
+        ));
+    }
+    out
+}
+
 /// Every run that is not complete, and why: fewer frames than its run.json plans
 /// (unless `--max-frames` asked for fewer), no DONE marker where run.json names one,
 /// or a last frame cut short (dropped from the analysis).

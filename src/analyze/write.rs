@@ -170,6 +170,7 @@ pub fn write_summary(
         exponents: fits.report.fits.iter().map(|f| &f.row).collect(),
         rate_law: fits.report.rate_law.as_ref(),
         width_scaling: super::group::width_scalings(grouped),
+        quotient: super::group::quotient_pairs(grouped),
         seconds: provenance.seconds,
         figures: provenance.figures,
         frames: results.iter().map(|r| r.frames.len()).sum(),

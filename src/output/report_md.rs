@@ -190,6 +190,72 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
     }
 }
 
+/// nu size pair by size pair (summary.json `quotient`): one row per pair, one column
+/// per observable.
+fn quotient_section(md: &mut String, summary: &SummaryFile) {
+    let pairs: Vec<&serde_json::Value> = summary.quotient().collect();
+    if pairs.is_empty() {
+        return;
+    }
+    const COLUMNS: [&str; 5] = ["P_s", "R_x", "R_y", "R_both", "f*_spread"];
+    let _ = writeln!(
+        md,
+        "\n### nu pair by pair (no collapse)\n\n\
+         | rate | N1 → N2 | crossing of P_s | nu, P_s | nu, R_x | nu, R_y | nu, R_both | nu, spread of f* |\n|---|---|---|---|---|---|---|---|"
+    );
+    let number = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+    let mut keys: Vec<(String, u64, u64)> = Vec::new();
+    for p in &pairs {
+        let key = (
+            p["rate"]
+                .as_f64()
+                .map_or("–".to_string(), |r| r.to_string()),
+            p["n_small"].as_u64().unwrap_or(0),
+            p["n_large"].as_u64().unwrap_or(0),
+        );
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
+    for (rate, n1, n2) in keys {
+        let of = |name: &str| {
+            pairs.iter().find(|p| {
+                p["observable"] == name
+                    && p["n_small"].as_u64() == Some(n1)
+                    && p["n_large"].as_u64() == Some(n2)
+                    && p["rate"]
+                        .as_f64()
+                        .map_or("–".to_string(), |r| r.to_string())
+                        == rate
+            })
+        };
+        let nu = |name: &str| {
+            of(name).map_or("–".to_string(), |p| {
+                pm(number(p, "nu"), number(p, "nu_err"))
+            })
+        };
+        let crossing = of("P_s").map_or("–".to_string(), |p| {
+            pm(number(p, "crossing"), number(p, "crossing_err"))
+        });
+        let cells: Vec<String> = COLUMNS.iter().map(|c| nu(c)).collect();
+        let _ = writeln!(
+            md,
+            "| {rate} | {n1} → {n2} | {crossing} | {} |",
+            cells.join(" | ")
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nFrom each pair of consecutive sizes alone: where their curves cross, the ratio of \
+         their slopes there is (N2/N1)^(1/(2 nu)) (the quotient method), and the 16-84% spread \
+         of the frames' first spanning thresholds shrinks by the same factor. A nu that drifts \
+         with N shows here, where the collapse fits one nu to every size. Errors: half the \
+         bootstrap's central 68%; on square-lattice replicas (L = 16, 32) they match the \
+         replicas' scatter within 1.6x except R_both's, 2.3x too small, whose crossing is also \
+         biased at small sizes: a cross-check only (docs/scaling.md, \"nu pair by pair\")."
+    );
+}
+
 /// nu from the transition widths (summary.json `width_scaling`) beside the collapse's.
 fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) {
     let laws: Vec<&serde_json::Value> = summary.width_scaling().collect();
@@ -461,6 +527,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
         }
         drift_section(&mut md, &rows);
         width_section(&mut md, &summary, &rows);
+        quotient_section(&mut md, &summary);
         let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | ours − paper | gamma (ours) | gamma (paper's law) | ours − paper |\n|---|---|---|---|---|---|---|");
         for r in &rows {
             let (nu_p, gamma_p) = paper::law_at(r.rate);

@@ -54,6 +54,9 @@ pub struct Summary<'a> {
     pub rate_law: Option<&'a RateLaw>,
     /// Per rate group with >= 3 sizes, nu from the transition widths in both units.
     pub width_scaling: Vec<crate::reduce::scaling::width::WidthScaling>,
+    /// Per pair of consecutive sizes of each rate group, nu without a collapse (the
+    /// quotient method at the crossings of P_s, R_x, R_y, R_both; the spread of f*).
+    pub quotient: Vec<crate::reduce::scaling::quotient::PairNu>,
     /// Wall-clock seconds of the analysis before the figures.
     pub seconds: f64,
     /// One line per figure drawn or skipped.
@@ -262,6 +265,12 @@ impl SummaryFile {
     /// [`crate::reduce::scaling::width::WidthScaling`]; none in older summaries).
     pub fn width_scaling(&self) -> impl Iterator<Item = &serde_json::Value> {
         self.0["width_scaling"].as_array().into_iter().flatten()
+    }
+
+    /// The size pairs' nu without a collapse (keys of
+    /// [`crate::reduce::scaling::quotient::PairNu`]; none in older summaries).
+    pub fn quotient(&self) -> impl Iterator<Item = &serde_json::Value> {
+        self.0["quotient"].as_array().into_iter().flatten()
     }
 
     /// Fit notes.

@@ -342,6 +342,15 @@ impl RunSums {
         !self.first_spanning.is_empty() && self.first_spanning.len() as u64 == frames
     }
 
+    /// The first spanning forces of each block (blocks hold consecutive frames); none
+    /// when they are not known.
+    pub fn first_spanning_blocks(&self) -> Vec<&[Option<f64>]> {
+        if !self.knows_first_spanning() {
+            return Vec::new();
+        }
+        self.first_spanning_by_block()
+    }
+
     /// The first spanning forces of each block (blocks hold consecutive frames).
     fn first_spanning_by_block(&self) -> Vec<&[Option<f64>]> {
         let mut start = 0;

@@ -10,7 +10,9 @@
 //! - [`power_law`]: the nu(rate) and gamma(rate) laws (`rate_law.json`);
 //! - [`exponents`]: the per-rate-group driver producing one `exponents.csv` row;
 //! - [`lattice_validation`]: square-lattice bond percolation through all of it (SPEC §6);
-//! - [`width`]: nu from the spread of each frame's first spanning force, in both units.
+//! - [`width`]: nu from the spread of each frame's first spanning force, in both units;
+//! - [`quotient`]: nu size pair by size pair, from the slopes at the crossings and the
+//!   spread of the first spanning thresholds (no collapse).
 //!
 //! Choices, validation numbers and the accuracy table: `docs/scaling.md`.
 //!
@@ -27,6 +29,7 @@ pub mod eta;
 pub mod exponents;
 pub mod lattice_validation;
 pub mod power_law;
+pub mod quotient;
 pub mod width;
 
 use crate::reduce::curves::{
