@@ -52,6 +52,23 @@ for rate in $(rates_of "$fast"); do
   echo " $slow_rates " | grep -q " $rate " && continue
   for unit in force mean-force; do merge "$fast" "$rate" "$unit" --no-figures; done
 done
+# the systematic-error budget (issue 27.2): every rate's force-unit analysis against
+# strain cuts of 1 and 3, the other units, its size windows and its width's nu
+rm -rf "$out"/cuts "$out"/systematics
+for rate in $slow_rates $(rates_of "$fast"); do
+  root=$slow
+  echo " $slow_rates " | grep -q " $rate " || root=$fast
+  for cut in 1 3; do
+    # shellcheck disable=SC2046
+    "$analyze" $(ls -d "$root"/N*/"rate$rate") --out "$out/cuts/cut$cut/rate$rate" \
+      --discard-strain "$cut" --no-figures --quiet >> "$log" 2>&1
+  done
+done
+others=()
+for unit in $units; do [ "$unit" = force ] || others+=("$out/$unit"/rate*/); done
+# shellcheck disable=SC2046
+"$shearperc" systematics "$out"/force/rate*/ --cut "$out"/cuts/cut*/rate*/ --unit "${others[@]}" \
+  --out "$out/systematics" >> "$log" 2>&1
 for unit in $units; do
   # shellcheck disable=SC2046
   "$shearperc" rate-law $(ls -d "$out/$unit"/rate*/) --out "$out/$unit/all-rates" \
@@ -94,6 +111,15 @@ slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
     [ "$unit" = rank ] && echo "Only the slow-end rates whose every run has its rank partial: $(cd "$out/rank" && ls -d rate* | sed 's/^rate//' | tr '\n' ' ')(q_c is a kept fraction; P_s rises with it)." && echo
     sed -n '2,$p' "$out/$unit/all-rates/REPORT.md" | sed 's/^## /### /'
   done
+  echo
+  echo "## The systematic-error budget (force unit)"
+  echo
+  echo "Every exponent as value ± stat ± syst: the statistical (bootstrap) error, then the"
+  echo "largest change along each of four choices (strain cut 1 or 3 against 2; the size"
+  echo "window without the smallest size and the largest three; the mean-force and rank"
+  echo "units; the transition width's nu against the collapse's), summed in quadrature."
+  echo
+  sed -n '/^| rate | exponent/,$p' "$out/systematics/SYSTEMATICS.md"
   echo
   echo "## Figures"
   echo

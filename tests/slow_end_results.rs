@@ -57,6 +57,24 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
     ] {
         assert!(report.contains(section), "no {section:?} in\n{report}");
     }
+    // the systematic-error budget: every fitted rate's nu as value ± stat ± syst, with
+    // the strain-cut and threshold-unit axes measured (two cuts, at least one unit)
+    let budget = report
+        .split_once("## The systematic-error budget (force unit)")
+        .unwrap_or_else(|| panic!("no budget in\n{report}"))
+        .1;
+    for rate in ["0.001", "0.0001", "0.00001"] {
+        let row = budget
+            .lines()
+            .find(|l| l.starts_with(&format!("| {rate} | nu |")))
+            .unwrap_or_else(|| panic!("no nu at {rate} in\n{budget}"));
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells[3].matches('±').count(), 2, "{row}");
+        assert!(
+            cells[4].ends_with("(2)") && !cells[6].starts_with('–'),
+            "{row}"
+        );
+    }
     // the cost: every committed slow-end run's log counted
     let runs = std::fs::read_dir(root.join("results/slow-end"))
         .unwrap()

@@ -20,6 +20,7 @@ mod inputs;
 mod partial;
 mod refit;
 mod sweep;
+mod systematics;
 mod write;
 
 pub use across_rates::{combine_rates, AcrossRates};
@@ -33,6 +34,7 @@ pub use inputs::{discover_inputs, Inputs};
 pub use partial::write_partial;
 pub use refit::{refit, write_fit_files};
 pub use sweep::{sweep_stage, RunSource};
+pub use systematics::{budget, budget_md, write_budget, BudgetRow};
 pub use write::{write_outputs, write_summary, Provenance};
 
 use crate::error::Result;

@@ -82,6 +82,46 @@ impl FitArgs {
     }
 }
 
+/// `shearperc systematics BASELINE... --cut DIR... --unit DIR... --out DIR`: the
+/// systematic-error budget of every exponent of every rate of the baseline analyses.
+#[derive(clap::Args, Debug)]
+pub struct SystematicsArgs {
+    /// Baseline analysis directories (exponents.csv, results.h5, summary.json).
+    #[arg(required = true)]
+    pub baselines: Vec<PathBuf>,
+    /// Analyses of the same inputs with another --discard-strain (matched by rate).
+    #[arg(long = "cut", num_args = 1..)]
+    pub cuts: Vec<PathBuf>,
+    /// Analyses of the same inputs in another --threshold-unit (matched by rate).
+    #[arg(long = "unit", num_args = 1..)]
+    pub units: Vec<PathBuf>,
+    /// Output directory for systematics.json and SYSTEMATICS.md.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Bootstrap replicates of the size-window refits.
+    #[arg(long, default_value_t = 200)]
+    pub bootstrap: usize,
+}
+
+impl SystematicsArgs {
+    /// Run the subcommand.
+    pub fn run(self) -> Result<()> {
+        let rows = shearperc::analyze::budget(
+            &self.baselines,
+            &self.cuts,
+            &self.units,
+            &FitOptions {
+                bootstrap: self.bootstrap,
+                ..FitOptions::default()
+            },
+        )?;
+        for f in shearperc::analyze::write_budget(&rows, &self.out)? {
+            eprintln!("wrote {}", f.display());
+        }
+        Ok(())
+    }
+}
+
 /// `shearperc drift RESULTS_H5 --out DIR`: the scaling fits again on subsets of each
 /// rate's sizes (every tail from N_min up with >= 3 sizes, every window of `--window`
 /// consecutive sizes), into drift.csv and one figure per rate.

@@ -7,7 +7,9 @@ mod analysis_commands;
 mod exit;
 mod simulation_commands;
 
-use analysis_commands::{DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs};
+use analysis_commands::{
+    DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs, SystematicsArgs,
+};
 use clap::{Parser, Subcommand};
 use shearperc::frame::thresholds::ThresholdUnit;
 use shearperc::output::network_graph::{self, GraphFormat};
@@ -41,6 +43,9 @@ enum Command {
     Fit(FitArgs),
     /// The finite-size drift: the fits on subsets of each rate's sizes (drift.csv, figure).
     Drift(DriftArgs),
+    /// The systematic-error budget: each exponent against other strain cuts, size
+    /// windows, threshold units and estimators (systematics.json, SYSTEMATICS.md).
+    Systematics(SystematicsArgs),
     /// Redraw the figures from an existing results.h5 (and exponents.csv, rate_law.json).
     Figures(FiguresArgs),
     /// Write DIR/REPORT.md from an analysis' files.
@@ -117,6 +122,7 @@ fn main() -> std::process::ExitCode {
         Command::Prune(args) => args.run(),
         Command::Fit(args) => args.run().map_err(Into::into),
         Command::Drift(args) => args.run().map_err(Into::into),
+        Command::Systematics(args) => args.run().map_err(Into::into),
         Command::Lattice(args) => args.run().map_err(Into::into),
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),
