@@ -59,24 +59,7 @@ fn mean_sd(x: &[f64]) -> (f64, f64) {
 
 /// Analyze `runs` in `unit` on `grid`; exponents.csv and per_frame.csv texts.
 fn analyze(runs: &Path, out: &Path, unit: &str, grid: &str) -> (String, String) {
-    run(
-        env!("CARGO_BIN_EXE_shearperc-analyze"),
-        &[
-            runs.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--threshold-unit",
-            unit,
-            "--thresholds",
-            grid,
-            "--per-frame",
-            "--bootstrap",
-            "100",
-            "--no-figures",
-            "--no-critical",
-            "-q",
-        ],
-    );
+    common::analyze_lattices(runs, out, unit, grid, &["--per-frame"]);
     let read = |name: &str| {
         std::fs::read_to_string(out.join(name))
             .unwrap_or_else(|e| panic!("{unit}: {name} not written: {e}"))

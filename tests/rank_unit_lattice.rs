@@ -56,22 +56,7 @@ fn square_lattices(root: &Path, warp: [&str; 2]) {
 }
 
 fn analyze(runs: &Path, out: &Path, unit: &str, grid: &str, extra: &[&str]) -> (String, String) {
-    let mut args = vec![
-        runs.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--threshold-unit",
-        unit,
-        "--thresholds",
-        grid,
-        "--bootstrap",
-        "100",
-        "--no-figures",
-        "--no-critical",
-        "-q",
-    ];
-    args.extend_from_slice(extra);
-    run(env!("CARGO_BIN_EXE_shearperc-analyze"), &args);
+    common::analyze_lattices(runs, out, unit, grid, extra);
     let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap_or_default();
     (read("curves.csv"), read("exponents.csv"))
 }

@@ -124,51 +124,47 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
     }
 }
 
+/// The indices of `grouped.groups` in each rate group, the rate groups in the order
+/// of their first group.
+fn rate_group_members(grouped: &Grouped) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for (k, g) in grouped.groups.iter().enumerate() {
+        match out
+            .iter_mut()
+            .find(|m| grouped.groups[m[0]].key.same_rate_group(&g.key))
+        {
+            Some(members) => members.push(k),
+            None => out.push(vec![k]),
+        }
+    }
+    out
+}
+
 /// nu from the transition widths of each rate group with >= 3 sizes
 /// ([`crate::reduce::scaling::width::width_scaling`]), in the groups' order.
 pub fn width_scalings(grouped: &Grouped) -> Vec<WidthScaling> {
-    let mut seen: Vec<&GroupCurves> = Vec::new();
-    let mut out = Vec::new();
-    for g in &grouped.groups {
-        if seen.iter().any(|s| s.key.same_rate_group(&g.key)) {
-            continue;
-        }
-        seen.push(g);
-        let widths: Vec<TransitionWidth> = grouped
-            .groups
-            .iter()
-            .zip(&grouped.widths)
-            .filter(|(h, _)| h.key.same_rate_group(&g.key))
-            .filter_map(|(_, w)| *w)
-            .collect();
-        out.extend(width_scaling(g.key.rate, &widths));
-    }
-    out
+    rate_group_members(grouped)
+        .iter()
+        .filter_map(|members| {
+            let widths: Vec<TransitionWidth> =
+                members.iter().filter_map(|&k| grouped.widths[k]).collect();
+            width_scaling(grouped.groups[members[0]].key.rate, &widths)
+        })
+        .collect()
 }
 
 /// nu size pair by size pair in every rate group with >= 2 sizes
 /// ([`crate::reduce::scaling::quotient::pair_estimates`]), in the groups' order.
 pub fn quotient_pairs(grouped: &Grouped) -> Vec<crate::reduce::scaling::quotient::PairNu> {
     use crate::reduce::scaling::quotient::{pair_estimates, QUOTIENT_REPLICATES};
-    let mut seen: Vec<&GroupCurves> = Vec::new();
-    let mut out = Vec::new();
-    for g in &grouped.groups {
-        if seen.iter().any(|s| s.key.same_rate_group(&g.key)) {
-            continue;
-        }
-        seen.push(g);
-        let members: Vec<&GroupCurves> = grouped
-            .groups
-            .iter()
-            .filter(|h| h.key.same_rate_group(&g.key))
-            .collect();
-        out.extend(pair_estimates(
-            &members,
-            QUOTIENT_REPLICATES,
-            g.key.n_particles as u64,
-        ));
-    }
-    out
+    rate_group_members(grouped)
+        .iter()
+        .flat_map(|members| {
+            let groups: Vec<&GroupCurves> = members.iter().map(|&k| &grouped.groups[k]).collect();
+            let seed = groups[0].key.n_particles as u64;
+            pair_estimates(&groups, QUOTIENT_REPLICATES, seed)
+        })
+        .collect()
 }
 
 /// Every run that is not complete, and why: fewer frames than its run.json plans

@@ -51,6 +51,28 @@ pub fn run_tool(bin: &str, args: &[&str]) {
     );
 }
 
+/// `shearperc-analyze RUNS --out OUT --threshold-unit UNIT --thresholds GRID` with 100
+/// bootstrap replicates, no figures and no critical observables, plus `extra`: the
+/// known-answer lattice analyses.
+pub fn analyze_lattices(runs: &Path, out: &Path, unit: &str, grid: &str, extra: &[&str]) {
+    let mut args = vec![
+        runs.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threshold-unit",
+        unit,
+        "--thresholds",
+        grid,
+        "--bootstrap",
+        "100",
+        "--no-figures",
+        "--no-critical",
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    run_tool(env!("CARGO_BIN_EXE_shearperc-analyze"), &args);
+}
+
 /// The value of column `name` in the first data row of a CSV text (exponents.csv).
 pub fn first_row_column(csv: &str, name: &str) -> f64 {
     let mut lines = csv.lines();
