@@ -60,6 +60,9 @@ pub struct BudgetRow {
     pub alternatives: [usize; 4],
     /// The quadrature sum of the axes with an alternative.
     pub syst: f64,
+    /// Why the value is not to be read as it stands (gamma whose chi collapse fails,
+    /// [`crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES`]); empty otherwise.
+    pub note: String,
 }
 
 /// An analysis directory's exponents.csv rows.
@@ -185,6 +188,18 @@ pub fn budget(
                     .map(|d| d * d)
                     .sum::<f64>()
                     .sqrt();
+                let note = if name == "gamma" && !base.gamma_collapse_passes() {
+                    format!(
+                        "chi collapse fails (S = {:.1}); gamma/nu at f_c = {}",
+                        base.quality_chi,
+                        crate::output::report_md::pm(
+                            base.gamma_over_nu_at_f_c,
+                            base.gamma_over_nu_at_f_c_err
+                        )
+                    )
+                } else {
+                    String::new()
+                };
                 out.push(BudgetRow {
                     rate: base.rate,
                     exponent: name.to_string(),
@@ -193,6 +208,7 @@ pub fn budget(
                     by_axis,
                     alternatives: alternatives.each_ref().map(Vec::len),
                     syst,
+                    note,
                 });
             }
         }
@@ -230,7 +246,11 @@ pub fn budget_md(rows: &[BudgetRow]) -> String {
             "| {} | {} | {} | {} | {} | {} | {} |",
             r.rate,
             r.exponent,
-            fmt_budget(r.value, r.stat, r.syst),
+            if r.note.is_empty() {
+                fmt_budget(r.value, r.stat, r.syst)
+            } else {
+                format!("{} ({})", fmt_budget(r.value, r.stat, r.syst), r.note)
+            },
             axis(0),
             axis(1),
             axis(2),

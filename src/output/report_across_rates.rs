@@ -40,7 +40,7 @@ fn exponents_table(md: &mut String, rows: &[ExponentsRow]) {
             pm(r.f_c, r.f_c_err),
             pm(r.nu, r.nu_err),
             pm(r.beta, r.beta_err),
-            pm(r.gamma, r.gamma_err),
+            super::report_md::gamma_cell(r),
             pm(r.d_f, r.d_f_err),
             r.n_min,
             r.n_max,

@@ -11,6 +11,20 @@ use crate::reference::{paper, rigidity_percolation as rp};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// gamma of a row as REPORT.md gives it: from the collapse where the chi collapse
+/// passes, else the reason and gamma/nu at f_c (one threshold, no collapse).
+pub(crate) fn gamma_cell(r: &ExponentsRow) -> String {
+    if r.gamma_collapse_passes() || !r.gamma.is_finite() {
+        return pm(r.gamma, r.gamma_err);
+    }
+    format!(
+        "not reported: chi collapse S = {:.1} > {} (gamma/nu at f_c = {})",
+        r.quality_chi,
+        crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES,
+        pm(r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err)
+    )
+}
+
 pub(crate) fn pm(v: f64, e: f64) -> String {
     if !v.is_finite() {
         return "–".into();
@@ -513,7 +527,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
                 pm(r.f_c, r.f_c_err),
                 pm(r.nu, r.nu_err),
                 pm(r.beta, r.beta_err),
-                pm(r.gamma, r.gamma_err),
+                gamma_cell(r),
                 pm(r.gamma_stauffer, r.gamma_stauffer_err),
                 pm(r.gamma_ns, r.gamma_ns_err),
                 pm(r.eta_gr, r.eta_gr_err),
@@ -537,8 +551,12 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
                 r.rate,
                 pm(r.nu, r.nu_err),
                 sigmas(r.nu - nu_p, r.nu_err),
-                pm(r.gamma, r.gamma_err),
-                sigmas(r.gamma - gamma_p, r.gamma_err)
+                gamma_cell(r),
+                if r.gamma_collapse_passes() {
+                    sigmas(r.gamma - gamma_p, r.gamma_err)
+                } else {
+                    "–".to_string()
+                }
             );
         }
         let _ = writeln!(
@@ -615,6 +633,24 @@ pub fn write(dir: &Path, accuracy_table: Option<&str>) -> Result<PathBuf> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// gamma is given where the chi collapse passes, else why not and gamma/nu at f_c.
+    #[test]
+    fn gamma_only_where_the_chi_collapse_passes() {
+        let row = |s: f64| ExponentsRow {
+            gamma: 2.86,
+            gamma_err: 0.07,
+            quality_chi: s,
+            gamma_over_nu_at_f_c: 1.539,
+            gamma_over_nu_at_f_c_err: 0.024,
+            ..ExponentsRow::default()
+        };
+        assert_eq!(gamma_cell(&row(2.2)), "2.860 ± 0.070");
+        assert_eq!(
+            gamma_cell(&row(12.9)),
+            "not reported: chi collapse S = 12.9 > 3 (gamma/nu at f_c = 1.539 ± 0.024)"
+        );
+    }
 
     fn row(nu: f64, nu_err: f64, without: f64) -> ExponentsRow {
         ExponentsRow {

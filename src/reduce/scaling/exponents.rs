@@ -143,6 +143,22 @@ impl Estimates {
     }
 }
 
+/// The largest chi-collapse quality S (Houdayer-Hartmann, about 1 for a collapse
+/// within errors) at which gamma is reported from the collapse (issue 27.5). On the
+/// known-answer square lattices S_chi is 0.3-1.4; the campaign's chi collapses give
+/// 12.9 (1e-3), 4.0 (4e-4), 3.4 (2e-4), 2.2 (1e-4) and 1.8 (1e-5). Above it REPORT.md
+/// gives gamma/nu at f_c (one threshold, no collapse) instead, with the reason;
+/// exponents.csv keeps every value.
+pub const CHI_COLLAPSE_PASSES: f64 = 3.0;
+
+impl ExponentsRow {
+    /// Does the chi collapse pass ([`CHI_COLLAPSE_PASSES`]), so that gamma may be read
+    /// from it?
+    pub fn gamma_collapse_passes(&self) -> bool {
+        self.quality_chi.is_finite() && self.quality_chi <= CHI_COLLAPSE_PASSES
+    }
+}
+
 /// One `exponents.csv` row (SPEC §7 columns first, then extras). Missing values are
 /// NaN in memory and empty in the CSV.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
