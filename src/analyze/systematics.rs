@@ -223,7 +223,7 @@ pub fn fmt_budget(value: f64, stat: f64, syst: f64) -> String {
     if !(value.is_finite() && e.is_finite() && e > 0.0) {
         return crate::output::report_md::pm(value, stat);
     }
-    let digits = (-(e.log10().floor()) as i32 + 1).clamp(1, 8) as usize;
+    let digits = crate::output::report_md::error_digits(e);
     format!("{value:.digits$} ± {stat:.digits$} ± {syst:.digits$}")
 }
 

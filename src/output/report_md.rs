@@ -25,12 +25,17 @@ pub(crate) fn gamma_cell(r: &ExponentsRow) -> String {
     )
 }
 
+/// Decimals that print an error `e > 0` to two significant digits (1 to 8).
+pub(crate) fn error_digits(e: f64) -> usize {
+    (-(e.log10().floor()) as i32 + 1).clamp(1, 8) as usize
+}
+
 pub(crate) fn pm(v: f64, e: f64) -> String {
     if !v.is_finite() {
         return "–".into();
     }
     if e.is_finite() && e > 0.0 {
-        let digits = (-(e.log10().floor()) as i32 + 1).clamp(1, 8) as usize;
+        let digits = error_digits(e);
         format!("{v:.digits$} ± {e:.digits$}")
     } else {
         format!("{v:.4}")
