@@ -188,15 +188,8 @@ pub fn budget(
                     .map(|d| d * d)
                     .sum::<f64>()
                     .sqrt();
-                let note = if name == "gamma" && !base.gamma_collapse_passes() {
-                    format!(
-                        "chi collapse fails (S = {:.1}); gamma/nu at f_c = {}",
-                        base.quality_chi,
-                        crate::output::report_md::pm(
-                            base.gamma_over_nu_at_f_c,
-                            base.gamma_over_nu_at_f_c_err
-                        )
-                    )
+                let note = if name == "gamma" {
+                    crate::output::report_md::gamma_withheld(&base).unwrap_or_default()
                 } else {
                     String::new()
                 };

@@ -38,12 +38,10 @@ pub struct RateWidths {
     pub rank: WidthSeries,
 }
 
-impl RateWidths {
-    /// The units with at least two sizes' widths, in panel order A, B, C.
-    fn units(&self) -> impl Iterator<Item = &WidthSeries> {
-        [&self.force, &self.mean_force, &self.rank]
-            .into_iter()
-            .filter(|s| s.points.iter().filter(|p| p.1 > 0.0).count() >= 2)
+impl WidthSeries {
+    /// At least two sizes have a width: a line can be drawn.
+    fn is_drawable(&self) -> bool {
+        self.points.iter().filter(|p| p.1 > 0.0).count() >= 2
     }
 }
 
@@ -86,11 +84,7 @@ fn panels(rates: &[RateWidths]) -> Vec<(Unit, [&'static str; 2])> {
     ];
     candidates
         .into_iter()
-        .filter(|(get, _)| {
-            rates
-                .iter()
-                .any(|r| get(r).points.iter().filter(|p| p.1 > 0.0).count() >= 2)
-        })
+        .filter(|(get, _)| rates.iter().any(|r| get(r).is_drawable()))
         .collect()
 }
 
@@ -272,7 +266,11 @@ impl Figure for FigWidths<'_> {
 pub fn fig_widths(rates: &[RateWidths], dir: &Path) -> Result<Outcome> {
     let drawn: Vec<RateWidths> = rates
         .iter()
-        .filter(|r| r.units().next().is_some())
+        .filter(|r| {
+            [&r.force, &r.mean_force, &r.rank]
+                .iter()
+                .any(|s| s.is_drawable())
+        })
         .cloned()
         .collect();
     if drawn.is_empty() {

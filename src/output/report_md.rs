@@ -11,18 +11,28 @@ use crate::reference::{paper, rigidity_percolation as rp};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// gamma of a row as REPORT.md gives it: from the collapse where the chi collapse
-/// passes, else the reason and gamma/nu at f_c (one threshold, no collapse).
-pub(crate) fn gamma_cell(r: &ExponentsRow) -> String {
+/// Why a row's gamma is not to be read from its collapse: the chi collapse fails
+/// ([`crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES`]), with gamma/nu at f_c
+/// (one threshold, no collapse) in its place; None where it passes or gamma is unknown.
+pub(crate) fn gamma_withheld(r: &ExponentsRow) -> Option<String> {
     if r.gamma_collapse_passes() || !r.gamma.is_finite() {
-        return pm(r.gamma, r.gamma_err);
+        return None;
     }
-    format!(
-        "not reported: chi collapse S = {:.1} > {} (gamma/nu at f_c = {})",
+    Some(format!(
+        "chi collapse S = {:.1} > {} (gamma/nu at f_c = {})",
         r.quality_chi,
         crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES,
         pm(r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err)
-    )
+    ))
+}
+
+/// gamma of a row as REPORT.md gives it: from the collapse where the chi collapse
+/// passes, else the reason ([`gamma_withheld`]).
+pub(crate) fn gamma_cell(r: &ExponentsRow) -> String {
+    match gamma_withheld(r) {
+        None => pm(r.gamma, r.gamma_err),
+        Some(why) => format!("not reported: {why}"),
+    }
 }
 
 /// Decimals that print an error `e > 0` to two significant digits (1 to 8).

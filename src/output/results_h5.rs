@@ -42,6 +42,14 @@ fn read_attr_f64(loc: &hdf5::Location, name: &str) -> Option<f64> {
         .filter(|v| !v.is_nan())
 }
 
+/// The `threshold_unit` attribute of `loc` (files without it: the force unit).
+fn read_unit(loc: &hdf5::Location, path: &Path) -> Result<ThresholdUnit> {
+    match read_attr_str(loc, "threshold_unit") {
+        None => Ok(ThresholdUnit::Force),
+        Some(u) => u.parse().map_err(|m: String| Error::input(path, &m)),
+    }
+}
+
 fn read_attr_str(loc: &hdf5::Location, name: &str) -> Option<String> {
     loc.attr(name)
         .ok()
@@ -314,11 +322,7 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
     let e = h5err(path);
     let file = open_finished(path).map_err(&e)?;
     let groups = file.group("groups").map_err(&e)?;
-    // older files without it: the force unit
-    let threshold_unit = match read_attr_str(&file, "threshold_unit") {
-        None => ThresholdUnit::Force,
-        Some(u) => u.parse().map_err(|m: String| Error::input(path, &m))?,
-    };
+    let threshold_unit = read_unit(&file, path)?;
     let mut names = groups.member_names().map_err(&e)?;
     names.sort();
     let mut out = Vec::new();
@@ -479,10 +483,7 @@ pub fn read_snapshot(path: &Path) -> Result<Option<crate::reduce::critical::Snap
         .and_then(|d| d.read_raw())
         .map_err(&e)?;
     let kept_from: Option<Vec<f64>> = g.dataset("kept_from").and_then(|d| d.read_raw()).ok();
-    let unit = match read_attr_str(&g, "threshold_unit") {
-        None => ThresholdUnit::Force,
-        Some(u) => u.parse().map_err(|m: String| Error::input(path, &m))?,
-    };
+    let unit = read_unit(&g, path)?;
     let roots: ndarray::Array2<u32> = g
         .dataset("cluster_root")
         .and_then(|d| d.read_2d())

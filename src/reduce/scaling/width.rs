@@ -99,23 +99,21 @@ struct Widths {
 type Sample = (f64, f64, f64);
 
 fn widths(samples: &[Sample]) -> Widths {
-    let pairs: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, s.1)).collect();
-    let n = pairs.len() as f64;
-    let q: Vec<f64> = samples.iter().map(|s| s.2).collect();
-    let mq = q.iter().sum::<f64>() / n;
-    let rank = (q.iter().map(|x| (x - mq).powi(2)).sum::<f64>() / n).sqrt() / mq;
-    let mean = |f: &dyn Fn(&(f64, f64)) -> f64| pairs.iter().map(f).sum::<f64>() / n;
-    let (mf, mm) = (mean(&|p| p.0), mean(&|p| p.1));
-    let mr = mean(&|p| p.0 / p.1);
-    let var = |f: &dyn Fn(&(f64, f64)) -> f64, m: f64| {
-        pairs.iter().map(|p| (f(p) - m).powi(2)).sum::<f64>() / n
+    let n = samples.len() as f64;
+    let mean = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(f).sum::<f64>() / n;
+    let var = |f: &dyn Fn(&Sample) -> f64, m: f64| {
+        samples.iter().map(|p| (f(p) - m).powi(2)).sum::<f64>() / n
     };
-    let (vf, vm, vr) = (
+    let (mf, mm) = (mean(&|p| p.0), mean(&|p| p.1));
+    let (mr, mq) = (mean(&|p| p.0 / p.1), mean(&|p| p.2));
+    let (vf, vm, vr, vq) = (
         var(&|p| p.0, mf),
         var(&|p| p.1, mm),
         var(&|p| p.0 / p.1, mr),
+        var(&|p| p.2, mq),
     );
-    let cov = pairs.iter().map(|p| (p.0 - mf) * (p.1 - mm)).sum::<f64>() / n;
+    let rank = vq.sqrt() / mq;
+    let cov = samples.iter().map(|p| (p.0 - mf) * (p.1 - mm)).sum::<f64>() / n;
     Widths {
         force: vf.sqrt() / mf,
         mean_force: vr.sqrt() / mr,
