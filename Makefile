@@ -5,7 +5,7 @@ CARGO ?= cargo
 ANALYZE := target/release/shearperc-analyze
 SMALL := out/reproduce-small
 
-.PHONY: setup build test sweep sweep-small data-small analyze-small reproduce-small \
+.PHONY: setup build python test sweep sweep-small data-small analyze-small reproduce-small \
 	campaign campaign-slow-end reproduce-rate-law reproduce-slow-end \
 	bench-producer bench-data bench bench-read accuracy figures
 
@@ -15,6 +15,11 @@ setup:
 
 build:
 	$(CARGO) build --release
+
+## python: the Python module (pyo3 + maturin, one abi3 wheel in target/wheels/) installed
+## into the project's venv target/py: target/py/bin/python -c "import shearperc"
+python: setup
+	bash scripts/python_module.sh
 
 ## test: setup (with the current stable LAMMPS beside Debian's, for tests/lammps_versions.rs),
 ## then every test (unit tests, real-LAMMPS integration tests, and a real one-node SLURM

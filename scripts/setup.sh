@@ -3,7 +3,9 @@
 #   - LAMMPS (Debian's `lammps`: lmp), MPI (openmpi-bin), HDF5 headers and pkg-config
 #     (for the hdf5 crate), installed with apt only when something is missing;
 #   - the Rust build (cargo build --release);
-#   - networkx in a Python venv, target/py (for the network-export test).
+#   - a Python venv, target/py, with networkx (the network-export test) and what the
+#     Python module needs to be built and tested (numpy, maturin, pytest, xarray):
+#     `make python` builds the module into it (scripts/python_module.sh).
 # Rust itself (>= 1.85) must already be installed (rustup); Debian's rustc is too old.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,12 +44,13 @@ if ! command -v cargo >/dev/null 2>&1; then
   exit 1
 fi
 cargo build --release
-# networkx, in a venv of the project's (target/py), for the test that reads
-# `shearperc network`'s GraphML with it (tests/network_export.rs)
-if ! target/py/bin/python -c "import networkx" >/dev/null 2>&1; then
-  echo "setup: installing networkx into target/py"
-  python3 -m venv target/py
-  target/py/bin/pip install -q networkx
+# A venv of the project's (target/py): networkx for the test that reads `shearperc
+# network`'s GraphML with it (tests/network_export.rs); numpy, maturin, pytest and
+# xarray (with pandas) to build and test the Python module (tests/python_module.rs)
+if ! target/py/bin/python -c "import networkx, numpy, maturin, pytest, xarray" >/dev/null 2>&1; then
+  echo "setup: installing networkx, numpy, maturin, pytest, xarray into target/py"
+  [ -x target/py/bin/python ] || python3 -m venv target/py
+  target/py/bin/pip install -q networkx numpy "maturin>=1.5,<2" pytest xarray
 fi
 if [ "$lammps_current" = 1 ] && ! target/venv-lammps/bin/lmp -h >/dev/null 2>&1; then
   echo "setup: installing the current stable LAMMPS into target/venv-lammps"
