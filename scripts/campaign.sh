@@ -36,6 +36,9 @@
 #   delete its dumps with `shearperc prune`, which first verifies that the partials hold
 #   every frame of exactly those dumps. Default: keep them (~5 GB per N = 65536 run;
 #   re-analysing with new options needs them).
+# - Progress: each run's frames against its plan with an ETA (`shearperc run`, one line a
+#   minute in runs/.../r*.campaign.log), and after every run the whole campaign's ETA
+#   (`shearperc check RUNS_ROOT --jobs K`: what is left at the speed measured here).
 # - ANALYZE=path and SHEARPERC=path override the analyzer and the producer binaries (a
 #   campaign that runs for hours beside development pins a copy of both).
 set -euo pipefail
@@ -59,7 +62,7 @@ while [ $# -gt 0 ]; do
     --partials-only) partials_only=1; shift ;;
     --list) list_only=1; shift ;;
     --delete-dumps) delete_dumps=1; shift ;;
-    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,43p' "$0"; exit 0 ;;
     *) echo "campaign: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -203,18 +206,29 @@ committed() {
   return 0
 }
 
+# The deck of a run still to simulate (kept if written before: a run resumes from it).
+write_deck() {
+  local name=$1 n=$2 rate=$3 configs=$4 dir=$5 dt=${6:-default}
+  [ -f "$dir/run.json" ] && return 0
+  local dt_flag=()
+  [ "$dt" = default ] || dt_flag=(--dt "$dt")
+  "$shearperc" deck --n "$n" --rate "$rate" --seed "$(seed_of "$name")" --configs "$configs" \
+    "${dt_flag[@]}" --gzip --out "$dir" >/dev/null
+}
+
+# The whole campaign's ETA (`shearperc check`: atom-steps left at the speed LAMMPS
+# measured on this campaign's finished runs, over --jobs).
+eta() {
+  { "$shearperc" check "$runs_root" --jobs "$jobs" 2>/dev/null || true; } | tail -1 | sed 's/^/campaign: /'
+}
+
 one_run() {
   local name=$1 n=$2 rate=$3 configs=$5 dir=$6 res=$7 ranks=${8:-1} dt=${9:-default} rigidity=${10:-0}
   committed "$name" "$dir" "$res" "$rigidity" && return 0
   if [ "$partials_only" = 1 ]; then
     [ -f "$dir/DONE" ] || return 0
   else
-    if [ ! -f "$dir/run.json" ]; then
-      local dt_flag=()
-      [ "$dt" = default ] || dt_flag=(--dt "$dt")
-      "$shearperc" deck --n "$n" --rate "$rate" --seed "$(seed_of "$name")" --configs "$configs" \
-        "${dt_flag[@]}" --gzip --out "$dir" >/dev/null
-    fi
+    write_deck "$name" "$n" "$rate" "$configs" "$dir" "$dt"
     local t0=$SECONDS
     nice -n 10 "$shearperc" run "$dir" --ranks "$ranks" > "$dir.campaign.log" 2>&1 || {
       echo "campaign: $name: LAMMPS failed, see $dir.campaign.log" >&2; return 1; }
@@ -226,6 +240,7 @@ one_run() {
     return 0
   fi
   make_partials "$name" "$dir" "$res" "$rigidity"
+  eta
 }
 
 if [ "$list_only" = 1 ]; then
@@ -238,6 +253,16 @@ if [ "$list_only" = 1 ]; then
   done
   exit 0
 fi
+
+runs_root=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["runs_root"])' "$grid")
+# Every deck still to run is written first, so that `shearperc check` (the ETA after
+# every run) sees the whole campaign, not only the runs begun.
+if [ "$partials_only" = 0 ]; then
+  while read -r name n rate r configs dir res ranks dt rigidity; do
+    [ -f "$res/$(partial_name force)" ] || write_deck "$name" "$n" "$rate" "$configs" "$dir" "$dt"
+  done < <(expand)
+fi
+eta
 
 failed=0
 running=0

@@ -138,6 +138,10 @@ pub struct CheckArgs {
     /// Re-read the dumps of DONE runs even when their sizes match DONE's record.
     #[arg(long)]
     pub verify: bool,
+    /// Runs at once, for the ETA of what is left (CPU time at the speed measured on
+    /// the finished runs, over this).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
 }
 
 impl CheckArgs {
@@ -153,6 +157,10 @@ impl CheckArgs {
                 .filter(|s| s.state == RunState::Corrupt)
                 .count();
             print!("{}", format_statuses(root, &statuses));
+            println!(
+                "{}",
+                shearperc::simulation::remaining::remaining(&statuses).line(root, self.jobs)
+            );
             if jobs_path(root).is_file() {
                 print!("{}", format_job_states(root)?);
             }
@@ -267,6 +275,7 @@ impl SweepArgs {
             return CheckArgs {
                 roots: vec![root],
                 verify: false,
+                jobs: self.jobs.max(1),
             }
             .run();
         }
