@@ -187,27 +187,64 @@ fn parse_known(body: &[u8], start: usize, end: usize) -> Option<f64> {
     parse_field(&body[start..end])
 }
 
-/// `[-]I.F` with 1..=8 digits I and 1..=16 digits F, by words; None otherwise.
+/// The index of the first '.' in `window` (at most 9 bytes), by one word when 8 bytes
+/// are there: a zero byte of `w ^ '.'s` flagged by `(x - 0x01..) & !x & 0x80..` (the
+/// lowest flag is always a true one). memchr's vectorised dispatch cost ~70
+/// instructions a call on these few bytes, 7% of a whole analysis of a lattice dump.
+#[inline(always)]
+fn point_in(window: &[u8]) -> Option<usize> {
+    if let Some(chunk) = window.first_chunk::<8>() {
+        let x = u64::from_le_bytes(*chunk) ^ (ONES * b'.' as u64);
+        let flagged = x.wrapping_sub(ONES) & !x & HIGHS;
+        if flagged != 0 {
+            return Some((flagged.trailing_zeros() / 8) as usize);
+        }
+        return (window.get(8) == Some(&b'.')).then_some(8);
+    }
+    window.iter().position(|&b| b == b'.')
+}
+
+/// `[-]I.F` with 1..=8 digits I and 1..=19 digits F, by words; None otherwise. Up to
+/// 2^53 the digits as an integer m give the exact product of [`parse_short_decimal`];
+/// above (the 17 significant digits of a shortest round-trip f64, e.g. Rust's or
+/// Python's `repr`), the field goes straight to fast-float2 (Eisel-Lemire), not
+/// through [`parse_field`]'s paths that would each reject it first.
 #[inline(always)]
 fn decimal_words(body: &[u8], start: usize, end: usize) -> Option<f64> {
     let negative = body.get(start) == Some(&b'-');
     let int_start = start + negative as usize;
     // the point within the first 9 bytes of the digits
     let window = body.get(int_start..end.min(int_start + 9))?;
-    let int_len = memchr::memchr(b'.', window)?;
+    let int_len = point_in(window)?;
     let frac_start = int_start + int_len + 1;
     let frac_len = end.checked_sub(frac_start)?;
-    if int_len == 0 || !(1..=16).contains(&frac_len) {
+    if int_len == 0 || !(1..=19).contains(&frac_len) {
         return None;
     }
     let int = digits_word(body, int_start, int_len)?;
     let m = if frac_len <= 8 {
         int * POW10_U64[frac_len] + digits_word(body, frac_start, frac_len)?
-    } else {
+    } else if frac_len <= 16 {
         let high = digits_word(body, frac_start, 8)?;
         let low = digits_word(body, frac_start + 8, frac_len - 8)?;
         int.checked_mul(POW10_U64[frac_len])?
             .checked_add(high * POW10_U64[frac_len - 8] + low)?
+    } else {
+        // 17..=19 fraction digits: all digits (checked here, so that fast-float2 gets
+        // only a well-formed decimal), and the value from fast-float2 when m is not exact
+        let high = digits_word(body, frac_start, 8)?;
+        let mid = digits_word(body, frac_start + 8, 8)?;
+        let low = digits_word(body, frac_start + 16, frac_len - 16)?;
+        let frac = (high * 100_000_000 + mid)
+            .checked_mul(POW10_U64[frac_len - 16])?
+            .checked_add(low)?;
+        match int
+            .checked_mul(POW10_U64[frac_len])
+            .and_then(|i| i.checked_add(frac))
+        {
+            Some(m) if m <= 1 << 53 => m,
+            _ => return fast_float2::parse::<f64, _>(&body[start..end]).ok(),
+        }
     };
     if m > 1 << 53 {
         return None;
@@ -216,8 +253,8 @@ fn decimal_words(body: &[u8], start: usize, end: usize) -> Option<f64> {
     Some(if negative { -v } else { v })
 }
 
-/// 10^k for k = 0..=16 as integers.
-const POW10_U64: [u64; 17] = [
+/// 10^k for k = 0..=19 as integers.
+const POW10_U64: [u64; 20] = [
     1,
     10,
     100,
@@ -235,6 +272,9 @@ const POW10_U64: [u64; 17] = [
     100_000_000_000_000,
     1_000_000_000_000_000,
     10_000_000_000_000_000,
+    100_000_000_000_000_000,
+    1_000_000_000_000_000_000,
+    10_000_000_000_000_000_000,
 ];
 
 /// Bytes between fields (a newline ends the row).
@@ -618,6 +658,40 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn long_decimals_by_words_read_as_std() {
+        // what parse_known's word paths see: up to 8 integer and 19 fraction digits,
+        // the 17 significant digits of a shortest round-trip f64 among them (above
+        // 2^53 as an integer: fast-float2; below: the exact product), signs, and short
+        // fields that leave fewer than 8 bytes to load
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let mut long = 0;
+        for _ in 0..20_000 {
+            let v: f64 = rng.random::<f64>() * 10f64.powi(rng.random_range(-3..8));
+            for s in [
+                format!("{v}"),
+                format!("-{v}"),
+                format!("{v:.17}"),
+                format!("{v:.19}"),
+                format!("{v:.2}"),
+            ] {
+                for pad in ["        \n", "\n"] {
+                    let body = format!("{s}{pad}");
+                    let ours = parse_known(body.as_bytes(), 0, s.len());
+                    let std = s.parse::<f64>().ok();
+                    assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{s:?}");
+                }
+                long += usize::from(s.split('.').nth(1).is_some_and(|f| f.len() >= 17));
+            }
+        }
+        assert!(long > 20_000, "{long}");
+        assert_eq!(point_in(b"12345678."), Some(8));
+        assert_eq!(point_in(b"123456789"), None);
+        assert_eq!(point_in(b"1.5"), Some(1));
+        assert_eq!(point_in(b"0.1234567"), Some(1));
     }
 
     #[test]
