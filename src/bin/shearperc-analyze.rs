@@ -3,6 +3,8 @@
 
 #[path = "common/exit.rs"]
 mod exit;
+#[path = "common/memory.rs"]
+mod memory;
 
 use anyhow::Context;
 use clap::Parser;
@@ -172,6 +174,7 @@ impl Progress for Bar {
 }
 
 fn main() -> std::process::ExitCode {
+    memory::keep_freed_memory();
     exit::exit_status(run(Args::parse()))
 }
 

@@ -5,6 +5,8 @@
 mod analysis_commands;
 #[path = "../common/exit.rs"]
 mod exit;
+#[path = "../common/memory.rs"]
+mod memory;
 mod simulation_commands;
 
 use analysis_commands::{
@@ -114,6 +116,7 @@ impl NetworkArgs {
 }
 
 fn main() -> std::process::ExitCode {
+    memory::keep_freed_memory();
     let result: anyhow::Result<()> = match Cli::parse().command {
         Command::Deck(args) => args.run(),
         Command::Run(args) => args.run(),
