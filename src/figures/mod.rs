@@ -208,30 +208,30 @@ pub fn draw_figures(
     out_dir: &Path,
     options: &FigureOptions,
 ) -> Result<FigureReport> {
-    let mut report = FigureReport::default();
-    report.push(
-        FIGURE_NAMES[0],
-        match &data.snapshot {
+    // Fig. 1 (every link of a frame: the largest by far) beside the others, on the
+    // thread pool; the report keeps the figures' order.
+    let (fig1, others) = rayon::join(
+        || match &data.snapshot {
             Some(s) => snapshot::fig1_snapshots(s, out_dir),
             None => Ok(Outcome::Skipped("results.h5 holds no /snapshot".into())),
         },
-    )?;
-    report.push(
-        FIGURE_NAMES[1],
-        fss::fig2_fss(&data.groups, &data.fits, options.fig2_rate, out_dir),
-    )?;
-    report.push(
-        FIGURE_NAMES[2],
-        exponents::fig3_exponents(&data.fits.exponents, out_dir),
-    )?;
-    report.push(
-        FIGURE_NAMES[3],
-        exponents::fig4_eta(&data.fits.exponents, out_dir),
-    )?;
-    report.push(
-        FIGURE_NAMES[4],
-        exponents::fig5_rate_law(&data.fits.exponents, data.fits.rate_law.as_ref(), out_dir),
-    )?;
+        || {
+            [
+                fss::fig2_fss(&data.groups, &data.fits, options.fig2_rate, out_dir),
+                exponents::fig3_exponents(&data.fits.exponents, out_dir),
+                exponents::fig4_eta(&data.fits.exponents, out_dir),
+                exponents::fig5_rate_law(
+                    &data.fits.exponents,
+                    data.fits.rate_law.as_ref(),
+                    out_dir,
+                ),
+            ]
+        },
+    );
+    let mut report = FigureReport::default();
+    for (name, outcome) in FIGURE_NAMES.iter().zip(std::iter::once(fig1).chain(others)) {
+        report.push(name, outcome)?;
+    }
     Ok(report)
 }
 

@@ -75,7 +75,7 @@ struct Fig1<'a> {
     window: Option<[f64; 4]>,
     /// Each panel's links, made once and drawn in the whole cell and the zoomed
     /// window, into the PNG and the SVG.
-    links: [std::cell::OnceCell<Vec<Link>>; 3],
+    links: [std::sync::OnceLock<Vec<Link>>; 3],
 }
 
 /// What one panel shows: the whole cell, or a window of it.

@@ -8,8 +8,9 @@ pub(crate) fn is_raster<DB: DrawingBackend>() -> bool {
     std::any::type_name::<DB>().contains("BitMapBackend")
 }
 
-/// A figure that can draw itself on any plotters backend.
-pub(crate) trait Figure {
+/// A figure that can draw itself on any plotters backend (from two threads at once:
+/// [`render`] draws the PNG and the SVG together).
+pub(crate) trait Figure: Sync {
     /// Size in pixels (width, height).
     fn size(&self) -> (u32, u32);
     /// Draw on a white root area.
@@ -17,16 +18,26 @@ pub(crate) trait Figure {
 }
 
 /// Render `figure` to `dir/name.png` and `dir/name.svg`, each written under a
-/// temporary name and renamed into place only when complete.
+/// temporary name and renamed into place only when complete. The two are drawn at
+/// once on the thread pool (the PNG's rasterising and the SVG's text are each about
+/// half of a large Fig. 1); each backend's output is the same as drawn alone.
 pub(crate) fn render(figure: &impl Figure, dir: &Path, name: &str) -> Result<(PathBuf, PathBuf)> {
     ensure_font()?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let size = figure.size();
+    let (png, svg) = rayon::join(
+        || render_png(figure, dir, name),
+        || render_svg(figure, dir, name),
+    );
+    let (png, svg) = (png?, svg?);
+    Ok((png, svg))
+}
+
+fn render_png(figure: &impl Figure, dir: &Path, name: &str) -> Result<PathBuf> {
     let png = dir.join(format!("{name}.png"));
     // The bitmap encoder picks the format from the extension, so keep `.png` last.
     let tmp = dir.join(format!(".{name}.partial-{}.png", std::process::id()));
     let drawn = (|| {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        let root = BitMapBackend::new(&tmp, figure.size()).into_drawing_area();
         root.fill(&WHITE)?;
         figure.draw(&root)?;
         root.present()
@@ -39,11 +50,14 @@ pub(crate) fn render(figure: &impl Figure, dir: &Path, name: &str) -> Result<(Pa
         ));
     }
     std::fs::rename(&tmp, &png).map_err(|e| Error::io(&png, e))?;
+    Ok(png)
+}
 
+fn render_svg(figure: &impl Figure, dir: &Path, name: &str) -> Result<PathBuf> {
     let svg = dir.join(format!("{name}.svg"));
     let mut text = String::new();
     {
-        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
         let drawn = root
             .fill(&WHITE)
             .and_then(|_| figure.draw(&root))
@@ -57,7 +71,7 @@ pub(crate) fn render(figure: &impl Figure, dir: &Path, name: &str) -> Result<(Pa
     }
     let text = merge_polylines(&text);
     crate::output::write_atomic(&svg, text.as_bytes())?;
-    Ok((png, svg))
+    Ok(svg)
 }
 
 /// Consecutive opaque `<polyline>` elements of plotters' SVG with the same attributes
