@@ -7,7 +7,7 @@ SMALL := out/reproduce-small
 
 .PHONY: setup build python test sweep sweep-small data-small analyze-small reproduce-small \
 	campaign campaign-slow-end reproduce-rate-law reproduce-slow-end \
-	bench-producer bench-data bench bench-read accuracy figures
+	bench-producer bench-data bench bench-peers bench-read accuracy figures
 
 ## setup: apt-get the system packages when missing (lammps, openmpi, hdf5), build in release
 setup:
@@ -81,10 +81,19 @@ bench-data: build
 	$(SHEARPERC) deck --n 16384 --rate 1e-3 --seed 5 --strain-discard 0.1 --strain-between 0.002 --configs 60 --out target/bench-data/n16384 --force
 	$(SHEARPERC) run target/bench-data/n2048 target/bench-data/n16384
 
-## bench: analyzer throughput vs wc -l / gzip -dc | wc -l, and vs the scipy baseline
+## bench: analyzer throughput vs wc -l / gzip -dc | wc -l, and vs the scipy baseline; then
+## bench-peers
 bench: build
 	python3 -c "import numpy, scipy" 2>/dev/null || python3 -m pip install -q numpy scipy
 	$(CARGO) bench --bench analyze
+	$(MAKE) bench-peers
+
+## bench-peers: issue 30's table through the binary, --no-cache: the L = 160 lattice (40 and
+## 200 frames) and a real run's first 100 frames (plain, gz, zst) against wc -l, scipy and
+## OVITO (P_max and chi checked equal); PAUSE_LMP=1 pauses running lmp while timing
+bench-peers: setup
+	target/py/bin/python -c "import scipy, pandas" 2>/dev/null || target/py/bin/pip install -q scipy pandas
+	python3 scripts/bench_peers.py $(if $(PAUSE_LMP),--pause-lmp) --out bench/peers.md
 
 ## bench-read: the reader alone (raw frames; frames assembled on 1 and 2 threads) vs the same
 ## references, on the plain/gz/zst variants `make bench` leaves in target/bench-work (or cut

@@ -11,8 +11,12 @@ It shares no code with the Rust implementation; the benchmark runs both on the s
 dumps and asserts identical curves. Usage:
 
     scipy_baseline.py RUN_DIR --thresholds T1,T2,... [--max-frames K] [--out curves.csv]
+                      [--components-only]
+
+--components-only: P_max and chi alone (connected components per threshold, no
+wrapping), the peer that OVITO's cluster analysis matches (scripts/ovito_peer.py).
 """
-import argparse, gzip, json, os, sys, time
+import argparse, gzip, itertools, json, os, sys, time
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, breadth_first_order
@@ -22,6 +26,22 @@ def open_dump(path):
     with open(path, "rb") as f:
         magic = f.read(2)
     return gzip.open(path, "rt") if magic == b"\x1f\x8b" else open(path, "rt")
+
+
+try:
+    import io
+    import pandas as _pd
+
+    def parse_block(text, n, ncols):
+        """n rows of ncols numbers: pandas' C reader where installed (the fastest text
+        parser a Python user has at hand), else numpy's."""
+        if n == 0:
+            return np.zeros((0, ncols))
+        return _pd.read_csv(io.StringIO(text), sep=r"\s+", header=None,
+                            dtype=np.float64).to_numpy()[:, :ncols]
+except ImportError:
+    def parse_block(text, n, ncols):
+        return np.fromstring(text, dtype=np.float64, sep=" ").reshape(n, ncols)
 
 
 def frames(path):
@@ -44,8 +64,10 @@ def frames(path):
             xlo = b[0][0] - min(0.0, xy)
             xhi = b[0][1] - max(0.0, xy)
             cols = f.readline().split()[2:]
-            rows = [f.readline() for _ in range(n)]
-            data = np.loadtxt(rows, ndmin=2) if n else np.zeros((0, len(cols)))
+            # the block's rows at once, parsed by numpy's C text parser (np.loadtxt is
+            # several times slower; the peers should not lose on reading)
+            text = "".join(itertools.islice(f, n))
+            data = parse_block(text, n, len(cols))
             yield ts, (xlo, b[1][0], xhi - xlo, b[1][1] - b[1][0], xy), cols, data
 
 
@@ -120,49 +142,88 @@ def frame_observables(n, i, j, img, f, thresholds):
     return out
 
 
+def components(n, i, j, f, thresholds):
+    """P_max and chi sums of one frame at every threshold: connected components only
+    (no wrapping), the peer of the issue-30 table (what OVITO's cluster analysis gives)."""
+    out = []
+    for t in thresholds:
+        sel = f >= t
+        g = coo_matrix((np.ones(int(sel.sum())), (i[sel], j[sel])), shape=(n, n))
+        _, label = connected_components(g, directed=False)
+        sizes = np.bincount(label).astype(np.float64)
+        largest = sizes.max()
+        out.append((largest, (sizes ** 2).sum() - largest ** 2))
+    return out
+
+
+def network_frames(run, max_frames=None):
+    """Per frame of a run's dumps: (n, node i, node j, force, positions by node, cell),
+    the contacts with f > 0 only, nodes the particles sorted by id."""
+    cfg = json.load(open(os.path.join(run, "run.json"))) if os.path.exists(os.path.join(run, "run.json")) else {}
+    cmap = cfg.get("columns", {}).get("pairs", {"id1": "id1", "id2": "id2", "force": "force"})
+    pick = lambda stem: next(os.path.join(run, n) for n in (stem + ".dump", stem + ".dump.gz") if os.path.exists(os.path.join(run, n)))
+    nframes = 0
+    for (ta, cell, ca, da), (tp, _, cp, dp) in zip(frames(pick("atoms")), frames(pick("pairs"))):
+        assert ta == tp
+        if max_frames is not None and nframes >= max_frames:
+            return
+        xcol, ycol = (ca.index("x"), ca.index("y")) if "x" in ca else (ca.index("xu"), ca.index("yu"))
+        order = np.argsort(da[:, ca.index("id")], kind="stable")
+        ids = da[order, ca.index("id")].astype(np.int64)
+        pos = da[order][:, [xcol, ycol]]
+        # node of each contact's ids: a search in the sorted ids (vectorised), checked
+        id1 = dp[:, cp.index(cmap["id1"])].astype(np.int64)
+        id2 = dp[:, cp.index(cmap["id2"])].astype(np.int64)
+        i = np.minimum(np.searchsorted(ids, id1), len(ids) - 1)
+        j = np.minimum(np.searchsorted(ids, id2), len(ids) - 1)
+        assert (ids[i] == id1).all() and (ids[j] == id2).all(), "a contact names an unknown id"
+        f = dp[:, cp.index(cmap["force"])]
+        keep = f > 0
+        yield len(ids), i[keep], j[keep], f[keep], pos, cell
+        nframes += 1
+
+
+def write_components(out, thresholds, sums, nframes, n_particles):
+    out.write("f_t,frames,P_max,chi\n")
+    for k, t in enumerate(thresholds):
+        largest, chi = (float(v) / nframes for v in sums[k])
+        out.write(",".join([repr(t), str(nframes), repr(largest / n_particles), repr(chi / n_particles)]) + "\n")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run")
     ap.add_argument("--thresholds", required=True)
     ap.add_argument("--max-frames", type=int, default=None)
     ap.add_argument("--out", default="-")
+    ap.add_argument("--components-only", action="store_true",
+                    help="P_max and chi only (connected components, no wrapping)")
     a = ap.parse_args()
     thresholds = sorted(float(x) for x in a.thresholds.split(","))
-    cfg = json.load(open(os.path.join(a.run, "run.json"))) if os.path.exists(os.path.join(a.run, "run.json")) else {}
-    cmap = cfg.get("columns", {}).get("pairs", {"id1": "id1", "id2": "id2", "force": "force"})
-    pick = lambda stem: next(os.path.join(a.run, n) for n in (stem + ".dump", stem + ".dump.gz") if os.path.exists(os.path.join(a.run, n)))
     start = time.time()
     sums = None
     nframes = 0
     n_particles = 0
-    for (ta, cell, ca, da), (tp, _, cp, dp) in zip(frames(pick("atoms")), frames(pick("pairs"))):
-        assert ta == tp
-        if a.max_frames is not None and nframes >= a.max_frames:
-            break
-        xcol, ycol = (ca.index("x"), ca.index("y")) if "x" in ca else (ca.index("xu"), ca.index("yu"))
-        order = np.argsort(da[:, ca.index("id")], kind="stable")
-        ids = da[order, ca.index("id")].astype(np.int64)
-        pos = da[order][:, [xcol, ycol]]
-        n = len(ids)
+    for n, i, j, f, pos, cell in network_frames(a.run, a.max_frames):
         n_particles = n
-        index = {v: k for k, v in enumerate(ids.tolist())}
-        i = np.array([index[int(v)] for v in dp[:, cp.index(cmap["id1"])]], dtype=np.int64)
-        j = np.array([index[int(v)] for v in dp[:, cp.index(cmap["id2"])]], dtype=np.int64)
-        f = dp[:, cp.index(cmap["force"])]
-        pos_keep = f > 0
-        i, j, f = i[pos_keep], j[pos_keep], f[pos_keep]
-        img = minimum_image_shift(pos[j] - pos[i], cell)
-        obs = frame_observables(n, i, j, img, f, thresholds)
-        arr = np.array([[o[0] or o[1], o[0], o[1], o[2], o[3], o[4], o[5]] for o in obs], dtype=np.float64)
+        if a.components_only:
+            arr = np.array(components(n, i, j, f, thresholds), dtype=np.float64)
+        else:
+            img = minimum_image_shift(pos[j] - pos[i], cell)
+            obs = frame_observables(n, i, j, img, f, thresholds)
+            arr = np.array([[o[0] or o[1], o[0], o[1], o[2], o[3], o[4], o[5]] for o in obs], dtype=np.float64)
         sums = arr if sums is None else sums + arr
         nframes += 1
     seconds = time.time() - start
     out = sys.stdout if a.out == "-" else open(a.out, "w")
-    out.write("f_t,frames,P_s,R_x,R_y,R_both,P_inf,P_max,chi\n")
-    for k, t in enumerate(thresholds):
-        s = [float(v) for v in sums[k] / nframes]
-        vals = [s[0], s[1], s[2], s[3], s[5] / n_particles, s[4] / n_particles, s[6] / n_particles]
-        out.write(",".join([repr(t), str(nframes)] + [repr(v) for v in vals]) + "\n")
+    if a.components_only:
+        write_components(out, thresholds, sums, nframes, n_particles)
+    else:
+        out.write("f_t,frames,P_s,R_x,R_y,R_both,P_inf,P_max,chi\n")
+        for k, t in enumerate(thresholds):
+            s = [float(v) for v in sums[k] / nframes]
+            vals = [s[0], s[1], s[2], s[3], s[5] / n_particles, s[4] / n_particles, s[6] / n_particles]
+            out.write(",".join([repr(t), str(nframes)] + [repr(v) for v in vals]) + "\n")
     sys.stderr.write(f"scipy baseline: {nframes} frames x {len(thresholds)} thresholds in {seconds:.2f} s\n")
 
 
