@@ -8,7 +8,9 @@
 //! a nu(rate) that needs no collapse (`rate_law_widths.json`).
 
 use crate::error::{Error, Result};
-use crate::figures::exponents::{fig3_exponents, fig4_eta, fig5_rate_law};
+use crate::figures::eta::fig4_eta;
+use crate::figures::exponents::fig3_exponents;
+use crate::figures::rate_law::fig5_rate_law;
 use crate::figures::widths::{fig_widths, RateWidths, WidthSeries};
 use crate::figures::Outcome;
 use crate::group::same_rate;

@@ -15,8 +15,10 @@
 //! Units: forces in Kn·d0, lengths in d0, rates in 1/tau0.
 
 pub mod drift;
+pub mod eta;
 pub mod exponents;
 pub mod fss;
+pub mod rate_law;
 pub mod snapshot;
 pub(crate) mod style;
 pub mod widths;
@@ -219,12 +221,8 @@ pub fn draw_figures(
             [
                 fss::fig2_fss(&data.groups, &data.fits, options.fig2_rate, out_dir),
                 exponents::fig3_exponents(&data.fits.exponents, out_dir),
-                exponents::fig4_eta(&data.fits.exponents, out_dir),
-                exponents::fig5_rate_law(
-                    &data.fits.exponents,
-                    data.fits.rate_law.as_ref(),
-                    out_dir,
-                ),
+                eta::fig4_eta(&data.fits.exponents, out_dir),
+                rate_law::fig5_rate_law(&data.fits.exponents, data.fits.rate_law.as_ref(), out_dir),
             ]
         },
     );
