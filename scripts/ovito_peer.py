@@ -8,7 +8,6 @@ same as the scipy peer's. Usage (in a venv with `ovito`, e.g. target/venv-ovito)
 
     ovito_peer.py RUN_DIR --thresholds T1,T2,... [--max-frames K] [--out curves.csv]
 """
-import argparse
 import os
 import sys
 import time
@@ -19,7 +18,7 @@ from ovito.modifiers import (ClusterAnalysisModifier, DeleteSelectedModifier,
                              ExpressionSelectionModifier)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from scipy_baseline import network_frames, write_components  # noqa: E402
+from scipy_baseline import network_frames, peer_arguments, write_components  # noqa: E402
 
 
 def frame_components(n, i, j, f, pos, cell, thresholds):
@@ -45,13 +44,7 @@ def frame_components(n, i, j, f, pos, cell, thresholds):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run")
-    ap.add_argument("--thresholds", required=True)
-    ap.add_argument("--max-frames", type=int, default=None)
-    ap.add_argument("--out", default="-")
-    a = ap.parse_args()
-    thresholds = sorted(float(x) for x in a.thresholds.split(","))
+    a, thresholds = peer_arguments(__doc__)
     start = time.time()
     sums, nframes, n_particles = None, 0, 0
     for n, i, j, f, pos, cell in network_frames(a.run, a.max_frames):

@@ -190,16 +190,23 @@ def write_components(out, thresholds, sums, nframes, n_particles):
         out.write(",".join([repr(t), str(nframes), repr(largest / n_particles), repr(chi / n_particles)]) + "\n")
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def peer_arguments(doc, extra=lambda ap: None):
+    """The arguments every peer takes (RUN --thresholds [--max-frames] [--out]), and its
+    sorted thresholds."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("run")
     ap.add_argument("--thresholds", required=True)
     ap.add_argument("--max-frames", type=int, default=None)
     ap.add_argument("--out", default="-")
-    ap.add_argument("--components-only", action="store_true",
-                    help="P_max and chi only (connected components, no wrapping)")
+    extra(ap)
     a = ap.parse_args()
-    thresholds = sorted(float(x) for x in a.thresholds.split(","))
+    return a, sorted(float(x) for x in a.thresholds.split(","))
+
+
+def main():
+    a, thresholds = peer_arguments(__doc__, lambda ap: ap.add_argument(
+        "--components-only", action="store_true",
+        help="P_max and chi only (connected components, no wrapping)"))
     start = time.time()
     sums = None
     nframes = 0

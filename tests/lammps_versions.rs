@@ -16,16 +16,11 @@ use shearperc::simulation::runner::{run_dir, Launcher, RunOutcome};
 use std::path::{Path, PathBuf};
 
 fn current_lmp() -> Option<PathBuf> {
-    let lmp = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/venv-lammps/bin/lmp");
-    if lmp.is_file() {
-        return Some(lmp);
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "the current stable LAMMPS is missing: scripts/setup.sh --lammps current installs it"
-    );
-    eprintln!("skipped: no target/venv-lammps/bin/lmp (scripts/setup.sh --lammps current)");
-    None
+    common::project_tool(
+        "venv-lammps/bin/lmp",
+        |lmp| lmp.is_file(),
+        "scripts/setup.sh --lammps current",
+    )
 }
 
 /// Per frame: (mean force, Z, f*).

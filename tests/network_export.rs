@@ -15,20 +15,7 @@ fn root() -> PathBuf {
 }
 
 fn python() -> Option<PathBuf> {
-    let py = root().join("target/py/bin/python");
-    let ok = Command::new(&py)
-        .args(["-c", "import networkx"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(py);
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "networkx is missing in target/py: scripts/setup.sh installs it"
-    );
-    eprintln!("skipped: no networkx in target/py (run scripts/setup.sh)");
-    None
+    common::project_python("networkx")
 }
 
 const CHECK: &str = r#"

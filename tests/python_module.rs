@@ -3,6 +3,8 @@
 //! this crate's `shearperc-analyze` on a real LAMMPS run, against networkx on random
 //! sheared networks, and the documented example (docs/python_example.py) run whole.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -12,20 +14,7 @@ fn root() -> PathBuf {
 
 /// The venv's Python when it has what the module's build and tests need.
 fn python() -> Option<PathBuf> {
-    let py = root().join("target/py/bin/python");
-    let ok = Command::new(&py)
-        .args(["-c", "import numpy, maturin, pytest, networkx"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(py);
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "target/py lacks numpy, maturin, pytest or networkx: scripts/setup.sh installs them"
-    );
-    eprintln!("skipped: target/py lacks the Python module's tools (run scripts/setup.sh)");
-    None
+    common::project_python("numpy, maturin, pytest, networkx")
 }
 
 #[test]

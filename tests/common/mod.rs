@@ -267,3 +267,40 @@ pub fn data_small_options(
         ..Default::default()
     }
 }
+
+/// `target/<venv>/bin/<program>` of the project (made by scripts/setup.sh) when
+/// `usable` says it works; else None with a note, and a failure in CI, where setup
+/// must have made it (`installs`: what to run).
+pub fn project_tool(
+    venv_program: &str,
+    usable: impl Fn(&Path) -> bool,
+    installs: &str,
+) -> Option<std::path::PathBuf> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target")
+        .join(venv_program);
+    if usable(&path) {
+        return Some(path);
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "target/{venv_program} is missing or lacks what the test needs: {installs} installs it"
+    );
+    eprintln!("skipped: target/{venv_program} is missing or incomplete ({installs})");
+    None
+}
+
+/// The project's Python (target/py) when it imports every module of `modules`
+/// ("numpy, networkx").
+pub fn project_python(modules: &str) -> Option<std::path::PathBuf> {
+    project_tool(
+        "py/bin/python",
+        |py| {
+            Command::new(py)
+                .args(["-c", &format!("import {modules}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        },
+        "scripts/setup.sh",
+    )
+}
