@@ -118,14 +118,18 @@ def read_partial(path):
 
 def analyze(inputs, out, *, thresholds=None, threshold_unit="force", rigidity=False,
             figures=True, fit=True, critical=True, per_frame=False, cache=True,
-            discard_strain=None, max_frames=None, allow_incomplete=False):
+            discard_strain=None, max_frames=None, allow_incomplete=False, pair_columns=None,
+            threshold_count=None, pilot_frames=None, block_frames=None, bootstrap=None):
     """``shearperc-analyze INPUTS --out OUT`` as a call: the same stages, the same files.
 
     ``inputs``: run directories, partials or trees of them (a path or a list).
     ``thresholds``: None (chosen from pilot frames), a spec string as on the command
-    line ("lin:0.005:0.02:31" or "0.01,0.012"), or a sequence of numbers. The other
-    options are the command line's (``fit=False`` is ``--no-fit``, ``critical=False``
-    is ``--no-critical``, ``cache=False`` is ``--no-cache``). Returns a dict: "out",
+    line ("lin:0.005:0.02:31" or "0.01,0.012"), or a sequence of numbers.
+    ``pair_columns``: the pair dump's column roles, a spec string
+    ("id1=c_prl[1],id2=c_prl[2],force=c_pl[2]") or a dict {"id1": ..., "id2": ...,
+    "force": ...} (default: run.json's map). The other options are the command line's,
+    None for its default (``fit=False`` is ``--no-fit``, ``critical=False`` is
+    ``--no-critical``, ``cache=False`` is ``--no-cache``). Returns a dict: "out",
     "runs", "groups", "written" (paths), "warnings".
     """
     if isinstance(inputs, (str, bytes)) or hasattr(inputs, "__fspath__"):
@@ -133,9 +137,12 @@ def analyze(inputs, out, *, thresholds=None, threshold_unit="force", rigidity=Fa
     inputs = [str(p) for p in inputs]
     if thresholds is not None and not isinstance(thresholds, str):
         thresholds = ",".join(repr(float(t)) for t in thresholds)
+    if isinstance(pair_columns, dict):
+        pair_columns = ",".join(f"{role}={name}" for role, name in pair_columns.items())
     return _core.analyze(inputs, str(out), thresholds, threshold_unit, bool(rigidity),
                          bool(figures), bool(fit), bool(critical), bool(per_frame),
-                         bool(cache), discard_strain, max_frames, bool(allow_incomplete))
+                         bool(cache), discard_strain, max_frames, bool(allow_incomplete),
+                         pair_columns, threshold_count, pilot_frames, block_frames, bootstrap)
 
 
 def to_xarray(record):

@@ -407,7 +407,7 @@ fn read_results<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Vec<Bound<'py, 
 
 /// `shearperc-analyze` as a call (see `shearperc.analyze`): the same stages and files.
 #[pyfunction]
-#[pyo3(signature = (inputs, out, thresholds, threshold_unit, rigidity, figures, fit, critical, per_frame, cache, discard_strain, max_frames, allow_incomplete))]
+#[pyo3(signature = (inputs, out, thresholds, threshold_unit, rigidity, figures, fit, critical, per_frame, cache, discard_strain, max_frames, allow_incomplete, pair_columns, threshold_count, pilot_frames, block_frames, bootstrap))]
 #[allow(clippy::too_many_arguments)]
 fn analyze<'py>(
     py: Python<'py>,
@@ -424,9 +424,23 @@ fn analyze<'py>(
     discard_strain: Option<f64>,
     max_frames: Option<usize>,
     allow_incomplete: bool,
+    pair_columns: Option<String>,
+    threshold_count: Option<usize>,
+    pilot_frames: Option<usize>,
+    block_frames: Option<usize>,
+    bootstrap: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use shearperc::analyze::AnalyzeOptions;
+    use shearperc::frame::thresholds::MAX_THRESHOLDS;
     let defaults = AnalyzeOptions::default();
+    if let Some(n) = threshold_count.filter(|n| !(1..=MAX_THRESHOLDS).contains(n)) {
+        return Err(value_err(format!(
+            "threshold_count {n}: the grid needs between 1 and {MAX_THRESHOLDS} thresholds"
+        )));
+    }
+    if bootstrap == Some(0) {
+        return Err(value_err("bootstrap 0: the fits' errors need replicates"));
+    }
     let options = AnalyzeOptions {
         command: format!(
             "shearperc.analyze (Python) {}",
@@ -446,7 +460,24 @@ fn analyze<'py>(
         threshold_unit: unit_of(threshold_unit)?,
         rigidity,
         figures,
-        fit: if fit { defaults.fit } else { None },
+        fit: if fit {
+            defaults
+                .fit
+                .map(|f| shearperc::reduce::scaling::exponents::FitOptions {
+                    bootstrap: bootstrap.unwrap_or(f.bootstrap),
+                    ..f
+                })
+        } else {
+            None
+        },
+        pair_columns: pair_columns
+            .as_deref()
+            .map(shearperc::read::dump::PairColumns::parse)
+            .transpose()
+            .map_err(py_err)?,
+        threshold_count: threshold_count.unwrap_or(defaults.threshold_count),
+        pilot_frames: pilot_frames.unwrap_or(defaults.pilot_frames),
+        block_frames,
         critical: if critical {
             defaults.critical.clone()
         } else {

@@ -130,6 +130,15 @@ def test_analyze_writes_what_the_command_line_writes(cli_out, tmp_path):
     again = shearperc.analyze([RUN], tmp_path / "b", thresholds=grid, figures=False,
                               fit=False, critical=False, cache=False)
     assert Path(again["out"], "curves.csv").read_bytes() == (cli_out / "curves.csv").read_bytes()
+    # run.json's column map given by hand (as for dumps without run.json) changes nothing
+    columns = {"id1": "c_prl[1]", "id2": "c_prl[2]", "force": "c_pl[2]"}
+    by_hand = shearperc.analyze(RUN, tmp_path / "c", thresholds=GRID, figures=False, fit=False,
+                                critical=False, cache=False, pair_columns=columns)
+    assert Path(by_hand["out"], "curves.csv").read_bytes() == (cli_out / "curves.csv").read_bytes()
+    with pytest.raises(ValueError, match="three different columns"):
+        shearperc.analyze(RUN, tmp_path / "d", pair_columns="id1=a,id2=a,force=f")
+    with pytest.raises(ValueError, match="threshold_count 0"):
+        shearperc.analyze(RUN, tmp_path / "e", threshold_count=0)
 
 
 def test_read_results_gives_back_curves_csv(cli_out):

@@ -139,14 +139,7 @@ fn check_limits(args: &Args) -> anyhow::Result<()> {
         args.threshold_count
     );
     if let Some(spec) = &args.pair_columns {
-        let c = PairColumns::parse(spec)?;
-        anyhow::ensure!(
-            c.id1 != c.id2 && c.id1 != c.force && c.id2 != c.force,
-            "--pair-columns {spec}: id1, id2 and force must be three different columns (id1={}, id2={}, force={})",
-            c.id1,
-            c.id2,
-            c.force
-        );
+        PairColumns::parse(spec)?;
     }
     if let Some(t) = args.threads {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

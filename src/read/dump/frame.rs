@@ -32,7 +32,8 @@ impl Default for PairColumns {
 }
 
 impl PairColumns {
-    /// Parse `id1=NAME,id2=NAME,force=NAME` (any order; missing roles keep defaults).
+    /// Parse `id1=NAME,id2=NAME,force=NAME` (any order; missing roles keep defaults);
+    /// the three roles must name three different columns.
     pub fn parse(spec: &str) -> Result<PairColumns> {
         let mut c = PairColumns::default();
         for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -51,6 +52,12 @@ impl PairColumns {
                     )))
                 }
             }
+        }
+        if c.id1 == c.id2 || c.id1 == c.force || c.id2 == c.force {
+            return Err(Error::Invalid(format!(
+                "--pair-columns {spec}: id1, id2 and force must be three different columns (id1={}, id2={}, force={})",
+                c.id1, c.id2, c.force
+            )));
         }
         Ok(c)
     }
@@ -499,5 +506,6 @@ mod tests {
         );
         assert!(PairColumns::parse("who=x").is_err());
         assert!(PairColumns::parse("id1").is_err());
+        assert!(PairColumns::parse("id1=a,id2=a,force=f").is_err());
     }
 }
