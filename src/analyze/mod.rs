@@ -26,7 +26,7 @@ mod write;
 pub use across_rates::{combine_rates, AcrossRates};
 pub use critical_stage::{critical_stage, AtCritical};
 pub use draw::{draw_stage, figure_data, Drawn};
-pub use drift::{drift, drift_csv, drift_fits, size_sets, DriftOutcome};
+pub use drift::{drift, DriftOutcome};
 pub use fit::{finish_fits, fit_stage, Fits};
 pub use grid::{choose_grid, Grid, GridSource};
 pub use group::{default_block_frames, group_stage, Grouped};

@@ -11,39 +11,11 @@ use super::exponents::{
 use super::style::{self, DrawResult, Figure, Marker, Swatch, Theme};
 use super::{random_percolation, rp, ExponentsRow, Outcome};
 use crate::error::Result;
+use crate::reduce::drift::{DriftPoint, SizeSet};
 use crate::reference::paper;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-
-/// Which sizes a drift fit used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SizeSet {
-    /// Every size from N_min up.
-    From,
-    /// A window of consecutive sizes from N_min.
-    Window,
-}
-
-impl SizeSet {
-    /// As drift.csv spells it.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            SizeSet::From => "from",
-            SizeSet::Window => "window",
-        }
-    }
-}
-
-/// One fit of a size set: its exponents.csv row (n_min, n_max, n_sizes say which
-/// sizes) and the kind of set.
-#[derive(Clone, Debug)]
-pub struct DriftPoint {
-    /// Tail or window.
-    pub set: SizeSet,
-    /// The fit.
-    pub row: ExponentsRow,
-}
 
 /// Colour of the windows of consecutive sizes.
 const WINDOW: RGBColor = RGBColor(230, 120, 0);

@@ -22,6 +22,7 @@ mod atomic;
 pub mod cache;
 pub mod commit;
 pub mod curves_csv;
+pub mod drift_csv;
 pub mod exponents_csv;
 pub mod network_graph;
 pub mod partial;

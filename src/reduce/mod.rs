@@ -4,6 +4,7 @@
 
 pub mod critical;
 pub mod curves;
+pub mod drift;
 pub mod fits;
 pub mod runs;
 pub mod scaling;
