@@ -10,6 +10,8 @@ computation; this module converts numpy arrays in and out.
 - ``read_results(path)``: the groups of a ``results.h5`` (curves and errors).
 - ``read_partial(path)``: one run's per-frame record from a ``*.partial.h5``.
 - ``analyze(inputs, out, ...)``: ``shearperc-analyze`` as a call; same files.
+- ``read_frames(run_dir)``: the frames of LAMMPS dumps as arrays, by the library's
+  reader (plain, gz, zstd), ready for ``sweep(**frame_args(frame))`` or your own code.
 - ``to_xarray(group_or_partial)``: the above as an ``xarray.Dataset`` (needs xarray).
 
 Units are the library's (SPEC): lengths in the small-particle diameter d0, forces in
@@ -26,7 +28,8 @@ from . import _core
 
 __version__ = _core.__version__
 
-__all__ = ["sweep", "read_results", "read_partial", "analyze", "to_xarray"]
+__all__ = ["sweep", "read_frames", "frame_args", "read_results", "read_partial", "analyze",
+           "to_xarray"]
 
 
 def sweep(positions, radii, box, pairs, forces, thresholds, *, unit="force",
@@ -87,6 +90,25 @@ def _existing(path):
     if not _os.path.exists(path):
         raise FileNotFoundError(_errno.ENOENT, "no such file", path)
     return str(path)
+
+
+def read_frames(run_dir, *, pair_columns=None):
+    """The frames of a run directory (atoms.dump and pairs.dump, plain, gz or zst), in
+    file order, read by the library's reader (the one ``analyze`` uses). Each frame is a
+    dict: "timestep", "ids" (LAMMPS ids, ascending; row k of the arrays is particle
+    ids[k]), "positions" (N, 2), "radii" (or None), "box" (lx, ly, xy), "origin",
+    "pairs" (M, 2 row indices) and "forces" (M,): each touching pair once. A dump that
+    ends mid-frame stops the iteration at the last whole frame.
+
+    ``pair_columns``: as in ``analyze`` (default: run.json's map)."""
+    if isinstance(pair_columns, dict):
+        pair_columns = ",".join(f"{role}={name}" for role, name in pair_columns.items())
+    return _core.read_frames(_existing(run_dir), pair_columns)
+
+
+def frame_args(frame):
+    """The arguments of ``sweep`` from a ``read_frames`` frame (before thresholds)."""
+    return (frame["positions"], frame["radii"], frame["box"], frame["pairs"], frame["forces"])
 
 
 def read_results(path):

@@ -507,6 +507,70 @@ fn analyze<'py>(
     Ok(d)
 }
 
+/// The frames of a run directory, read by the library's dump reader (see
+/// `shearperc.read_frames`): one dict per frame, in file order.
+#[pyclass(unsendable)]
+struct Frames {
+    frames: shearperc::read::dump::RunFrames,
+}
+
+#[pymethods]
+impl Frames {
+    fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __next__<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(frame) = self.frames.next() else {
+            return Ok(None);
+        };
+        let frame = frame.map_err(py_err)?;
+        let d = PyDict::new(py);
+        d.set_item("timestep", frame.timestep)?;
+        d.set_item("ids", PyArray1::from_slice(py, &frame.ids))?;
+        let positions: Vec<Vec<f64>> = frame.positions.iter().map(|p| p.to_vec()).collect();
+        let positions = if positions.is_empty() {
+            PyArray2::from_owned_array(py, numpy::ndarray::Array2::zeros((0, 2)))
+        } else {
+            PyArray2::from_vec2(py, &positions)
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+        };
+        d.set_item("positions", positions)?;
+        match &frame.radii {
+            Some(r) => d.set_item("radii", PyArray1::from_slice(py, r))?,
+            None => d.set_item("radii", py.None())?,
+        }
+        let c = &frame.cell;
+        d.set_item("box", (c.lx, c.ly, c.xy))?;
+        d.set_item("origin", (c.origin[0], c.origin[1]))?;
+        let pairs: Vec<i64> = frame
+            .contacts
+            .iter()
+            .flat_map(|k| [k.i as i64, k.j as i64])
+            .collect();
+        let pairs = numpy::ndarray::Array2::from_shape_vec((frame.contacts.len(), 2), pairs)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        d.set_item("pairs", PyArray2::from_owned_array(py, pairs))?;
+        let forces: Vec<f64> = frame.contacts.iter().map(|k| k.force).collect();
+        d.set_item("forces", PyArray1::from_vec(py, forces))?;
+        Ok(Some(d))
+    }
+}
+
+/// The frames of the run in `path` (atoms.dump[.gz|.zst] and pairs.dump[...]).
+#[pyfunction]
+#[pyo3(signature = (path, pair_columns))]
+fn read_frames(path: PathBuf, pair_columns: Option<String>) -> PyResult<Frames> {
+    let columns = pair_columns
+        .as_deref()
+        .map(shearperc::read::dump::PairColumns::parse)
+        .transpose()
+        .map_err(py_err)?;
+    let run = shearperc::read::dump::Run::open(&path).map_err(py_err)?;
+    let frames = run.frames(columns.as_ref()).map_err(py_err)?;
+    Ok(Frames { frames })
+}
+
 /// The compiled module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -514,6 +578,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_partial, m)?)?;
     m.add_function(wrap_pyfunction!(read_results, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(read_frames, m)?)?;
+    m.add_class::<Frames>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

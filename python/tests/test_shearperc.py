@@ -118,6 +118,27 @@ def test_sweep_equals_the_command_line_frame_by_frame(cli_out):
     assert frames == len(by_step) == 50
 
 
+def test_read_frames_gives_the_dumps_arrays():
+    # the library's reader against this file's own parse of the dump text
+    ours = shearperc.read_frames(RUN)
+    count = 0
+    for (step, pos, radii, cell, ij, forces), frame in zip(frames_of_run(RUN), ours):
+        assert frame["timestep"] == step
+        assert np.array_equal(frame["positions"], pos) and np.array_equal(frame["radii"], radii)
+        assert frame["box"] == pytest.approx(cell, rel=1e-15, abs=1e-12)
+        assert np.array_equal(frame["pairs"], ij) and np.array_equal(frame["forces"], forces)
+        count += 1
+    assert count == 50 and next(ours, None) is None
+    first = next(iter(shearperc.read_frames(RUN)))
+    thresholds = [0.01, 0.015]
+    direct = shearperc.sweep(*shearperc.frame_args(first), thresholds)
+    step, pos, radii, cell, ij, forces = next(frames_of_run(RUN))
+    again = shearperc.sweep(pos, radii, cell, ij, forces, thresholds)
+    assert list(direct["largest"]) == list(again["largest"])
+    with pytest.raises(FileNotFoundError):
+        shearperc.read_frames("/nowhere")
+
+
 def test_analyze_writes_what_the_command_line_writes(cli_out, tmp_path):
     result = shearperc.analyze(RUN, tmp_path, thresholds=GRID, per_frame=True, figures=False,
                                fit=False, critical=False, cache=False)
