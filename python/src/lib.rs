@@ -385,16 +385,7 @@ fn read_results<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Vec<Bound<'py, 
         let (means, errors) = (g.means(), g.errors());
         let curves = PyDict::new(py);
         let errs = PyDict::new(py);
-        for (name, m, e) in [
-            ("P_s", &means.p_s, &errors.p_s),
-            ("R_x", &means.r_x, &errors.r_x),
-            ("R_y", &means.r_y, &errors.r_y),
-            ("R_both", &means.r_both, &errors.r_both),
-            ("P_inf", &means.p_inf, &errors.p_inf),
-            ("P_max", &means.p_max, &errors.p_max),
-            ("chi", &means.chi, &errors.chi),
-            ("chi_ns", &means.chi_ns, &errors.chi_ns),
-        ] {
+        for ((name, m), (_, e)) in means.named().into_iter().zip(errors.named()) {
             curves.set_item(name, PyArray1::from_slice(py, m))?;
             errs.set_item(name, PyArray1::from_slice(py, e))?;
         }

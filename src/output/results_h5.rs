@@ -129,20 +129,11 @@ pub fn write_group(
     let m = g.means();
     let e = g.errors();
     let curves = grp.create_group("curves")?;
-    for (n, v, ve) in [
-        ("P_s", &m.p_s, &e.p_s),
-        ("R_x", &m.r_x, &e.r_x),
-        ("R_y", &m.r_y, &e.r_y),
-        ("R_both", &m.r_both, &e.r_both),
-        ("P_inf", &m.p_inf, &e.p_inf),
-        ("P_max", &m.p_max, &e.p_max),
-        ("chi", &m.chi, &e.chi),
-        ("chi_ns", &m.chi_ns, &e.chi_ns),
-    ] {
-        curves.new_dataset_builder().with_data(&v[..]).create(n)?;
+    for ((n, v), (_, ve)) in m.named().into_iter().zip(e.named()) {
+        curves.new_dataset_builder().with_data(v).create(n)?;
         curves
             .new_dataset_builder()
-            .with_data(&ve[..])
+            .with_data(ve)
             .create(format!("{n}_err").as_str())?;
     }
     let runs = grp.create_group("runs")?;

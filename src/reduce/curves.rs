@@ -266,6 +266,21 @@ pub enum Observable {
 }
 
 impl Curves {
+    /// Every series with the name results.h5's `/curves` group (and the Python
+    /// module) gives it, in that order.
+    pub fn named(&self) -> [(&'static str, &[f64]); 8] {
+        [
+            ("P_s", &self.p_s),
+            ("R_x", &self.r_x),
+            ("R_y", &self.r_y),
+            ("R_both", &self.r_both),
+            ("P_inf", &self.p_inf),
+            ("P_max", &self.p_max),
+            ("chi", &self.chi),
+            ("chi_ns", &self.chi_ns),
+        ]
+    }
+
     /// The series of one observable.
     pub fn get(&self, o: Observable) -> &[f64] {
         match o {
