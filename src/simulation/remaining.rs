@@ -78,10 +78,9 @@ pub struct Remaining {
     pub atom_steps: f64,
     /// Core-seconds that takes at the speeds used.
     pub core_seconds: f64,
-    /// Finished runs whose logs gave the measured speeds.
+    /// Finished runs whose logs gave the measured speeds (none: every speed is the
+    /// table's).
     pub measured_runs: usize,
-    /// Runs left whose speed came from the table, not from a measurement here.
-    pub from_table: usize,
     /// Frames written by every run (done or not), and planned.
     pub frames_written: u64,
     /// Frames planned, every run.
@@ -115,8 +114,9 @@ fn atom_steps_left(dir: &Path, d: &RunDescription, state: RunState) -> f64 {
     }
 }
 
-/// The speed for a run of `n` particles at `dt`, and whether it came from the table.
-fn speed_for(n: u64, dt: f64, finished: &[Finished]) -> (f64, bool) {
+/// The speed for a run of `n` particles at `dt` (the table's only when nothing here
+/// has finished).
+fn speed_for(n: u64, dt: f64, finished: &[Finished]) -> f64 {
     let pooled = |keep: &dyn Fn(&Finished) -> bool| {
         let mut c = MeasuredCost::default();
         finished
@@ -126,10 +126,10 @@ fn speed_for(n: u64, dt: f64, finished: &[Finished]) -> (f64, bool) {
         c.speed()
     };
     if let Some(s) = pooled(&|f| f.n == n && f.dt == dt) {
-        return (s, false);
+        return s;
     }
     if let Some(s) = pooled(&|f| f.n == n) {
-        return (s, false);
+        return s;
     }
     let ln = |m: u64| (m as f64).ln();
     if let Some(near) = finished
@@ -138,10 +138,10 @@ fn speed_for(n: u64, dt: f64, finished: &[Finished]) -> (f64, bool) {
     {
         let m = near.n;
         if let Some(s) = pooled(&|f| f.n == m) {
-            return (s * measured_speed(n) / measured_speed(m), false);
+            return s * measured_speed(n) / measured_speed(m);
         }
     }
-    (measured_speed(n), true)
+    measured_speed(n)
 }
 
 /// What is left of the runs whose states are `statuses`.
@@ -177,15 +177,12 @@ pub fn remaining(statuses: &[RunStatus]) -> Remaining {
         atom_steps: 0.0,
         core_seconds: 0.0,
         measured_runs: finished.len(),
-        from_table: 0,
         frames_written: statuses.iter().map(|s| s.frames).sum(),
         frames_planned: statuses.iter().map(|s| s.planned).sum(),
     };
     for (steps, d, _) in &left {
-        let (speed, table) = speed_for(d.params.n_particles, d.params.dt, &finished);
         r.atom_steps += steps;
-        r.core_seconds += steps / speed;
-        r.from_table += usize::from(table);
+        r.core_seconds += steps / speed_for(d.params.n_particles, d.params.dt, &finished);
     }
     r
 }
@@ -202,12 +199,9 @@ impl Remaining {
         }
         let cpu = std::time::Duration::from_secs_f64(self.core_seconds);
         let wall = std::time::Duration::from_secs_f64(self.core_seconds / jobs.max(1) as f64);
-        let source = match (self.measured_runs, self.from_table) {
-            (0, _) => "the serial speed table (docs/producer.md): no finished run here yet".into(),
-            (m, 0) => format!("the speed measured on {m} finished run(s) here"),
-            (m, t) => format!(
-                "the speed measured on {m} finished run(s) here ({t} run(s) left at the table's)"
-            ),
+        let source = match self.measured_runs {
+            0 => "the serial speed table (docs/producer.md): no finished run here yet".into(),
+            m => format!("the speed measured on {m} finished run(s) here"),
         };
         format!(
             "{}: {frames}; {} run(s) left ({} running): {:.3e} atom-steps, about {} of CPU at \
@@ -249,12 +243,11 @@ mod tests {
             },
         };
         let done = [f(2048, 0.2, 4e9, 400.0), f(2048, 0.05, 1e9, 200.0)];
-        assert_eq!(speed_for(2048, 0.2, &done), (1e7, false));
-        assert_eq!(speed_for(2048, 0.1, &done), (5e9 / 600.0, false));
-        let (s, table) = speed_for(8192, 0.2, &done);
-        assert!(!table);
+        assert_eq!(speed_for(2048, 0.2, &done), 1e7);
+        assert_eq!(speed_for(2048, 0.1, &done), 5e9 / 600.0);
+        let s = speed_for(8192, 0.2, &done);
         let want = 5e9 / 600.0 * measured_speed(8192) / measured_speed(2048);
         assert!((s - want).abs() < 1e-6 * want, "{s} {want}");
-        assert_eq!(speed_for(8192, 0.2, &[]), (measured_speed(8192), true));
+        assert_eq!(speed_for(8192, 0.2, &[]), measured_speed(8192));
     }
 }
