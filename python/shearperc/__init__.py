@@ -92,6 +92,14 @@ def _existing(path):
     return str(path)
 
 
+def _columns_spec(pair_columns):
+    """A pair-column map as the command line's spec ("id1=A,id2=B,force=C"), from a
+    dict or a spec; None stays None (run.json's map)."""
+    if isinstance(pair_columns, dict):
+        return ",".join(f"{role}={name}" for role, name in pair_columns.items())
+    return pair_columns
+
+
 def read_frames(run_dir, *, pair_columns=None):
     """The frames of a run directory (atoms.dump and pairs.dump, plain, gz or zst), in
     file order, read by the library's reader (the one ``analyze`` uses). Each frame is a
@@ -101,9 +109,7 @@ def read_frames(run_dir, *, pair_columns=None):
     ends mid-frame stops the iteration at the last whole frame.
 
     ``pair_columns``: as in ``analyze`` (default: run.json's map)."""
-    if isinstance(pair_columns, dict):
-        pair_columns = ",".join(f"{role}={name}" for role, name in pair_columns.items())
-    return _core.read_frames(_existing(run_dir), pair_columns)
+    return _core.read_frames(_existing(run_dir), _columns_spec(pair_columns))
 
 
 def frame_args(frame):
@@ -159,12 +165,11 @@ def analyze(inputs, out, *, thresholds=None, threshold_unit="force", rigidity=Fa
     inputs = [str(p) for p in inputs]
     if thresholds is not None and not isinstance(thresholds, str):
         thresholds = ",".join(repr(float(t)) for t in thresholds)
-    if isinstance(pair_columns, dict):
-        pair_columns = ",".join(f"{role}={name}" for role, name in pair_columns.items())
     return _core.analyze(inputs, str(out), thresholds, threshold_unit, bool(rigidity),
                          bool(figures), bool(fit), bool(critical), bool(per_frame),
                          bool(cache), discard_strain, max_frames, bool(allow_incomplete),
-                         pair_columns, threshold_count, pilot_frames, block_frames, bootstrap)
+                         _columns_spec(pair_columns), threshold_count, pilot_frames,
+                         block_frames, bootstrap)
 
 
 def to_xarray(record):

@@ -38,6 +38,13 @@ fn value_err(m: impl Into<String>) -> PyErr {
     PyValueError::new_err(m.into())
 }
 
+/// The pair dump's column roles from a spec (None: run.json's map).
+fn columns_of(spec: Option<&str>) -> PyResult<Option<shearperc::read::dump::PairColumns>> {
+    spec.map(shearperc::read::dump::PairColumns::parse)
+        .transpose()
+        .map_err(py_err)
+}
+
 fn unit_of(unit: &str) -> PyResult<ThresholdUnit> {
     unit.parse::<ThresholdUnit>().map_err(value_err)
 }
@@ -461,11 +468,7 @@ fn analyze<'py>(
         } else {
             None
         },
-        pair_columns: pair_columns
-            .as_deref()
-            .map(shearperc::read::dump::PairColumns::parse)
-            .transpose()
-            .map_err(py_err)?,
+        pair_columns: columns_of(pair_columns.as_deref())?,
         threshold_count: threshold_count.unwrap_or(defaults.threshold_count),
         pilot_frames: pilot_frames.unwrap_or(defaults.pilot_frames),
         block_frames,
@@ -552,11 +555,7 @@ impl Frames {
 #[pyfunction]
 #[pyo3(signature = (path, pair_columns))]
 fn read_frames(path: PathBuf, pair_columns: Option<String>) -> PyResult<Frames> {
-    let columns = pair_columns
-        .as_deref()
-        .map(shearperc::read::dump::PairColumns::parse)
-        .transpose()
-        .map_err(py_err)?;
+    let columns = columns_of(pair_columns.as_deref())?;
     let run = shearperc::read::dump::Run::open(&path).map_err(py_err)?;
     let frames = run.frames(columns.as_ref()).map_err(py_err)?;
     Ok(Frames { frames })
