@@ -8,7 +8,8 @@ scripts/ovito_peer.py), whose numbers are checked against ours (relative 1e-12).
 Cases: the L = 160 square lattice as plain dumps (`shearperc lattice`, N = 25600),
 40 and 200 frames, thresholds lin:0.3:0.7:41; and a real LAMMPS run (--real DIR,
 default runs/slow-end/N8192/rate1e-5/r00 when present), its first --real-frames frames
-cut as plain, gz and zst (scripts/bench_read_data.py), on its rate's committed grid.
+cut as plain, gz and zst (scripts/bench_read_data.py), on its rate's committed grid
+(results/.../rate*/thresholds-force.txt; the analyzer's automatic grid where there is none).
 
     scripts/bench_peers.py [--reps 3] [--pause-lmp] [--real DIR] [--real-frames 100]
                            [--out TABLE.md]
@@ -115,9 +116,11 @@ def main():
     for frames in (40, 200):
         cases.append((f"lattice L=160, {frames} frames", lattice(frames), "lin:0.3:0.7:41"))
     if os.path.exists(os.path.join(a.real, "DONE")):
-        rate_dir = os.path.dirname(os.path.dirname(a.real.rstrip("/")))
-        rate = os.path.basename(os.path.dirname(a.real.rstrip("/")))
-        grid_file = os.path.join(rate_dir.replace("runs/", "results/", 1), rate, "thresholds-force.txt")
+        # a campaign run ROOT/N*/rate*/r*: its rate's grid is RESULTS/rate*/thresholds-force.txt
+        rate_run = os.path.dirname(a.real.rstrip("/"))
+        root = os.path.dirname(os.path.dirname(rate_run))
+        grid_file = os.path.join(root.replace("runs", "results", 1), os.path.basename(rate_run),
+                                 "thresholds-force.txt")
         real_grid = open(grid_file).read().strip() if os.path.exists(grid_file) else None
         for v in real_variants(a.real, a.real_frames):
             fmt = os.path.basename(v)
