@@ -64,8 +64,8 @@ def frames(path):
             xlo = b[0][0] - min(0.0, xy)
             xhi = b[0][1] - max(0.0, xy)
             cols = f.readline().split()[2:]
-            # the block's rows at once, parsed by numpy's C text parser (np.loadtxt is
-            # several times slower; the peers should not lose on reading)
+            # the block's rows at once, parsed in C (parse_block: pandas, else numpy;
+            # np.loadtxt is several times slower, and the peers should not lose on reading)
             text = "".join(itertools.islice(f, n))
             data = parse_block(text, n, len(cols))
             yield ts, (xlo, b[1][0], xhi - xlo, b[1][1] - b[1][0], xy), cols, data
