@@ -64,11 +64,36 @@ for rate in $slow_rates $(rates_of "$fast"); do
       --discard-strain "$cut" --no-figures --quiet >> "$log" 2>&1
   done
 done
+# the realization check (issue 27.5): each realization of a rate fitted alone, over the
+# sizes that have every realization of the smallest size (r04, r05 of N = 16384 at 1e-4
+# and the one N = 32768 at 4e-4 left out); the budget inflates a statistical error that
+# their scatter contradicts
+rm -rf "$out"/realizations
+for rate in $slow_rates $(rates_of "$fast"); do
+  root=$slow
+  echo " $slow_rates " | grep -q " $rate " || root=$fast
+  smallest=$(ls -d "$root"/N*/"rate$rate" | sed 's|.*/N\([0-9]*\)/.*|\1|' | sort -n | head -1)
+  reals=$(cd "$root/N$smallest/rate$rate" && ls -d r*/ | tr -d /)
+  sizes=()
+  for d in "$root"/N*/"rate$rate"; do
+    all=yes
+    for r in $reals; do [ -d "$d/$r" ] || all=no; done
+    [ "$all" = yes ] && sizes+=("$d")
+  done
+  [ "${#sizes[@]}" -ge 3 ] || continue
+  for r in $reals; do
+    # shellcheck disable=SC2046
+    "$analyze" $(for d in "${sizes[@]}"; do echo "$d/$r"; done) --out "$out/realizations/rate$rate/$r" \
+      --discard-strain "$discard" --no-figures --quiet >> "$log" 2>&1
+  done
+done
 others=()
 for unit in $units; do [ "$unit" = force ] || others+=("$out/$unit"/rate*/); done
-# shellcheck disable=SC2046
+checks=()
+for d in "$out"/realizations/rate*/r*/; do [ -f "$d/exponents.csv" ] && checks+=("$d"); done
+[ "${#checks[@]}" -gt 0 ] && checks=(--realizations "${checks[@]}")
 "$shearperc" systematics "$out"/force/rate*/ --cut "$out"/cuts/cut*/rate*/ --unit "${others[@]}" \
-  --out "$out/systematics" >> "$log" 2>&1
+  "${checks[@]}" --out "$out/systematics" >> "$log" 2>&1
 for unit in $units; do
   # shellcheck disable=SC2046
   "$shearperc" rate-law $(ls -d "$out/$unit"/rate*/) --out "$out/$unit/all-rates" \
@@ -118,6 +143,9 @@ slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
   echo "largest change along each of four choices (strain cut 1 or 3 against 2; the size"
   echo "window without the smallest size and the largest three; the mean-force and rank"
   echo "units; the transition width's nu against the collapse's), summed in quadrature."
+  echo "Where the rate's realizations, each fitted alone over the same sizes, scatter more"
+  echo "than 1.6 times the errors they report, stat is the bootstrap's error times that"
+  echo "factor (the note gives it; below 0.6 the error stands and the note says so)."
   echo
   sed -n '/^| rate | exponent/,$p' "$out/systematics/SYSTEMATICS.md"
   echo

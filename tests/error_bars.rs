@@ -84,3 +84,45 @@ fn replicas_of_a_larger_lattice_ensemble_scatter_as_their_error_bars_say() {
         assert!((0.6..=1.6).contains(&r.ratio), "{name}: {r:?}");
     }
 }
+
+/// Why realizations are not the resampling unit when there are four of them (issue 27.5):
+/// the same small ensemble with 4 runs a size, each run one unit (what resampling whole
+/// realizations gives), against blocks of 2 frames pooled over the 4 runs. With 4 units a
+/// bootstrap has 35 distinct resamples and its error is biased low by sqrt(3/4) before
+/// the units' own scatter; the measured ratios (printed) say how far. Ignored: it
+/// documents a choice (`cargo test --release --test error_bars -- --ignored`).
+#[test]
+#[ignore]
+fn four_whole_runs_as_units_against_blocks() {
+    let grid = linear_grid(0.36, 0.64, 57);
+    let run = |block_frames: Option<usize>| {
+        let ensemble = LatticeEnsemble {
+            sizes: &SIZES,
+            runs: 4,
+            frames_per_run: 60,
+            block_frames,
+            thresholds: &grid,
+        };
+        replica_error_check(&ensemble, 10, &FitOptions::default(), 11)
+    };
+    let (whole, blocks) = (run(None), run(Some(2)));
+    for ((name, w), (_, b)) in whole.all().into_iter().zip(blocks.all()) {
+        eprintln!(
+            "{name}: whole runs ratio {:.2} stability {:.1}; blocks ratio {:.2} stability {:.1}",
+            w.ratio, w.stability, b.ratio, b.stability
+        );
+    }
+    // Measured (10 replicas, so each ratio is uncertain by about 20%): whole runs report
+    // errors 1.3-1.9 times too small (f_c 1.29, nu 1.92, beta/nu 1.30, gamma/nu 1.33, d_f
+    // 1.42) that vary 1.8-3.5x from replica to replica; blocks 0.59-1.15, varying 1.3-2.4x.
+    // The realizations' slow component the blocks miss is checked on the campaign itself
+    // instead (scripts/realization_spread.py, `shearperc systematics --realizations`).
+    for ((name, w), (_, b)) in whole.all().into_iter().zip(blocks.all()) {
+        assert!(
+            w.ratio > 1.3 * b.ratio,
+            "{name}: whole runs' errors not clearly smaller: {} against {}",
+            w.ratio,
+            b.ratio
+        );
+    }
+}

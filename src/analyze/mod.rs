@@ -34,7 +34,10 @@ pub use inputs::{discover_inputs, Inputs};
 pub use partial::write_partial;
 pub use refit::{refit, write_fit_files};
 pub use sweep::{sweep_stage, RunSource};
-pub use systematics::{budget, budget_md, write_budget, BudgetRow};
+pub use systematics::{
+    budget, budget_md, write_budget, BudgetInputs, BudgetRow, RealizationCheck, HONEST_RATIO,
+    MIN_REALIZATIONS,
+};
 pub use write::{write_outputs, write_summary, Provenance};
 
 use crate::error::Result;

@@ -13,6 +13,16 @@
 //! - **estimator** (nu only): the transition width's nu of the baseline (summary.json
 //!   `width_scaling`, the baseline's unit) against the collapse's.
 //!
+//! Then the **realization check** (issue 27.5): where analyses of single realizations
+//! (`--realizations`: each realization, its own seeds, fitted alone over the same sizes)
+//! number at least [`MIN_REALIZATIONS`] at a rate, the sample standard deviation of their
+//! values over the median of the errors they report should lie in [`HONEST_RATIO`]. Above
+//! it, the statistical error is inflated by the measured ratio (the blocks of frames miss
+//! a slow component, docs/scaling.md); below it, the error stands (conservative) and a note
+//! says so. Realizations are not themselves the resampling unit: with four of them a
+//! bootstrap's errors are 1.3-1.9 times too small and unstable on lattice replicas
+//! (tests/error_bars.rs, `four_whole_runs_as_units_against_blocks`).
+//!
 //! The rule (docs/scaling.md, "The systematic-error budget"): an axis' systematic error
 //! is the largest |alternative - baseline| along it; the total is the quadrature sum of
 //! the axes (they are different choices, taken as independent). Reported as
@@ -25,7 +35,106 @@ use crate::reduce::fits::{fit_all, rate_groups};
 use crate::reduce::scaling::exponents::{ExponentsRow, FitOptions};
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
+
+/// The analyses a budget compares (each an analysis directory of shearperc-analyze).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BudgetInputs<'a> {
+    /// The baseline analyses (exponents.csv, results.h5, summary.json).
+    pub baselines: &'a [PathBuf],
+    /// The same inputs with another `--discard-strain`, matched by rate.
+    pub cuts: &'a [PathBuf],
+    /// The same inputs in another threshold unit, matched by rate.
+    pub units: &'a [PathBuf],
+    /// One realization each, over the sizes every realization of its rate has.
+    pub realizations: &'a [PathBuf],
+}
+
+/// Fewest single-realization fits of a rate for the realization check.
+pub const MIN_REALIZATIONS: usize = 3;
+
+/// The range of sd / median error that passes the realization check (issue 27.5; a true
+/// error gives about 1, and with 3-4 realizations the sd itself is uncertain by ~40%).
+pub const HONEST_RATIO: RangeInclusive<f64> = 0.6..=1.6;
+
+/// How single realizations' fits of one quantity scatter against their errors.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RealizationCheck {
+    /// Realizations with a finite value and error.
+    pub realizations: usize,
+    /// Their values' sample standard deviation over the median of their errors.
+    pub ratio: f64,
+}
+
+impl RealizationCheck {
+    /// The check of `get` over `rows` (one rate's single-realization fits); None with
+    /// fewer than [`MIN_REALIZATIONS`] finite values.
+    pub fn of(rows: &[&ExponentsRow], get: ValueOf) -> Option<RealizationCheck> {
+        let pairs: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| get(r))
+            .filter(|(v, e)| v.is_finite() && e.is_finite() && *e > 0.0)
+            .collect();
+        if pairs.len() < MIN_REALIZATIONS {
+            return None;
+        }
+        let n = pairs.len() as f64;
+        let mean = pairs.iter().map(|p| p.0).sum::<f64>() / n;
+        let sd = (pairs.iter().map(|p| (p.0 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let mut errors: Vec<f64> = pairs.iter().map(|p| p.1).collect();
+        errors.sort_by(f64::total_cmp);
+        let m = errors.len();
+        let median = if m % 2 == 1 {
+            errors[m / 2]
+        } else {
+            0.5 * (errors[m / 2 - 1] + errors[m / 2])
+        };
+        Some(RealizationCheck {
+            realizations: pairs.len(),
+            ratio: sd / median,
+        })
+    }
+
+    /// The factor the statistical error is multiplied by: the ratio above
+    /// [`HONEST_RATIO`], else 1.
+    pub fn inflation(&self) -> f64 {
+        if self.ratio > *HONEST_RATIO.end() {
+            self.ratio
+        } else {
+            1.0
+        }
+    }
+
+    /// What a reader is told, empty when the check passes.
+    pub fn note(&self) -> String {
+        if self.ratio > *HONEST_RATIO.end() {
+            format!(
+                "stat x {:.2}: {} realizations scatter {:.2} times their errors",
+                self.ratio, self.realizations, self.ratio
+            )
+        } else if self.ratio < *HONEST_RATIO.start() {
+            format!(
+                "{} realizations scatter {:.2} times their errors: stat is conservative",
+                self.realizations, self.ratio
+            )
+        } else {
+            String::new()
+        }
+    }
+}
+
+/// The single-realization fits at `rate` that share the most common size set (the
+/// realizations of a rate are compared over the same sizes).
+fn realizations_at(rows: &[ExponentsRow], rate: f64) -> Vec<&ExponentsRow> {
+    let at: Vec<&ExponentsRow> = rows.iter().filter(|r| same_rate(r.rate, rate)).collect();
+    let set = |r: &ExponentsRow| (r.n_sizes, r.n_min, r.n_max);
+    let modal = at
+        .iter()
+        .map(|r| set(r))
+        .max_by_key(|s| (at.iter().filter(|r| set(r) == *s).count(), *s));
+    at.into_iter().filter(|r| Some(set(r)) == modal).collect()
+}
 
 /// How to read an exponent and its error from a row.
 type ValueOf = fn(&ExponentsRow) -> (f64, f64);
@@ -52,16 +161,21 @@ pub struct BudgetRow {
     pub exponent: String,
     /// The baseline's value.
     pub value: f64,
-    /// Its statistical (bootstrap) error.
+    /// Its statistical error: the bootstrap's, times the realization check's inflation.
     pub stat: f64,
+    /// The bootstrap's error alone.
+    pub stat_bootstrap: f64,
+    /// The realization check of this exponent at this rate (None: too few realizations).
+    pub realization_check: Option<RealizationCheck>,
     /// Per axis ([`AXES`]), the largest |alternative - value| (NaN: no alternative).
     pub by_axis: [f64; 4],
     /// Per axis, how many alternatives were compared.
     pub alternatives: [usize; 4],
-    /// The quadrature sum of the axes with an alternative.
+    /// The quadrature sum of the axes with an alternative (NaN: none has one).
     pub syst: f64,
     /// Why the value is not to be read as it stands (gamma whose chi collapse fails,
-    /// [`crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES`]); empty otherwise.
+    /// [`crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES`]), and what the
+    /// realization check found ([`RealizationCheck::note`]); empty otherwise.
     pub note: String,
 }
 
@@ -124,15 +238,10 @@ fn width_nu(dir: &Path) -> Result<Vec<(f64, f64)>> {
         .collect())
 }
 
-/// The budget of every exponent of every rate of the `baselines` (analysis
-/// directories), against the `cuts` (other strain cuts) and `units` (other threshold
-/// units) analyses, whose rows are matched by rate.
-pub fn budget(
-    baselines: &[PathBuf],
-    cuts: &[PathBuf],
-    units: &[PathBuf],
-    options: &FitOptions,
-) -> Result<Vec<BudgetRow>> {
+/// The budget of every exponent of every rate of the baselines, against the cuts (other
+/// strain cuts) and units (other threshold units) analyses, whose rows are matched by
+/// rate, with the realization check of the single-realization analyses.
+pub fn budget(inputs: &BudgetInputs, options: &FitOptions) -> Result<Vec<BudgetRow>> {
     let read_all = |dirs: &[PathBuf]| -> Result<Vec<ExponentsRow>> {
         let mut rows = Vec::new();
         for d in dirs {
@@ -140,12 +249,14 @@ pub fn budget(
         }
         Ok(rows)
     };
-    let (cut_rows, unit_rows) = (read_all(cuts)?, read_all(units)?);
+    let (cut_rows, unit_rows) = (read_all(inputs.cuts)?, read_all(inputs.units)?);
+    let realization_rows = read_all(inputs.realizations)?;
     let mut out = Vec::new();
-    for dir in baselines {
+    for dir in inputs.baselines {
         let windows = window_rows(dir, options)?;
         let widths = width_nu(dir)?;
         for base in rows_of(dir)? {
+            let realizations = realizations_at(&realization_rows, base.rate);
             for (name, get, across_units) in EXPONENTS {
                 let (value, stat) = get(&base);
                 if !value.is_finite() {
@@ -182,22 +293,42 @@ pub fn budget(
                         .map(|v| (v - value).abs())
                         .fold(f64::NAN, f64::max)
                 });
+                // NaN when no axis has an alternative (not a systematic error of zero)
                 let syst = by_axis
                     .iter()
                     .filter(|d| d.is_finite())
                     .map(|d| d * d)
-                    .sum::<f64>()
-                    .sqrt();
-                let note = if name == "gamma" {
-                    crate::output::report_md::gamma_withheld(&base).unwrap_or_default()
-                } else {
-                    String::new()
-                };
+                    .reduce(|a, b| a + b)
+                    .map_or(f64::NAN, f64::sqrt);
+                let check = RealizationCheck::of(&realizations, get);
+                let withheld = (name == "gamma")
+                    .then(|| {
+                        // the value read instead, gamma/nu at f_c, with its own check
+                        let at_f_c = RealizationCheck::of(&realizations, |r| {
+                            (r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err)
+                        });
+                        let scale = at_f_c.map_or(1.0, |c| c.inflation());
+                        crate::output::report_md::gamma_withheld_scaled(&base, scale).map(|why| {
+                            match at_f_c.map(|c| c.note()).filter(|n| !n.is_empty()) {
+                                Some(n) => format!("{why}; gamma/nu at f_c: {n}"),
+                                None => why,
+                            }
+                        })
+                    })
+                    .flatten();
+                let note = [withheld, check.map(|c| c.note())]
+                    .into_iter()
+                    .flatten()
+                    .filter(|n| !n.is_empty())
+                    .collect::<Vec<_>>()
+                    .join("; ");
                 out.push(BudgetRow {
                     rate: base.rate,
                     exponent: name.to_string(),
                     value,
-                    stat,
+                    stat: stat * check.map_or(1.0, |c| c.inflation()),
+                    stat_bootstrap: stat,
+                    realization_check: check,
                     by_axis,
                     alternatives: alternatives.each_ref().map(Vec::len),
                     syst,
@@ -210,14 +341,19 @@ pub fn budget(
     Ok(out)
 }
 
-/// `value ± stat ± syst` with the digits of the larger error.
+/// `value ± stat ± syst` with the digits of the larger error (`± –` for a systematic
+/// error that nothing measured).
 pub fn fmt_budget(value: f64, stat: f64, syst: f64) -> String {
     let e = stat.max(syst);
     if !(value.is_finite() && e.is_finite() && e > 0.0) {
         return crate::output::report_md::pm(value, stat);
     }
     let digits = crate::output::report_md::error_digits(e);
-    format!("{value:.digits$} ± {stat:.digits$} ± {syst:.digits$}")
+    if syst.is_finite() {
+        format!("{value:.digits$} ± {stat:.digits$} ± {syst:.digits$}")
+    } else {
+        format!("{value:.digits$} ± {stat:.digits$} ± –")
+    }
 }
 
 /// The budget as a markdown table: one row per rate and exponent.
@@ -262,7 +398,10 @@ pub fn write_budget(rows: &[BudgetRow], out: &Path) -> Result<Vec<PathBuf>> {
         "# Systematic-error budget\n\nPer rate and exponent: the baseline's value, its statistical \
          (bootstrap) error, and the systematic error, the quadrature sum over the axes of the \
          largest |alternative - value| along each (the number of alternatives in brackets; \
-         docs/scaling.md, \"The systematic-error budget\").\n\n{}",
+         docs/scaling.md, \"The systematic-error budget\"). Where single realizations \
+         fitted alone scatter more than {} times the errors they report, the statistical \
+         error is that many times the bootstrap's (the note says so).\n\n{}",
+        HONEST_RATIO.end(),
         budget_md(rows)
     );
     Ok(vec![
@@ -310,7 +449,13 @@ mod tests {
             dir("cut3", &[row(1e-3, 1.25, 0.2), row(1e-4, 9.0, 9.0)]),
         ];
         let units = [dir("mf", &[row(1e-3, 1.0, 0.2)])];
-        let rows = budget(&[base], &cuts, &units, &FitOptions::default()).unwrap();
+        let inputs = BudgetInputs {
+            baselines: &[base],
+            cuts: &cuts,
+            units: &units,
+            realizations: &[],
+        };
+        let rows = budget(&inputs, &FitOptions::default()).unwrap();
         let nu = rows.iter().find(|r| r.exponent == "nu").unwrap();
         assert_eq!(nu.alternatives, [2, 0, 1, 0]);
         assert!((nu.by_axis[0] - 0.1).abs() < 1e-12 && (nu.by_axis[2] - 0.3).abs() < 1e-12);
@@ -324,5 +469,101 @@ mod tests {
         assert_eq!(fmt_budget(1.3, 0.05, 0.316), "1.30 ± 0.05 ± 0.32");
         let md = budget_md(&rows);
         assert!(md.contains("| 0.001 | nu | 1.30 ± 0.05 ± 0.32 |"), "{md}");
+    }
+
+    /// The realization check by hand: values 1.0, 1.2, 1.4 (sd 0.2) with errors 0.05,
+    /// 0.1, 0.2 (median 0.1) give a ratio of 2, so the error is doubled and a note says
+    /// why; errors of 0.5 give 0.4, which stands (conservative) with a note; two
+    /// realizations are no check.
+    #[test]
+    fn realization_check_by_hand() {
+        let fits = |errors: [f64; 3]| -> Vec<ExponentsRow> {
+            [1.0, 1.2, 1.4]
+                .iter()
+                .zip(errors)
+                .map(|(&nu, e)| ExponentsRow {
+                    nu_err: e,
+                    n_sizes: 3,
+                    n_min: 2048,
+                    n_max: 8192,
+                    ..row(1e-3, nu, 0.2)
+                })
+                .collect()
+        };
+        let nu = |r: &ExponentsRow| (r.nu, r.nu_err);
+        let rows = fits([0.05, 0.1, 0.2]);
+        let c = RealizationCheck::of(&rows.iter().collect::<Vec<_>>(), nu).unwrap();
+        assert_eq!(c.realizations, 3);
+        assert!((c.ratio - 2.0).abs() < 1e-12 && (c.inflation() - 2.0).abs() < 1e-12);
+        assert!(
+            c.note().starts_with("stat x 2.00: 3 realizations"),
+            "{}",
+            c.note()
+        );
+        let wide = fits([0.5; 3]);
+        let c = RealizationCheck::of(&wide.iter().collect::<Vec<_>>(), nu).unwrap();
+        assert!((c.ratio - 0.4).abs() < 1e-12 && c.inflation() == 1.0);
+        assert!(c.note().ends_with("stat is conservative"), "{}", c.note());
+        assert!(RealizationCheck::of(&rows.iter().take(2).collect::<Vec<_>>(), nu).is_none());
+        // only the most common size set of a rate is compared
+        let mut mixed = fits([0.05, 0.1, 0.2]);
+        mixed.push(ExponentsRow {
+            n_sizes: 4,
+            n_max: 16384,
+            ..row(1e-3, 9.0, 0.2)
+        });
+        mixed.push(row(1e-4, 9.0, 0.2));
+        let at = realizations_at(&mixed, 1e-3);
+        assert_eq!(at.len(), 3);
+        assert!(at.iter().all(|r| r.n_max == 8192));
+    }
+
+    /// The budget inflates a statistical error whose realizations scatter more than
+    /// 1.6 times it, and keeps the bootstrap's beside it.
+    #[test]
+    fn budget_inflates_what_the_realizations_contradict() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = |name: &str, rows: &[ExponentsRow]| {
+            let d = tmp.path().join(name);
+            std::fs::create_dir_all(&d).unwrap();
+            exponents_csv::write(&d.join("exponents.csv"), rows).unwrap();
+            d
+        };
+        let base = dir("base", &[row(1e-3, 1.3, 0.2)]);
+        results_h5::write_results(&base.join("results.h5"), &[], &[], &[], |_| Ok(())).unwrap();
+        std::fs::write(base.join("summary.json"), r#"{"threshold_unit": "force"}"#).unwrap();
+        // nu: 1.0, 1.2, 1.4 with errors 0.1 (ratio 2); beta: equal values (ratio 0)
+        let reals: Vec<PathBuf> = [1.0, 1.2, 1.4]
+            .iter()
+            .enumerate()
+            .map(|(k, &nu)| {
+                let r = ExponentsRow {
+                    nu_err: 0.1,
+                    ..row(1e-3, nu, 0.2)
+                };
+                dir(&format!("r{k:02}"), &[r])
+            })
+            .collect();
+        let inputs = BudgetInputs {
+            baselines: &[base],
+            realizations: &reals,
+            ..BudgetInputs::default()
+        };
+        let rows = budget(&inputs, &FitOptions::default()).unwrap();
+        let nu = rows.iter().find(|r| r.exponent == "nu").unwrap();
+        assert!((nu.stat_bootstrap - 0.05).abs() < 1e-12 && (nu.stat - 0.1).abs() < 1e-12);
+        assert!(
+            nu.note.contains("3 realizations scatter 2.00 times"),
+            "{}",
+            nu.note
+        );
+        let beta = rows.iter().find(|r| r.exponent == "beta").unwrap();
+        assert_eq!(beta.stat, beta.stat_bootstrap);
+        assert!(beta.note.ends_with("stat is conservative"), "{}", beta.note);
+        let md = budget_md(&rows);
+        assert!(
+            md.contains("| 0.001 | nu | 1.30 ± 0.10 ± – (stat x 2.00"),
+            "{md}"
+        );
     }
 }

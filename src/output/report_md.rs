@@ -15,6 +15,12 @@ use std::path::{Path, PathBuf};
 /// ([`crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES`]), with gamma/nu at f_c
 /// (one threshold, no collapse) in its place; None where it passes or gamma is unknown.
 pub(crate) fn gamma_withheld(r: &ExponentsRow) -> Option<String> {
+    gamma_withheld_scaled(r, 1.0)
+}
+
+/// [`gamma_withheld`] with gamma/nu at f_c's error multiplied by `scale` (the
+/// realization check's inflation, [`crate::analyze::RealizationCheck`]).
+pub(crate) fn gamma_withheld_scaled(r: &ExponentsRow, scale: f64) -> Option<String> {
     if r.gamma_collapse_passes() || !r.gamma.is_finite() {
         return None;
     }
@@ -22,7 +28,7 @@ pub(crate) fn gamma_withheld(r: &ExponentsRow) -> Option<String> {
         "chi collapse S = {:.1} > {} (gamma/nu at f_c = {})",
         r.quality_chi,
         crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES,
-        pm(r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err)
+        pm(r.gamma_over_nu_at_f_c, scale * r.gamma_over_nu_at_f_c_err)
     ))
 }
 

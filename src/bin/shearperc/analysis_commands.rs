@@ -82,7 +82,8 @@ impl FitArgs {
     }
 }
 
-/// `shearperc systematics BASELINE... --cut DIR... --unit DIR... --out DIR`: the
+/// `shearperc systematics BASELINE... --cut DIR... --unit DIR... [--realizations DIR...]
+/// --out DIR`: the
 /// systematic-error budget of every exponent of every rate of the baseline analyses.
 #[derive(clap::Args, Debug)]
 pub struct SystematicsArgs {
@@ -95,6 +96,11 @@ pub struct SystematicsArgs {
     /// Analyses of the same inputs in another --threshold-unit (matched by rate).
     #[arg(long = "unit", num_args = 1..)]
     pub units: Vec<PathBuf>,
+    /// Analyses of one realization each over the sizes every realization of its rate
+    /// has (matched by rate): the realization check, which inflates a statistical
+    /// error whose realizations scatter more than 1.6 times it.
+    #[arg(long = "realizations", num_args = 1..)]
+    pub realizations: Vec<PathBuf>,
     /// Output directory for systematics.json and SYSTEMATICS.md.
     #[arg(long)]
     pub out: PathBuf,
@@ -107,9 +113,12 @@ impl SystematicsArgs {
     /// Run the subcommand.
     pub fn run(self) -> Result<()> {
         let rows = shearperc::analyze::budget(
-            &self.baselines,
-            &self.cuts,
-            &self.units,
+            &shearperc::analyze::BudgetInputs {
+                baselines: &self.baselines,
+                cuts: &self.cuts,
+                units: &self.units,
+                realizations: &self.realizations,
+            },
             &FitOptions {
                 bootstrap: self.bootstrap,
                 ..FitOptions::default()
