@@ -428,3 +428,69 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
     assert_eq!(flagged.len(), 1, "{table}");
     assert!(flagged[0].contains("| gamma/nu |"), "{table}");
 }
+
+/// Why the chi collapse fails at 1e-3 (issue 27.5), on the committed partials (force
+/// unit, every size N = 2048-65536): pair by pair, the chi peaks' gamma/nu is not one
+/// number (chi^2/dof of the five pairs about their weighted mean measured 15.8, with
+/// N = 16384's peak low against both neighbours: 8192 -> 16384 gives 1.40(7), 16384 ->
+/// 32768 2.09(7)). Analysing every size over one strain window (2 to 4.3, what N = 65536
+/// covers) halves the collapse's S (12.9 -> 6.2) but keeps the dip at N = 16384.
+#[test]
+fn the_chi_collapse_at_1e3_fails_pair_by_pair() {
+    let results = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/rate-law");
+    let inputs: Vec<_> = ["N2048", "N4096", "N8192", "N16384", "N32768", "N65536"]
+        .iter()
+        .map(|n| results.join(n).join("rate1e-3"))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, max_strain: Option<f64>| {
+        let out = dir.path().join(name);
+        let outcome = analyze(
+            &AnalyzeOptions {
+                inputs: inputs.clone(),
+                out: out.clone(),
+                figures: false,
+                discard_strain: Some(2.0),
+                max_strain,
+                ..AnalyzeOptions::default()
+            },
+            &Quiet,
+        )
+        .unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        let peaks: Vec<(u64, f64, f64)> = summary["quotient_amplitudes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["observable"] == "chi peak")
+            .map(|p| {
+                (
+                    p["n_small"].as_u64().unwrap(),
+                    p["value"].as_f64().unwrap(),
+                    p["value_err"].as_f64().unwrap(),
+                )
+            })
+            .collect();
+        let s_chi = outcome.fits.fits[0].row.quality_chi;
+        (peaks, s_chi)
+    };
+    let chi2_per_dof = |peaks: &[(u64, f64, f64)]| {
+        let w: Vec<f64> = peaks.iter().map(|p| p.2.powi(-2)).collect();
+        let mean = peaks.iter().zip(&w).map(|(p, w)| p.1 * w).sum::<f64>() / w.iter().sum::<f64>();
+        let chi2: f64 = peaks.iter().zip(&w).map(|(p, w)| (p.1 - mean).powi(2) * w).sum();
+        chi2 / (peaks.len() - 1) as f64
+    };
+    let dip = |peaks: &[(u64, f64, f64)]| {
+        let at = |n: u64| peaks.iter().find(|p| p.0 == n).copied().unwrap();
+        let (below, above) = (at(8192), at(16384));
+        (above.1 - below.1) / below.2.hypot(above.2)
+    };
+    let (all, s_all) = run("cut2", None);
+    let (window, s_window) = run("window", Some(4.3));
+    eprintln!("strain >= 2: {all:?} S {s_all}; strain 2-4.3: {window:?} S {s_window}");
+    assert_eq!(all.len(), 5, "every consecutive pair has two chi peaks");
+    assert!(chi2_per_dof(&all) > 4.0, "{all:?}");
+    assert!(s_window < 0.7 * s_all, "S {s_all} -> {s_window}");
+    assert!(dip(&all) > 3.0 && dip(&window) > 3.0, "{all:?} {window:?}");
+}

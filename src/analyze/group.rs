@@ -153,18 +153,19 @@ pub fn width_scalings(grouped: &Grouped) -> Vec<WidthScaling> {
         .collect()
 }
 
-/// nu size pair by size pair in every rate group with >= 2 sizes
-/// ([`crate::reduce::scaling::quotient::pair_estimates`]), in the groups' order.
-pub fn quotient_pairs(grouped: &Grouped) -> Vec<crate::reduce::scaling::quotient::PairNu> {
-    use crate::reduce::scaling::quotient::{pair_estimates, QUOTIENT_REPLICATES};
-    rate_group_members(grouped)
-        .iter()
-        .flat_map(|members| {
-            let groups: Vec<&GroupCurves> = members.iter().map(|&k| &grouped.groups[k]).collect();
-            let seed = groups[0].key.n_particles as u64;
-            pair_estimates(&groups, QUOTIENT_REPLICATES, seed)
-        })
-        .collect()
+/// nu and the amplitude exponents size pair by size pair in every rate group with >= 2
+/// sizes ([`crate::reduce::scaling::quotient::pair_estimates`]), in the groups' order.
+pub fn quotient_pairs(grouped: &Grouped) -> crate::reduce::scaling::quotient::PairEstimates {
+    use crate::reduce::scaling::quotient::{pair_estimates, PairEstimates, QUOTIENT_REPLICATES};
+    let mut all = PairEstimates::default();
+    for members in rate_group_members(grouped) {
+        let groups: Vec<&GroupCurves> = members.iter().map(|&k| &grouped.groups[k]).collect();
+        let seed = groups[0].key.n_particles as u64;
+        let pairs = pair_estimates(&groups, QUOTIENT_REPLICATES, seed);
+        all.nu.extend(pairs.nu);
+        all.amplitudes.extend(pairs.amplitudes);
+    }
+    all
 }
 
 /// Every run that is not complete, and why: fewer frames than its run.json plans
@@ -177,7 +178,7 @@ pub fn incomplete_runs(results: &[RunResult], max_frames: Option<usize>) -> Vec<
             let planned = r.run.config.as_ref().and_then(|c| c.configs);
             let wanted = planned.map(|p| max_frames.map_or(p, |m| p.min(m as u64)));
             let mut reasons = Vec::new();
-            let written = r.frames.len() + r.discarded_frames;
+            let written = r.frames.len() + r.discarded_frames + r.late_frames_dropped;
             if let Some(w) = wanted.filter(|&w| (written as u64) < w) {
                 reasons.push(format!("{written} frames of the {w} that run.json plans"));
             }

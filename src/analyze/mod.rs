@@ -100,6 +100,10 @@ pub struct AnalyzeOptions {
     /// beyond what the deck's `strain_discard` already skipped); None keeps them all.
     /// Partial results keep every frame; the cut is made when they are merged.
     pub discard_strain: Option<f64>,
+    /// Drop every run's frames at a shear strain above this, so that every size is
+    /// analysed over one strain window; None keeps them all. Made when partials are
+    /// merged, as the cut above.
+    pub max_strain: Option<f64>,
 }
 
 impl Default for AnalyzeOptions {
@@ -125,6 +129,7 @@ impl Default for AnalyzeOptions {
             threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
             allow_incomplete: false,
             discard_strain: None,
+            max_strain: None,
         }
     }
 }
@@ -199,6 +204,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     let sources = inputs.sources(options, &grid)?;
     let results = sweep_stage(&sources, &grid, options, &pass, progress)?;
     let results = crate::reduce::steady_state::discard_start_up(results, options.discard_strain)?;
+    let results = crate::reduce::steady_state::drop_beyond_strain(results, options.max_strain)?;
     let mut grouped = group_stage(&results, &grid, options);
     let mut incomplete = group::incomplete_runs(&results, options.max_frames);
     incomplete.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {

@@ -22,6 +22,11 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
             "--partial with --discard-strain {cut}: a partial keeps every frame of its run; give --discard-strain when the partials are merged"
         )));
     }
+    if let Some(cut) = options.max_strain {
+        return Err(Error::Invalid(format!(
+            "--partial with --max-strain {cut}: a partial keeps every frame of its run; give --max-strain when the partials are merged"
+        )));
+    }
     let thresholds = match &options.thresholds {
         Some(t) if !t.is_empty() => t.clone(),
         _ => {

@@ -136,6 +136,7 @@ pub fn write_summary(
     critical: &AtCritical,
     options: &AnalyzeOptions,
 ) -> Result<PathBuf> {
+    let pairs = super::group::quotient_pairs(grouped);
     let summary = Summary {
         complete: provenance.incomplete.is_empty(),
         allow_incomplete: options.allow_incomplete,
@@ -170,7 +171,8 @@ pub fn write_summary(
         exponents: fits.report.fits.iter().map(|f| &f.row).collect(),
         rate_law: fits.report.rate_law.as_ref(),
         width_scaling: super::group::width_scalings(grouped),
-        quotient: super::group::quotient_pairs(grouped),
+        quotient: pairs.nu,
+        quotient_amplitudes: pairs.amplitudes,
         seconds: provenance.seconds,
         figures: provenance.figures,
         frames: results.iter().map(|r| r.frames.len()).sum(),

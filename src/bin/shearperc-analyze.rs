@@ -65,6 +65,11 @@ struct Args {
     /// (docs/steady-state.md; the campaign's analyses use 2). Default: keep all frames
     #[arg(long, value_name = "S")]
     discard_strain: Option<f64>,
+    /// Drop every run's frames at a shear strain above S, so that every size is
+    /// analysed over the same strain window (with --discard-strain; a large system's
+    /// run covers less strain than a small one's). Default: keep all frames
+    #[arg(long, value_name = "S")]
+    max_strain: Option<f64>,
     /// Also write per_frame.csv (one row per run, frame and threshold).
     #[arg(long)]
     per_frame: bool,
@@ -198,6 +203,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         max_frames: args.max_frames,
         block_frames: args.block_frames,
         discard_strain: args.discard_strain,
+        max_strain: args.max_strain,
         per_frame: args.per_frame,
         command: std::env::args().collect::<Vec<_>>().join(" "),
         cache: !args.no_cache,

@@ -63,6 +63,10 @@ pub struct RunData {
     /// none were. They count as written when the run's completeness is judged.
     #[serde(default)]
     pub discarded_frames: usize,
+    /// Trailing frames dropped as sheared beyond `--max-strain`; 0 when none were.
+    /// They count as written when the run's completeness is judged.
+    #[serde(default)]
+    pub late_frames_dropped: usize,
 }
 
 /// The threshold sweep of one frame.
@@ -189,21 +193,21 @@ impl Sweep<'_> {
 }
 
 impl RunData {
-    /// Drop the first `k` frames (the start-up transient) from every per-frame
-    /// record, and the g(r) pair-count blocks that hold any of them (a block cannot
-    /// be split, so g(r) starts at the first whole block after them). The cluster-size
-    /// histogram is a sum over all frames and keeps them.
-    pub fn drop_leading_frames(&mut self, k: usize) {
-        let k = k.min(self.frames.len());
-        self.timesteps.drain(..k.min(self.timesteps.len()));
-        self.frames.drain(..k);
-        self.first_spanning_force
-            .drain(..k.min(self.first_spanning_force.len()));
-        if let Some(kept) = self.first_spanning_kept.as_mut() {
-            kept.drain(..k.min(kept.len()));
+    /// Keep only the frames `keep` (indices into the frames held now) of every
+    /// per-frame record.
+    fn keep_frames(&mut self, keep: std::ops::Range<usize>) {
+        fn cut<T>(v: &mut Vec<T>, keep: &std::ops::Range<usize>) {
+            v.truncate(keep.end);
+            v.drain(..keep.start.min(v.len()));
         }
-        self.bonds.drain(..k.min(self.bonds.len()));
-        self.mean_force.drain(..k.min(self.mean_force.len()));
+        cut(&mut self.timesteps, &keep);
+        cut(&mut self.frames, &keep);
+        cut(&mut self.first_spanning_force, &keep);
+        if let Some(kept) = self.first_spanning_kept.as_mut() {
+            cut(kept, &keep);
+        }
+        cut(&mut self.bonds, &keep);
+        cut(&mut self.mean_force, &keep);
         for rigid in [
             self.rigid_first_spanning_force.as_mut(),
             self.rigid_first_spanning_kept.as_mut(),
@@ -211,19 +215,49 @@ impl RunData {
         .into_iter()
         .flatten()
         {
-            rigid.drain(..k.min(rigid.len()));
+            cut(rigid, &keep);
         }
         if let Some(s) = self.spanning_cluster_rigidity.as_mut() {
-            s.drain(..k.min(s.len()));
+            cut(s, &keep);
         }
-        if !self.rigid_frames.is_empty() {
-            self.rigid_frames.drain(..k.min(self.rigid_frames.len()));
-        }
+        cut(&mut self.rigid_frames, &keep);
+    }
+
+    /// Drop the first `k` frames (the start-up transient) from every per-frame
+    /// record, and the g(r) pair-count blocks that hold any of them (a block cannot
+    /// be split, so g(r) starts at the first whole block after them). The cluster-size
+    /// histogram is a sum over all frames and keeps them.
+    pub fn drop_leading_frames(&mut self, k: usize) {
+        let k = k.min(self.frames.len());
+        self.keep_frames(k..self.frames.len());
         if let Some(p) = self.pair_counts.as_mut() {
             let blocks = k.div_ceil(p.block_frames.max(1)).min(p.blocks.len());
             p.blocks.drain(..blocks);
         }
         self.discarded_frames += k;
+    }
+
+    /// Drop the last `k` frames (those sheared beyond `--max-strain`) from every
+    /// per-frame record, and the g(r) pair-count blocks that hold any of them. Call it
+    /// after [`RunData::drop_leading_frames`]: the blocks are counted from the run's
+    /// first frame. The cluster-size histogram keeps them, as for the leading frames.
+    pub fn drop_trailing_frames(&mut self, k: usize) {
+        let held = self.frames.len();
+        let k = k.min(held);
+        if k == 0 {
+            return;
+        }
+        self.keep_frames(0..held - k);
+        if let Some(p) = self.pair_counts.as_mut() {
+            // frames of the run (leading ones included) that are kept, and where the
+            // held blocks begin in the run's own block numbering
+            let bf = p.block_frames.max(1);
+            let kept_end = self.discarded_frames + held - k;
+            let first_block = self.discarded_frames.div_ceil(bf);
+            let whole = (kept_end / bf).saturating_sub(first_block);
+            p.blocks.truncate(whole);
+        }
+        self.late_frames_dropped += k;
     }
 }
 

@@ -1103,6 +1103,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         spanning_cluster_rigidity: rigid.spanning_cluster,
         pair_counts,
         discarded_frames: 0,
+        late_frames_dropped: 0,
     };
     let run = Run {
         dir: PathBuf::from(r.str_attr(file, "run")?),

@@ -225,6 +225,69 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
     }
 }
 
+/// The (rate, N1, N2) of every pair entry of a summary list, in first-seen order.
+fn pair_keys(entries: &[&serde_json::Value]) -> Vec<(String, u64, u64)> {
+    let mut keys: Vec<(String, u64, u64)> = Vec::new();
+    for p in entries {
+        let key = pair_key(p);
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
+    keys
+}
+
+fn pair_key(p: &serde_json::Value) -> (String, u64, u64) {
+    (
+        p["rate"]
+            .as_f64()
+            .map_or("–".to_string(), |r| r.to_string()),
+        p["n_small"].as_u64().unwrap_or(0),
+        p["n_large"].as_u64().unwrap_or(0),
+    )
+}
+
+/// The entry of `entries` for `observable` of the pair `key`.
+fn find_pair<'a>(
+    entries: &[&'a serde_json::Value],
+    observable: &str,
+    key: &(String, u64, u64),
+) -> Option<&'a serde_json::Value> {
+    entries
+        .iter()
+        .find(|p| p["observable"] == observable && pair_key(p) == *key)
+        .copied()
+}
+
+/// One markdown row per size pair of `entries`: the rate, the pair, `lead` of the pair,
+/// then one cell per observable, `cell` of the entry whose `observable` it is ("–" if
+/// none).
+fn pair_table(
+    md: &mut String,
+    entries: &[&serde_json::Value],
+    observables: &[&str],
+    cell: impl Fn(&serde_json::Value) -> String,
+    lead: impl Fn(&(String, u64, u64)) -> String,
+) {
+    for key in pair_keys(entries) {
+        let cells: Vec<String> = observables
+            .iter()
+            .map(|o| find_pair(entries, o, &key).map_or("–".to_string(), &cell))
+            .collect();
+        let (rate, n1, n2) = &key;
+        let _ = writeln!(
+            md,
+            "| {rate} | {n1} → {n2} | {}{} |",
+            lead(&key),
+            cells.join(" | ")
+        );
+    }
+}
+
+fn number(p: &serde_json::Value, k: &str) -> f64 {
+    p[k].as_f64().unwrap_or(f64::NAN)
+}
+
 /// nu size pair by size pair (summary.json `quotient`): one row per pair, one column
 /// per observable.
 fn quotient_section(md: &mut String, summary: &SummaryFile) {
@@ -232,53 +295,25 @@ fn quotient_section(md: &mut String, summary: &SummaryFile) {
     if pairs.is_empty() {
         return;
     }
-    const COLUMNS: [&str; 5] = ["P_s", "R_x", "R_y", "R_both", "f*_spread"];
     let _ = writeln!(
         md,
         "\n### nu pair by pair (no collapse)\n\n\
          | rate | N1 → N2 | crossing of P_s | nu, P_s | nu, R_x | nu, R_y | nu, R_both | nu, spread of f* |\n|---|---|---|---|---|---|---|---|"
     );
-    let number = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
-    let mut keys: Vec<(String, u64, u64)> = Vec::new();
-    for p in &pairs {
-        let key = (
-            p["rate"]
-                .as_f64()
-                .map_or("–".to_string(), |r| r.to_string()),
-            p["n_small"].as_u64().unwrap_or(0),
-            p["n_large"].as_u64().unwrap_or(0),
-        );
-        if !keys.contains(&key) {
-            keys.push(key);
-        }
-    }
-    for (rate, n1, n2) in keys {
-        let of = |name: &str| {
-            pairs.iter().find(|p| {
-                p["observable"] == name
-                    && p["n_small"].as_u64() == Some(n1)
-                    && p["n_large"].as_u64() == Some(n2)
-                    && p["rate"]
-                        .as_f64()
-                        .map_or("–".to_string(), |r| r.to_string())
-                        == rate
+    pair_table(
+        md,
+        &pairs,
+        &["P_s", "R_x", "R_y", "R_both", "f*_spread"],
+        |p| pm(number(p, "nu"), number(p, "nu_err")),
+        |key| {
+            find_pair(&pairs, "P_s", key).map_or("– | ".to_string(), |p| {
+                format!(
+                    "{} | ",
+                    pm(number(p, "crossing"), number(p, "crossing_err"))
+                )
             })
-        };
-        let nu = |name: &str| {
-            of(name).map_or("–".to_string(), |p| {
-                pm(number(p, "nu"), number(p, "nu_err"))
-            })
-        };
-        let crossing = of("P_s").map_or("–".to_string(), |p| {
-            pm(number(p, "crossing"), number(p, "crossing_err"))
-        });
-        let cells: Vec<String> = COLUMNS.iter().map(|c| nu(c)).collect();
-        let _ = writeln!(
-            md,
-            "| {rate} | {n1} → {n2} | {crossing} | {} |",
-            cells.join(" | ")
-        );
-    }
+        },
+    );
     let _ = writeln!(
         md,
         "\nFrom each pair of consecutive sizes alone: where their curves cross, the ratio of \
@@ -291,7 +326,55 @@ fn quotient_section(md: &mut String, summary: &SummaryFile) {
     );
 }
 
-/// nu from the transition widths (summary.json `width_scaling`) beside the collapse's.
+/// gamma/nu and beta/nu size pair by size pair (summary.json `quotient_amplitudes`).
+fn amplitude_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) {
+    let pairs: Vec<&serde_json::Value> = summary.quotient_amplitudes().collect();
+    if pairs.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\n### gamma/nu and beta/nu pair by pair (no collapse)\n\n\
+         | rate | N1 → N2 | gamma/nu, chi peaks | gamma/nu, chi at the P_s crossing | beta/nu, P_inf at the P_s crossing |\n|---|---|---|---|---|"
+    );
+    pair_table(
+        md,
+        &pairs,
+        &["chi peak", "chi at P_s crossing", "P_inf at P_s crossing"],
+        |p| pm(number(p, "value"), number(p, "value_err")),
+        |_| String::new(),
+    );
+    let collapses: Vec<String> = rows
+        .iter()
+        .map(|r| {
+            format!(
+                "{}: gamma/nu {} (S = {:.1}), beta/nu {} (S = {:.1})",
+                r.rate,
+                pm(r.gamma_over_nu, r.gamma_over_nu_err),
+                r.quality_chi,
+                pm(r.beta_over_nu, r.beta_over_nu_err),
+                r.quality_p_inf
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "\nFrom each pair alone: chi ~ N^(gamma/(2 nu)) and P_inf ~ N^(-beta/(2 nu)) at a common \
+         scaling argument, read at the heights of the two chi peaks and at the crossing of the \
+         two P_s curves. The collapses fit one exponent to every size ({}); where the pairs \
+         drift beyond their errors no single exponent collapses them, and S says so. Errors: \
+         half the bootstrap's central 68%; on square-lattice replicas (L = 16, 32) the chi \
+         peaks' scatter is 0.7 times its error, chi at the crossing 0.5 (conservative), P_inf \
+         1.15, and the pairs give 43/24 and 5/48 to within the pair's finite-size offset \
+         (docs/scaling.md, \"gamma/nu pair by pair\").",
+        if collapses.is_empty() {
+            "none fitted".to_string()
+        } else {
+            collapses.join("; ")
+        }
+    );
+}
+
 fn width_section(md: &mut String, summary: &SummaryFile, rows: &[ExponentsRow]) {
     let laws: Vec<&serde_json::Value> = summary.width_scaling().collect();
     if laws.is_empty() {
@@ -563,6 +646,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
         drift_section(&mut md, &rows);
         width_section(&mut md, &summary, &rows);
         quotient_section(&mut md, &summary);
+        amplitude_section(&mut md, &summary, &rows);
         let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | ours − paper | gamma (ours) | gamma (paper's law) | ours − paper |\n|---|---|---|---|---|---|---|");
         for r in &rows {
             let (nu_p, gamma_p) = paper::law_at(r.rate);

@@ -57,6 +57,9 @@ pub struct Summary<'a> {
     /// Per pair of consecutive sizes of each rate group, nu without a collapse (the
     /// quotient method at the crossings of P_s, R_x, R_y, R_both; the spread of f*).
     pub quotient: Vec<crate::reduce::scaling::quotient::PairNu>,
+    /// The same pairs' gamma/nu (chi peaks, chi at the P_s crossing) and beta/nu (P_inf
+    /// at the P_s crossing), without a collapse.
+    pub quotient_amplitudes: Vec<crate::reduce::scaling::quotient::PairAmplitude>,
     /// Wall-clock seconds of the analysis before the figures.
     pub seconds: f64,
     /// One line per figure drawn or skipped.
@@ -155,6 +158,8 @@ pub struct RunSummary {
     pub frames: usize,
     /// Leading frames dropped as the start-up transient (`--discard-strain`).
     pub discarded_frames: usize,
+    /// Trailing frames dropped as sheared beyond `--max-strain`.
+    pub late_frames_dropped: usize,
     /// Frames run.json plans (`configs`), if it says.
     pub planned_frames: Option<u64>,
     /// Whether the DONE marker exists (None: run.json names none, or a partial
@@ -185,6 +190,7 @@ impl RunSummary {
             rate: r.key.rate,
             frames: n,
             discarded_frames: r.discarded_frames,
+            late_frames_dropped: r.late_frames_dropped,
             planned_frames: r.run.config.as_ref().and_then(|c| c.configs),
             done: r.run.done,
             timesteps: r
@@ -271,6 +277,15 @@ impl SummaryFile {
     /// [`crate::reduce::scaling::quotient::PairNu`]; none in older summaries).
     pub fn quotient(&self) -> impl Iterator<Item = &serde_json::Value> {
         self.0["quotient"].as_array().into_iter().flatten()
+    }
+
+    /// The pair-by-pair amplitude exponents (`quotient_amplitudes`,
+    /// [`crate::reduce::scaling::quotient::PairAmplitude`]; none in older summaries).
+    pub fn quotient_amplitudes(&self) -> impl Iterator<Item = &serde_json::Value> {
+        self.0["quotient_amplitudes"]
+            .as_array()
+            .into_iter()
+            .flatten()
     }
 
     /// Fit notes.

@@ -130,8 +130,8 @@ fn frame_strains(run: &RunResult) -> Result<Vec<f64>> {
             .collect()),
         _ => Err(Error::Input {
             path: run.run.dir.clone(),
-            message: "--discard-strain needs the shear rate and dt of the run (run.json's \
-                      `rate` and `dt`), to know each frame's strain"
+            message: "--discard-strain and --max-strain need the shear rate and dt of the \
+                      run (run.json's `rate` and `dt`), to know each frame's strain"
                 .into(),
         }),
     }
@@ -167,6 +167,41 @@ pub fn discard_start_up(
             });
         }
         run.data.drop_leading_frames(k);
+    }
+    Ok(results)
+}
+
+/// Drop, from every run, the trailing frames at a strain above `max_strain`
+/// (`--max-strain`; nothing when it is None), after [`discard_start_up`]: with both,
+/// every size is analysed over the same strain window (the largest sizes' runs are the
+/// shortest in strain). A run left without frames is an error naming it.
+pub fn drop_beyond_strain(
+    mut results: Vec<RunResult>,
+    max_strain: Option<f64>,
+) -> Result<Vec<RunResult>> {
+    let Some(cut) = max_strain else {
+        return Ok(results);
+    };
+    if !(cut.is_finite() && cut > 0.0) {
+        return Err(Error::Invalid(format!(
+            "--max-strain {cut}: expected a strain > 0"
+        )));
+    }
+    for run in &mut results {
+        let strains = frame_strains(run)?;
+        let late = strains.iter().rev().take_while(|&&s| s > cut).count();
+        if late == strains.len() && late > 0 {
+            return Err(Error::Input {
+                path: run.run.dir.clone(),
+                message: format!(
+                    "--max-strain {cut} leaves no frame: its {} frames span strain {:.3}-{:.3}",
+                    strains.len(),
+                    strains[0],
+                    strains[late - 1]
+                ),
+            });
+        }
+        run.data.drop_trailing_frames(late);
     }
     Ok(results)
 }
@@ -318,5 +353,42 @@ mod tests {
             .to_string();
         assert!(err.contains("rate") && err.contains("r00"), "{err}");
         assert!(discard_start_up(vec![run(8)], Some(-1.0)).is_err());
+    }
+
+    /// A strain window [0.075, 0.1]: frames 0-4 go as the start-up, frame 11 (0.105) as
+    /// beyond the window, 5-10 stay; every g(r) block holds a dropped frame, so none is
+    /// left. A window past every frame is an error; one beyond the last changes nothing.
+    #[test]
+    fn frames_beyond_the_max_strain_are_dropped_everywhere() {
+        let out = discard_start_up(vec![run(12)], Some(0.075)).unwrap();
+        let out = drop_beyond_strain(out, Some(0.1)).unwrap();
+        let r = &out[0];
+        assert_eq!((r.discarded_frames, r.late_frames_dropped), (5, 1));
+        assert_eq!(
+            r.timesteps,
+            (5..11).map(|k| 1000 + 100 * k).collect::<Vec<i64>>()
+        );
+        assert_eq!(r.frames.len(), 6);
+        assert_eq!(r.frames[5].largest, vec![10]);
+        assert_eq!(r.first_spanning_force.len(), 6);
+        assert_eq!((r.bonds.len(), r.mean_force.len()), (6, 6));
+        assert!(r.pair_counts.as_ref().unwrap().blocks.is_empty());
+        // no leading cut: blocks 0-3 and 4-7 are whole inside frames 0-10
+        let out = drop_beyond_strain(vec![run(12)], Some(0.1)).unwrap();
+        let blocks = &out[0].pair_counts.as_ref().unwrap().blocks;
+        assert_eq!(
+            blocks.iter().map(|b| b.pairs[0]).collect::<Vec<_>>(),
+            [0.0, 1.0]
+        );
+        let out = drop_beyond_strain(vec![run(12)], Some(0.2)).unwrap();
+        assert_eq!((out[0].frames.len(), out[0].late_frames_dropped), (12, 0));
+        let err = drop_beyond_strain(vec![run(8)], Some(0.01))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("r00") && err.contains("leaves no frame"),
+            "{err}"
+        );
+        assert!(drop_beyond_strain(vec![run(8)], Some(0.0)).is_err());
     }
 }

@@ -13,6 +13,13 @@
 //! A nu that drifts with N shows pair by pair, where the collapse and the width fit one
 //! nu to every size at once.
 //!
+//! The same pairs give the amplitude exponents without a collapse ([`PairAmplitude`]):
+//! `chi ~ N^{gamma/(d nu)}` and `P_inf ~ N^{-beta/(d nu)}` at a common scaling argument, so
+//! `gamma/nu = d ln(chi2/chi1) / ln(N2/N1)` from the chi peaks (their heights, a
+//! parabola through each peak's three grid points) and from chi at the P_s crossing, and
+//! `beta/nu = -d ln(P_inf2/P_inf1) / ln(N2/N1)` at the P_s crossing. A collapse fits one
+//! exponent to every size; when these drift with N it cannot pass (issue 27.5).
+//!
 //! The slopes are those of a straight line fitted to each size's curve within half that
 //! size's own central width (its 25-75% points) of the crossing, so the two windows
 //! scale with N as the curves do and a curvature bias cancels in the ratio; at least 3
@@ -65,6 +72,102 @@ pub struct PairNu {
     /// Bootstrap error of `nu`.
     pub nu_err: f64,
 }
+
+/// An amplitude exponent (gamma/nu or beta/nu) from one pair of sizes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairAmplitude {
+    /// Shear rate of the group (None: unknown).
+    pub rate: Option<f64>,
+    /// The smaller size N1.
+    pub n_small: usize,
+    /// The larger size N2.
+    pub n_large: usize,
+    /// `gamma/nu` or `beta/nu`.
+    pub exponent: String,
+    /// Where it is read: `chi peak`, `chi at P_s crossing` or `P_inf at P_s crossing`.
+    pub observable: String,
+    /// The exponent from this pair.
+    pub value: f64,
+    /// Bootstrap error of `value` (half the central 68% of the replicates).
+    pub value_err: f64,
+}
+
+/// Every pair estimate of one analysis: nu ([`PairNu`]) and the amplitude exponents
+/// ([`PairAmplitude`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PairEstimates {
+    /// nu from each crossing observable and from the spread of f*.
+    pub nu: Vec<PairNu>,
+    /// gamma/nu and beta/nu from the chi peaks and at the P_s crossing.
+    pub amplitudes: Vec<PairAmplitude>,
+}
+
+/// The height of a curve's interior maximum: the vertex of the parabola through the
+/// highest grid point and its two neighbours; None when the maximum is at an end of the
+/// grid or not finite.
+fn peak_height(grid: &[f64], y: &[f64]) -> Option<f64> {
+    let k = (0..y.len())
+        .filter(|&k| y[k].is_finite())
+        .max_by(|&i, &j| y[i].total_cmp(&y[j]))?;
+    if k == 0 || k + 1 >= y.len() || !(y[k - 1].is_finite() && y[k + 1].is_finite()) {
+        return None;
+    }
+    let (x0, x1, x2) = (grid[k - 1], grid[k], grid[k + 1]);
+    let (y0, y1, y2) = (y[k - 1], y[k], y[k + 1]);
+    // Newton form: y = y0 + b (x - x0) + c (x - x0)(x - x1)
+    let b = (y1 - y0) / (x1 - x0);
+    let c = ((y2 - y1) / (x2 - x1) - b) / (x2 - x0);
+    if c >= 0.0 {
+        return Some(y1);
+    }
+    let x = 0.5 * (x0 + x1 - b / c);
+    Some(y0 + b * (x - x0) + c * (x - x0) * (x - x1))
+}
+
+/// Linear interpolation of `y` at `x` on `grid` (ascending or descending).
+fn value_at(grid: &[f64], y: &[f64], x: f64) -> f64 {
+    for k in 0..grid.len().saturating_sub(1) {
+        let (g0, g1) = (grid[k], grid[k + 1]);
+        if (g0 <= x && x <= g1) || (g1 <= x && x <= g0) {
+            let w = if g1 == g0 { 0.0 } else { (x - g0) / (g1 - g0) };
+            return y[k] + w * (y[k + 1] - y[k]);
+        }
+    }
+    f64::NAN
+}
+
+/// The amplitude exponents of one pair of curves (N1, N2 with N2/N1 = `ratio`), in the
+/// order of [`AMPLITUDES`]; NaN where a curve has no interior peak or P_s no crossing.
+fn amplitudes(grid: &[f64], c: &[Curves; 2], ratio: f64) -> [f64; 3] {
+    let exponent = |y1: f64, y2: f64, sign: f64| {
+        let v = sign * DIMENSION * (y2 / y1).ln() / ratio.ln();
+        if y1 > 0.0 && y2 > 0.0 && v.is_finite() {
+            v
+        } else {
+            f64::NAN
+        }
+    };
+    let peak = match (peak_height(grid, &c[0].chi), peak_height(grid, &c[1].chi)) {
+        (Some(a), Some(b)) => exponent(a, b, 1.0),
+        _ => f64::NAN,
+    };
+    let Some(x) = crossing(grid, &c[0].p_s, &c[1].p_s) else {
+        return [peak, f64::NAN, f64::NAN];
+    };
+    let at = |get: fn(&Curves) -> &[f64], k: usize| value_at(grid, get(&c[k]), x);
+    [
+        peak,
+        exponent(at(|c| &c.chi, 0), at(|c| &c.chi, 1), 1.0),
+        exponent(at(|c| &c.p_inf, 0), at(|c| &c.p_inf, 1), -1.0),
+    ]
+}
+
+/// (exponent, observable) of each entry of [`amplitudes`].
+const AMPLITUDES: [(&str, &str); 3] = [
+    ("gamma/nu", "chi peak"),
+    ("gamma/nu", "chi at P_s crossing"),
+    ("beta/nu", "P_inf at P_s crossing"),
+];
 
 /// Where `a - b` changes sign on `grid` (linear interpolation), choosing among several
 /// the one where the curves are nearest 1/2; None when they never cross.
@@ -175,12 +278,14 @@ fn spread_error(v: &[f64]) -> f64 {
 
 /// Every consecutive pair of sizes of one rate group (`groups` of one rate, on one
 /// threshold grid; any order): nu from each crossing observable and from the spread of
-/// the first spanning thresholds, with bootstrap errors. Pairs whose curves do not
-/// cross on the grid give no entry for that observable.
-pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> Vec<PairNu> {
+/// the first spanning thresholds, and the amplitude exponents, with bootstrap errors.
+/// Pairs whose curves do not cross on the grid (or whose chi has no interior peak) give
+/// no entry for that observable.
+pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> PairEstimates {
     let mut sizes: Vec<&GroupCurves> = groups.to_vec();
     sizes.sort_by_key(|g| g.key.n_particles);
     let mut out = Vec::new();
+    let mut amplitude_rows = Vec::new();
     for (i, pair) in sizes.windows(2).enumerate() {
         let (small, large) = (pair[0], pair[1]);
         if small.thresholds != large.thresholds || small.key.n_particles == large.key.n_particles {
@@ -221,6 +326,23 @@ pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> 
                 nu_err: spread_error(&nus),
             });
         }
+        let values = amplitudes(grid, &full, ratio);
+        let replicated: Vec<[f64; 3]> = reps.iter().map(|c| amplitudes(grid, c, ratio)).collect();
+        for (k, (exponent, observable)) in AMPLITUDES.iter().enumerate() {
+            if !values[k].is_finite() {
+                continue;
+            }
+            let column: Vec<f64> = replicated.iter().map(|v| v[k]).collect();
+            amplitude_rows.push(PairAmplitude {
+                rate: small.key.rate,
+                n_small: small.key.n_particles,
+                n_large: large.key.n_particles,
+                exponent: exponent.to_string(),
+                observable: observable.to_string(),
+                value: values[k],
+                value_err: spread_error(&column),
+            });
+        }
         // the spread of f*, from blocks of frames pooled over each size's runs
         let blocks = |g: &GroupCurves| -> Vec<Vec<f64>> {
             g.runs
@@ -257,7 +379,10 @@ pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> 
             });
         }
     }
-    out
+    PairEstimates {
+        nu: out,
+        amplitudes: amplitude_rows,
+    }
 }
 
 #[cfg(test)]
@@ -284,6 +409,20 @@ mod tests {
         assert!(crossing(&grid, &a, &c).is_none());
         let mut f = vec![1.0, 2.0, 3.0, 4.0, 5.0];
         assert!((spread(&mut f) - (4.36 - 1.64)).abs() < 1e-12);
+        // a peak by hand: 1 - (x - 0.33)^2 peaks at 1 between grid points; a maximum at
+        // an end of the grid is no peak
+        let parabola: Vec<f64> = grid.iter().map(|x| 1.0 - (x - 0.33) * (x - 0.33)).collect();
+        assert!((peak_height(&grid, &parabola).unwrap() - 1.0).abs() < 1e-12);
+        assert!(peak_height(&grid, &b).is_none());
+        assert!((value_at(&grid, &b, 0.25) - 0.75).abs() < 1e-12);
+        // chi peaks of heights 1 and 2 for N2/N1 = 4: gamma/nu = 2 ln 2 / ln 4 = 1
+        let curves = |scale: f64| Curves {
+            chi: parabola.iter().map(|y| scale * y).collect(),
+            p_s: b.clone(),
+            ..Curves::default()
+        };
+        let [peak, ..] = amplitudes(&grid, &[curves(1.0), curves(2.0)], 4.0);
+        assert!((peak - 1.0).abs() < 1e-12, "{peak}");
     }
 
     /// A size pair's group of square lattices, one run of `frames` frames of seed `seed`.
@@ -317,11 +456,12 @@ mod tests {
     /// The error bars are honest: over 12 independent replicas of a pair (L = 16 and
     /// 32), the scatter of each observable's nu (half its central 68%, as the errors are
     /// measured) is about the median quoted error (their ratio within [0.5, 2]; measured
-    /// 1.21 P_s, 1.58 R_x, 1.13 R_y, 1.20 spread of f*, and 2.3 for R_both, allowed 3).
+    /// 1.21 P_s, 1.58 R_x, 1.13 R_y, 1.20 spread of f*, and 2.3 for R_both, allowed 3),
+    /// and the same for the amplitude exponents, which also give the lattice's own.
     #[test]
     fn pair_errors_match_the_scatter_of_replicas() {
         let grid = crate::frame::thresholds::linspace(0.3, 0.7, 81);
-        let replicas: Vec<Vec<PairNu>> = (0..12u64)
+        let replicas: Vec<PairEstimates> = (0..12u64)
             .map(|r| {
                 let (a, b) = (
                     square_group(16, 400, 1000 + r, &grid),
@@ -333,7 +473,7 @@ mod tests {
         for name in ["P_s", "R_x", "R_y", "R_both", "f*_spread"] {
             let (nus, errs): (Vec<f64>, Vec<f64>) = replicas
                 .iter()
-                .filter_map(|p| p.iter().find(|e| e.observable == name))
+                .filter_map(|p| p.nu.iter().find(|e| e.observable == name))
                 .map(|e| (e.nu, e.nu_err))
                 .unzip();
             assert!(nus.len() >= 10, "{name}: {} replicas crossed", nus.len());
@@ -356,6 +496,42 @@ mod tests {
                 "{name}: sd {sd} against median error {median}"
             );
         }
+        // The amplitude exponents: honest or conservative errors, and the replicas' mean
+        // at the exact 43/24 and 5/48 within 3 standard errors plus 0.05, the pair's
+        // finite-size offset (the chi peaks' local gamma/nu of single long runs measured
+        // 1.71 for L = 16 -> 32, 1.78 for 32 -> 64, 1.86(8) for 64 -> 128). Measured:
+        // chi peak 1.749, scatter/error 0.046/0.067; chi at the P_s crossing 1.715,
+        // 0.102/0.198 (the crossing's own uncertainty makes it conservative); beta/nu at
+        // the crossing 0.107, 0.031/0.027.
+        for ((exponent, name), exact) in
+            AMPLITUDES
+                .into_iter()
+                .zip([43.0 / 24.0, 43.0 / 24.0, 5.0 / 48.0])
+        {
+            let (values, errs): (Vec<f64>, Vec<f64>) = replicas
+                .iter()
+                .filter_map(|p| p.amplitudes.iter().find(|e| e.observable == name))
+                .map(|e| (e.value, e.value_err))
+                .unzip();
+            assert!(values.len() >= 10, "{name}: {} replicas", values.len());
+            let m = values.iter().sum::<f64>() / values.len() as f64;
+            let sd = spread_error(&values);
+            let mut e = errs.clone();
+            e.sort_by(f64::total_cmp);
+            let median = e[e.len() / 2];
+            eprintln!(
+                "{exponent}, {name}: replicas' {m:.3}, scatter {sd:.3}, median error {median:.3}"
+            );
+            assert!(
+                (0.4..=2.0).contains(&(sd / median)),
+                "{name}: sd {sd} against median error {median}"
+            );
+            let standard_error = sd / (values.len() as f64).sqrt();
+            assert!(
+                (m - exact).abs() < 3.0 * standard_error + 0.05,
+                "{name}: replicas' mean {m} against {exact}"
+            );
+        }
     }
 
     /// Square-lattice bond percolation, L = 24 and 48 (nu = 4/3, p_c = 1/2): every
@@ -366,7 +542,11 @@ mod tests {
         let grid = crate::frame::thresholds::linspace(0.35, 0.65, 61);
         let group = |l: usize, frames: usize| square_group(l, frames, 40 + l as u64, &grid);
         let (small, large) = (group(24, 800), group(48, 400));
-        let pairs = pair_estimates(&[&large, &small], 100, 7);
+        let estimates = pair_estimates(&[&large, &small], 100, 7);
+        for a in &estimates.amplitudes {
+            eprintln!("{a:?}");
+        }
+        let pairs = estimates.nu;
         let names: Vec<&str> = pairs.iter().map(|p| p.observable.as_str()).collect();
         assert_eq!(names, ["P_s", "R_x", "R_y", "R_both", "f*_spread"]);
         for p in &pairs {
