@@ -478,7 +478,11 @@ fn the_chi_collapse_at_1e3_fails_pair_by_pair() {
     let chi2_per_dof = |peaks: &[(u64, f64, f64)]| {
         let w: Vec<f64> = peaks.iter().map(|p| p.2.powi(-2)).collect();
         let mean = peaks.iter().zip(&w).map(|(p, w)| p.1 * w).sum::<f64>() / w.iter().sum::<f64>();
-        let chi2: f64 = peaks.iter().zip(&w).map(|(p, w)| (p.1 - mean).powi(2) * w).sum();
+        let chi2: f64 = peaks
+            .iter()
+            .zip(&w)
+            .map(|(p, w)| (p.1 - mean).powi(2) * w)
+            .sum();
         chi2 / (peaks.len() - 1) as f64
     };
     let dip = |peaks: &[(u64, f64, f64)]| {

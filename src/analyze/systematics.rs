@@ -429,21 +429,30 @@ mod tests {
         }
     }
 
+    /// An analysis directory `root/name` holding only exponents.csv of `rows`.
+    fn analysis_dir(root: &Path, name: &str, rows: &[ExponentsRow]) -> PathBuf {
+        let d = root.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        exponents_csv::write(&d.join("exponents.csv"), rows).unwrap();
+        d
+    }
+
+    /// A baseline of nu = 1.3, beta = 0.2 at 1e-3, with an empty results.h5 (no groups:
+    /// no window refits) and a summary without widths.
+    fn baseline(root: &Path) -> PathBuf {
+        let base = analysis_dir(root, "base", &[row(1e-3, 1.3, 0.2)]);
+        results_h5::write_results(&base.join("results.h5"), &[], &[], &[], |_| Ok(())).unwrap();
+        std::fs::write(base.join("summary.json"), r#"{"threshold_unit": "force"}"#).unwrap();
+        base
+    }
+
     /// A budget by hand: the baseline nu = 1.3 with cuts at 1.4 and 1.25 (axis 0.1),
     /// a unit at 1.0 (axis 0.3); the quadrature sum 0.316; f_c has no unit axis.
     #[test]
     fn budget_by_hand() {
         let tmp = tempfile::tempdir().unwrap();
-        let dir = |name: &str, rows: &[ExponentsRow]| {
-            let d = tmp.path().join(name);
-            std::fs::create_dir_all(&d).unwrap();
-            exponents_csv::write(&d.join("exponents.csv"), rows).unwrap();
-            d
-        };
-        let base = dir("base", &[row(1e-3, 1.3, 0.2)]);
-        // an empty results.h5 (no groups: no window refits) and a summary without widths
-        results_h5::write_results(&base.join("results.h5"), &[], &[], &[], |_| Ok(())).unwrap();
-        std::fs::write(base.join("summary.json"), r#"{"threshold_unit": "force"}"#).unwrap();
+        let dir = |name: &str, rows: &[ExponentsRow]| analysis_dir(tmp.path(), name, rows);
+        let base = baseline(tmp.path());
         let cuts = [
             dir("cut1", &[row(1e-3, 1.4, 0.21)]),
             dir("cut3", &[row(1e-3, 1.25, 0.2), row(1e-4, 9.0, 9.0)]),
@@ -523,15 +532,8 @@ mod tests {
     #[test]
     fn budget_inflates_what_the_realizations_contradict() {
         let tmp = tempfile::tempdir().unwrap();
-        let dir = |name: &str, rows: &[ExponentsRow]| {
-            let d = tmp.path().join(name);
-            std::fs::create_dir_all(&d).unwrap();
-            exponents_csv::write(&d.join("exponents.csv"), rows).unwrap();
-            d
-        };
-        let base = dir("base", &[row(1e-3, 1.3, 0.2)]);
-        results_h5::write_results(&base.join("results.h5"), &[], &[], &[], |_| Ok(())).unwrap();
-        std::fs::write(base.join("summary.json"), r#"{"threshold_unit": "force"}"#).unwrap();
+        let dir = |name: &str, rows: &[ExponentsRow]| analysis_dir(tmp.path(), name, rows);
+        let base = baseline(tmp.path());
         // nu: 1.0, 1.2, 1.4 with errors 0.1 (ratio 2); beta: equal values (ratio 0)
         let reals: Vec<PathBuf> = [1.0, 1.2, 1.4]
             .iter()

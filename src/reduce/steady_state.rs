@@ -137,11 +137,52 @@ fn frame_strains(run: &RunResult) -> Result<Vec<f64>> {
     }
 }
 
+/// Which end of a run a strain cut takes frames from.
+#[derive(Clone, Copy)]
+enum RunEnd {
+    /// The leading frames, below the cut (`--discard-strain`).
+    Start,
+    /// The trailing frames, above the cut (`--max-strain`).
+    End,
+}
+
+/// Drop, from every run, the frames beyond `cut` at one `end`; a run left without
+/// frames is an error naming it and the strains its frames span.
+fn cut_runs(mut results: Vec<RunResult>, cut: f64, end: RunEnd) -> Result<Vec<RunResult>> {
+    let flag = match end {
+        RunEnd::Start => "--discard-strain",
+        RunEnd::End => "--max-strain",
+    };
+    for run in &mut results {
+        let strains = frame_strains(run)?;
+        let k = match end {
+            RunEnd::Start => strains.iter().take_while(|&&s| s < cut).count(),
+            RunEnd::End => strains.iter().rev().take_while(|&&s| s > cut).count(),
+        };
+        if k == strains.len() && k > 0 {
+            return Err(Error::Input {
+                path: run.run.dir.clone(),
+                message: format!(
+                    "{flag} {cut} leaves no frame: its {} frames span strain {:.3}-{:.3}",
+                    strains.len(),
+                    strains[0],
+                    strains[k - 1]
+                ),
+            });
+        }
+        match end {
+            RunEnd::Start => run.data.drop_leading_frames(k),
+            RunEnd::End => run.data.drop_trailing_frames(k),
+        }
+    }
+    Ok(results)
+}
+
 /// Drop, from every run, the leading frames at a strain below `discard_strain`
 /// (`--discard-strain`; nothing when it is None). A run left without frames is an
 /// error naming it and the strains its frames span.
 pub fn discard_start_up(
-    mut results: Vec<RunResult>,
+    results: Vec<RunResult>,
     discard_strain: Option<f64>,
 ) -> Result<Vec<RunResult>> {
     let Some(cut) = discard_strain else {
@@ -152,23 +193,7 @@ pub fn discard_start_up(
             "--discard-strain {cut}: expected a strain >= 0"
         )));
     }
-    for run in &mut results {
-        let strains = frame_strains(run)?;
-        let k = strains.iter().take_while(|&&s| s < cut).count();
-        if k == strains.len() && k > 0 {
-            return Err(Error::Input {
-                path: run.run.dir.clone(),
-                message: format!(
-                    "--discard-strain {cut} leaves no frame: its {} frames span strain {:.3}-{:.3}",
-                    strains.len(),
-                    strains[0],
-                    strains[k - 1]
-                ),
-            });
-        }
-        run.data.drop_leading_frames(k);
-    }
-    Ok(results)
+    cut_runs(results, cut, RunEnd::Start)
 }
 
 /// Drop, from every run, the trailing frames at a strain above `max_strain`
@@ -176,7 +201,7 @@ pub fn discard_start_up(
 /// every size is analysed over the same strain window (the largest sizes' runs are the
 /// shortest in strain). A run left without frames is an error naming it.
 pub fn drop_beyond_strain(
-    mut results: Vec<RunResult>,
+    results: Vec<RunResult>,
     max_strain: Option<f64>,
 ) -> Result<Vec<RunResult>> {
     let Some(cut) = max_strain else {
@@ -187,23 +212,7 @@ pub fn drop_beyond_strain(
             "--max-strain {cut}: expected a strain > 0"
         )));
     }
-    for run in &mut results {
-        let strains = frame_strains(run)?;
-        let late = strains.iter().rev().take_while(|&&s| s > cut).count();
-        if late == strains.len() && late > 0 {
-            return Err(Error::Input {
-                path: run.run.dir.clone(),
-                message: format!(
-                    "--max-strain {cut} leaves no frame: its {} frames span strain {:.3}-{:.3}",
-                    strains.len(),
-                    strains[0],
-                    strains[late - 1]
-                ),
-            });
-        }
-        run.data.drop_trailing_frames(late);
-    }
-    Ok(results)
+    cut_runs(results, cut, RunEnd::End)
 }
 
 #[cfg(test)]
