@@ -75,6 +75,33 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
             "{row}"
         );
     }
+    // the realization check (issue 27.5): at every fast rate (4 realizations over the
+    // same sizes) each exponent is checked, and a stat error is the bootstrap's times
+    // the ratio exactly where the ratio is above 1.6, with a note saying so
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_slice(&std::fs::read(out.join("systematics/systematics.json")).unwrap())
+            .unwrap();
+    let mut inflated = 0;
+    for r in &rows {
+        let rate = r["rate"].as_f64().unwrap();
+        let check = &r["realization_check"];
+        if rate >= 1e-4 {
+            assert_eq!(check["realizations"], 4, "{r}");
+        }
+        let (stat, boot) = (
+            r["stat"].as_f64().unwrap(),
+            r["stat_bootstrap"].as_f64().unwrap(),
+        );
+        match check["ratio"].as_f64() {
+            Some(ratio) if ratio > 1.6 => {
+                inflated += 1;
+                assert!((stat - boot * ratio).abs() < 1e-12 * stat, "{r}");
+                assert!(r["note"].as_str().unwrap().contains("stat x"), "{r}");
+            }
+            _ => assert_eq!(stat, boot, "{r}"),
+        }
+    }
+    assert!(inflated > 0, "no quantity inflated: {rows:?}");
     // the cost: every committed slow-end run's log counted
     let runs = std::fs::read_dir(root.join("results/slow-end"))
         .unwrap()
