@@ -4,10 +4,12 @@
 //! every run under a root ([`check`]) and what is left of them ([`remaining`]), and sweeps over (N, rate, realization) run
 //! locally ([`sweep`], planned by [`plan`]) or as SLURM arrays with analysis and merge jobs ([`slurm`]).
 //! [`prune`] deletes a finished run's dumps once verified partial results stand for
-//! them. The arguments of `shearperc deck|run|sweep|check|prune` live in the binary.
+//! them. Sweeps, submissions and prunes fail with a [`SimulationError`] ([`error`]).
+//! The arguments of `shearperc deck|run|sweep|check|prune` live in the binary.
 
 pub mod check;
 pub mod deck;
+pub mod error;
 pub mod frames;
 pub mod params;
 pub mod plan;
@@ -18,3 +20,5 @@ pub mod runner;
 pub mod slurm;
 pub mod styles;
 pub mod sweep;
+
+pub use error::SimulationError;

@@ -5,9 +5,9 @@
 //! its estimated cost and walltime; and the options and tools ([`SweepOptions`], the
 //! analyzer on the PATH) that [`super::sweep`] and [`super::slurm`] both take.
 
+use super::error::{Doing, Result, SimulationError};
 use super::params::{plan, RunParams, ATOM_COLUMNS_DEFAULT};
 use super::runner::Launcher;
-use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs;
@@ -184,7 +184,7 @@ pub struct Only {
 
 impl FromStr for Only {
     type Err = String;
-    fn from_str(s: &str) -> Result<Only, String> {
+    fn from_str(s: &str) -> std::result::Result<Only, String> {
         let mut only = Only::default();
         for part in s.split(',').filter(|p| !p.trim().is_empty()) {
             let (key, value) = part
@@ -217,10 +217,10 @@ impl Only {
 
 impl ParameterGrid {
     /// Reads a grid file (JSON).
-    pub fn from_file(path: &Path) -> anyhow::Result<ParameterGrid> {
-        let text = fs::read_to_string(path)
-            .with_context(|| format!("reading sweep file {}", path.display()))?;
-        serde_json::from_str(&text).with_context(|| {
+    pub fn from_file(path: &Path) -> Result<ParameterGrid> {
+        let text =
+            fs::read_to_string(path).doing(|| format!("reading sweep file {}", path.display()))?;
+        serde_json::from_str(&text).doing(|| {
             format!(
                 "parsing sweep file {} (JSON, keys as in sweeps/paper.json)",
                 path.display()
@@ -229,9 +229,11 @@ impl ParameterGrid {
     }
 
     /// Every run, grouped by (N, rate), realizations in order; all parameters validated.
-    pub fn runs(&self, root: &Path) -> anyhow::Result<Vec<SweepRun>> {
+    pub fn runs(&self, root: &Path) -> Result<Vec<SweepRun>> {
         if self.n_particles.is_empty() || self.rates.is_empty() || self.realizations == 0 {
-            bail!("the sweep grid is empty: it needs n_particles, rates and realizations >= 1");
+            return Err(SimulationError::Invalid(
+                "the sweep grid is empty: it needs n_particles, rates and realizations >= 1".into(),
+            ));
         }
         let mut runs = Vec::new();
         for &n in &self.n_particles {
@@ -253,8 +255,9 @@ impl ParameterGrid {
                         restart_every: self.restart_every,
                         atom_columns: ATOM_COLUMNS_DEFAULT.iter().map(|s| s.to_string()).collect(),
                     };
-                    plan(&params).with_context(|| {
-                        format!("sweep run N = {n}, rate = {rate}, realization {realization}")
+                    plan(&params).map_err(|source| SimulationError::GridRun {
+                        run: format!("sweep run N = {n}, rate = {rate}, realization {realization}"),
+                        source,
                     })?;
                     runs.push(SweepRun {
                         dir: root.join(name),
@@ -286,13 +289,15 @@ pub enum Scheduler {
 }
 
 impl FromStr for Scheduler {
-    type Err = anyhow::Error;
-    fn from_str(s: &str) -> anyhow::Result<Scheduler> {
+    type Err = SimulationError;
+    fn from_str(s: &str) -> Result<Scheduler> {
         match s {
             "auto" => Ok(Scheduler::Auto),
             "local" => Ok(Scheduler::Local),
             "slurm" => Ok(Scheduler::Slurm),
-            other => bail!("--scheduler {other:?}: expected auto, local or slurm"),
+            other => Err(SimulationError::Invalid(format!(
+                "--scheduler {other:?}: expected auto, local or slurm"
+            ))),
         }
     }
 }
@@ -396,17 +401,13 @@ impl ParameterGrid {
 }
 
 /// Atom-steps of one run (N times all its timesteps, relaxation included).
-pub fn run_atom_steps(params: &RunParams) -> anyhow::Result<f64> {
+pub fn run_atom_steps(params: &RunParams) -> Result<f64> {
     Ok(params.n_particles as f64 * plan(params)?.total_steps() as f64)
 }
 
 /// Estimated wall seconds of one run: atom-steps over the speed of `ranks` ranks (75%
 /// parallel efficiency beyond one rank), times 1.5 for slower nodes, plus 10 minutes.
-pub fn estimate_walltime_seconds(
-    params: &RunParams,
-    speed: f64,
-    ranks: u32,
-) -> anyhow::Result<f64> {
+pub fn estimate_walltime_seconds(params: &RunParams, speed: f64, ranks: u32) -> Result<f64> {
     let atom_steps = run_atom_steps(params)?;
     let efficiency = if ranks > 1 { 0.75 } else { 1.0 };
     Ok(atom_steps / (speed * ranks as f64 * efficiency) * 1.5 + 600.0)
@@ -461,7 +462,7 @@ mod tests {
             n_particles: vec![101],
             ..ParameterGrid::default()
         };
-        let err = format!("{:#}", grid.runs(Path::new("r")).unwrap_err());
+        let err = grid.runs(Path::new("r")).unwrap_err().to_string();
         assert!(err.contains("N = 101") && err.contains("even"), "{err}");
     }
 

@@ -20,12 +20,12 @@
 
 use super::check::{find_runs, run_status, run_status_under_lock, RunState};
 use super::deck::LOCK_FILE;
+use super::error::{Doing, Result, SimulationError};
 use super::runner::read_description;
 use crate::lock::FileLock;
 use crate::output::partial::{self, DumpsDeleted, FileIdentity, Partial, RunIdentity};
 use crate::output::write_atomic;
 use crate::read::dump::Run;
-use anyhow::{bail, Context};
 use std::path::{Path, PathBuf};
 
 /// What `prune_run` did.
@@ -44,7 +44,7 @@ pub struct Candidate {
 }
 
 /// Read every `*.partial.h5` under `paths` (files or directories, recursively).
-pub fn read_candidates(paths: &[PathBuf]) -> anyhow::Result<Vec<Candidate>> {
+pub fn read_candidates(paths: &[PathBuf]) -> Result<Vec<Candidate>> {
     let mut files = Vec::new();
     for path in paths {
         if path.is_file() {
@@ -56,7 +56,7 @@ pub fn read_candidates(paths: &[PathBuf]) -> anyhow::Result<Vec<Candidate>> {
             )?;
             files.extend(tree.files);
         } else {
-            bail!("{}: no such file or directory (expected partial results or a directory holding them)", path.display());
+            return Err(SimulationError::Invalid(format!("{}: no such file or directory (expected partial results or a directory holding them)", path.display())));
         }
     }
     files.sort();
@@ -106,11 +106,7 @@ fn mismatch(partial: &Partial, identity: &RunIdentity, steps: &[i64]) -> Option<
 /// Delete the dumps of the run in `dir` after checking that some of `candidates`
 /// (plus the partials inside `dir`) stand for them; every verified partial is named in
 /// the record. `dry_run`: verify only.
-pub fn prune_run(
-    dir: &Path,
-    candidates: &[Candidate],
-    dry_run: bool,
-) -> anyhow::Result<PruneOutcome> {
+pub fn prune_run(dir: &Path, candidates: &[Candidate], dry_run: bool) -> Result<PruneOutcome> {
     if let Some(record) = DumpsDeleted::read(dir)? {
         let _lock = take_lock(dir)?;
         return finish_deletion(dir, &record, dry_run);
@@ -118,7 +114,7 @@ pub fn prune_run(
     let lock = take_lock(dir)?;
     let status = run_status_under_lock(dir, false);
     if status.state != RunState::Done {
-        bail!(
+        return Err(SimulationError::Invalid(format!(
             "{}: {} ({}/{} frames){}; only a DONE run is pruned",
             dir.display(),
             status.state.name(),
@@ -129,7 +125,7 @@ pub fn prune_run(
             } else {
                 format!(": {}", status.note)
             }
-        );
+        )));
     }
     let description = read_description(dir)?;
     let steps: Vec<i64> = description.plan.frame_steps().map(|s| s as i64).collect();
@@ -160,7 +156,7 @@ pub fn prune_run(
     verified.sort();
     verified.dedup();
     if verified.is_empty() {
-        bail!(
+        return Err(SimulationError::Invalid(format!(
             "{}: no partial result stands for its dumps, so they are kept (make one with \
              `shearperc-analyze {} --partial FILE`, or name where they are with --partials){}",
             dir.display(),
@@ -170,7 +166,7 @@ pub fn prune_run(
             } else {
                 format!("; checked and refused: {}", refused.join("; "))
             }
-        );
+        )));
     }
     let bytes = identity.atoms.size + identity.pairs.size;
     if dry_run {
@@ -190,8 +186,11 @@ pub fn prune_run(
             .map(|d| d.as_secs())
             .unwrap_or(0),
     };
-    let json = serde_json::to_string_pretty(&record)? + "\n";
-    write_atomic(&dir.join(partial::DUMPS_DELETED_FILE), json.as_bytes())?;
+    let record_path = dir.join(partial::DUMPS_DELETED_FILE);
+    let json = serde_json::to_string_pretty(&record)
+        .doing(|| format!("encoding {}", record_path.display()))?
+        + "\n";
+    write_atomic(&record_path, json.as_bytes())?;
     finish_deletion(dir, &record, false)?;
     drop(lock);
     Ok(PruneOutcome::Pruned {
@@ -202,11 +201,7 @@ pub fn prune_run(
 
 /// Delete what is left of the dumps a record names (a deletion cut short), each only
 /// if it is still the file that was verified.
-fn finish_deletion(
-    dir: &Path,
-    record: &DumpsDeleted,
-    dry_run: bool,
-) -> anyhow::Result<PruneOutcome> {
+fn finish_deletion(dir: &Path, record: &DumpsDeleted, dry_run: bool) -> Result<PruneOutcome> {
     let mut left = Vec::new();
     for recorded in [&record.dumps.atoms, &record.dumps.pairs] {
         let name = Path::new(&recorded.path)
@@ -225,11 +220,11 @@ fn finish_deletion(
             found.same_content(recorded)
         };
         if !same {
-            bail!(
+            return Err(SimulationError::Invalid(format!(
                 "{}: {} is not the dump that DUMPS_DELETED records as deleted; move it away or remove the record",
                 dir.display(),
                 path.display()
-            );
+            )));
         }
         left.push(path);
     }
@@ -240,7 +235,7 @@ fn finish_deletion(
     for path in left {
         bytes += std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         if !dry_run {
-            std::fs::remove_file(&path).with_context(|| format!("deleting {}", path.display()))?;
+            std::fs::remove_file(&path).doing(|| format!("deleting {}", path.display()))?;
         }
     }
     Ok(PruneOutcome::Pruned {
@@ -253,14 +248,17 @@ fn finish_deletion(
 /// made here is removed again (a committed run directory is left as it was). Tried
 /// for 5 s: a run that just finished may still have its lock held for a moment by a
 /// child of `lmp` that inherited it (Open MPI's `orted` outlives `lmp` briefly).
-fn take_lock(dir: &Path) -> anyhow::Result<FileLock> {
+fn take_lock(dir: &Path) -> Result<FileLock> {
     let path = dir.join(LOCK_FILE);
     let made_here = !path.exists();
     match FileLock::try_take(&path, 25, made_here)
-        .with_context(|| format!("locking {}", path.display()))?
+        .doing(|| format!("locking {}", path.display()))?
     {
         Ok(lock) => Ok(lock),
-        Err(holder) => bail!("{}: being run by {holder}; not pruned", dir.display()),
+        Err(holder) => Err(SimulationError::Invalid(format!(
+            "{}: being run by {holder}; not pruned",
+            dir.display()
+        ))),
     }
 }
 
@@ -274,7 +272,7 @@ pub fn prune_all(
     roots: &[PathBuf],
     partials: &[PathBuf],
     dry_run: bool,
-) -> anyhow::Result<(Vec<String>, usize)> {
+) -> Result<(Vec<String>, usize)> {
     let candidates = read_candidates(partials)?;
     let mut lines = Vec::new();
     let mut kept = 0;
@@ -283,10 +281,10 @@ pub fn prune_all(
     for root in roots {
         let runs = find_runs(root);
         if runs.is_empty() {
-            bail!(
+            return Err(SimulationError::Invalid(format!(
                 "{}: no run directories (holding run.json) there",
                 root.display()
-            );
+            )));
         }
         for dir in runs {
             // A cheap look without the lock sorts out runs that are not finished (kept,
@@ -318,7 +316,7 @@ pub fn prune_all(
                 }
                 Err(e) => {
                     kept += 1;
-                    lines.push(format!("{e:#}"));
+                    lines.push(e.to_string());
                 }
             }
         }

@@ -15,15 +15,15 @@ use super::plan::{
     SweepOptions, SweepRun,
 };
 
+use super::error::{Doing, Result, SimulationError};
 use super::runner::{read_description, run_dir, Launcher, RunOutcome};
-use anyhow::{bail, Context};
 use std::collections::VecDeque;
 use std::path::Path;
 use std::process::Command;
 use std::sync::Mutex;
 
 /// Writes missing decks, then runs (local) or submits (SLURM) every unfinished run.
-pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
+pub fn run_sweep(options: &SweepOptions) -> Result<()> {
     let grid = match &options.grid {
         Some(path) => ParameterGrid::from_file(path)?,
         None => ParameterGrid::default(),
@@ -38,7 +38,9 @@ pub fn run_sweep(options: &SweepOptions) -> anyhow::Result<()> {
     if !options.only.is_empty() {
         for only in &options.only {
             if !runs.iter().any(|r| only.matches(r)) {
-                bail!("--only {only:?} matches no run of the grid");
+                return Err(SimulationError::Invalid(format!(
+                    "--only {only:?} matches no run of the grid"
+                )));
             }
         }
         runs.retain(|r| options.only.iter().any(|o| o.matches(r)));
@@ -116,7 +118,7 @@ pub struct LocalAnalysis<'a> {
 
 /// Asks before spending more than `confirm_above_core_hours` (the estimate is printed
 /// first); `--yes` skips the question, and without a terminal it is an error.
-fn confirm(core_hours: f64, options: &SweepOptions, verb: &str) -> anyhow::Result<()> {
+fn confirm(core_hours: f64, options: &SweepOptions, verb: &str) -> Result<()> {
     use std::io::{BufRead, IsTerminal, Write};
     if options.yes || core_hours <= options.confirm_above_core_hours {
         return Ok(());
@@ -126,42 +128,47 @@ fn confirm(core_hours: f64, options: &SweepOptions, verb: &str) -> anyhow::Resul
         options.confirm_above_core_hours
     );
     if !std::io::stdin().is_terminal() {
-        bail!("{question}; pass --yes (make sweep YES=1) to go ahead, or --only N=...,rate=... for a part of the grid");
+        return Err(SimulationError::Invalid(format!("{question}; pass --yes (make sweep YES=1) to go ahead, or --only N=...,rate=... for a part of the grid")));
     }
     print!("{question}. Go ahead? [y/N] ");
     std::io::stdout().flush().ok();
     let mut answer = String::new();
-    std::io::stdin().lock().read_line(&mut answer)?;
+    std::io::stdin()
+        .lock()
+        .read_line(&mut answer)
+        .doing(|| "reading the answer from the terminal".into())?;
     if matches!(answer.trim(), "y" | "Y" | "yes") {
         Ok(())
     } else {
-        bail!("not confirmed: nothing submitted or run")
+        Err(SimulationError::Invalid(
+            "not confirmed: nothing submitted or run".into(),
+        ))
     }
 }
 
 /// Writes the deck of a run if it has none; returns whether the run still has to run.
 /// An existing deck written with other parameters is an error (never mix two grids).
-fn prepare_run(run: &SweepRun, lmp: &str) -> anyhow::Result<bool> {
+fn prepare_run(run: &SweepRun, lmp: &str) -> Result<bool> {
     if run.dir.join("run.json").is_file() {
         let description = read_description(&run.dir)?;
         if description.params != run.params {
-            bail!(
+            return Err(SimulationError::Invalid(format!(
                 "{} holds a run with other parameters than the sweep asks for (seed {} there, {} here); \
                  move it away or use another root",
                 run.dir.display(),
                 description.params.seed,
                 run.params.seed
-            );
+            )));
         }
         return Ok(!run.dir.join(DONE_FILE).exists());
     }
     match write_run_dir(&run.dir, &run.params, lmp, false) {
         Ok(_) => Ok(true),
         Err(e @ DeckError::RunExists { .. }) => Err(e.into()),
-        Err(e) => {
-            Err(anyhow::Error::from(e)
-                .context(format!("writing the deck of {}", run.dir.display())))
-        }
+        Err(source) => Err(SimulationError::DeckWrite {
+            dir: run.dir.clone(),
+            source,
+        }),
     }
 }
 
@@ -175,7 +182,7 @@ pub fn run_local(
     jobs: usize,
     launcher: &Launcher,
     root: &Path,
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let analyzer = analysis.analyzer;
     let analysis_options = analysis.options;
     let partials = analyzer_has_partial(analyzer);
@@ -194,7 +201,7 @@ pub fn run_local(
                     ranks: run.ranks,
                     ..launcher.clone()
                 };
-                let mut result = run_dir(&run.dir, &launcher).map_err(anyhow::Error::from);
+                let mut result = run_dir(&run.dir, &launcher).map_err(SimulationError::from);
                 if partials && matches!(result, Ok(RunOutcome::Finished)) {
                     if let Err(e) = analyze_partial(analyzer, &run.dir, analysis_options) {
                         result = Err(e);
@@ -222,7 +229,7 @@ pub fn run_local(
                     Ok(RunOutcome::Busy { holder }) => Some(format!(
                         "being run by another process ({holder}); not started here"
                     )),
-                    Err(e) => Some(format!("{e:#}")),
+                    Err(e) => Some(e.to_string()),
                 };
                 if let Some(message) = failure {
                     eprintln!("[{count}/{total}] {} FAILED: {message}", run.dir.display());
@@ -236,12 +243,12 @@ pub fn run_local(
     });
     let failures = failures.into_inner().expect("failure lock");
     if !failures.is_empty() {
-        bail!(
+        return Err(SimulationError::Invalid(format!(
             "{} of {} runs failed (run the sweep again to resume them):\n{}",
             failures.len(),
             total,
             failures.join("\n")
-        );
+        )));
     }
     if partials && total > 0 {
         let out = root.join("analysis");
@@ -251,29 +258,32 @@ pub fn run_local(
             .arg(&out)
             .args(analysis_options)
             .status()
-            .with_context(|| format!("running {}", analyzer.display()))?;
+            .doing(|| format!("running {}", analyzer.display()))?;
         if !status.success() {
-            bail!(
+            return Err(SimulationError::Invalid(format!(
                 "merging {} into {} failed ({status})",
                 root.display(),
                 out.display()
-            );
+            )));
         }
     }
     Ok(())
 }
 
 /// `shearperc-analyze RUN --partial RUN/analysis.partial.h5 [options]`.
-fn analyze_partial(analyzer: &Path, dir: &Path, options: &[String]) -> anyhow::Result<()> {
+fn analyze_partial(analyzer: &Path, dir: &Path, options: &[String]) -> Result<()> {
     let status = Command::new(analyzer)
         .arg(dir)
         .arg("--partial")
         .arg(dir.join("analysis.partial.h5"))
         .args(options)
         .status()
-        .with_context(|| format!("running {}", analyzer.display()))?;
+        .doing(|| format!("running {}", analyzer.display()))?;
     if !status.success() {
-        bail!("analysing {} failed ({status})", dir.display());
+        return Err(SimulationError::Invalid(format!(
+            "analysing {} failed ({status})",
+            dir.display()
+        )));
     }
     Ok(())
 }

@@ -297,6 +297,6 @@ impl SweepArgs {
             launcher: self.launch.launcher(),
             delete_dumps: self.delete_dumps,
         };
-        run_sweep(&options)
+        run_sweep(&options).map_err(Into::into)
     }
 }

@@ -30,23 +30,24 @@ pub fn jobs_path(root: &Path) -> PathBuf {
     root.join("slurm").join("jobs.json")
 }
 
-pub fn read_jobs(root: &Path) -> anyhow::Result<JobsFile> {
+pub fn read_jobs(root: &Path) -> Result<JobsFile> {
     let path = jobs_path(root);
     if !path.is_file() {
         return Ok(JobsFile::default());
     }
-    let text = fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+    let text = fs::read_to_string(&path).doing(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).doing(|| format!("parsing {}", path.display()))
 }
 
-pub(crate) fn append_job(root: &Path, record: JobRecord) -> anyhow::Result<()> {
+pub(crate) fn append_job(root: &Path, record: JobRecord) -> Result<()> {
     let mut jobs = read_jobs(root)?;
     jobs.jobs.push(record);
     let path = jobs_path(root);
     let tmp = path.with_extension("json.tmp");
-    fs::write(&tmp, serde_json::to_string_pretty(&jobs)? + "\n")
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))
+    let json =
+        serde_json::to_string_pretty(&jobs).doing(|| format!("encoding {}", path.display()))?;
+    fs::write(&tmp, json + "\n").doing(|| format!("writing {}", tmp.display()))?;
+    fs::rename(&tmp, &path).doing(|| format!("writing {}", path.display()))
 }
 
 pub(crate) fn unix_now() -> u64 {

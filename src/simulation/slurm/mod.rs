@@ -10,12 +10,12 @@
 //! is successful exactly when its run is DONE. At its walltime (`--signal=B:USR1@300`)
 //! a task requeues itself with `scontrol requeue` and resumes from its last restart file.
 
+use crate::simulation::error::{Doing, Result, SimulationError};
 use crate::simulation::plan::{
     analyzer_has_partial, analyzer_path, estimate_walltime_seconds, find_on_path, shell_quote,
     slurm_time, ParameterGrid, SweepOptions, SweepRun,
 };
 use crate::simulation::runner::LaunchKind;
-use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;

@@ -74,13 +74,13 @@ pub fn choose_launch(
     ranks: u32,
     mpi: LmpMpi,
     mpi_types: &[String],
-) -> anyhow::Result<SlurmLaunch> {
+) -> Result<SlurmLaunch> {
     if mpi == LmpMpi::Serial && ranks > 1 {
-        bail!(
+        return Err(SimulationError::Invalid(format!(
             "{ranks} ranks asked for, but this lmp is built without MPI (MPI STUBS): it would run \
              {ranks} independent copies of the same run; use --ranks 1 (or ranks 1 in the grid) or an \
              MPI build of LAMMPS"
-        );
+        )));
     }
     let has = |t: &str| mpi_types.iter().any(|m| m == t);
     let srun_type = match mpi {
@@ -102,7 +102,9 @@ pub fn choose_launch(
     match requested {
         "direct" => {
             if ranks > 1 {
-                bail!("--slurm-launcher direct starts one rank, but a group has {ranks} ranks");
+                return Err(SimulationError::Invalid(format!(
+                    "--slurm-launcher direct starts one rank, but a group has {ranks} ranks"
+                )));
             }
             Ok(SlurmLaunch {
                 kind: LaunchKind::Direct,
@@ -117,12 +119,12 @@ pub fn choose_launch(
         }),
         "srun" => match srun_type {
             Some(t) => Ok(srun(t)),
-            None => bail!(
+            None => Err(SimulationError::Invalid(format!(
                 "--slurm-launcher srun cannot start this lmp: its MPI is {mpi:?} and SLURM's MPI \
                  plugins are {offered} (Open MPI needs pmix: on Debian `apt-get install libpmix-dev` on \
                  every node, or scripts/setup-slurm.sh; MPICH needs pmi2). Use --slurm-launcher mpirun \
                  (the default when srun cannot work)"
-            ),
+            ))),
         },
         "auto" => {
             if ranks == 1 {
@@ -144,7 +146,9 @@ pub fn choose_launch(
                 },
             })
         }
-        other => bail!("--slurm-launcher {other:?}: expected auto, direct, srun or mpirun"),
+        other => Err(SimulationError::Invalid(format!(
+            "--slurm-launcher {other:?}: expected auto, direct, srun or mpirun"
+        ))),
     }
 }
 

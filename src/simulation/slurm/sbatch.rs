@@ -42,7 +42,7 @@ pub(crate) fn queued_runs(jobs: &JobsFile) -> BTreeMap<PathBuf, String> {
 }
 
 /// `sbatch --parsable [--dependency=DEP] SCRIPT`; the job id.
-pub(crate) fn sbatch(script: &Path, dependency: Option<&str>) -> anyhow::Result<String> {
+pub(crate) fn sbatch(script: &Path, dependency: Option<&str>) -> Result<String> {
     let mut cmd = Command::new("sbatch");
     cmd.arg("--parsable");
     if let Some(dep) = dependency {
@@ -51,13 +51,13 @@ pub(crate) fn sbatch(script: &Path, dependency: Option<&str>) -> anyhow::Result<
     let out = cmd
         .arg(script)
         .output()
-        .with_context(|| format!("running sbatch {}", script.display()))?;
+        .doing(|| format!("running sbatch {}", script.display()))?;
     if !out.status.success() {
-        bail!(
+        return Err(SimulationError::Invalid(format!(
             "sbatch {} failed: {}",
             script.display(),
             String::from_utf8_lossy(&out.stderr).trim()
-        );
+        )));
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let id = text
@@ -70,11 +70,11 @@ pub(crate) fn sbatch(script: &Path, dependency: Option<&str>) -> anyhow::Result<
         .trim()
         .to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-        bail!(
+        return Err(SimulationError::Invalid(format!(
             "sbatch {} printed no job id ({:?})",
             script.display(),
             text.trim()
-        );
+        )));
     }
     Ok(id)
 }
@@ -149,7 +149,7 @@ pub fn job_states(jobs: &JobsFile) -> BTreeMap<String, String> {
 
 /// The job part of `shearperc sweep --status`: one line per recorded job with the
 /// state of each of its tasks.
-pub fn format_job_states(root: &Path) -> anyhow::Result<String> {
+pub fn format_job_states(root: &Path) -> Result<String> {
     let jobs = read_jobs(root)?;
     if jobs.jobs.is_empty() {
         return Ok(format!(

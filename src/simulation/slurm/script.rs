@@ -29,7 +29,7 @@ pub(crate) fn write_analysis_script(
     run_dirs: &BTreeMap<u64, PathBuf>,
     analyzer: &Path,
     options: &SweepOptions,
-) -> anyhow::Result<PathBuf> {
+) -> Result<PathBuf> {
     let header = ScriptHeader {
         job_name: format!("shearperc-{}", script.name),
         tasks: script.tasks.to_vec(),
@@ -69,7 +69,7 @@ pub(crate) fn write_analysis_script(
         ),
         true => {
             let shearperc =
-                std::env::current_exe().context("locating this shearperc executable")?;
+                std::env::current_exe().doing(|| "locating this shearperc executable".into())?;
             format!(
                 "{analyzer_q} \"$run\" --partial \"$run/analysis.partial.h5\" {} || exit $?\n  exec {} prune \"$run\"",
                 options_text.join(" "),
@@ -88,7 +88,7 @@ else
 fi"
     );
     let path = slurm_dir.join(format!("{}.sbatch", script.name));
-    fs::write(&path, &ana).with_context(|| format!("writing {}", path.display()))?;
+    fs::write(&path, &ana).doing(|| format!("writing {}", path.display()))?;
     Ok(path)
 }
 

@@ -16,7 +16,7 @@ pub fn submit_sweep(
     runs: &[SweepRun],
     pending: &[SweepRun],
     options: &SweepOptions,
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let s = Submission::new(root, grid, options)?;
     let mpi = lmp_mpi(&s.lmp);
     let mpi_types = srun_mpi_types();
@@ -26,7 +26,7 @@ pub fn submit_sweep(
         None
     } else {
         let path = s.slurm_dir.join("submit.lock");
-        Some(FileLock::take_waiting(&path).with_context(|| format!("locking {}", path.display()))?)
+        Some(FileLock::take_waiting(&path).doing(|| format!("locking {}", path.display()))?)
     };
     let jobs = read_jobs(root)?;
     let queued = if options.dry_run {
@@ -134,16 +134,13 @@ struct Submission<'a> {
 }
 
 impl<'a> Submission<'a> {
-    fn new(
-        root: &'a Path,
-        grid: &'a ParameterGrid,
-        options: &'a SweepOptions,
-    ) -> anyhow::Result<Self> {
+    fn new(root: &'a Path, grid: &'a ParameterGrid, options: &'a SweepOptions) -> Result<Self> {
         let slurm_dir = root.join("slurm");
         fs::create_dir_all(slurm_dir.join("logs"))
-            .with_context(|| format!("creating {}", slurm_dir.display()))?;
-        let cwd = std::env::current_dir().context("reading the working directory")?;
-        let shearperc = std::env::current_exe().context("locating this shearperc executable")?;
+            .doing(|| format!("creating {}", slurm_dir.display()))?;
+        let cwd = std::env::current_dir().doing(|| "reading the working directory".into())?;
+        let shearperc =
+            std::env::current_exe().doing(|| "locating this shearperc executable".into())?;
         let mut s = Submission {
             root,
             grid,
@@ -165,11 +162,13 @@ impl<'a> Submission<'a> {
                 );
                 PathBuf::from(&options.launcher.lmp)
             }
-            None => bail!(
+            None => {
+                return Err(SimulationError::Invalid(format!(
                 "`{}` is not on PATH: SLURM tasks need LAMMPS (scripts/setup.sh, --lmp PATH, or a \
                  `prologue` in the grid file that loads it, e.g. [\"module load lammps\"])",
                 options.launcher.lmp
-            ),
+            )))
+            }
         };
         s.analyzer = s.absolute(&options.analyzer.clone().unwrap_or_else(analyzer_path));
         Ok(s)
@@ -224,7 +223,7 @@ impl<'a> Submission<'a> {
         tasks: &[u64],
         runs: BTreeMap<u64, PathBuf>,
         dependency: Option<String>,
-    ) -> anyhow::Result<String> {
+    ) -> Result<String> {
         let job_id = sbatch(script, dependency.as_deref())?;
         append_job(
             self.root,
@@ -251,7 +250,7 @@ impl<'a> Submission<'a> {
         group: &[&SweepRun],
         todo: &[&SweepRun],
         launch: &SlurmLaunch,
-    ) -> anyhow::Result<Option<String>> {
+    ) -> Result<Option<String>> {
         let options = self.options;
         let ranks = todo[0].ranks;
         if launch.kind == LaunchKind::Mpirun {
@@ -262,11 +261,11 @@ impl<'a> Submission<'a> {
                 .map(String::as_str)
                 .unwrap_or("");
             if find_on_path(mpirun).is_none() && self.grid.prologue.lines().is_empty() {
-                bail!(
+                return Err(SimulationError::Invalid(format!(
                     "N = {n}: {ranks} ranks need an MPI launcher: {}, but `{mpirun}` is not on PATH \
                      (install openmpi-bin, pass --mpirun, or load it in the grid's prologue)",
                     launch.why
-                );
+                )));
             }
         }
         let speed = options
@@ -352,7 +351,7 @@ impl<'a> Submission<'a> {
         speed: f64,
         estimate: f64,
         run_dirs: &BTreeMap<u64, PathBuf>,
-    ) -> anyhow::Result<PathBuf> {
+    ) -> Result<PathBuf> {
         let mut sim = self
             .header(
                 format!("shearperc-{name}"),
@@ -399,7 +398,7 @@ exit \"$status\"",
             self.run_command(ranks, launch)
         );
         let sim_path = self.slurm_dir.join(format!("{name}.sbatch"));
-        fs::write(&sim_path, &sim).with_context(|| format!("writing {}", sim_path.display()))?;
+        fs::write(&sim_path, &sim).doing(|| format!("writing {}", sim_path.display()))?;
         Ok(sim_path)
     }
 
@@ -431,12 +430,7 @@ exit \"$status\"",
     }
 
     /// An analysis array for one group's DONE runs that have no partial result yet.
-    fn submit_reanalysis(
-        &self,
-        n: u64,
-        rate: f64,
-        group: &[&SweepRun],
-    ) -> anyhow::Result<Reanalysis> {
+    fn submit_reanalysis(&self, n: u64, rate: f64, group: &[&SweepRun]) -> Result<Reanalysis> {
         let tasks: Vec<u64> = group
             .iter()
             .filter(|r| {
@@ -479,7 +473,7 @@ exit \"$status\"",
     }
 
     /// One merge job after every analysis array of this submission.
-    fn submit_merge(&self, analysis_ids: &[String]) -> anyhow::Result<()> {
+    fn submit_merge(&self, analysis_ids: &[String]) -> Result<()> {
         let root = self.root;
         let mut merge = self
             .header(
@@ -511,8 +505,7 @@ exit \"$status\"",
             options_text.join(" ")
         );
         let merge_path = self.slurm_dir.join("merge.sbatch");
-        fs::write(&merge_path, &merge)
-            .with_context(|| format!("writing {}", merge_path.display()))?;
+        fs::write(&merge_path, &merge).doing(|| format!("writing {}", merge_path.display()))?;
         if self.options.dry_run {
             println!(
                 "wrote {} (dry run: not submitted; it would run after every analysis array)",
