@@ -167,7 +167,7 @@ pub struct BudgetRow {
     pub stat_bootstrap: f64,
     /// The realization check of this exponent at this rate (None: too few realizations).
     pub realization_check: Option<RealizationCheck>,
-    /// Per axis ([`AXES`]), the largest |alternative - value| (NaN: no alternative).
+    /// Per axis (`AXES`), the largest |alternative - value| (NaN: no alternative).
     pub by_axis: [f64; 4],
     /// Per axis, how many alternatives were compared.
     pub alternatives: [usize; 4],

@@ -50,7 +50,7 @@ struct Args {
     /// Pilot frames per run for the automatic grid.
     #[arg(long, default_value_t = 20)]
     pilot_frames: usize,
-    /// Pair-dump column roles, e.g. id1=c_prl[1],id2=c_prl[2],force=c_pl[2]
+    /// Pair-dump column roles, e.g. `id1=c_prl[1],id2=c_prl[2],force=c_pl[2]`
     /// (default: run.json's map, else columns named id1 id2 force).
     #[arg(long)]
     pair_columns: Option<String>,

@@ -1,6 +1,6 @@
 //! The width figure: the width of the percolation transition against N on log-log
 //! axes, one colour per rate. Panel A: sd(f*)/mean(f*) of the frames' first spanning
-//! forces f* in absolute force; panel B: the same of f*/<f>, in units of each frame's
+//! forces f* in absolute force; panel B: the same of f*/⟨f⟩, in units of each frame's
 //! mean contact force; panel C, when any rate has it: the same of q*, the fraction of
 //! the frame's contacts kept at f* (the rank unit). Finite-size scaling gives width ~ N^{-1/(2 nu)}; each rate's
 //! fitted line is drawn through its points, and a dashed grey line of slope -1/2

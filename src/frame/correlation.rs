@@ -537,7 +537,7 @@ impl ThresholdPairCounts {
     }
 }
 
-/// For `f` inside the ascending grid `t`: the index k with t[k] <= f <= t[k + 1] and the
+/// For `f` inside the ascending grid `t`: the index k with `t[k] <= f <= t[k + 1]` and the
 /// weight w of t[k + 1] in the linear interpolation (w = 0 at a grid point).
 pub fn interpolation_weight(t: &[f64], f: f64) -> Option<(usize, f64)> {
     if t.is_empty() || !f.is_finite() || f < t[0] || f > t[t.len() - 1] {

@@ -8,7 +8,7 @@
 //! cluster is the largest and whether it spans (wraps x or y, SPEC §3). Edges are the
 //! kept bonds (f >= f_t in the chosen unit) with the contact force (absolute, Kn d0;
 //! also in the threshold's unit) and the lattice translation (image) of the bond: the
-//! bond vector is r_j - r_i + image[0] a + image[1] b, so a tool that sums images
+//! bond vector is `r_j - r_i + image[0] a + image[1] b`, so a tool that sums images
 //! around a cycle finds its winding. The graph is petgraph's `UnGraph`.
 
 use crate::frame::percolation::{clusters_at, ClusterLabels};

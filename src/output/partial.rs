@@ -529,7 +529,7 @@ pub fn is_partial_name(path: &Path) -> bool {
 
 /// Read a partial: its seal is checked first (before libhdf5 parses anything), then its
 /// schema, completeness, and every dataset's shape and values against the frame and
-/// threshold counts and against physics ([`read_body`]). Unfinished files, other
+/// threshold counts and against physics (`read_body`). Unfinished files, other
 /// schemas and versions, and any inconsistency are refused, naming the file and the
 /// dataset.
 pub fn read(path: &Path) -> Result<Partial> {

@@ -1,5 +1,5 @@
 //! The second pass at the critical threshold of each group: the mass M of the
-//! incipient spanning cluster (M = <largest> at f_c, SPEC §4), the pair
+//! incipient spanning cluster (M = ⟨largest⟩ at f_c, SPEC §4), the pair
 //! connectedness g(r), and one snapshot below, at and above f_c for Fig. 1.
 
 use crate::cell::Cell;
@@ -29,11 +29,11 @@ pub struct GroupCritical {
     pub f_c_source: String,
     /// Frames analyzed.
     pub frames: usize,
-    /// M = <largest> at f_c, and its standard error.
+    /// M = ⟨largest⟩ at f_c, and its standard error.
     pub m: f64,
     /// Standard error of M (over blocks of frames).
     pub m_err: f64,
-    /// <largest spanning> at f_c.
+    /// ⟨largest spanning⟩ at f_c.
     pub largest_spanning: f64,
     /// Bin edges of g(r).
     pub r_edges: Vec<f64>,
@@ -168,7 +168,7 @@ impl FrameAnalysis for AtThreshold<'_> {
 }
 
 /// The critical observables of one group at `f_c` from its runs' sweep results alone
-/// (no second pass over the dumps): M = <largest> and <largest spanning> from the
+/// (no second pass over the dumps): M = ⟨largest⟩ and ⟨largest spanning⟩ from the
 /// per-frame sizes at the grid thresholds around f_c, g(r) from the recorded pair
 /// counts. None when f_c lies outside the grid or no run recorded pair counts.
 pub fn group_critical(
@@ -289,7 +289,7 @@ impl PerFrameAtCritical {
 }
 
 /// The reference estimator of the same observables: a second pass over the dumps at
-/// exactly f_c (clusters at f_c, M and <largest spanning> per frame, g(r) over all
+/// exactly f_c (clusters at f_c, M and ⟨largest spanning⟩ per frame, g(r) over all
 /// pairs up to N = `exact_max_n`, sampled references above) on the first
 /// `frames_per_run` frames of each of `runs`, the runs of one group (its key is the
 /// first run's). Kept to validate [`group_critical`].

@@ -241,7 +241,7 @@ pub struct Curves {
     pub r_both: Vec<f64>,
     /// P_inf = <largest_wrap> / N.
     pub p_inf: Vec<f64>,
-    /// P_max = <largest> / N.
+    /// P_max = ⟨largest⟩ / N.
     pub p_max: Vec<f64>,
     /// chi = <chi_sum> / N.
     pub chi: Vec<f64>,

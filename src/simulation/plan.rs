@@ -368,7 +368,7 @@ pub fn analyzer_has_partial(analyzer: &Path) -> bool {
 
 /// The threshold grid of the per-run analyses when the sweep file names none: in
 /// units of each frame's mean contact force, where one grid serves every rate (our
-/// runs put f_c / <f> at 1.35-1.45 for rates 1e-4 to 1e-3, N = 256-16384).
+/// runs put f_c / ⟨f⟩ at 1.35-1.45 for rates 1e-4 to 1e-3, N = 256-16384).
 pub const DEFAULT_ANALYSIS_GRID: [&str; 4] = [
     "--threshold-unit",
     "mean-force",

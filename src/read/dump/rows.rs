@@ -325,7 +325,7 @@ fn field_end(body: &[u8], mut i: usize) -> usize {
 /// with a field more or less is an error naming the row and both counts. Fields not
 /// wanted are counted and skipped, never converted.
 ///
-/// Fields are found 64 bytes at a time ([`scan_blocks`]); a body that this does not
+/// Fields are found 64 bytes at a time (`scan_blocks`); a body that this does not
 /// read cleanly (a bad row, a last row without its newline) is read again field by
 /// field, which gives the same numbers and names what is wrong.
 pub fn scan(

@@ -156,7 +156,7 @@ pub fn series_from_units(
     }
 }
 
-/// Stauffer's normalisation of the mean cluster size, chi_S = <chi_sum> / (N - <largest>)
+/// Stauffer's normalisation of the mean cluster size, chi_S = ⟨chi_sum⟩ / (N - ⟨largest⟩)
 /// = chi / (1 - P_max): the second moment over the clusters other than the largest,
 /// per site outside it (Stauffer & Aharony). Per threshold, from one set of sums.
 pub fn stauffer_means(t: &ThresholdSums, n_particles: usize) -> Vec<f64> {

@@ -9,12 +9,12 @@
 //! `ln(sd/mean)` against `ln N` gives nu from the frames alone (Stauffer & Aharony,
 //! ch. 4; the P_s collapse uses the same frames but fits the whole curve).
 //!
-//! The same frames in units of their own mean contact force <f> (SPEC §4) give
-//! `f*/<f>`. The frame's <f> is its global stress level, an average over ~2N
+//! The same frames in units of their own mean contact force ⟨f⟩ (SPEC §4) give
+//! `f*/<f>`. The frame's ⟨f⟩ is its global stress level, an average over ~2N
 //! contacts, so its spread shrinks as `N^{-1/2}` (central limit), faster than the
 //! transition's when nu > 1; since f* follows the stress (they are correlated), the
 //! absolute-force width carries a stress part that fades faster with N than the rest.
-//! Dividing by <f> removes it. [`TransitionWidth`] gives the three widths and the
+//! Dividing by ⟨f⟩ removes it. [`TransitionWidth`] gives the three widths and the
 //! correlation per size, [`WidthScaling`] the slopes, so the two units' nu can be read
 //! against each other and against the N^{-1/2} of the stress (docs/scaling.md,
 //! "Threshold units and the width of the transition").
@@ -60,15 +60,15 @@ pub struct TransitionWidth {
     pub width_force: f64,
     /// Bootstrap error of `width_force`.
     pub width_force_err: f64,
-    /// sd(f*/<f>) / mean(f*/<f>), in units of each frame's mean force.
+    /// sd(f*/⟨f⟩) / mean(f*/⟨f⟩), in units of each frame's mean force.
     pub width_mean_force: f64,
     /// Bootstrap error of `width_mean_force`.
     pub width_mean_force_err: f64,
-    /// sd(<f>) / mean(<f>): the frames' global stress spread.
+    /// sd(⟨f⟩) / mean(⟨f⟩): the frames' global stress spread.
     pub width_of_mean_force: f64,
     /// Bootstrap error of `width_of_mean_force`.
     pub width_of_mean_force_err: f64,
-    /// Pearson correlation of f* with <f> over the frames.
+    /// Pearson correlation of f* with ⟨f⟩ over the frames.
     pub correlation: f64,
     /// sd(q*) / mean(q*), q* the fraction of the frame's bonds kept at f* (the rank
     /// unit's width, blind to every per-frame monotone change of the forces); NaN when
@@ -132,8 +132,8 @@ fn widths(samples: &[Sample]) -> Widths {
 pub const WIDTH_REPLICATES: usize = 400;
 
 /// The width of one size from its runs, whose first spanning forces are in `unit`
-/// (the width itself is always of the absolute forces, of f / <f> and of the kept
-/// fraction q*). None with fewer than 4 spanning frames or a frame whose <f> is not
+/// (the width itself is always of the absolute forces, of f / ⟨f⟩ and of the kept
+/// fraction q*). None with fewer than 4 spanning frames or a frame whose ⟨f⟩ is not
 /// positive. In the rank unit, whose f* (a kept fraction) does not give back the
 /// absolute force, only the rank width and the stress spread are known (the others
 /// NaN).
@@ -226,9 +226,9 @@ pub struct WidthScaling {
     pub n_particles: Vec<usize>,
     /// sd(f*)/mean(f*) in absolute forces.
     pub force: WidthLaw,
-    /// sd(f*/<f>)/mean in units of each frame's mean force.
+    /// sd(f*/⟨f⟩)/mean in units of each frame's mean force.
     pub mean_force: WidthLaw,
-    /// The frames' stress spread sd(<f>)/mean(<f>); the central limit gives slope -1/2.
+    /// The frames' stress spread sd(⟨f⟩)/mean(⟨f⟩); the central limit gives slope -1/2.
     pub of_mean_force: WidthLaw,
     /// sd(q*)/mean(q*) of the kept fraction at f*, the rank unit (NaN where q* was not
     /// recorded).
