@@ -11,7 +11,7 @@ default runs/slow-end/N8192/rate1e-5/r00 when present), its first --real-frames 
 cut as plain, gz and zst (scripts/bench_read_data.py), on its rate's committed grid
 (results/.../rate*/thresholds-force.txt; the analyzer's automatic grid where there is none).
 
-    scripts/bench_peers.py [--reps 3] [--pause-lmp] [--real DIR] [--real-frames 100]
+    scripts/bench_peers.py [--reps 3] [--pause-lmp] [--real DIR] [--real-frames 100] [--skip-lattice]
                            [--out TABLE.md]
 
 Wall seconds, best of --reps (process start included; the analyzer on its default
@@ -108,12 +108,14 @@ def main():
     ap.add_argument("--real", default="runs/slow-end/N8192/rate1e-5/r00")
     ap.add_argument("--real-frames", type=int, default=100)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--skip-lattice", action="store_true",
+                    help="only the real-dump rows (the lattice rows take a few minutes more)")
     a = ap.parse_args()
     os.makedirs(WORK, exist_ok=True)
 
     cases = []  # (name, run dir, thresholds)
     # the peers get the thresholds of our curves.csv, so every tool sweeps the same grid
-    for frames in (40, 200):
+    for frames in () if a.skip_lattice else (40, 200):
         cases.append((f"lattice L=160, {frames} frames", lattice(frames), "lin:0.3:0.7:41"))
     if os.path.exists(os.path.join(a.real, "DONE")):
         # a campaign run ROOT/N*/rate*/r*: its rate's grid is RESULTS/rate*/thresholds-force.txt
