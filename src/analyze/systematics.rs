@@ -79,9 +79,8 @@ impl RealizationCheck {
         if pairs.len() < MIN_REALIZATIONS {
             return None;
         }
-        let n = pairs.len() as f64;
-        let mean = pairs.iter().map(|p| p.0).sum::<f64>() / n;
-        let sd = (pairs.iter().map(|p| (p.0 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let values: Vec<f64> = pairs.iter().map(|p| p.0).collect();
+        let (_, sd) = crate::reduce::scaling::mean_and_std(&values);
         let mut errors: Vec<f64> = pairs.iter().map(|p| p.1).collect();
         errors.sort_by(f64::total_cmp);
         let m = errors.len();

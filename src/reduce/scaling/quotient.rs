@@ -124,18 +124,6 @@ fn peak_height(grid: &[f64], y: &[f64]) -> Option<f64> {
     Some(y0 + b * (x - x0) + c * (x - x0) * (x - x1))
 }
 
-/// Linear interpolation of `y` at `x` on `grid` (ascending or descending).
-fn value_at(grid: &[f64], y: &[f64], x: f64) -> f64 {
-    for k in 0..grid.len().saturating_sub(1) {
-        let (g0, g1) = (grid[k], grid[k + 1]);
-        if (g0 <= x && x <= g1) || (g1 <= x && x <= g0) {
-            let w = if g1 == g0 { 0.0 } else { (x - g0) / (g1 - g0) };
-            return y[k] + w * (y[k + 1] - y[k]);
-        }
-    }
-    f64::NAN
-}
-
 /// The amplitude exponents of one pair of curves (N1, N2 with N2/N1 = `ratio`), in the
 /// order of [`AMPLITUDES`]; NaN where a curve has no interior peak or P_s no crossing.
 fn amplitudes(grid: &[f64], c: &[Curves; 2], ratio: f64) -> [f64; 3] {
@@ -154,7 +142,9 @@ fn amplitudes(grid: &[f64], c: &[Curves; 2], ratio: f64) -> [f64; 3] {
     let Some(x) = crossing(grid, &c[0].p_s, &c[1].p_s) else {
         return [peak, f64::NAN, f64::NAN];
     };
-    let at = |get: fn(&Curves) -> &[f64], k: usize| value_at(grid, get(&c[k]), x);
+    let at = |get: fn(&Curves) -> &[f64], k: usize| {
+        super::interpolate(grid, get(&c[k]), x).unwrap_or(f64::NAN)
+    };
     [
         peak,
         exponent(at(|c| &c.chi, 0), at(|c| &c.chi, 1), 1.0),
@@ -414,7 +404,7 @@ mod tests {
         let parabola: Vec<f64> = grid.iter().map(|x| 1.0 - (x - 0.33) * (x - 0.33)).collect();
         assert!((peak_height(&grid, &parabola).unwrap() - 1.0).abs() < 1e-12);
         assert!(peak_height(&grid, &b).is_none());
-        assert!((value_at(&grid, &b, 0.25) - 0.75).abs() < 1e-12);
+        assert!((super::super::interpolate(&grid, &b, 0.25).unwrap() - 0.75).abs() < 1e-12);
         // chi peaks of heights 1 and 2 for N2/N1 = 4: gamma/nu = 2 ln 2 / ln 4 = 1
         let curves = |scale: f64| Curves {
             chi: parabola.iter().map(|y| scale * y).collect(),
