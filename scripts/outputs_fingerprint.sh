@@ -43,7 +43,13 @@ for l in 8 12 16; do
 done
 $A "$out/lattice" --out "$out/lattice-analysis" --thresholds lin:0.3:0.7:41 --rigidity --no-cache --quiet >/dev/null 2>&1 || true
 $S report "$out/lattice-analysis" >/dev/null 2>&1 || true
-target/release/shearperc-accuracy --sizes 16,32 --samples 50,100 --out "$out/accuracy" >"$out/accuracy.stdout" 2>&1 || true
+# the study needs 3 sizes; its CPU and wall seconds (CSV columns 4-5, table columns 2-3) vary
+target/release/shearperc-accuracy --sizes 16,24,32 --samples 50,100 --repeats 2 --out "$out/accuracy" 2>&1 \
+  | sed -E 's/^\| ([0-9]+) \| [0-9.]+ \| [0-9.]+ \|/| \1 | T | T |/' >"$out/accuracy.stdout" || true
+if [ -f "$out/accuracy/accuracy_square.csv" ]; then
+  cut -d, -f1-3,6- "$out/accuracy/accuracy_square.csv" >"$out/accuracy/accuracy_square.no-times.csv"
+  rm "$out/accuracy/accuracy_square.csv"
+fi
 $S deck --n 256 --rate 1e-3 --seed 5 --configs 10 --out "$out/deck" >/dev/null 2>&1 || true
 $S sweep --grid sweeps/small.json --scheduler slurm --dry-run --root "$out/sweep-slurm" >"$out/sweep-slurm.stdout" 2>&1 || true
 $S check data_small >"$out/check.stdout" 2>&1 || true

@@ -21,6 +21,7 @@
 //! percolating side (small f_t) to the non-percolating one. An observable is scaled as
 //! `y N^{-kappa/d}` with kappa = 0 for P_s, -beta/nu for P_inf and gamma/nu for chi.
 
+pub mod accuracy;
 pub mod autocorrelation;
 pub mod bootstrap;
 pub mod collapse;
