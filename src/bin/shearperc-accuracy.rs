@@ -6,10 +6,10 @@
 
 use anyhow::Context;
 use clap::Parser;
+use shearperc::output::write_atomic;
 use shearperc::reduce::scaling::accuracy::{
     accuracy_study, csv_header, AccuracyOptions, MARKDOWN_HEADER,
 };
-use shearperc::output::write_atomic;
 use std::path::PathBuf;
 
 #[path = "common/exit.rs"]

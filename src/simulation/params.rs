@@ -113,61 +113,46 @@ pub enum ParamError {
 }
 
 /// Everything that defines one run, as given on the command line (`shearperc deck`,
-/// whose flags these are) or by a sweep grid. Serialized (with the derived [`RunPlan`])
-/// into the run's `run.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
+/// whose flags, declared in the binary, are these fields) or by a sweep grid.
+/// Serialized (with the derived [`RunPlan`]) into the run's `run.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunParams {
     /// Number of disks N (even: half R = 0.5, half R = 0.7).
-    #[arg(long = "n")]
     pub n_particles: u64,
     /// Packing fraction phi = sum(pi R^2) / (Lx Ly), in (0, 1).
-    #[arg(long, default_value_t = 0.86)]
     pub phi: f64,
     /// Shear rate, 1/tau0.
-    #[arg(long)]
     pub rate: f64,
     /// Seed of the random placement (LAMMPS `create_atoms random`; type 2 uses seed + 1).
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Normal stiffness Kn, force per d0.
-    #[arg(long, default_value_t = 1.0)]
     pub kn: f64,
     /// Normal damping gamma_n, 1/tau0 (force -M_eff gamma_n v_n).
-    #[arg(long = "gamma-n", default_value_t = 1.0)]
     pub gamma_n: f64,
     /// Timestep, tau0 (stable below sqrt(m_small / (3 Kn)) = 0.512 for Kn = 1).
-    #[arg(long, default_value_t = 0.05)]
     pub dt: f64,
     /// Strain sheared before the first frame (transient to steady state).
-    #[arg(long = "strain-discard", default_value_t = 1.0)]
     pub strain_discard: f64,
     /// Strain between frames [default: 1/Ly, the top of the box moves one d0].
-    #[arg(long = "strain-between")]
     pub strain_between: Option<f64>,
     /// Number of frames (configurations) sampled.
-    #[arg(long, default_value_t = 100)]
     pub configs: u64,
     /// Compression of the dumps: none (`atoms.dump`), gzip (`.dump.gz`, frames
     /// compressed with `gzip -1` at each segment end) or zstd (`.dump.zst`, LAMMPS'
     /// `custom/zstd` and `local/zstd` at zstd's default level 3). `--gzip` is an alias
     /// of `--compression gzip`; run.json and grid files with `"gzip": true|false` read
     /// as gzip|none.
-    #[arg(long, value_enum, default_value_t = Compression::None, alias = "gzip",
-          num_args = 0..=1, default_missing_value = "gzip")]
     #[serde(alias = "gzip", deserialize_with = "compression_or_gzip_flag")]
     pub compression: Compression,
     /// Configurations between restart files [default: about ten minutes of wall time].
-    #[arg(long = "restart-every")]
     pub restart_every: Option<u64>,
     /// Columns of the atoms dump (comma separated; id, radius, x, y required; type, vx,
     /// vy, mass optional).
-    #[arg(long = "atom-columns", value_delimiter = ',',
-          default_values_t = ATOM_COLUMNS_DEFAULT.iter().map(|s| s.to_string()))]
     pub atom_columns: Vec<String>,
 }
 
 /// How a run's dumps are stored.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Compression {
     /// Plain text (`atoms.dump`, `pairs.dump`).

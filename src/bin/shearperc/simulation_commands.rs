@@ -5,7 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use shearperc::simulation::check::{find_runs, format_statuses, run_status, RunState};
 use shearperc::simulation::deck::write_run_dir;
-use shearperc::simulation::params::RunParams;
+use shearperc::simulation::params::{Compression, RunParams, ATOM_COLUMNS_DEFAULT};
 use shearperc::simulation::plan::{Only, ParameterGrid, SweepOptions};
 use shearperc::simulation::runner::{run_dir, LaunchKind, Launcher, RunOutcome};
 use shearperc::simulation::slurm::{format_job_states, jobs_path};
@@ -16,7 +16,7 @@ use std::path::PathBuf;
 #[derive(Debug, Args)]
 pub struct DeckArgs {
     #[command(flatten)]
-    pub params: RunParams,
+    pub params: RunParamsArgs,
     /// Overwrite the deck of a directory that already holds a run.
     #[arg(long)]
     pub force: bool,
@@ -28,14 +28,104 @@ pub struct DeckArgs {
     pub out: PathBuf,
 }
 
+/// The flags of one run (`shearperc deck`): [`RunParams`], whose fields these are.
+#[derive(Debug, Args)]
+pub struct RunParamsArgs {
+    /// Number of disks N (even: half R = 0.5, half R = 0.7).
+    #[arg(long = "n")]
+    pub n_particles: u64,
+    /// Packing fraction phi = sum(pi R^2) / (Lx Ly), in (0, 1).
+    #[arg(long, default_value_t = 0.86)]
+    pub phi: f64,
+    /// Shear rate, 1/tau0.
+    #[arg(long)]
+    pub rate: f64,
+    /// Seed of the random placement (LAMMPS `create_atoms random`; type 2 uses seed + 1).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Normal stiffness Kn, force per d0.
+    #[arg(long, default_value_t = 1.0)]
+    pub kn: f64,
+    /// Normal damping gamma_n, 1/tau0 (force -M_eff gamma_n v_n).
+    #[arg(long = "gamma-n", default_value_t = 1.0)]
+    pub gamma_n: f64,
+    /// Timestep, tau0 (stable below sqrt(m_small / (3 Kn)) = 0.512 for Kn = 1).
+    #[arg(long, default_value_t = 0.05)]
+    pub dt: f64,
+    /// Strain sheared before the first frame (transient to steady state).
+    #[arg(long = "strain-discard", default_value_t = 1.0)]
+    pub strain_discard: f64,
+    /// Strain between frames [default: 1/Ly, the top of the box moves one d0].
+    #[arg(long = "strain-between")]
+    pub strain_between: Option<f64>,
+    /// Number of frames (configurations) sampled.
+    #[arg(long, default_value_t = 100)]
+    pub configs: u64,
+    /// Compression of the dumps: none (`atoms.dump`), gzip (`.dump.gz`, frames
+    /// compressed with `gzip -1` at each segment end) or zstd (`.dump.zst`, LAMMPS'
+    /// `custom/zstd` and `local/zstd` at zstd's default level 3). `--gzip` is an alias
+    /// of `--compression gzip`; run.json and grid files with `"gzip": true|false` read
+    /// as gzip|none.
+    #[arg(long, value_enum, default_value_t = CompressionArg::None, alias = "gzip",
+          num_args = 0..=1, default_missing_value = "gzip")]
+    pub compression: CompressionArg,
+    /// Configurations between restart files [default: about ten minutes of wall time].
+    #[arg(long = "restart-every")]
+    pub restart_every: Option<u64>,
+    /// Columns of the atoms dump (comma separated; id, radius, x, y required; type, vx,
+    /// vy, mass optional).
+    #[arg(long = "atom-columns", value_delimiter = ',',
+          default_values_t = ATOM_COLUMNS_DEFAULT.iter().map(|s| s.to_string()))]
+    pub atom_columns: Vec<String>,
+}
+
+/// `--compression`: the values of [`Compression`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CompressionArg {
+    /// Plain text (`atoms.dump`, `pairs.dump`).
+    None,
+    /// gzip (`.dump.gz`): frames written plain and compressed with `gzip -1` at every
+    /// segment end (a multi-member gzip stream once concatenated).
+    Gzip,
+    /// zstd (`.dump.zst`): LAMMPS' `dump custom/zstd` and `local/zstd` (zstd level 3),
+    /// one zstd frame per dump frame, concatenated into one stream.
+    Zstd,
+}
+
+impl RunParamsArgs {
+    /// The run these flags describe.
+    pub fn to_params(&self) -> RunParams {
+        RunParams {
+            n_particles: self.n_particles,
+            phi: self.phi,
+            rate: self.rate,
+            seed: self.seed,
+            kn: self.kn,
+            gamma_n: self.gamma_n,
+            dt: self.dt,
+            strain_discard: self.strain_discard,
+            strain_between: self.strain_between,
+            configs: self.configs,
+            compression: match self.compression {
+                CompressionArg::None => Compression::None,
+                CompressionArg::Gzip => Compression::Gzip,
+                CompressionArg::Zstd => Compression::Zstd,
+            },
+            restart_every: self.restart_every,
+            atom_columns: self.atom_columns.clone(),
+        }
+    }
+}
+
 impl DeckArgs {
     pub fn run(&self) -> anyhow::Result<()> {
-        let description = write_run_dir(&self.out, &self.params, &self.lmp, self.force)?;
+        let params = self.params.to_params();
+        let description = write_run_dir(&self.out, &params, &self.lmp, self.force)?;
         let plan = &description.plan;
         println!(
             "wrote {}/in.lmp and run.json: N = {}, box {:.4} x {:.4}, {} frames every {} steps from step {} ({} steps in all)",
             self.out.display(),
-            self.params.n_particles,
+            params.n_particles,
             plan.box_side,
             plan.box_side,
             plan.frames(),
