@@ -268,7 +268,7 @@ mod tests {
     #[test]
     fn runs_short_of_their_plan_or_without_done_are_incomplete() {
         let mut r = result("a", 64, &[Some(0.1), Some(0.2)], 2);
-        r.run.config = Some(crate::read::dump::RunConfig {
+        r.run.config = Some(crate::read::run_json::RunConfig {
             configs: Some(3),
             ..Default::default()
         });

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 /// the content gets a new entry, and a moved run keeps its entry.
 pub fn entry(dir: &Path, run: &Run, spec: &SweepSpec) -> Result<PathBuf> {
     let identity = RunIdentity::of(run)?;
-    let run_json = std::fs::read(run.dir.join("run.json")).unwrap_or_default();
+    let run_json = crate::read::run_json::bytes_or_empty(&run.dir);
     let text = format!(
         "{}|{}|{}|{}|{}|{:016x}|{:?}|{:?}|{:?}|{}|{:?}|{}",
         env!("CARGO_PKG_VERSION"),

@@ -25,6 +25,7 @@ use crate::frame::{Contact, Frame};
 use crate::output::seal::{self, Seal};
 use crate::output::Staged;
 use crate::read::dump::Run;
+use crate::read::run_json::{self, RunConfig};
 use crate::reduce::runs::{RunResult, SweepSpec};
 use hdf5::types::VarLenUnicode;
 use ndarray::{Array1, Array2};
@@ -393,7 +394,7 @@ fn write_file(
     set_str(&file, "run", &r.run.dir.display().to_string())?;
     set_str(&file, "atoms", &r.run.atoms.display().to_string())?;
     set_str(&file, "pairs", &r.run.pairs.display().to_string())?;
-    let run_json = std::fs::read_to_string(r.run.dir.join("run.json")).unwrap_or_default();
+    let run_json = String::from_utf8_lossy(&run_json::bytes_or_empty(&r.run.dir)).into_owned();
     set_str(&file, "run_json", &run_json)?;
     set_str(&file, "options", &json(options))?;
     set_str(&file, "identity", &json(identity))?;
@@ -1001,10 +1002,12 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     }
     let n_particles = n64 as usize;
     let run_json = r.str_attr(file, "run_json")?;
-    let config: Option<crate::read::dump::RunConfig> = if run_json.trim().is_empty() {
+    // the run.json the run had when it was swept, checked as any run.json is; its
+    // errors name the attribute as `FILE/run_json:LINE`
+    let config = if run_json.trim().is_empty() {
         None
     } else {
-        Some(parse_json(path, "run_json", &run_json)?)
+        Some(RunConfig::parse(&path.join("run_json"), &run_json)?)
     };
     if let Some(planned) = config.as_ref().and_then(|c| c.n_particles) {
         if planned as u64 != n64 {

@@ -4,3 +4,4 @@
 
 pub mod dump;
 pub mod lattice;
+pub mod run_json;

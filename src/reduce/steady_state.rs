@@ -222,7 +222,8 @@ mod tests {
     use crate::frame::correlation::ThresholdPairCounts;
     use crate::frame::observables::FrameObservables;
     use crate::frame::sweep::RunData;
-    use crate::read::dump::{Run, RunConfig};
+    use crate::read::dump::Run;
+    use crate::read::run_json::RunConfig;
     use crate::reduce::runs::RunResult;
 
     /// A run of `n` frames every 100 timesteps from timestep 1000, rate 1e-3, dt 0.05

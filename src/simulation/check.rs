@@ -12,6 +12,7 @@
 use super::deck::{RunDescription, ASSEMBLED_FILE, DONE_FILE, RESTART_FILE};
 use super::runner::{check_frames, lock_holder, read_description, read_done};
 use crate::output::partial::{DumpsDeleted, DUMPS_DELETED_FILE};
+use crate::read::run_json;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -171,7 +172,7 @@ pub fn find_runs(root: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
     let mut stack = vec![root.to_path_buf()];
     while let Some(dir) = stack.pop() {
-        if dir.join("run.json").is_file() {
+        if run_json::exists(&dir) {
             found.push(dir);
             continue;
         }

@@ -13,6 +13,7 @@
 use super::params::{
     plan, Compression, ParamError, RunParams, RunPlan, RADIUS_LARGE, RADIUS_SMALL,
 };
+use crate::read::run_json;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::fs;
@@ -180,7 +181,7 @@ pub fn write_run_dir(
     })?;
     write_file(&dir.join("in.lmp"), &render_deck(params, &plan))?;
     let json = serde_json::to_string_pretty(&description).expect("run description serializes");
-    write_file(&dir.join("run.json"), &(json + "\n"))?;
+    write_file(&run_json::path(dir), &(json + "\n"))?;
     Ok(description)
 }
 
@@ -504,6 +505,42 @@ mod tests {
             )),
             "the template's relaxation defaults are the plan's"
         );
+    }
+
+    /// run.json is one schema in two views: what the analysis reads of a deck's
+    /// run.json (`read::run_json::RunConfig`, SPEC §7) agrees key for key with the
+    /// producer's record it was written from, for every compression.
+    #[test]
+    fn the_analysis_reads_what_the_deck_wrote() {
+        use crate::read::run_json::{self, RunConfig};
+        let root = tempfile::tempdir().unwrap();
+        for compression in [Compression::None, Compression::Gzip, Compression::Zstd] {
+            let out = root.path().join(format!("{compression:?}"));
+            let p = RunParams {
+                compression,
+                ..params()
+            };
+            let written = write_run_dir(&out, &p, "lmp-not-installed", false).unwrap();
+            let record: RunDescription =
+                run_json::parse_as(&run_json::read_text(&out).unwrap().unwrap()).unwrap();
+            assert_eq!(record, written);
+            let seen = RunConfig::read(&out).unwrap().unwrap();
+            assert_eq!(seen.n_particles, Some(p.n_particles as usize));
+            assert_eq!(seen.phi, Some(p.phi));
+            assert_eq!(seen.rate, Some(p.rate));
+            assert_eq!(seen.seed, Some(p.seed));
+            assert_eq!(seen.kn, Some(p.kn));
+            assert_eq!(seen.gamma_n, Some(p.gamma_n));
+            assert_eq!(seen.dt, Some(p.dt));
+            assert_eq!(seen.configs, Some(p.configs));
+            assert_eq!(seen.files.unwrap().done, Some(record.files.done.clone()));
+            let pairs = seen.columns.unwrap().pairs.unwrap();
+            let name = |role: &str| record.columns.pairs[role].as_str().unwrap().to_string();
+            assert_eq!(
+                (pairs.id1.clone(), pairs.id2.clone(), pairs.force.clone()),
+                (name("id1"), name("id2"), name("force"))
+            );
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@
 
 use super::deck::{RunDescription, ASSEMBLED_FILE, DONE_FILE, LOCK_FILE};
 use super::frames::{frame_timesteps, FramesError};
+use crate::read::run_json;
 use serde::{Deserialize, Serialize};
 use std::fs::{self, OpenOptions};
 use std::io;
@@ -236,12 +237,12 @@ pub fn lock_holder(dir: &Path) -> Option<String> {
 
 /// Reads a run directory's `run.json`.
 pub fn read_description(dir: &Path) -> Result<RunDescription, RunError> {
-    let path = dir.join("run.json");
+    let path = run_json::path(dir);
     let text = fs::read_to_string(&path).map_err(|source| RunError::Io {
         path: path.clone(),
         source,
     })?;
-    serde_json::from_str(&text).map_err(|source| RunError::BadDescription { path, source })
+    run_json::parse_as(&text).map_err(|source| RunError::BadDescription { path, source })
 }
 
 /// Runs (or resumes) the deck in `dir` unless it is DONE or another process holds its
@@ -249,7 +250,7 @@ pub fn read_description(dir: &Path) -> Result<RunDescription, RunError> {
 /// is appended to `dir/lmp.out`. A run whose deck had already assembled its dumps is
 /// only checked.
 pub fn run_dir(dir: &Path, launcher: &Launcher) -> Result<RunOutcome, RunError> {
-    if !dir.join("in.lmp").is_file() || !dir.join("run.json").is_file() {
+    if !dir.join("in.lmp").is_file() || !run_json::exists(dir) {
         return Err(RunError::NoDeck {
             dir: dir.to_path_buf(),
         });

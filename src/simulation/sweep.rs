@@ -14,6 +14,7 @@ use super::plan::{
     analyzer_has_partial, analyzer_path, on_path, run_atom_steps, ParameterGrid, Scheduler,
     SweepOptions, SweepRun,
 };
+use crate::read::run_json;
 
 use super::error::{Doing, Result, SimulationError};
 use super::runner::{read_description, run_dir, Launcher, RunOutcome};
@@ -149,7 +150,7 @@ fn confirm(core_hours: f64, options: &SweepOptions, verb: &str) -> Result<()> {
 /// Writes the deck of a run if it has none; returns whether the run still has to run.
 /// An existing deck written with other parameters is an error (never mix two grids).
 fn prepare_run(run: &SweepRun, lmp: &str) -> Result<bool> {
-    if run.dir.join("run.json").is_file() {
+    if run_json::exists(&run.dir) {
         let description = read_description(&run.dir)?;
         if description.params != run.params {
             return Err(SimulationError::Invalid(format!(

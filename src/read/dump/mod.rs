@@ -15,4 +15,4 @@ pub mod writer;
 
 pub use frame::PairColumns;
 pub use reader::{BoxBounds, DumpReader, RawFrame};
-pub use run::{discover, discover_any, discover_tree, Run, RunConfig, RunFrames, Tree};
+pub use run::{discover, discover_any, discover_tree, Run, RunFrames, Tree};

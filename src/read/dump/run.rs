@@ -6,105 +6,8 @@ use super::reader::{DumpReader, RawFrame};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::frame::Truncation;
-use serde::{Deserialize, Serialize};
+use crate::read::run_json::RunConfig;
 use std::path::{Path, PathBuf};
-
-/// The parameters of a run as the deck generator writes them to `run.json`
-/// (other keys are kept in `extra`).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct RunConfig {
-    /// Number of particles.
-    pub n_particles: Option<usize>,
-    /// Packing fraction.
-    pub phi: Option<f64>,
-    /// Shear rate in 1/tau0.
-    pub rate: Option<f64>,
-    /// Random seed of the packing.
-    pub seed: Option<u64>,
-    /// Normal stiffness.
-    pub kn: Option<f64>,
-    /// Normal damping.
-    pub gamma_n: Option<f64>,
-    /// Time step in tau0.
-    pub dt: Option<f64>,
-    /// Configurations (frames) the deck plans.
-    #[serde(default)]
-    pub configs: Option<u64>,
-    /// Column maps of the dumps.
-    #[serde(default)]
-    pub columns: Option<ColumnMaps>,
-    /// File names of the run (the deck generator's `files`).
-    #[serde(default)]
-    pub files: Option<RunFiles>,
-}
-
-/// `files` of run.json: the names the deck gives the run's files.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct RunFiles {
-    /// The marker `shearperc run` writes once both dumps hold every planned frame.
-    #[serde(default)]
-    pub done: Option<String>,
-}
-
-/// A run.json number: its key, value, the test it must pass, and what is expected.
-type RangeCheck = (&'static str, Option<f64>, fn(f64) -> bool, &'static str);
-
-impl RunConfig {
-    /// Parse the text of `path` (a run.json), refusing numbers no run can have
-    /// (a negative or non-finite rate, a packing fraction outside (0, 1), a
-    /// stiffness, damping or time step that is not positive).
-    pub fn parse(path: &Path, text: &str) -> Result<RunConfig> {
-        let config: RunConfig = serde_json::from_str(text)
-            .map_err(|e| Error::parse(path, e.line() as u64, format!("invalid run.json: {e}")))?;
-        let checks: [RangeCheck; 5] = [
-            (
-                "rate",
-                config.rate,
-                |v| v >= 0.0,
-                "a shear rate >= 0 (1/tau0)",
-            ),
-            (
-                "phi",
-                config.phi,
-                |v| v > 0.0 && v < 1.0,
-                "a packing fraction between 0 and 1",
-            ),
-            ("kn", config.kn, |v| v > 0.0, "a normal stiffness > 0"),
-            (
-                "gamma_n",
-                config.gamma_n,
-                |v| v >= 0.0,
-                "a normal damping >= 0",
-            ),
-            ("dt", config.dt, |v| v > 0.0, "a time step > 0 (tau0)"),
-        ];
-        for (key, value, ok, expected) in checks {
-            if let Some(v) = value.filter(|&v| !(v.is_finite() && ok(v))) {
-                return Err(Error::parse(
-                    path,
-                    key_line(text, key),
-                    format!("\"{key}\": {v}: expected {expected}"),
-                ));
-            }
-        }
-        Ok(config)
-    }
-}
-
-/// 1-based line of the first `"key":` in a JSON text (1 when absent).
-fn key_line(text: &str, key: &str) -> u64 {
-    let quoted = format!("\"{key}\"");
-    text.lines()
-        .position(|l| l.contains(&quoted))
-        .map_or(1, |k| k as u64 + 1)
-}
-
-/// `columns` of run.json.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct ColumnMaps {
-    /// Roles of the pairs dump's columns.
-    pub pairs: Option<PairColumns>,
-}
 
 /// A run directory and what is known about it.
 #[derive(Clone, Debug)]
@@ -166,13 +69,7 @@ impl Run {
                 "no pairs.dump, pairs.dump.gz or pairs.dump.zst in this run directory",
             )
         })?;
-        let json = dir.join("run.json");
-        let config = if json.is_file() {
-            let text = std::fs::read_to_string(&json).map_err(|e| Error::io(&json, e))?;
-            Some(RunConfig::parse(&json, &text)?)
-        } else {
-            None
-        };
+        let config = RunConfig::read(dir)?;
         let done = config
             .as_ref()
             .and_then(|c| c.files.as_ref())
@@ -356,7 +253,7 @@ impl Walk<'_> {
         } else if !in_run && dir.join(DUMPS_DELETED_FILE).is_file() {
             self.tree.pruned.push(dir.to_path_buf());
         } else if !in_run
-            && dir.join("run.json").is_file()
+            && crate::read::run_json::exists(dir)
             && !paths.iter().any(|p| p.is_file() && (self.wanted)(p))
         {
             // A run.json beside a partial result is a finished run kept as its partial
@@ -549,26 +446,6 @@ impl Assembler {
 mod tests {
     use super::*;
 
-    /// run.json numbers no run can have are refused naming the key and its line
-    /// (issue 13: `rate < 0` was accepted).
-    #[test]
-    fn impossible_run_json_numbers_are_refused() {
-        let path = Path::new("r/run.json");
-        let ok = RunConfig::parse(path, "{\n  \"rate\": 0.001,\n  \"phi\": 0.86\n}").unwrap();
-        assert_eq!(ok.rate, Some(0.001));
-        for (text, fragment) in [
-            (
-                "{\n  \"phi\": 0.86,\n  \"rate\": -1e-3\n}",
-                "r/run.json:3: \"rate\": -0.001",
-            ),
-            ("{\"phi\": 1.5}", "packing fraction"),
-            ("{\"dt\": 0}", "time step > 0"),
-            ("{\"kn\": -1}", "stiffness"),
-        ] {
-            let e = RunConfig::parse(path, text).unwrap_err().to_string();
-            assert!(e.contains(fragment), "{text}: {e}");
-        }
-    }
     /// Aliases, repeated inputs and symlink loops count each run once and end
     /// (issue 13: a loop and an alias counted one run 41 times; two loops hung).
     #[cfg(unix)]

@@ -211,6 +211,7 @@ pub fn write_run(
         );
     }
     let text = serde_json::to_string_pretty(&json).map_err(|e| Error::Invalid(e.to_string()))?;
-    std::fs::write(dir.join("run.json"), text).map_err(|e| Error::io(dir.join("run.json"), e))?;
+    let json = crate::read::run_json::path(dir);
+    std::fs::write(&json, text).map_err(|e| Error::io(&json, e))?;
     Ok(())
 }
