@@ -9,7 +9,7 @@
 
 mod common;
 
-use shearperc::reduce::runs::{analyze_run, SweepSpec};
+use shearperc::reduce::runs::{analyze_run, SweepSettings};
 
 use shearperc::output::partial;
 use shearperc::read::dump::discover;
@@ -58,14 +58,14 @@ fn cheapest_committed_run_regenerates_its_partial() {
     );
 
     let runs = discover(&[dir.path().to_path_buf()]).unwrap();
-    let pass = SweepSpec {
+    let pass = SweepSettings {
         max_frames: None,
-        ..stored.options.clone()
+        ..stored.options.settings.clone()
     }
     .pass(8);
     let again = analyze_run(
         &runs[0],
-        stored.options.pair_columns.as_ref(),
+        stored.options.settings.pair_columns.as_ref(),
         &stored.thresholds(),
         &pass,
         &|_| {},

@@ -36,10 +36,10 @@ impl Inputs {
             return options.clone();
         };
         AnalyzeOptions {
-            pair_columns: p.options.pair_columns.clone(),
-            max_frames: p.options.max_frames,
-            rigidity: p.options.rigidity,
-            critical: p.options.critical.clone(),
+            pair_columns: p.options.settings.pair_columns.clone(),
+            max_frames: p.options.settings.max_frames,
+            rigidity: p.options.settings.rigidity,
+            critical: p.options.settings.critical.clone(),
             ..options.clone()
         }
     }
@@ -52,7 +52,9 @@ pub fn discover_inputs(options: &AnalyzeOptions) -> Result<Inputs> {
     let mut inputs = Inputs::discover(&options.inputs)?;
     let unit = options.threshold_unit;
     let before = inputs.partials.len();
-    inputs.partials.retain(|p| p.options.threshold_unit == unit);
+    inputs
+        .partials
+        .retain(|p| p.options.settings.threshold_unit == unit);
     let aside = before - inputs.partials.len();
     if aside > 0 {
         inputs.warnings.push(format!(

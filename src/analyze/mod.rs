@@ -46,7 +46,7 @@ use crate::output::commit::{OutLock, StagedOutputs};
 use crate::read::dump::PairColumns;
 use crate::reduce::critical::GroupCritical;
 use crate::reduce::curves::GroupCurves;
-use crate::reduce::runs::{RunResult, SweepSpec};
+use crate::reduce::runs::{RunResult, SweepSettings, SweepSpec};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -140,6 +140,13 @@ impl AnalyzeOptions {
     pub fn sweep_spec(&self, thresholds: &[f64]) -> SweepSpec {
         SweepSpec {
             thresholds: thresholds.iter().map(|t| t.to_bits()).collect(),
+            settings: self.sweep_settings(),
+        }
+    }
+
+    /// The sweep's settings apart from its grid.
+    pub fn sweep_settings(&self) -> SweepSettings {
+        SweepSettings {
             threshold_unit: self.threshold_unit,
             pair_columns: self.pair_columns.clone(),
             max_frames: self.max_frames,
@@ -150,7 +157,7 @@ impl AnalyzeOptions {
 
     /// The options of a pass over the runs' frames (any grid: passes take theirs).
     pub fn pass(&self) -> PassOptions {
-        self.sweep_spec(&[])
+        self.sweep_settings()
             .pass(4 * rayon::current_num_threads().max(1))
     }
 }

@@ -37,11 +37,11 @@ pub fn entry(dir: &Path, run: &Run, spec: &SweepSpec) -> Result<PathBuf> {
         ),
         fnv1a(&run_json),
         spec.thresholds,
-        spec.pair_columns,
-        spec.critical,
-        spec.threshold_unit.as_str(),
-        spec.max_frames,
-        spec.rigidity,
+        spec.settings.pair_columns,
+        spec.settings.critical,
+        spec.settings.threshold_unit.as_str(),
+        spec.settings.max_frames,
+        spec.settings.rigidity,
     );
     Ok(dir.join(format!("{PREFIX}{:016x}.json", fnv1a(text.as_bytes()))))
 }
@@ -118,11 +118,13 @@ mod tests {
         };
         let key = SweepSpec {
             thresholds: vec![0.5f64.to_bits()],
-            threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
-            pair_columns: None,
-            max_frames: None,
-            rigidity: false,
-            critical: None,
+            settings: crate::reduce::runs::SweepSettings {
+                threshold_unit: crate::frame::thresholds::ThresholdUnit::Force,
+                pair_columns: None,
+                max_frames: None,
+                rigidity: false,
+                critical: None,
+            },
         };
         let cache = root.path().join(".cache");
         let a = make("a", 1);

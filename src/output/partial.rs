@@ -431,7 +431,7 @@ fn write_file(
     });
     put(&file, "size_histogram", &hist)?;
     write_observables(&file.create_group("frames")?, &d.frames, k)?;
-    if options.rigidity {
+    if options.settings.rigidity {
         let rigid = file.create_group("rigid_frames")?;
         write_observables(&rigid, &d.rigid_frames, k)?;
         if let Some(f) = &d.rigid_first_spanning_force {
@@ -970,7 +970,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     let path = r.path;
     let options: SweepSpec = parse_json(path, "options", &r.str_attr(file, "options")?)?;
     let r = &Datasets {
-        spans_above: options.threshold_unit.spans_above(),
+        spans_above: options.settings.threshold_unit.spans_above(),
         ..*r
     };
     let identity: RunIdentity = parse_json(path, "identity", &r.str_attr(file, "identity")?)?;
@@ -1078,7 +1078,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     spanning_agrees_with_first_spanning_force(r, "", &frame_obs, &fsf, &grid)?;
     let rigid = match group("rigid_frames") {
         Some(g) => read_rigid(r, &g, frames, k, n_particles, &grid, &fsf)?,
-        None if options.rigidity => {
+        None if options.settings.rigidity => {
             return Err(r.bad("group `rigid_frames` is missing, but the options say --rigidity"))
         }
         None => RigidRecords::default(),

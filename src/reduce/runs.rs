@@ -113,14 +113,25 @@ pub fn for_each_frame<A: FrameAnalysis>(
     crate::frame::pass::stream(run.frames(columns)?, options, analysis, sink)
 }
 
-/// What a run's sweep is: everything its result depends on besides the frames. The
-/// analysis sweeps by it ([`SweepSpec::pass`]), the cache key hashes it, a partial
-/// records it (its `options` attribute, as JSON) and partials merge only when theirs
-/// agree exactly ([`SweepSpec::differences`]).
+/// What a run's sweep is: everything its result depends on besides the frames, that
+/// is its threshold grid and its [`SweepSettings`]. The cache key hashes it, a partial
+/// records it (its `options` attribute, as JSON: the grid's bits, then the settings'
+/// keys at the same level) and partials merge only when theirs agree exactly
+/// ([`SweepSpec::differences`]).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct SweepSpec {
     /// Threshold grid, ascending, as f64 bit patterns (exact comparison).
     pub thresholds: Vec<u64>,
+    /// Everything else the sweep is run with.
+    #[serde(flatten)]
+    pub settings: SweepSettings,
+}
+
+/// A sweep's settings apart from its grid: known before the grid is (the pilot frames
+/// that choose the grid are swept with them), and what a pass over the frames is run
+/// with ([`SweepSettings::pass`]).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct SweepSettings {
     /// Unit of the thresholds.
     pub threshold_unit: ThresholdUnit,
     /// Pair column roles given on the command line, if any.
@@ -133,13 +144,8 @@ pub struct SweepSpec {
     pub critical: Option<CriticalOptions>,
 }
 
-impl SweepSpec {
-    /// The threshold grid.
-    pub fn thresholds(&self) -> Vec<f64> {
-        self.thresholds.iter().map(|&b| f64::from_bits(b)).collect()
-    }
-
-    /// The options of a pass that sweeps by this spec, `batch` frames at a time.
+impl SweepSettings {
+    /// The options of a pass that sweeps with these settings, `batch` frames at a time.
     pub fn pass(&self, batch: usize) -> PassOptions {
         PassOptions {
             rigidity: self.rigidity,
@@ -149,6 +155,13 @@ impl SweepSpec {
             threshold_unit: self.threshold_unit,
         }
     }
+}
+
+impl SweepSpec {
+    /// The threshold grid.
+    pub fn thresholds(&self) -> Vec<f64> {
+        self.thresholds.iter().map(|&b| f64::from_bits(b)).collect()
+    }
 
     /// Names of the options in which `self` and `other` differ.
     pub fn differences(&self, other: &SweepSpec) -> Vec<&'static str> {
@@ -156,19 +169,19 @@ impl SweepSpec {
         if self.thresholds != other.thresholds {
             d.push("threshold grid");
         }
-        if self.threshold_unit != other.threshold_unit {
+        if self.settings.threshold_unit != other.settings.threshold_unit {
             d.push("threshold unit");
         }
-        if self.pair_columns != other.pair_columns {
+        if self.settings.pair_columns != other.settings.pair_columns {
             d.push("--pair-columns");
         }
-        if self.max_frames != other.max_frames {
+        if self.settings.max_frames != other.settings.max_frames {
             d.push("--max-frames");
         }
-        if self.rigidity != other.rigidity {
+        if self.settings.rigidity != other.settings.rigidity {
             d.push("--rigidity");
         }
-        if self.critical != other.critical {
+        if self.settings.critical != other.settings.critical {
             d.push(
                 "g(r) options (--no-critical, --gr-bins, --gr-references, --critical-block-frames)",
             );
