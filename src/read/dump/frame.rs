@@ -239,16 +239,40 @@ pub fn assemble(
 ) -> Result<Frame> {
     debug_assert_eq!(atoms.timestep, pairs.timestep);
     check_box(atoms_path, atoms)?;
+    let particles = particles(atoms_path, atoms)?;
+    check_box(pairs_path, pairs)?;
+    check_boxes_agree(atoms_path, atoms, pairs_path, pairs)?;
+    let contacts = contacts(pairs_path, pairs, roles, &particles.ids)?;
+    Ok(Frame {
+        timestep: atoms.timestep,
+        cell: particles.cell,
+        ids: particles.ids,
+        positions: particles.positions,
+        radii: particles.radii,
+        contacts,
+    })
+}
+
+/// Where an atoms dump keeps what a frame needs: the id, the two positions (and in
+/// which coordinates), the radius and z when present.
+struct AtomColumns {
+    id: usize,
+    position: (PositionKind, usize, usize),
+    radius: Option<usize>,
+    z: Option<usize>,
+}
+
+fn atom_columns(atoms_path: &Path, atoms: &RawFrame) -> Result<AtomColumns> {
     let cols = &atoms.columns;
     let col_line = atoms.body_line - 1;
-    let id_col = column(cols, "id").ok_or_else(|| {
+    let id = column(cols, "id").ok_or_else(|| {
         Error::parse(
             atoms_path,
             col_line,
             format!("atoms dump columns '{}' have no 'id'", cols.join(" ")),
         )
     })?;
-    let (kind, px, py) = if let (Some(x), Some(y)) = (column(cols, "x"), column(cols, "y")) {
+    let position = if let (Some(x), Some(y)) = (column(cols, "x"), column(cols, "y")) {
         (PositionKind::Cartesian, x, y)
     } else if let (Some(x), Some(y)) = (column(cols, "xu"), column(cols, "yu")) {
         (PositionKind::Unwrapped, x, y)
@@ -264,21 +288,42 @@ pub fn assemble(
             ),
         ));
     };
-    let radius_col = column(cols, "radius");
-    let z_col = column(cols, "z")
-        .or_else(|| column(cols, "zu"))
-        .or_else(|| column(cols, "zs"));
-    let mut wanted = vec![id_col, px, py];
-    if let Some(r) = radius_col {
-        wanted.push(r);
-    }
-    if let Some(z) = z_col {
-        wanted.push(z);
-    }
+    Ok(AtomColumns {
+        id,
+        position,
+        radius: column(cols, "radius"),
+        z: column(cols, "z")
+            .or_else(|| column(cols, "zu"))
+            .or_else(|| column(cols, "zs")),
+    })
+}
+
+/// A frame's particles in id order.
+struct Particles {
+    cell: Cell,
+    ids: Vec<u64>,
+    positions: Vec<[f64; 2]>,
+    radii: Option<Vec<f64>>,
+}
+
+/// The particles of an atoms frame, checked (2D, inside the box, ids exact and
+/// unique) and ordered by id (any row order is accepted).
+fn particles(atoms_path: &Path, atoms: &RawFrame) -> Result<Particles> {
+    let at = atom_columns(atoms_path, atoms)?;
+    let (kind, px, py) = at.position;
+    let mut wanted = vec![at.id, px, py];
+    wanted.extend(at.radius);
+    wanted.extend(at.z);
     let mut out = vec![Vec::new(); wanted.len()];
-    rows::scan(&atoms.body, atoms.rows, cols.len(), &wanted, &mut out)
-        .map_err(|e| Error::parse(atoms_path, atoms.body_line + e.row as u64, e.message))?;
-    if let Some(z) = z_col.map(|_| &out[wanted.len() - 1]) {
+    rows::scan(
+        &atoms.body,
+        atoms.rows,
+        atoms.columns.len(),
+        &wanted,
+        &mut out,
+    )
+    .map_err(|e| Error::parse(atoms_path, atoms.body_line + e.row as u64, e.message))?;
+    if let Some(z) = at.z.map(|_| &out[wanted.len() - 1]) {
         if let Some(k) = z.iter().position(|&v| v != z[0]) {
             return Err(Error::parse(
                 atoms_path,
@@ -295,12 +340,33 @@ pub fn assemble(
         &cell,
         [&out[1], &out[2]],
         kind == PositionKind::Scaled,
-        radius_col.map(|_| out[3].as_slice()),
+        at.radius.map(|_| out[3].as_slice()),
     )?;
-    let n = atoms.rows;
-    // Order particles by id (any row order is accepted).
-    let mut order: Vec<usize> = (0..n).collect();
-    let ids_f = &out[0];
+    let (order, ids) = id_order(atoms_path, atoms, &out[0])?;
+    let positions: Vec<[f64; 2]> = order
+        .iter()
+        .map(|&k| {
+            let (x, y) = (out[1][k], out[2][k]);
+            match kind {
+                PositionKind::Scaled => cell.absolute([x, y]),
+                PositionKind::Cartesian | PositionKind::Unwrapped => [x, y],
+            }
+        })
+        .collect();
+    let radii = at
+        .radius
+        .map(|_| order.iter().map(|&k| out[3][k]).collect::<Vec<f64>>());
+    Ok(Particles {
+        cell,
+        ids,
+        positions,
+        radii,
+    })
+}
+
+/// The rows in id order and the ids in that order, refusing ids that are not exact
+/// non-negative integers and ids that appear twice.
+fn id_order(atoms_path: &Path, atoms: &RawFrame, ids_f: &[f64]) -> Result<(Vec<usize>, Vec<u64>)> {
     for (k, &v) in ids_f.iter().enumerate() {
         if v > 9.007_199_254_740_992e15 {
             return Err(Error::parse(
@@ -319,6 +385,7 @@ pub fn assemble(
             ));
         }
     }
+    let mut order: Vec<usize> = (0..ids_f.len()).collect();
     if !ids_f.windows(2).all(|w| w[0] < w[1]) {
         order.sort_by(|&a, &b| ids_f[a].total_cmp(&ids_f[b]));
     }
@@ -332,21 +399,17 @@ pub fn assemble(
             ),
         ));
     }
-    let positions: Vec<[f64; 2]> = order
-        .iter()
-        .map(|&k| {
-            let (x, y) = (out[1][k], out[2][k]);
-            match kind {
-                PositionKind::Scaled => cell.absolute([x, y]),
-                PositionKind::Cartesian | PositionKind::Unwrapped => [x, y],
-            }
-        })
-        .collect();
-    let radii = radius_col.map(|_| order.iter().map(|&k| out[3][k]).collect::<Vec<f64>>());
+    Ok((order, ids))
+}
 
-    // Pairs.
-    check_box(pairs_path, pairs)?;
-    check_boxes_agree(atoms_path, atoms, pairs_path, pairs)?;
+/// The contacts of a pairs frame, as indices into `ids` (the particles in id order),
+/// each force finite and each id one of the atoms dump's.
+fn contacts(
+    pairs_path: &Path,
+    pairs: &RawFrame,
+    roles: &PairColumns,
+    ids: &[u64],
+) -> Result<Vec<Contact>> {
     let pcols = &pairs.columns;
     let find = |name: &str, role: &str| {
         column(pcols, name).ok_or_else(|| {
@@ -368,7 +431,7 @@ pub fn assemble(
     let mut pout = vec![Vec::new(); 3];
     rows::scan(&pairs.body, pairs.rows, pcols.len(), &wanted, &mut pout)
         .map_err(|e| Error::parse(pairs_path, pairs.body_line + e.row as u64, e.message))?;
-    let index = IdIndex::new(&ids);
+    let index = IdIndex::new(ids);
     let mut contacts = Vec::with_capacity(pairs.rows);
     for (k, ((&a, &b), &f)) in pout[0].iter().zip(&pout[1]).zip(&pout[2]).enumerate() {
         let line = pairs.body_line + k as u64;
@@ -404,14 +467,7 @@ pub fn assemble(
         }
         contacts.push(Contact { i, j, force: f });
     }
-    Ok(Frame {
-        timestep: atoms.timestep,
-        cell,
-        ids,
-        positions,
-        radii,
-        contacts,
-    })
+    Ok(contacts)
 }
 
 /// Map from LAMMPS id to node index: direct when ids are dense, else a hash map.

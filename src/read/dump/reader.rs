@@ -220,19 +220,15 @@ impl DumpReader {
         }
     }
 
-    fn truncated(
-        &mut self,
-        first_line: u64,
-        timestep: Option<i64>,
-        message: String,
-    ) -> Result<Option<RawFrame>> {
+    /// Records that the frame beginning at `first_line` is incomplete (the file ends
+    /// inside it): the reader then ends, and [`DumpReader::truncation`] says why.
+    fn truncated(&mut self, first_line: u64, timestep: Option<i64>, message: String) {
         self.truncation = Some(Truncation {
             path: self.path.clone(),
             line: first_line,
             timestep,
             message,
         });
-        Ok(None)
     }
 
     /// A header line that must be present; None means EOF inside the header.
@@ -257,7 +253,35 @@ impl DumpReader {
     /// Read the next complete frame; Ok(None) at the end of the file (see
     /// [`DumpReader::truncation`] for a dropped partial frame).
     pub fn next_frame(&mut self) -> Result<Option<RawFrame>> {
-        // Skip blank lines between frames.
+        if !self.skip_blank_lines()? {
+            return Ok(None);
+        }
+        let first_line = self.line;
+        self.expect_frame_start()?;
+        let Some(header) = self.frame_header(first_line)? else {
+            return Ok(None);
+        };
+        let body_line = self.line + 1;
+        let Some(body) = self.frame_rows(first_line, &header)? else {
+            return Ok(None);
+        };
+        self.line += header.rows as u64;
+        self.frames_read += 1;
+        self.last_count = Some((header.rows, header.count_line));
+        Ok(Some(RawFrame {
+            timestep: header.timestep,
+            rows: header.rows,
+            bounds: header.bounds,
+            columns: header.columns,
+            body,
+            first_line,
+            body_line,
+        }))
+    }
+
+    /// Moves to the next non-blank line; false at the end of the file (an error when the
+    /// file holds nothing at all).
+    fn skip_blank_lines(&mut self) -> Result<bool> {
         loop {
             match self.next_line()? {
                 None => {
@@ -267,159 +291,203 @@ impl DumpReader {
                             "empty file, expected a LAMMPS dump starting with 'ITEM: TIMESTEP'",
                         ));
                     }
-                    return Ok(None);
+                    return Ok(false);
                 }
                 Some(_) if self.line_buf.trim().is_empty() => continue,
-                Some(_) => break,
+                Some(_) => return Ok(true),
             }
         }
-        let first_line = self.line;
-        if let Err(e) = self.expect_item("TIMESTEP") {
-            return Err(match (self.last_count, e) {
-                (
-                    Some((rows, count_line)),
-                    Error::Parse {
-                        path,
-                        line,
-                        message,
-                    },
-                ) => Error::parse(
+    }
+
+    /// The line must open a frame (`ITEM: TIMESTEP`); when it does not and a frame came
+    /// before, the error says how many rows that frame's count announced, the likely
+    /// culprit.
+    fn expect_frame_start(&mut self) -> Result<()> {
+        match (self.last_count, self.expect_item("TIMESTEP")) {
+            (_, Ok(_)) => Ok(()),
+            (
+                Some((rows, count_line)),
+                Err(Error::Parse {
                     path,
                     line,
-                    format!(
-                        "{message}, after the {rows} rows that line {count_line} announced \
-                         (is that count wrong?)"
-                    ),
+                    message,
+                }),
+            ) => Err(Error::parse(
+                path,
+                line,
+                format!(
+                    "{message}, after the {rows} rows that line {count_line} announced \
+                     (is that count wrong?)"
                 ),
-                (_, e) => e,
-            });
+            )),
+            (_, Err(e)) => Err(e),
         }
-        macro_rules! need_line {
-            ($ts:expr, $what:expr) => {
-                if self.header_line()?.is_none() {
-                    return self.truncated(
-                        first_line,
-                        $ts,
-                        format!("the file ends inside the frame header, before {}", $what),
-                    );
-                }
-            };
+    }
+
+    /// Reads the next header line; false (the truncation recorded) when the file ends
+    /// there, inside the header of the frame that began at `first_line`, before `what`.
+    fn header_line_before(
+        &mut self,
+        first_line: u64,
+        timestep: Option<i64>,
+        what: &str,
+    ) -> Result<bool> {
+        if self.header_line()?.is_some() {
+            return Ok(true);
         }
-        need_line!(None, "the timestep");
+        self.truncated(
+            first_line,
+            timestep,
+            format!("the file ends inside the frame header, before {what}"),
+        );
+        Ok(false)
+    }
+
+    /// The header after `ITEM: TIMESTEP`: timestep, row count, box and column names
+    /// (None: the file ends inside it).
+    fn frame_header(&mut self, first_line: u64) -> Result<Option<FrameHeader>> {
+        if !self.header_line_before(first_line, None, "the timestep")? {
+            return Ok(None);
+        }
         let timestep = header::integer_line(&self.line_buf).ok_or_else(|| {
-            Error::parse(
-                &self.path,
-                self.line,
-                format!("found '{}', expected an integer timestep", self.line_buf),
-            )
+            self.parse_error(format!(
+                "found '{}', expected an integer timestep",
+                self.line_buf
+            ))
         })?;
-        need_line!(Some(timestep), "'ITEM: NUMBER OF ...'");
+        let ts = Some(timestep);
+        if !self.header_line_before(first_line, ts, "'ITEM: NUMBER OF ...'")? {
+            return Ok(None);
+        }
         self.expect_item("NUMBER OF")?;
-        need_line!(Some(timestep), "the number of rows");
+        if !self.header_line_before(first_line, ts, "the number of rows")? {
+            return Ok(None);
+        }
         let count_line = self.line;
         let rows = header::integer_line(&self.line_buf)
             .filter(|&v| v >= 0)
             .ok_or_else(|| {
-                Error::parse(
-                    &self.path,
-                    self.line,
-                    format!(
-                        "found '{}', expected a non-negative row count",
-                        self.line_buf
-                    ),
-                )
+                self.parse_error(format!(
+                    "found '{}', expected a non-negative row count",
+                    self.line_buf
+                ))
             })? as usize;
-        need_line!(Some(timestep), "'ITEM: BOX BOUNDS'");
+        let Some(bounds) = self.box_bounds(first_line, ts)? else {
+            return Ok(None);
+        };
+        let Some(columns) = self.column_names(first_line, ts)? else {
+            return Ok(None);
+        };
+        self.check_rows_fit(rows, columns.len(), count_line)?;
+        Ok(Some(FrameHeader {
+            timestep,
+            rows,
+            count_line,
+            bounds,
+            columns,
+        }))
+    }
+
+    /// A parse error at the current line.
+    fn parse_error(&self, message: impl Into<String>) -> Error {
+        Error::parse(&self.path, self.line, message)
+    }
+
+    /// `ITEM: BOX BOUNDS ...` and its three lines (None: the file ends inside them).
+    fn box_bounds(&mut self, first_line: u64, ts: Option<i64>) -> Result<Option<BoxBounds>> {
+        if !self.header_line_before(first_line, ts, "'ITEM: BOX BOUNDS'")? {
+            return Ok(None);
+        }
         let box_text = self.expect_item("BOX BOUNDS")?;
         let (triclinic, flags) = header::box_item(&box_text).ok_or_else(|| {
-            Error::parse(
-                &self.path,
-                self.line,
-                format!(
-                    "found 'ITEM: {box_text}', expected 'ITEM: BOX BOUNDS [xy xz yz] xx yy zz'"
-                ),
-            )
+            self.parse_error(format!(
+                "found 'ITEM: {box_text}', expected 'ITEM: BOX BOUNDS [xy xz yz] xx yy zz'"
+            ))
         })?;
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         let mut tilt = [0.0; 3];
         for d in 0..3 {
-            need_line!(Some(timestep), "the box bounds");
+            if !self.header_line_before(first_line, ts, "the box bounds")? {
+                return Ok(None);
+            }
             let (l, h, t) = header::bounds_line(&self.line_buf).ok_or_else(|| {
-                Error::parse(
-                    &self.path,
-                    self.line,
-                    format!(
-                        "found '{}', expected box bounds 'lo hi{}'",
-                        self.line_buf,
-                        if triclinic { " tilt" } else { "" }
-                    ),
-                )
+                self.parse_error(format!(
+                    "found '{}', expected box bounds 'lo hi{}'",
+                    self.line_buf,
+                    if triclinic { " tilt" } else { "" }
+                ))
             })?;
             if !(l.is_finite() && h.is_finite() && t.is_none_or(f64::is_finite)) || h <= l {
-                return Err(Error::parse(
-                    &self.path,
-                    self.line,
-                    format!(
-                        "found box bounds '{}', expected finite numbers with lo < hi",
-                        self.line_buf
-                    ),
-                ));
+                return Err(self.parse_error(format!(
+                    "found box bounds '{}', expected finite numbers with lo < hi",
+                    self.line_buf
+                )));
             }
             if triclinic && t.is_none() {
-                return Err(Error::parse(
-                    &self.path,
-                    self.line,
-                    "a triclinic box bounds line needs three numbers 'lo hi tilt'",
-                ));
+                return Err(self
+                    .parse_error("a triclinic box bounds line needs three numbers 'lo hi tilt'"));
             }
             lo[d] = l;
             hi[d] = h;
             tilt[d] = t.unwrap_or(0.0);
         }
-        need_line!(Some(timestep), "the column names");
-        let columns_text = match header::item(&self.line_buf) {
-            Some(t) if t.starts_with("ATOMS") || t.starts_with("ENTRIES") => t.to_string(),
+        Ok(Some(BoxBounds {
+            triclinic,
+            lo_bound: lo,
+            hi_bound: hi,
+            tilt,
+            flags,
+        }))
+    }
+
+    /// `ITEM: ATOMS ...` or `ITEM: ENTRIES ...`: the column names (None: the file ends
+    /// before it).
+    fn column_names(&mut self, first_line: u64, ts: Option<i64>) -> Result<Option<Vec<String>>> {
+        if !self.header_line_before(first_line, ts, "the column names")? {
+            return Ok(None);
+        }
+        let columns: Vec<String> = match header::item(&self.line_buf) {
+            Some(t) if t.starts_with("ATOMS") || t.starts_with("ENTRIES") => {
+                t.split_whitespace().skip(1).map(str::to_string).collect()
+            }
             _ => {
-                return Err(Error::parse(
-                    &self.path,
-                    self.line,
-                    format!(
-                        "found '{}', expected 'ITEM: ATOMS ...' or 'ITEM: ENTRIES ...'",
-                        self.line_buf
-                    ),
-                ))
+                return Err(self.parse_error(format!(
+                    "found '{}', expected 'ITEM: ATOMS ...' or 'ITEM: ENTRIES ...'",
+                    self.line_buf
+                )))
             }
         };
-        let columns: Vec<String> = columns_text
-            .split_whitespace()
-            .skip(1)
-            .map(str::to_string)
-            .collect();
         if columns.is_empty() {
-            return Err(Error::parse(
-                &self.path,
-                self.line,
-                "the column line names no columns",
-            ));
+            return Err(self.parse_error("the column line names no columns"));
         }
-        // each row holds at least one character and one separator per column
-        let least_bytes = (rows as u128) * 2 * columns.len() as u128;
-        if let Some(bound) = self.text_bound.filter(|&b| least_bytes > b as u128) {
-            return Err(Error::parse(
+        Ok(Some(columns))
+    }
+
+    /// Refuses a row count the file cannot hold: each row holds at least one character
+    /// and one separator per column.
+    fn check_rows_fit(&self, rows: usize, n_columns: usize, count_line: u64) -> Result<()> {
+        let least_bytes = (rows as u128) * 2 * n_columns as u128;
+        match self.text_bound.filter(|&b| least_bytes > b as u128) {
+            Some(bound) => Err(Error::parse(
                 &self.path,
                 count_line,
                 format!(
-                    "the header says {rows} rows of {} columns, at least {least_bytes} bytes, \
-                     more than the file can hold ({bound} bytes); a corrupt row count?",
-                    columns.len()
+                    "the header says {rows} rows of {n_columns} columns, at least {least_bytes} bytes, \
+                     more than the file can hold ({bound} bytes); a corrupt row count?"
                 ),
-            ));
+            )),
+            None => Ok(()),
         }
-        let body_line = self.line + 1;
+    }
+
+    /// The frame's rows, newline-terminated, copied in blocks (None: the file ends
+    /// before the last, the truncation recorded).
+    fn frame_rows(&mut self, first_line: u64, header: &FrameHeader) -> Result<Option<Vec<u8>>> {
+        let rows = header.rows;
         let mut body = Vec::with_capacity(
             rows.saturating_mul(16)
-                .saturating_mul(columns.len())
+                .saturating_mul(header.columns.len())
                 .min(MAX_BODY_PREALLOCATION),
         );
         let mut got = 0usize;
@@ -430,36 +498,30 @@ impl DumpReader {
             })?;
             if buf.is_empty() {
                 self.line += got as u64;
-                return self.truncated(
+                self.truncated(
                     first_line,
-                    Some(timestep),
+                    Some(header.timestep),
                     format!("the file ends after {got} of {rows} rows"),
                 );
+                return Ok(None);
             }
             let (take, found) = take_lines(buf, rows - got);
             body.extend_from_slice(&buf[..take]);
             got += found;
             self.input.consume(take);
         }
-        self.line += rows as u64;
-        self.frames_read += 1;
-        self.last_count = Some((rows, count_line));
-        Ok(Some(RawFrame {
-            timestep,
-            rows,
-            bounds: BoxBounds {
-                triclinic,
-                lo_bound: lo,
-                hi_bound: hi,
-                tilt,
-                flags,
-            },
-            columns,
-            body,
-            first_line,
-            body_line,
-        }))
+        Ok(Some(body))
     }
+}
+
+/// What a frame's header says.
+struct FrameHeader {
+    timestep: i64,
+    rows: usize,
+    /// 1-based line of the row count.
+    count_line: u64,
+    bounds: BoxBounds,
+    columns: Vec<String>,
 }
 
 /// How much of `buf` a frame body takes when it still needs `wanted` (>= 1) rows: the
