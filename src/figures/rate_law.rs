@@ -81,12 +81,83 @@ fn power_band(xs: &[f64], amp: (f64, f64), b: (f64, f64)) -> Band {
         .collect()
 }
 
+/// The curves of Fig. 5 over the x grid: our fitted laws with their bands (when there
+/// is a law) and the paper's laws.
+struct Curves {
+    fits: Vec<(Band, RGBColor)>,
+    paper: [(Vec<(f64, f64)>, RGBColor); 2],
+}
+
 impl Figure for Fig5 {
     fn size(&self) -> (u32, u32) {
         self.size
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let th = self.theme;
+        let top = self.draw_legend(root)?;
+        let notes = self.notes();
+        let bottom = if notes.is_empty() {
+            0
+        } else {
+            (1.5 * th.small) as i32
+        };
+        let (_, rest) = root.split_vertically(top);
+        let (body, foot) = rest.split_vertically(self.size.1 as i32 - top - bottom);
+
+        let xs_data = self.nu.iter().chain(&self.gamma).map(|p| p.0);
+        let (x_min, x_max) = style::finite_range(xs_data).unwrap_or((1.0, 10.0));
+        let (x_lo, x_hi) = style::log_range(x_min, x_max);
+        let curves = self.curves(x_lo, x_hi);
+        let (y_lo, y_hi) = self.y_axis(&curves, (x_min, x_max));
+        let mut chart = style::log_log_chart(&body, &th, (x_lo, x_hi), (y_lo, y_hi), 4)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .label_style(style::font(th.tick))
+            .x_label_formatter(&|v| style::fmt_log_tick(*v))
+            .y_label_formatter(&|v| style::fmt_log_tick(*v))
+            .axis_style(BLACK.stroke_width(2))
+            .draw()?;
+        let plot = style::pixel_rect(chart.plotting_area());
+        // Clamped to the axes, so bands and bars never leave the plot.
+        let map = |x: f64, y: f64| chart.backend_coord(&(x.clamp(x_lo, x_hi), y.clamp(y_lo, y_hi)));
+        self.draw_curves(root, &map, &curves, (y_lo, y_hi))?;
+        self.draw_points(root, &map)?;
+        style::frame(root, plot)?;
+        style::axis_titles(
+            root,
+            style::pixel_rect(&body),
+            plot,
+            &[
+                "reduced rate x = (\u{03B3}\u{0307} \u{2212} \u{03B3}\u{0307}_{c})/\u{03B3}\u{0307}_{c}",
+                "x = (\u{03B3}\u{0307} \u{2212} \u{03B3}\u{0307}_{c})/\u{03B3}\u{0307}_{c}",
+            ],
+            &["exponent minus its RP value", "deviation from RP"],
+            th.text,
+        )?;
+        self.label_rc(root, plot)?;
+        if !notes.is_empty() {
+            let (fw, fh) = foot.dim_in_pixel();
+            style::rich(
+                &foot,
+                &notes,
+                (fw as i32 / 2, fh as i32 / 2),
+                th.small,
+                false,
+                &BLACK,
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl Fig5 {
+    /// The two legend rows (nu's, gamma's) across the top; returns the height they take.
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<i32, DrawingAreaErrorKind<DB::ErrorType>> {
         let th = self.theme;
         let base = self.baseline;
         let w = self.size.0 as i32;
@@ -133,19 +204,11 @@ impl Figure for Fig5 {
         style::legend(root, &row1, (0, w), 0, &th)?;
         let h2 = style::legend_height(root, &row2, w, &th);
         style::legend(root, &row2, (0, w), (h1 as f64 - 0.5 * th.text) as i32, &th)?;
-        let top = h1 + h2 - (0.5 * th.text) as i32;
-        let notes = self.notes();
-        let bottom = if notes.is_empty() {
-            0
-        } else {
-            (1.5 * th.small) as i32
-        };
-        let (_, rest) = root.split_vertically(top);
-        let (body, foot) = rest.split_vertically(self.size.1 as i32 - top - bottom);
+        Ok(h1 + h2 - (0.5 * th.text) as i32)
+    }
 
-        let xs_data = self.nu.iter().chain(&self.gamma).map(|p| p.0);
-        let (x_min, x_max) = style::finite_range(xs_data).unwrap_or((1.0, 10.0));
-        let (x_lo, x_hi) = style::log_range(x_min, x_max);
+    /// Our laws with their bands and the paper's, on 61 log-spaced x from `x_lo` to `x_hi`.
+    fn curves(&self, x_lo: f64, x_hi: f64) -> Curves {
         let n_grid = 60;
         let grid: Vec<f64> = (0..=n_grid)
             .map(|i| x_lo * (x_hi / x_lo).powf(i as f64 / n_grid as f64))
@@ -166,13 +229,17 @@ impl Figure for Fig5 {
                 ]
             })
             .collect();
-        let paper_curves: [(Vec<(f64, f64)>, RGBColor); 2] =
-            [(paper::A, NU_COLOUR), (paper::A_PRIME, GAMMA_COLOUR)].map(|(amp, colour)| {
-                (
-                    grid.iter().map(|&x| (x, amp * x.powf(paper::B))).collect(),
-                    colour,
-                )
-            });
+        let paper = [(paper::A, NU_COLOUR), (paper::A_PRIME, GAMMA_COLOUR)].map(|(amp, colour)| {
+            (
+                grid.iter().map(|&x| (x, amp * x.powf(paper::B))).collect(),
+                colour,
+            )
+        });
+        Curves { fits, paper }
+    }
+
+    /// The y axis (log): every point with its bar, and the curves within the data's x.
+    fn y_axis(&self, curves: &Curves, (x_min, x_max): (f64, f64)) -> (f64, f64) {
         let ys = self
             .nu
             .iter()
@@ -182,13 +249,16 @@ impl Figure for Fig5 {
                 [p.1, p.1 + e, p.1 - e]
             })
             .chain(
-                fits.iter()
+                curves
+                    .fits
+                    .iter()
                     .flat_map(|(fit, _)| fit.iter())
                     .filter(|f| f.0 >= x_min && f.0 <= x_max)
                     .flat_map(|f| [f.2, f.3]),
             )
             .chain(
-                paper_curves
+                curves
+                    .paper
                     .iter()
                     .flat_map(|(c, _)| c.iter())
                     .filter(|p| p.0 >= x_min && p.0 <= x_max)
@@ -196,20 +266,19 @@ impl Figure for Fig5 {
             )
             .filter(|v| *v > 0.0);
         let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
-        let (y_lo, y_hi) = style::log_range(y_min, y_max);
-        let mut chart = style::log_log_chart(&body, &th, (x_lo, x_hi), (y_lo, y_hi), 4)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .label_style(style::font(th.tick))
-            .x_label_formatter(&|v| style::fmt_log_tick(*v))
-            .y_label_formatter(&|v| style::fmt_log_tick(*v))
-            .axis_style(BLACK.stroke_width(2))
-            .draw()?;
-        let plot = style::pixel_rect(chart.plotting_area());
-        // Clamped to the axes, so bands and bars never leave the plot.
-        let map = |x: f64, y: f64| chart.backend_coord(&(x.clamp(x_lo, x_hi), y.clamp(y_lo, y_hi)));
-        for (fit, colour) in fits.iter().map(|(f, c)| (f, *c)) {
+        style::log_range(y_min, y_max)
+    }
+
+    /// Our laws (band and line) and the paper's (dashed).
+    fn draw_curves<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        map: &dyn Fn(f64, f64) -> (i32, i32),
+        curves: &Curves,
+        (y_lo, y_hi): (f64, f64),
+    ) -> DrawResult<DB> {
+        let th = self.theme;
+        for (fit, colour) in curves.fits.iter().map(|(f, c)| (f, *c)) {
             let mut band: Vec<(i32, i32)> = fit.iter().map(|f| map(f.0, f.3)).collect();
             band.extend(fit.iter().rev().map(|f| map(f.0, f.2)));
             root.draw(&Polygon::new(band, colour.mix(0.2).filled()))?;
@@ -222,7 +291,7 @@ impl Figure for Fig5 {
                 root.draw(&PathElement::new(line, colour.stroke_width(th.line)))?;
             }
         }
-        for (c, colour) in &paper_curves {
+        for (c, colour) in &curves.paper {
             let pixels: Vec<(i32, i32)> = c
                 .iter()
                 .filter(|p| p.1 >= y_lo && p.1 <= y_hi)
@@ -230,6 +299,15 @@ impl Figure for Fig5 {
                 .collect();
             style::dashed_path(root, &pixels, colour, th.line + 1)?;
         }
+        Ok(())
+    }
+
+    /// The nu and gamma points with their bars.
+    fn draw_points<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        map: &dyn Fn(f64, f64) -> (i32, i32),
+    ) -> DrawResult<DB> {
         // nu and gamma share their x: offset them by 0.015 decade so both bars show.
         for (pts, colour, marker, dodge) in [
             (&self.nu, NU_COLOUR, Marker::Circle, -0.015),
@@ -241,33 +319,30 @@ impl Figure for Fig5 {
                 .collect();
             style::series(
                 root,
-                &map,
+                map,
                 &shifted,
                 &SeriesStyle {
                     colour,
                     marker,
-                    radius: (0.3 * th.text) as i32,
+                    radius: (0.3 * self.theme.text) as i32,
                     line: 0,
                 },
             )?;
         }
-        style::frame(root, plot)?;
-        style::axis_titles(
-            root,
-            style::pixel_rect(&body),
-            plot,
-            &[
-                "reduced rate x = (\u{03B3}\u{0307} \u{2212} \u{03B3}\u{0307}_{c})/\u{03B3}\u{0307}_{c}",
-                "x = (\u{03B3}\u{0307} \u{2212} \u{03B3}\u{0307}_{c})/\u{03B3}\u{0307}_{c}",
-            ],
-            &["exponent minus its RP value", "deviation from RP"],
-            th.text,
-        )?;
+        Ok(())
+    }
+
+    /// rc, written in the plot's top-left corner.
+    fn label_rc<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        (x0, y0, _, _): (i32, i32, i32, i32),
+    ) -> DrawResult<DB> {
+        let th = self.theme;
         let rc = format!(
             "\u{03B3}\u{0307}_{{c}} = {} \u{03C4}_{{0}}^{{\u{2212}1}}",
-            style::fmt_power(base.rc)
+            style::fmt_power(self.baseline.rc)
         );
-        let (x0, y0, _, _) = plot;
         let rw = style::rich_width(root, &rc, th.small) as i32;
         style::rich(
             root,
@@ -279,23 +354,9 @@ impl Figure for Fig5 {
             th.small,
             false,
             &BLACK,
-        )?;
-        if !notes.is_empty() {
-            let (fw, fh) = foot.dim_in_pixel();
-            style::rich(
-                &foot,
-                &notes,
-                (fw as i32 / 2, fh as i32 / 2),
-                th.small,
-                false,
-                &BLACK,
-            )?;
-        }
-        Ok(())
+        )
     }
-}
 
-impl Fig5 {
     /// What is left out of the log-log plot, said under it.
     fn notes(&self) -> String {
         let mut parts = Vec::new();
