@@ -64,6 +64,62 @@ pub fn combine_rates(
     out: &Path,
     options: &RateLawOptions,
 ) -> Result<AcrossRates> {
+    let (rows, unfitted) = read_rows(analyses)?;
+    let rigid_rows = read_rigid_rows(analyses)?;
+    let mut notes: Vec<String> = unfitted
+        .iter()
+        .map(|d| {
+            format!(
+                "{d}: no exponents.csv (fewer than three sizes), its transitions and widths only"
+            )
+        })
+        .collect();
+    let (law, crossover) = fit_laws(&rows, options, &mut notes);
+    let mut summaries = read_summaries(analyses)?;
+    let widths = rate_widths(&summaries);
+    let width_laws = fit_width_laws(&widths, options, &mut notes);
+    crate::output::create_out_dir(out)?;
+    write_tables(
+        out,
+        &rows,
+        &rigid_rows,
+        &width_laws,
+        crossover.as_ref(),
+        law.as_ref(),
+    )?;
+    draw_figures(out, &rows, law.as_ref(), &widths, &mut notes)?;
+    summaries.sort_by(|a, b| {
+        let rate = |s: &SummaryFile| {
+            s.groups()
+                .find_map(|g| g["rate"].as_f64())
+                .unwrap_or(f64::NAN)
+        };
+        rate(a).total_cmp(&rate(b))
+    });
+    let report = crate::output::report_across_rates::build(
+        &crate::output::report_across_rates::AcrossRatesReport {
+            rows: &rows,
+            rigid_rows: &rigid_rows,
+            law: law.as_ref(),
+            crossover: crossover.as_ref(),
+            summaries: &summaries,
+            notes: &notes,
+        },
+    );
+    write_atomic(&out.join("REPORT.md"), report.as_bytes())?;
+    Ok(AcrossRates {
+        rows,
+        rigid_rows,
+        law,
+        width_laws,
+        crossover,
+        notes,
+    })
+}
+
+/// Every analysis' exponents.csv rows, by rate, each rate from one analysis only; and
+/// the analyses without one (fewer than three sizes) that still have a summary.json.
+fn read_rows(analyses: &[PathBuf]) -> Result<(Vec<ExponentsRow>, Vec<String>)> {
     let mut rows: Vec<(ExponentsRow, PathBuf)> = Vec::new();
     let mut unfitted = Vec::new();
     for dir in analyses {
@@ -99,7 +155,11 @@ pub fn combine_rates(
     }
     let mut rows: Vec<ExponentsRow> = rows.into_iter().map(|(r, _)| r).collect();
     rows.sort_by(|a, b| a.rate.total_cmp(&b.rate));
-    // the rigid clusters' fits of the same analyses, where made
+    Ok((rows, unfitted))
+}
+
+/// The rigid clusters' fits of the same analyses, where made, by rate.
+fn read_rigid_rows(analyses: &[PathBuf]) -> Result<Vec<ExponentsRow>> {
     let mut rigid_rows: Vec<ExponentsRow> = Vec::new();
     for dir in analyses {
         let path = dir.join("exponents_rigid.csv");
@@ -108,14 +168,28 @@ pub fn combine_rates(
         }
     }
     rigid_rows.sort_by(|a, b| a.rate.total_cmp(&b.rate));
-    let mut notes: Vec<String> = unfitted
-        .iter()
-        .map(|d| {
-            format!(
-                "{d}: no exponents.csv (fewer than three sizes), its transitions and widths only"
-            )
-        })
-        .collect();
+    Ok(rigid_rows)
+}
+
+/// Every analysis' summary.json, read once, in the order given.
+fn read_summaries(analyses: &[PathBuf]) -> Result<Vec<SummaryFile>> {
+    let mut summaries = Vec::new();
+    for dir in analyses {
+        let path = dir.join("summary.json");
+        if path.exists() {
+            summaries.push(SummaryFile::read(&path)?);
+        }
+    }
+    Ok(summaries)
+}
+
+/// The rate law (rc fixed; needs three rates above it) and the crossover (rc free),
+/// each with a note when it is not fitted.
+fn fit_laws(
+    rows: &[ExponentsRow],
+    options: &RateLawOptions,
+    notes: &mut Vec<String>,
+) -> (Option<RateLaw>, Option<CrossoverLaw>) {
     let points: Vec<RatePoint> = rows
         .iter()
         .map(RatePoint::from)
@@ -149,34 +223,37 @@ pub fn combine_rates(
             points.len()
         ));
     }
-    // every analysis' summary.json, read once, in the order given
-    let mut summaries = Vec::new();
-    for dir in analyses {
-        let path = dir.join("summary.json");
-        if path.exists() {
-            summaries.push(SummaryFile::read(&path)?);
-        }
-    }
-    let widths = rate_widths(&summaries);
-    let width_laws = fit_width_laws(&widths, options, &mut notes);
-    crate::output::create_out_dir(out)?;
-    exponents_csv::write(&out.join("exponents.csv"), &rows)?;
+    (law, crossover)
+}
+
+/// exponents.csv, exponents_rigid.csv, rate_law_widths.json, rate_law_crossover.json
+/// and rate_law.json; a file whose content is absent this time is removed, so that
+/// none from an earlier combination outlives the rows it came from.
+fn write_tables(
+    out: &Path,
+    rows: &[ExponentsRow],
+    rigid_rows: &[ExponentsRow],
+    width_laws: &WidthLaws,
+    crossover: Option<&CrossoverLaw>,
+    law: Option<&RateLaw>,
+) -> Result<()> {
+    exponents_csv::write(&out.join("exponents.csv"), rows)?;
     let rigid_path = out.join("exponents_rigid.csv");
     if rigid_rows.is_empty() {
         remove_if_present(&rigid_path)?;
     } else {
-        exponents_csv::write(&rigid_path, &rigid_rows)?;
+        exponents_csv::write(&rigid_path, rigid_rows)?;
     }
     let widths_path = out.join("rate_law_widths.json");
     if width_laws.force_points.is_empty() {
         remove_if_present(&widths_path)?;
     } else {
-        let json = serde_json::to_vec_pretty(&width_laws)
+        let json = serde_json::to_vec_pretty(width_laws)
             .map_err(|e| Error::Invalid(format!("rate_law_widths.json: {e}")))?;
         write_atomic(&widths_path, &json)?;
     }
     let crossover_path = out.join("rate_law_crossover.json");
-    match &crossover {
+    match crossover {
         Some(c) => {
             let json = serde_json::to_vec_pretty(c)
                 .map_err(|e| Error::Invalid(format!("rate_law_crossover.json: {e}")))?;
@@ -185,23 +262,31 @@ pub fn combine_rates(
         None => remove_if_present(&crossover_path)?,
     }
     let law_path = out.join("rate_law.json");
-    match &law {
+    match law {
         Some(l) => {
             rate_law_json::write(&law_path, l)?;
         }
-        // A law file from an earlier combination must not outlive the rows it fitted.
         None => remove_if_present(&law_path)?,
     }
+    Ok(())
+}
+
+/// Figs. 3-5 and the widths figure into `out/figures`, each with a note of what it drew
+/// or why it was skipped.
+fn draw_figures(
+    out: &Path,
+    rows: &[ExponentsRow],
+    law: Option<&RateLaw>,
+    widths: &[RateWidths],
+    notes: &mut Vec<String>,
+) -> Result<()> {
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| Error::io(&figures, e))?;
     for (name, outcome) in [
-        ("fig3_exponents", fig3_exponents(&rows, &figures)?),
-        ("fig4_eta", fig4_eta(&rows, &figures)?),
-        (
-            "fig5_rate_law",
-            fig5_rate_law(&rows, law.as_ref(), &figures)?,
-        ),
-        ("fig_widths", fig_widths(&widths, &figures)?),
+        ("fig3_exponents", fig3_exponents(rows, &figures)?),
+        ("fig4_eta", fig4_eta(rows, &figures)?),
+        ("fig5_rate_law", fig5_rate_law(rows, law, &figures)?),
+        ("fig_widths", fig_widths(widths, &figures)?),
     ] {
         notes.push(match outcome {
             Outcome::Drawn { png, note, .. } => {
@@ -210,33 +295,7 @@ pub fn combine_rates(
             Outcome::Skipped(why) => format!("{name}: skipped ({why})"),
         });
     }
-    summaries.sort_by(|a, b| {
-        let rate = |s: &SummaryFile| {
-            s.groups()
-                .find_map(|g| g["rate"].as_f64())
-                .unwrap_or(f64::NAN)
-        };
-        rate(a).total_cmp(&rate(b))
-    });
-    let report = crate::output::report_across_rates::build(
-        &crate::output::report_across_rates::AcrossRatesReport {
-            rows: &rows,
-            rigid_rows: &rigid_rows,
-            law: law.as_ref(),
-            crossover: crossover.as_ref(),
-            summaries: &summaries,
-            notes: &notes,
-        },
-    );
-    write_atomic(&out.join("REPORT.md"), report.as_bytes())?;
-    Ok(AcrossRates {
-        rows,
-        rigid_rows,
-        law,
-        width_laws,
-        crossover,
-        notes,
-    })
+    Ok(())
 }
 
 fn remove_if_present(path: &Path) -> Result<()> {
