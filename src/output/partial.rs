@@ -386,19 +386,48 @@ fn write_file(
         .create(path)?;
     let d: &RunData = &r.data;
     let k = options.thresholds.len();
-    set_str(&file, "schema", SCHEMA)?;
+    write_provenance(&file, r, options, identity)?;
+    write_per_frame(&file, d, options)?;
+    write_observables(&file.create_group("frames")?, &d.frames, k)?;
+    if options.settings.rigidity {
+        write_rigid(&file.create_group("rigid_frames")?, d, k)?;
+    }
+    if let Some(pc) = &d.pair_counts {
+        write_pair_counts(&file.create_group("pair_counts")?, pc, k)?;
+    }
+    if let Some(frame) = first_frame {
+        write_first_frame(&file.create_group("first_frame")?, frame)?;
+    }
+    // Last: the mark of a finished file.
+    file.new_attr::<u8>()
+        .create("complete")?
+        .write_scalar(&1u8)?;
+    file.close()?;
+    Ok(())
+}
+
+/// The root attributes: schema, versions, the run's paths and run.json, the sweep's
+/// spec, the dumps' identity, truncations, DONE and N.
+fn write_provenance(
+    file: &hdf5::File,
+    r: &RunResult,
+    options: &SweepSpec,
+    identity: &RunIdentity,
+) -> hdf5::Result<()> {
+    let d: &RunData = &r.data;
+    set_str(file, "schema", SCHEMA)?;
     file.new_attr::<u32>()
         .create("schema_version")?
         .write_scalar(&SCHEMA_VERSION)?;
-    set_str(&file, "shearperc_version", env!("CARGO_PKG_VERSION"))?;
-    set_str(&file, "run", &r.run.dir.display().to_string())?;
-    set_str(&file, "atoms", &r.run.atoms.display().to_string())?;
-    set_str(&file, "pairs", &r.run.pairs.display().to_string())?;
+    set_str(file, "shearperc_version", env!("CARGO_PKG_VERSION"))?;
+    set_str(file, "run", &r.run.dir.display().to_string())?;
+    set_str(file, "atoms", &r.run.atoms.display().to_string())?;
+    set_str(file, "pairs", &r.run.pairs.display().to_string())?;
     let run_json = String::from_utf8_lossy(&run_json::bytes_or_empty(&r.run.dir)).into_owned();
-    set_str(&file, "run_json", &run_json)?;
-    set_str(&file, "options", &json(options))?;
-    set_str(&file, "identity", &json(identity))?;
-    set_str(&file, "truncations", &json(&d.truncations))?;
+    set_str(file, "run_json", &run_json)?;
+    set_str(file, "options", &json(options))?;
+    set_str(file, "identity", &json(identity))?;
+    set_str(file, "truncations", &json(&d.truncations))?;
     if let Some(done) = r.run.done {
         // whether the run's DONE marker existed when it was swept (absent: run.json
         // names none, or a partial written before this attribute)
@@ -409,115 +438,123 @@ fn write_file(
     file.new_attr::<u64>()
         .create("n_particles")?
         .write_scalar(&(d.n_particles as u64))?;
+    Ok(())
+}
+
+/// The root datasets: the grid, and each frame's timestep, f*, bonds, mean force and
+/// cluster-size histogram.
+fn write_per_frame(file: &hdf5::File, d: &RunData, options: &SweepSpec) -> hdf5::Result<()> {
     let thresholds: Vec<f64> = options
         .thresholds
         .iter()
         .map(|&b| f64::from_bits(b))
         .collect();
-    put(&file, "thresholds", &Array1::from(thresholds))?;
-    put(&file, "timesteps", &Array1::from(d.timesteps.clone()))?;
+    put(file, "thresholds", &Array1::from(thresholds))?;
+    put(file, "timesteps", &Array1::from(d.timesteps.clone()))?;
     put(
-        &file,
+        file,
         "first_spanning_force",
         &nan_for_none(&d.first_spanning_force),
     )?;
     if let Some(kept) = &d.first_spanning_kept {
-        put(&file, "first_spanning_kept_fraction", &nan_for_none(kept))?;
+        put(file, "first_spanning_kept_fraction", &nan_for_none(kept))?;
     }
-    put(&file, "bonds", &Array1::from(d.bonds.clone()))?;
-    put(&file, "mean_force", &Array1::from(d.mean_force.clone()))?;
+    put(file, "bonds", &Array1::from(d.bonds.clone()))?;
+    put(file, "mean_force", &Array1::from(d.mean_force.clone()))?;
     let hist = Array2::from_shape_fn((d.size_histogram.len(), SIZE_BINS), |(t, b)| {
         d.size_histogram[t][b]
     });
-    put(&file, "size_histogram", &hist)?;
-    write_observables(&file.create_group("frames")?, &d.frames, k)?;
-    if options.settings.rigidity {
-        let rigid = file.create_group("rigid_frames")?;
-        write_observables(&rigid, &d.rigid_frames, k)?;
-        if let Some(f) = &d.rigid_first_spanning_force {
-            put(&rigid, "first_spanning_force", &nan_for_none(f))?;
-        }
-        if let Some(q) = &d.rigid_first_spanning_kept {
-            put(&rigid, "first_spanning_kept_fraction", &nan_for_none(q))?;
-        }
-        if let Some(s) = &d.spanning_cluster_rigidity {
-            let particles = Array1::from_iter(s.iter().map(|s| s.map_or(0, |s| s.particles)));
-            put(&rigid, "spanning_cluster_particles", &particles)?;
-            let largest: Vec<_> = s
-                .iter()
-                .map(|s| s.map(|s| s.largest_rigid_fraction))
-                .collect();
-            put(
-                &rigid,
-                "spanning_cluster_largest_rigid_fraction",
-                &nan_for_none(&largest),
-            )?;
-            let rigid_part: Vec<_> = s.iter().map(|s| s.map(|s| s.rigid_fraction)).collect();
-            put(
-                &rigid,
-                "spanning_cluster_rigid_fraction",
-                &nan_for_none(&rigid_part),
-            )?;
-        }
+    put(file, "size_histogram", &hist)?;
+    Ok(())
+}
+
+/// `rigid_frames/`: the rigid clusters' observables, their f* and what of each frame's
+/// spanning cluster is rigid.
+fn write_rigid(rigid: &hdf5::Group, d: &RunData, k: usize) -> hdf5::Result<()> {
+    write_observables(rigid, &d.rigid_frames, k)?;
+    if let Some(f) = &d.rigid_first_spanning_force {
+        put(rigid, "first_spanning_force", &nan_for_none(f))?;
     }
-    if let Some(pc) = &d.pair_counts {
-        let g = file.create_group("pair_counts")?;
-        g.new_attr::<u64>()
-            .create("block_frames")?
-            .write_scalar(&(pc.block_frames as u64))?;
-        g.new_attr::<u64>()
-            .create("references")?
-            .write_scalar(&(pc.references as u64))?;
-        put(&g, "r_edges", &Array1::from(pc.bins.edges.clone()))?;
-        let nb = pc.bins.len();
-        let pairs = Array2::from_shape_fn((pc.blocks.len(), nb), |(i, b)| pc.blocks[i].pairs[b]);
-        let connected = Array2::from_shape_fn((pc.blocks.len(), k * nb), |(i, c)| {
-            pc.blocks[i].connected[c]
-        });
-        put(&g, "pairs", &pairs)?;
-        put(&g, "connected", &connected)?;
+    if let Some(q) = &d.rigid_first_spanning_kept {
+        put(rigid, "first_spanning_kept_fraction", &nan_for_none(q))?;
     }
-    if let Some(frame) = first_frame {
-        let g = file.create_group("first_frame")?;
-        g.new_attr::<i64>()
-            .create("timestep")?
-            .write_scalar(&frame.timestep)?;
-        let c = &frame.cell;
+    if let Some(s) = &d.spanning_cluster_rigidity {
+        let particles = Array1::from_iter(s.iter().map(|s| s.map_or(0, |s| s.particles)));
+        put(rigid, "spanning_cluster_particles", &particles)?;
+        let largest: Vec<_> = s
+            .iter()
+            .map(|s| s.map(|s| s.largest_rigid_fraction))
+            .collect();
         put(
-            &g,
-            "cell",
-            &Array1::from(vec![c.origin[0], c.origin[1], c.lx, c.ly, c.xy]),
+            rigid,
+            "spanning_cluster_largest_rigid_fraction",
+            &nan_for_none(&largest),
         )?;
-        put(&g, "ids", &Array1::from(frame.ids.clone()))?;
-        let n = frame.positions.len();
+        let rigid_part: Vec<_> = s.iter().map(|s| s.map(|s| s.rigid_fraction)).collect();
         put(
-            &g,
-            "positions",
-            &Array2::from_shape_fn((n, 2), |(i, a)| frame.positions[i][a]),
+            rigid,
+            "spanning_cluster_rigid_fraction",
+            &nan_for_none(&rigid_part),
         )?;
-        if let Some(radii) = &frame.radii {
-            put(&g, "radii", &Array1::from(radii.clone()))?;
-        }
-        let m = frame.contacts.len();
-        put(
-            &g,
-            "contact_nodes",
-            &Array2::from_shape_fn((m, 2), |(i, a)| {
-                if a == 0 {
-                    frame.contacts[i].i
-                } else {
-                    frame.contacts[i].j
-                }
-            }),
-        )?;
-        let forces: Vec<f64> = frame.contacts.iter().map(|c| c.force).collect();
-        put(&g, "contact_forces", &Array1::from(forces))?;
     }
-    // Last: the mark of a finished file.
-    file.new_attr::<u8>()
-        .create("complete")?
-        .write_scalar(&1u8)?;
-    file.close()?;
+    Ok(())
+}
+
+/// `pair_counts/`: the g(r) pair counts per block of frames.
+fn write_pair_counts(g: &hdf5::Group, pc: &RunPairCounts, k: usize) -> hdf5::Result<()> {
+    g.new_attr::<u64>()
+        .create("block_frames")?
+        .write_scalar(&(pc.block_frames as u64))?;
+    g.new_attr::<u64>()
+        .create("references")?
+        .write_scalar(&(pc.references as u64))?;
+    put(g, "r_edges", &Array1::from(pc.bins.edges.clone()))?;
+    let nb = pc.bins.len();
+    let pairs = Array2::from_shape_fn((pc.blocks.len(), nb), |(i, b)| pc.blocks[i].pairs[b]);
+    let connected = Array2::from_shape_fn((pc.blocks.len(), k * nb), |(i, c)| {
+        pc.blocks[i].connected[c]
+    });
+    put(g, "pairs", &pairs)?;
+    put(g, "connected", &connected)?;
+    Ok(())
+}
+
+/// `first_frame/`: the cell, particles and contacts of the run's first frame (Fig. 1's
+/// snapshot).
+fn write_first_frame(g: &hdf5::Group, frame: &Frame) -> hdf5::Result<()> {
+    g.new_attr::<i64>()
+        .create("timestep")?
+        .write_scalar(&frame.timestep)?;
+    let c = &frame.cell;
+    put(
+        g,
+        "cell",
+        &Array1::from(vec![c.origin[0], c.origin[1], c.lx, c.ly, c.xy]),
+    )?;
+    put(g, "ids", &Array1::from(frame.ids.clone()))?;
+    let n = frame.positions.len();
+    put(
+        g,
+        "positions",
+        &Array2::from_shape_fn((n, 2), |(i, a)| frame.positions[i][a]),
+    )?;
+    if let Some(radii) = &frame.radii {
+        put(g, "radii", &Array1::from(radii.clone()))?;
+    }
+    let m = frame.contacts.len();
+    put(
+        g,
+        "contact_nodes",
+        &Array2::from_shape_fn((m, 2), |(i, a)| {
+            if a == 0 {
+                frame.contacts[i].i
+            } else {
+                frame.contacts[i].j
+            }
+        }),
+    )?;
+    let forces: Vec<f64> = frame.contacts.iter().map(|c| c.force).collect();
+    put(g, "contact_forces", &Array1::from(forces))?;
     Ok(())
 }
 
@@ -975,97 +1012,19 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     };
     let identity: RunIdentity = parse_json(path, "identity", &r.str_attr(file, "identity")?)?;
     let truncations = parse_json(path, "truncations", &r.str_attr(file, "truncations")?)?;
-    let k = options.thresholds.len();
-    let grid: Vec<f64> = options
-        .thresholds
-        .iter()
-        .map(|&b| f64::from_bits(b))
-        .collect();
-    if k == 0 || grid.iter().any(|t| !t.is_finite()) || grid.windows(2).any(|w| w[0] >= w[1]) {
-        return Err(r.bad("the options' threshold grid must be finite and strictly ascending"));
-    }
-    let (thresholds, full) = r.vec::<f64>(file, "thresholds", Some(k), "the options' grid")?;
-    if thresholds
-        .iter()
-        .map(|t| t.to_bits())
-        .ne(options.thresholds.iter().copied())
-    {
-        return Err(r.bad(format_args!(
-            "dataset `{full}` differs from the options' threshold grid"
-        )));
-    }
-    let n64 = r.attr::<u64>(file, "n_particles")?;
-    if !(1..=MAX_PARTICLES).contains(&n64) {
-        return Err(r.bad(format_args!(
-            "attribute `n_particles` = {n64}; expected a particle count from 1 to {MAX_PARTICLES}"
-        )));
-    }
-    let n_particles = n64 as usize;
-    let run_json = r.str_attr(file, "run_json")?;
-    // the run.json the run had when it was swept, checked as any run.json is; its
-    // errors name the attribute as `FILE/run_json:LINE`
-    let config = if run_json.trim().is_empty() {
-        None
-    } else {
-        Some(RunConfig::parse(&path.join("run_json"), &run_json)?)
-    };
-    if let Some(planned) = config.as_ref().and_then(|c| c.n_particles) {
-        if planned as u64 != n64 {
-            return Err(r.bad(format_args!(
-                "attribute `n_particles` = {n64}, but its run.json says {planned}"
-            )));
-        }
-    }
+    let grid = read_grid(r, file, &options)?;
+    let k = grid.len();
+    let (n_particles, config) = read_particle_count(r, file)?;
     let root = file.as_group().map_err(r.h5("/"))?;
-    let (timesteps, full) = r.vec::<i64>(&root, "timesteps", None, "one per frame")?;
-    if let Some(w) = timesteps.windows(2).position(|w| w[0] >= w[1]) {
-        return Err(r.bad(format_args!(
-            "dataset `{full}`: timestep {} at frame {} is followed by {}; expected strictly increasing timesteps",
-            timesteps[w],
-            w,
-            timesteps[w + 1]
-        )));
-    }
+    let PerFrame {
+        timesteps,
+        fsf,
+        kept,
+        bonds,
+        mean_force,
+        size_histogram,
+    } = read_per_frame(r, &root, k, n_particles)?;
     let frames = timesteps.len();
-    let per_frame = "one per frame (the length of `timesteps`)";
-    let fsf = r.first_spanning_forces(&root, frames)?;
-    let kept = r.kept_fractions(&root, &fsf)?;
-    let (bonds, full) = r.vec::<u32>(&root, "bonds", Some(frames), per_frame)?;
-    let max_bonds = 16 * n_particles as u64;
-    r.values(
-        &full,
-        bonds.iter().copied(),
-        &format!("at most 16 N = {max_bonds} contacts"),
-        |v| v as u64 <= max_bonds,
-    )?;
-    let (mean_force, full) = r.vec::<f64>(&root, "mean_force", Some(frames), per_frame)?;
-    r.values(
-        &full,
-        mean_force.iter().copied(),
-        "a finite mean force >= 0",
-        |v| v.is_finite() && v >= 0.0,
-    )?;
-    let (hist, full) = r.mat::<f64>(
-        &root,
-        "size_histogram",
-        Some(k),
-        Some(SIZE_BINS),
-        "thresholds x log2 size bins",
-    )?;
-    r.values(&full, hist.iter().copied(), "a finite count >= 0", |v| {
-        v.is_finite() && v >= 0.0
-    })?;
-    let size_histogram = hist
-        .rows()
-        .into_iter()
-        .map(|row| {
-            let mut a = [0.0; SIZE_BINS];
-            for (x, v) in a.iter_mut().zip(row) {
-                *x = *v;
-            }
-            a
-        })
-        .collect();
     let group = |name: &str| file.group(name).ok();
     let frame_obs = read_observables(
         r,
@@ -1130,6 +1089,138 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         identity,
         first_frame,
         seal: Seal::Unsealed,
+    })
+}
+
+/// The threshold grid: the options' (finite, strictly ascending) and the `thresholds`
+/// dataset, which must agree bit for bit.
+fn read_grid(r: &Datasets, file: &hdf5::File, options: &SweepSpec) -> Result<Vec<f64>> {
+    let k = options.thresholds.len();
+    let grid: Vec<f64> = options
+        .thresholds
+        .iter()
+        .map(|&b| f64::from_bits(b))
+        .collect();
+    if k == 0 || grid.iter().any(|t| !t.is_finite()) || grid.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(r.bad("the options' threshold grid must be finite and strictly ascending"));
+    }
+    let (thresholds, full) = r.vec::<f64>(file, "thresholds", Some(k), "the options' grid")?;
+    if thresholds
+        .iter()
+        .map(|t| t.to_bits())
+        .ne(options.thresholds.iter().copied())
+    {
+        return Err(r.bad(format_args!(
+            "dataset `{full}` differs from the options' threshold grid"
+        )));
+    }
+    Ok(grid)
+}
+
+/// N (from 1 to MAX_PARTICLES) and the run.json the run had when it was swept, which
+/// must agree on it.
+fn read_particle_count(r: &Datasets, file: &hdf5::File) -> Result<(usize, Option<RunConfig>)> {
+    let path = r.path;
+    let n64 = r.attr::<u64>(file, "n_particles")?;
+    if !(1..=MAX_PARTICLES).contains(&n64) {
+        return Err(r.bad(format_args!(
+            "attribute `n_particles` = {n64}; expected a particle count from 1 to {MAX_PARTICLES}"
+        )));
+    }
+    let n_particles = n64 as usize;
+    let run_json = r.str_attr(file, "run_json")?;
+    // the run.json the run had when it was swept, checked as any run.json is; its
+    // errors name the attribute as `FILE/run_json:LINE`
+    let config = if run_json.trim().is_empty() {
+        None
+    } else {
+        Some(RunConfig::parse(&path.join("run_json"), &run_json)?)
+    };
+    if let Some(planned) = config.as_ref().and_then(|c| c.n_particles) {
+        if planned as u64 != n64 {
+            return Err(r.bad(format_args!(
+                "attribute `n_particles` = {n64}, but its run.json says {planned}"
+            )));
+        }
+    }
+    Ok((n_particles, config))
+}
+
+/// The root's per-frame datasets.
+struct PerFrame {
+    timesteps: Vec<i64>,
+    /// f* per frame, NaN where the frame never spans.
+    fsf: Vec<f64>,
+    kept: Option<Vec<Option<f64>>>,
+    bonds: Vec<u32>,
+    mean_force: Vec<f64>,
+    size_histogram: Vec<[f64; SIZE_BINS]>,
+}
+
+/// Timesteps (strictly increasing), f* and its kept fraction, bonds (at most 16 N),
+/// mean forces (finite, >= 0) and the size histogram (thresholds x log2 bins).
+fn read_per_frame(
+    r: &Datasets,
+    root: &hdf5::Group,
+    k: usize,
+    n_particles: usize,
+) -> Result<PerFrame> {
+    let (timesteps, full) = r.vec::<i64>(root, "timesteps", None, "one per frame")?;
+    if let Some(w) = timesteps.windows(2).position(|w| w[0] >= w[1]) {
+        return Err(r.bad(format_args!(
+            "dataset `{full}`: timestep {} at frame {} is followed by {}; expected strictly increasing timesteps",
+            timesteps[w],
+            w,
+            timesteps[w + 1]
+        )));
+    }
+    let frames = timesteps.len();
+    let per_frame = "one per frame (the length of `timesteps`)";
+    let fsf = r.first_spanning_forces(root, frames)?;
+    let kept = r.kept_fractions(root, &fsf)?;
+    let (bonds, full) = r.vec::<u32>(root, "bonds", Some(frames), per_frame)?;
+    let max_bonds = 16 * n_particles as u64;
+    r.values(
+        &full,
+        bonds.iter().copied(),
+        &format!("at most 16 N = {max_bonds} contacts"),
+        |v| v as u64 <= max_bonds,
+    )?;
+    let (mean_force, full) = r.vec::<f64>(root, "mean_force", Some(frames), per_frame)?;
+    r.values(
+        &full,
+        mean_force.iter().copied(),
+        "a finite mean force >= 0",
+        |v| v.is_finite() && v >= 0.0,
+    )?;
+    let (hist, full) = r.mat::<f64>(
+        root,
+        "size_histogram",
+        Some(k),
+        Some(SIZE_BINS),
+        "thresholds x log2 size bins",
+    )?;
+    r.values(&full, hist.iter().copied(), "a finite count >= 0", |v| {
+        v.is_finite() && v >= 0.0
+    })?;
+    let size_histogram = hist
+        .rows()
+        .into_iter()
+        .map(|row| {
+            let mut a = [0.0; SIZE_BINS];
+            for (x, v) in a.iter_mut().zip(row) {
+                *x = *v;
+            }
+            a
+        })
+        .collect();
+    Ok(PerFrame {
+        timesteps,
+        fsf,
+        kept,
+        bonds,
+        mean_force,
+        size_histogram,
     })
 }
 
