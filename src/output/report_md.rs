@@ -581,6 +581,19 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
         summary.seconds(),
         summary.command()
     );
+    ensembles_section(&mut md, &summary);
+    transitions_section(&mut md, &summary);
+    exponents_section(&mut md, dir, &summary, &rows);
+    rate_law_section(&mut md, &summary, law.as_ref());
+    figures_section(&mut md, dir, &summary);
+    if let Some(table) = accuracy_table {
+        let _ = writeln!(md, "\n## Speed against error\n\n{table}");
+    }
+    Ok(md)
+}
+
+/// The groups: runs, frames, tau_int and the resampling units.
+fn ensembles_section(md: &mut String, summary: &SummaryFile) {
     let _ = writeln!(
         md,
         "## Ensembles\n\n| N | rate | runs | frames | tau_int (frames) | block (frames) | resampling units |\n|---|---|---|---|---|---|---|"
@@ -613,7 +626,11 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
          the resampling units: whole runs when a group has 10 or more, else blocks of 4 tau_int \
          frames pooled across its runs (SPEC §4)."
     );
-    transitions_section(&mut md, &summary);
+}
+
+/// The exponents per rate, their drift, widths, pair-by-pair quotients and
+/// amplitudes, and the comparison with the paper.
+fn exponents_section(md: &mut String, dir: &Path, summary: &SummaryFile, rows: &[ExponentsRow]) {
     let _ = writeln!(
         md,
         "\n## Exponents (finite-size scaling, bootstrap errors)\n"
@@ -623,7 +640,7 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
     } else {
         let _ = writeln!(md, "| rate | f_c | nu | beta | gamma | gamma from chi/(1 − P_max) | gamma from chi without isolated particles | eta from g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | sizes |");
         let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-        for r in &rows {
+        for r in rows {
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}–{} ({}) |",
@@ -643,12 +660,12 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
                 r.n_sizes
             );
         }
-        drift_section(&mut md, &rows);
-        width_section(&mut md, &summary, &rows);
-        quotient_section(&mut md, &summary);
-        amplitude_section(&mut md, &summary, &rows);
+        drift_section(md, &rows);
+        width_section(md, &summary, &rows);
+        quotient_section(md, &summary);
+        amplitude_section(md, &summary, &rows);
         let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | ours − paper | gamma (ours) | gamma (paper's law) | ours − paper |\n|---|---|---|---|---|---|---|");
-        for r in &rows {
+        for r in rows {
             let (nu_p, gamma_p) = paper::law_at(r.rate);
             let _ = writeln!(
                 md,
@@ -682,8 +699,16 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
         };
         let _ = writeln!(md, "The paper at rate 1e-6: {}. Rigidity percolation: {}. Random percolation: nu = 4/3, beta = 5/36, gamma = 43/18, eta = 5/24, d_f = 91/48.", fmt_ref(&paper::AT_1E6), fmt_ref(&rp::TABLE));
     }
+}
+
+/// The rate law through the rates, and the fits' notes.
+fn rate_law_section(
+    md: &mut String,
+    summary: &SummaryFile,
+    law: Option<&crate::reduce::scaling::power_law::RateLaw>,
+) {
     let _ = writeln!(md, "\n## Rate law\n");
-    match &law {
+    match law {
         Some(l) => {
             let _ = writeln!(md, "nu − nu_RP = a x^b: a = {}, b = {}; gamma − gamma_RP = a' x^b: a' = {} (paper: a = 0.027(4), b = 0.73(4), a' = 0.046(5)).",
                 pm(l.a, l.a_err), pm(l.b, l.b_err), pm(l.a_prime, l.a_prime_err));
@@ -703,6 +728,10 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
             let _ = writeln!(md, "- {n}");
         }
     }
+}
+
+/// The figures drawn, embedded, and the analysis' warnings.
+fn figures_section(md: &mut String, dir: &Path, summary: &SummaryFile) {
     let _ = writeln!(md, "\n## Figures\n");
     for f in summary.figures() {
         let _ = writeln!(md, "- {f}");
@@ -723,10 +752,6 @@ pub fn build(dir: &Path, accuracy_table: Option<&str>) -> Result<String> {
             let _ = writeln!(md, "- {x}");
         }
     }
-    if let Some(table) = accuracy_table {
-        let _ = writeln!(md, "\n## Speed against error\n\n{table}");
-    }
-    Ok(md)
 }
 
 /// Build REPORT.md for `dir` and write it to `dir/REPORT.md`.
