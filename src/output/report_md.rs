@@ -660,10 +660,10 @@ fn exponents_section(md: &mut String, dir: &Path, summary: &SummaryFile, rows: &
                 r.n_sizes
             );
         }
-        drift_section(md, &rows);
-        width_section(md, &summary, &rows);
-        quotient_section(md, &summary);
-        amplitude_section(md, &summary, &rows);
+        drift_section(md, rows);
+        width_section(md, summary, rows);
+        quotient_section(md, summary);
+        amplitude_section(md, summary, rows);
         let _ = writeln!(md, "\n### Beside the paper\n\n| rate | nu (ours) | nu (paper's law) | ours − paper | gamma (ours) | gamma (paper's law) | ours − paper |\n|---|---|---|---|---|---|---|");
         for r in rows {
             let (nu_p, gamma_p) = paper::law_at(r.rate);

@@ -416,6 +416,18 @@ struct GroupSeries {
 }
 
 impl GroupSeries {
+    /// The same series without the smallest size (the finite-size drift).
+    fn without_smallest(&self) -> GroupSeries {
+        GroupSeries {
+            spanning: self.spanning[1..].to_vec(),
+            strength: self.strength[1..].to_vec(),
+            susceptibility: self.susceptibility[1..].to_vec(),
+            stauffer: self.stauffer[1..].to_vec(),
+            without_singletons: self.without_singletons.as_ref().map(|s| s[1..].to_vec()),
+            largest: self.largest[1..].to_vec(),
+        }
+    }
+
     /// The series of every size, from the resampling units the bootstrap draws from
     /// (computed once per size: each carries its exact P_s counts).
     fn of(groups: &[GroupCurves], resampler: &Resampler) -> GroupSeries {
@@ -519,18 +531,11 @@ fn at_critical_point(series: &[SizeSeries], f_c: f64, times_n: bool) -> (Vec<f64
     (value, exponent)
 }
 
-/// Run the chain of fits once. `start` (the full-data estimates) skips the scans.
-fn estimate(
-    gs: &GroupSeries,
-    opts: &FitOptions,
-    start: Option<&Estimates>,
-    widths: bool,
-) -> Result<Estimates, ScalingError> {
-    let sp = &gs.spanning;
-    let crossings: Vec<f64> = sp
-        .windows(2)
+/// Where the P_s curves of consecutive sizes cross (on each replicate's own P_s, its
+/// `y`), NaN where a pair does not.
+fn pair_crossings(sp: &[SizeSeries], band: (f64, f64)) -> Vec<f64> {
+    sp.windows(2)
         .map(|w| {
-            // On the spanning probability's own series: use y (the replicate's P_s).
             let a = SizeSeries {
                 p_s: w[0].y.clone(),
                 ..w[0].clone()
@@ -539,9 +544,38 @@ fn estimate(
                 p_s: w[1].y.clone(),
                 ..w[1].clone()
             };
-            collapse::crossing(&a, &b, opts.crossing_band).unwrap_or(f64::NAN)
+            collapse::crossing(&a, &b, band).unwrap_or(f64::NAN)
         })
-        .collect();
+        .collect()
+}
+
+/// The collapse's starting point on the full data: f_c at the mean crossing (else the
+/// largest size's half point), nu from a scan there.
+fn first_guess(sp: &[SizeSeries], crossings: &[f64], opts: &FitOptions) -> CollapseParams {
+    let largest = sp.last().expect("at least three sizes");
+    let (cm, _) = mean_and_std(crossings);
+    let f0 = if cm.is_finite() {
+        cm
+    } else {
+        half_point(largest)
+    };
+    let nu0 = collapse::scan_nu(sp, opts.window, f0, 0.0, opts.nu_range, 40);
+    CollapseParams {
+        f_c: f0,
+        nu: nu0,
+        kappa: 0.0,
+    }
+}
+
+/// Run the chain of fits once. `start` (the full-data estimates) skips the scans.
+fn estimate(
+    gs: &GroupSeries,
+    opts: &FitOptions,
+    start: Option<&Estimates>,
+    widths: bool,
+) -> Result<Estimates, ScalingError> {
+    let sp = &gs.spanning;
+    let crossings = pair_crossings(sp, opts.crossing_band);
     let largest = sp.last().expect("at least three sizes");
     let f_step = 0.5 * transition_width(largest, (0.1, 0.9));
     let run = if widths {
@@ -552,20 +586,7 @@ fn estimate(
 
     let p0 = match start {
         Some(e) => e.spanning.params,
-        None => {
-            let (cm, _) = mean_and_std(&crossings);
-            let f0 = if cm.is_finite() {
-                cm
-            } else {
-                half_point(largest)
-            };
-            let nu0 = collapse::scan_nu(sp, opts.window, f0, 0.0, opts.nu_range, 40);
-            CollapseParams {
-                f_c: f0,
-                nu: nu0,
-                kappa: 0.0,
-            }
-        }
+        None => first_guess(sp, &crossings, opts),
     };
     let spanning = run(
         sp,
@@ -639,14 +660,9 @@ fn estimate(
     })
 }
 
-/// Fit one rate group: `groups` are the sizes (at least three distinct N, same rate,
-/// phi, Kn), in any order.
-pub fn fit_rate_group(
-    groups: &[GroupCurves],
-    opts: &FitOptions,
-) -> Result<RateGroupFit, ScalingError> {
-    let mut groups: Vec<GroupCurves> = groups.to_vec();
-    groups.sort_by_key(|g| g.key.n_particles);
+/// The sizes N of `groups` (sorted by N): at least three, all distinct, and all of one
+/// rate, phi and Kn.
+fn distinct_sizes_of_one_group(groups: &[GroupCurves]) -> Result<Vec<usize>, ScalingError> {
     let sizes: Vec<usize> = groups.iter().map(|g| g.key.n_particles).collect();
     if sizes.windows(2).any(|w| w[0] == w[1]) {
         return Err(ScalingError::Inconsistent(format!(
@@ -672,38 +688,20 @@ pub fn fit_rate_group(
             )));
         }
     }
-    let resampler = Resampler::new(&groups);
-    if let Some(g) = groups.iter().find(|g| g.resampling_units().len() < 2) {
-        return Err(ScalingError::Inconsistent(format!(
-            "size N = {} has {} resampling unit(s): errors need several runs, or one run split into blocks \
-             (RunSums::from_frames with autocorrelation::block_length)",
-            g.key.n_particles,
-            g.resampling_units().len()
-        )));
-    }
-    let gs = GroupSeries::of(&groups, &resampler);
-    let full = estimate(&gs, opts, None, true)?;
-    let replicates: Vec<Estimates> = (0..opts.bootstrap)
-        .into_par_iter()
-        .filter_map(|k| {
-            let mut rng = Pcg64::seed_from_u64(opts.seed.wrapping_add(k as u64));
-            let totals = resampler.replicate(&mut rng);
-            estimate(&gs.with_means(&totals), opts, Some(&full), false).ok()
-        })
-        .collect();
-    let drift = if groups.len() >= 4 {
-        let sub = GroupSeries {
-            spanning: gs.spanning[1..].to_vec(),
-            strength: gs.strength[1..].to_vec(),
-            susceptibility: gs.susceptibility[1..].to_vec(),
-            stauffer: gs.stauffer[1..].to_vec(),
-            without_singletons: gs.without_singletons.as_ref().map(|s| s[1..].to_vec()),
-            largest: gs.largest[1..].to_vec(),
-        };
-        estimate(&sub, opts, Some(&full), false).map_or([f64::NAN; 16], |e| e.scalars())
-    } else {
-        [f64::NAN; 16]
-    };
+    Ok(sizes)
+}
+
+/// The row of exponents.csv: the full-data estimates, their errors (the sd over the
+/// bootstrap replicates, by [`Estimates::scalars`] index) and the fit without the
+/// smallest size (`drift`, NaN with fewer than four sizes).
+fn exponents_row(
+    rate: f64,
+    full: &Estimates,
+    replicates: &[Estimates],
+    drift: &[f64; 16],
+    sizes: &[usize],
+    resampling_units: usize,
+) -> ExponentsRow {
     let spread = |i: usize| {
         mean_and_std(
             &replicates
@@ -713,16 +711,11 @@ pub fn fit_rate_group(
         )
         .1
     };
-    let per_size_spread = |f: &dyn Fn(&Estimates) -> &Vec<f64>, n: usize| -> Vec<f64> {
-        (0..n)
-            .map(|j| mean_and_std(&replicates.iter().map(|e| f(e)[j]).collect::<Vec<_>>()).1)
-            .collect()
-    };
     let eta_df_of = |d_f: f64| 2.0 + DIMENSION - 2.0 * d_f;
     let (f_c, nu) = (full.spanning.params.f_c, full.spanning.params.nu);
     let (bn, gn) = (full.beta_over_nu(), full.gamma_over_nu());
-    let row = ExponentsRow {
-        rate: k0.rate.unwrap_or(f64::NAN),
+    ExponentsRow {
+        rate,
         f_c,
         f_c_err: spread(0),
         nu,
@@ -761,7 +754,7 @@ pub fn fit_rate_group(
         n_sizes: sizes.len(),
         n_min: sizes[0],
         n_max: sizes[sizes.len() - 1],
-        resampling_units: resampler.min_units(),
+        resampling_units,
         bootstrap_replicates: replicates.len(),
         f_c_without_smallest: drift[0],
         nu_without_smallest: drift[1],
@@ -785,12 +778,68 @@ pub fn fit_rate_group(
             .susceptibility_ns
             .as_ref()
             .map_or(f64::NAN, |c| c.quality),
+    }
+}
+
+/// The sd over the replicates of each of the first `n` entries of a per-size estimate.
+fn per_size_spread(
+    replicates: &[Estimates],
+    f: &dyn Fn(&Estimates) -> &Vec<f64>,
+    n: usize,
+) -> Vec<f64> {
+    (0..n)
+        .map(|j| mean_and_std(&replicates.iter().map(|e| f(e)[j]).collect::<Vec<_>>()).1)
+        .collect()
+}
+
+/// Fit one rate group: `groups` are the sizes (at least three distinct N, same rate,
+/// phi, Kn), in any order.
+pub fn fit_rate_group(
+    groups: &[GroupCurves],
+    opts: &FitOptions,
+) -> Result<RateGroupFit, ScalingError> {
+    let mut groups: Vec<GroupCurves> = groups.to_vec();
+    groups.sort_by_key(|g| g.key.n_particles);
+    let sizes = distinct_sizes_of_one_group(&groups)?;
+    let k0 = &groups[0].key;
+    let resampler = Resampler::new(&groups);
+    if let Some(g) = groups.iter().find(|g| g.resampling_units().len() < 2) {
+        return Err(ScalingError::Inconsistent(format!(
+            "size N = {} has {} resampling unit(s): errors need several runs, or one run split into blocks \
+             (RunSums::from_frames with autocorrelation::block_length)",
+            g.key.n_particles,
+            g.resampling_units().len()
+        )));
+    }
+    let gs = GroupSeries::of(&groups, &resampler);
+    let full = estimate(&gs, opts, None, true)?;
+    let replicates: Vec<Estimates> = (0..opts.bootstrap)
+        .into_par_iter()
+        .filter_map(|k| {
+            let mut rng = Pcg64::seed_from_u64(opts.seed.wrapping_add(k as u64));
+            let totals = resampler.replicate(&mut rng);
+            estimate(&gs.with_means(&totals), opts, Some(&full), false).ok()
+        })
+        .collect();
+    let drift = if groups.len() >= 4 {
+        estimate(&gs.without_smallest(), opts, Some(&full), false)
+            .map_or([f64::NAN; 16], |e| e.scalars())
+    } else {
+        [f64::NAN; 16]
     };
+    let row = exponents_row(
+        k0.rate.unwrap_or(f64::NAN),
+        &full,
+        &replicates,
+        &drift,
+        &sizes,
+        resampler.min_units(),
+    );
     Ok(RateGroupFit {
         row,
         n_particles: sizes.clone(),
-        mass_err: per_size_spread(&|e| &e.mass, sizes.len()),
-        crossings_err: per_size_spread(&|e| &e.crossings, sizes.len() - 1),
+        mass_err: per_size_spread(&replicates, &|e| &e.mass, sizes.len()),
+        crossings_err: per_size_spread(&replicates, &|e| &e.crossings, sizes.len() - 1),
         estimates: full,
         options: *opts,
     })
