@@ -284,6 +284,44 @@ impl RunPlan {
 
 /// Checks every parameter and derives the run's plan; nothing is written.
 pub fn plan(p: &RunParams) -> Result<RunPlan, ParamError> {
+    check_params(p)?;
+    let dt_limit = stability_limit(p.kn);
+    let n_small = p.n_particles / 2;
+    let n_large = p.n_particles - n_small;
+    let disk_area =
+        n_small as f64 * disk_mass(RADIUS_SMALL) + n_large as f64 * disk_mass(RADIUS_LARGE);
+    let box_side = (disk_area / p.phi).sqrt();
+    let per_step = p.rate * p.dt;
+    let steps_between = steps_between_frames(p, box_side)?;
+    let (first_frame_step, last_frame_step) = frame_steps(p, steps_between)?;
+    let restart_configs = match p.restart_every {
+        Some(k) => k,
+        None => {
+            let steps_target =
+                measured_speed(p.n_particles) * RESTART_TARGET_SECONDS / p.n_particles as f64;
+            ((steps_target / steps_between as f64).floor() as u64).max(1)
+        }
+    };
+    Ok(RunPlan {
+        n_small,
+        n_large,
+        box_side,
+        strain_between: steps_between as f64 * per_step,
+        steps_between,
+        first_frame_step,
+        last_frame_step,
+        // no longer than the whole shear (then restart files come only at stage ends)
+        restart_every_steps: restart_configs.min(last_frame_step.div_ceil(steps_between).max(1))
+            * steps_between,
+        relax_limited_steps: RELAX_LIMITED_STEPS,
+        relax_damped_steps: RELAX_DAMPED_STEPS,
+        dt_limit,
+    })
+}
+
+/// Each parameter on its own: ranges, parity, the timestep's stability, LAMMPS' seed
+/// range, frames and restarts, the atom columns.
+fn check_params(p: &RunParams) -> Result<(), ParamError> {
     if !(p.phi > 0.0 && p.phi < 1.0) {
         return Err(ParamError::PhiOutOfRange { phi: p.phi });
     }
@@ -334,11 +372,12 @@ pub fn plan(p: &RunParams) -> Result<RunPlan, ParamError> {
     }
     check_atom_columns(&p.atom_columns)?;
 
-    let n_small = p.n_particles / 2;
-    let n_large = p.n_particles - n_small;
-    let disk_area =
-        n_small as f64 * disk_mass(RADIUS_SMALL) + n_large as f64 * disk_mass(RADIUS_LARGE);
-    let box_side = (disk_area / p.phi).sqrt();
+    Ok(())
+}
+
+/// The steps between frames: the strain between them (default 1/Ly) over rate * dt,
+/// rounded, at least 1 and within a LAMMPS dump's 32-bit `every`.
+fn steps_between_frames(p: &RunParams, box_side: f64) -> Result<u64, ParamError> {
     let per_step = p.rate * p.dt;
     let strain_between_wanted = p.strain_between.unwrap_or(1.0 / box_side);
     if !(strain_between_wanted > 0.0 && strain_between_wanted.is_finite()) {
@@ -354,9 +393,8 @@ pub fn plan(p: &RunParams) -> Result<RunPlan, ParamError> {
             per_step,
         });
     }
-    // a dump's `every` is a 32-bit int in LAMMPS, a timestep a 64-bit one
+    // a dump's `every` is a 32-bit int in LAMMPS (a timestep a 64-bit one)
     let every_max = i32::MAX as u64;
-    let step_max = i64::MAX as u64;
     if steps_between > every_max as f64 {
         return Err(ParamError::StepOverflow {
             name: if p.strain_between.is_some() { "strain-between" } else { "rate" },
@@ -371,7 +409,14 @@ pub fn plan(p: &RunParams) -> Result<RunPlan, ParamError> {
             limit: every_max,
         });
     }
-    let steps_between = steps_between as u64;
+    Ok(steps_between as u64)
+}
+
+/// The timesteps of the first frame (the first multiple of `steps_between` after the
+/// discarded strain) and of the last, within LAMMPS' 64-bit timestep.
+fn frame_steps(p: &RunParams, steps_between: u64) -> Result<(u64, u64), ParamError> {
+    let per_step = p.rate * p.dt;
+    let step_max = i64::MAX as u64;
     let discard_steps = (p.strain_discard / per_step).ceil();
     if discard_steps > step_max as f64 {
         return Err(ParamError::StepOverflow {
@@ -396,29 +441,7 @@ pub fn plan(p: &RunParams) -> Result<RunPlan, ParamError> {
             ),
             limit: step_max,
         })?;
-    let restart_configs = match p.restart_every {
-        Some(k) => k,
-        None => {
-            let steps_target =
-                measured_speed(p.n_particles) * RESTART_TARGET_SECONDS / p.n_particles as f64;
-            ((steps_target / steps_between as f64).floor() as u64).max(1)
-        }
-    };
-    Ok(RunPlan {
-        n_small,
-        n_large,
-        box_side,
-        strain_between: steps_between as f64 * per_step,
-        steps_between,
-        first_frame_step,
-        last_frame_step,
-        // no longer than the whole shear (then restart files come only at stage ends)
-        restart_every_steps: restart_configs.min(last_frame_step.div_ceil(steps_between).max(1))
-            * steps_between,
-        relax_limited_steps: RELAX_LIMITED_STEPS,
-        relax_damped_steps: RELAX_DAMPED_STEPS,
-        dt_limit,
-    })
+    Ok((first_frame_step, last_frame_step))
 }
 
 fn check_atom_columns(columns: &[String]) -> Result<(), ParamError> {
