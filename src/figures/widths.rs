@@ -111,6 +111,29 @@ impl Figure for FigWidths<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let th = self.theme;
         let w = self.size.0 as i32;
+        let entries = self.legend_entries();
+        let top = style::legend_height(root, &entries, w, &th);
+        style::legend(root, &entries, (0, w), 0, &th)?;
+        let (_, body) = root.split_vertically(top);
+        let panels = body.split_evenly((1, self.units.len()));
+        let (n_min, n_max) = style::finite_range(
+            self.units
+                .iter()
+                .flat_map(|(get, _)| self.points(*get))
+                .map(|p| p.0),
+        )
+        .unwrap_or((1.0, 10.0));
+        let x = (n_min / 1.4, n_max * 1.4);
+        for (k, (get, y_title)) in self.units.iter().enumerate() {
+            self.draw_panel(root, &panels[k], k, *get, y_title, x)?;
+        }
+        Ok(())
+    }
+}
+
+impl FigWidths<'_> {
+    /// One entry a rate (its nu in every panel's unit), and the nu = 1 reference.
+    fn legend_entries(&self) -> Vec<(Swatch, String)> {
         let mut entries: Vec<(Swatch, String)> = self
             .rates
             .iter()
@@ -139,123 +162,151 @@ impl Figure for FigWidths<'_> {
             Swatch::Dashed(REFERENCE),
             "N^{\u{2212}1/2} (\u{03BD} = 1)".to_string(),
         ));
-        let top = style::legend_height(root, &entries, w, &th);
-        style::legend(root, &entries, (0, w), 0, &th)?;
-        let (_, body) = root.split_vertically(top);
-        let panels = body.split_evenly((1, self.units.len()));
-        let all = |get: fn(&RateWidths) -> &WidthSeries| {
-            self.rates
-                .iter()
-                .flat_map(move |r| get(r).points.iter().copied())
-                .filter(|p| p.0 > 0.0 && p.1 > 0.0)
-        };
-        let (n_min, n_max) = style::finite_range(
-            self.units
-                .iter()
-                .flat_map(|(get, _)| all(*get))
-                .map(|p| p.0),
-        )
-        .unwrap_or((1.0, 10.0));
-        let (x_lo, x_hi) = (n_min / 1.4, n_max * 1.4);
-        for (k, (get, y_title)) in self.units.iter().enumerate() {
-            let area = &panels[k];
-            let ys = all(*get).flat_map(|p| [p.1, (p.1 - p.2).max(p.1 * 0.5), p.1 + p.2]);
-            let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
-            let (y_lo, y_hi) = (y_min / 1.15, y_max * 1.15);
-            let mut chart = style::log_log_chart(area, &th, (x_lo, x_hi), (y_lo, y_hi), 5)?;
-            // plotters' log ticks crowd (x) or vanish (y, less than a decade): our own,
-            // at the sizes and at 1, 1.5, 2, 3, 5, 7 per decade
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .disable_x_axis()
-                .disable_y_axis()
-                .draw()?;
-            let plot = style::pixel_rect(chart.plotting_area());
-            let map =
-                |x: f64, y: f64| chart.backend_coord(&(x.clamp(x_lo, x_hi), y.clamp(y_lo, y_hi)));
-            let tick = (0.4 * th.tick) as i32;
-            let mut sizes: Vec<f64> = all(*get).map(|p| p.0).collect();
-            sizes.sort_by(f64::total_cmp);
-            sizes.dedup();
-            for n in sizes {
-                let (x, y) = map(n, y_lo);
+        entries
+    }
+
+    /// Every rate's (N, width, error) in one unit, positive ones only.
+    fn points(&self, get: Unit) -> impl Iterator<Item = (f64, f64, f64)> + '_ {
+        self.rates
+            .iter()
+            .flat_map(move |r| get(r).points.iter().copied())
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+    }
+
+    /// Panel `k`: the widths in one unit against N, log-log, each rate with its fitted
+    /// slope, over the x range `(x_lo, x_hi)` all panels share.
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        k: usize,
+        get: Unit,
+        y_title: &[&str; 2],
+        (x_lo, x_hi): (f64, f64),
+    ) -> DrawResult<DB> {
+        let th = self.theme;
+        let ys = self
+            .points(get)
+            .flat_map(|p| [p.1, (p.1 - p.2).max(p.1 * 0.5), p.1 + p.2]);
+        let (y_min, y_max) = style::finite_range(ys).unwrap_or((1e-3, 1.0));
+        let (y_lo, y_hi) = (y_min / 1.15, y_max * 1.15);
+        let mut chart = style::log_log_chart(area, &th, (x_lo, x_hi), (y_lo, y_hi), 5)?;
+        // plotters' log ticks crowd (x) or vanish (y, less than a decade): our own,
+        // at the sizes and at 1, 1.5, 2, 3, 5, 7 per decade
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .disable_y_axis()
+            .draw()?;
+        let plot = style::pixel_rect(chart.plotting_area());
+        let map = |x: f64, y: f64| chart.backend_coord(&(x.clamp(x_lo, x_hi), y.clamp(y_lo, y_hi)));
+        self.draw_ticks(root, &map, get, (x_lo, (y_lo, y_hi)))?;
+        self.draw_rates(root, &map, get, (x_lo, x_hi), (y_lo, y_hi))?;
+        style::frame(root, plot)?;
+        style::axis_titles(
+            root,
+            style::pixel_rect(area),
+            plot,
+            &["number of particles N", "N"],
+            y_title,
+            th.text,
+        )?;
+        style::panel_letter(root, style::pixel_rect(area), ["A", "B", "C"][k], &th)
+    }
+
+    /// Ticks at the sizes (x) and at 1, 1.5, 2, 3, 5, 7 per decade (y).
+    fn draw_ticks<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        map: &dyn Fn(f64, f64) -> (i32, i32),
+        get: Unit,
+        (x_lo, (y_lo, y_hi)): (f64, (f64, f64)),
+    ) -> DrawResult<DB> {
+        let th = self.theme;
+        let tick = (0.4 * th.tick) as i32;
+        let mut sizes: Vec<f64> = self.points(get).map(|p| p.0).collect();
+        sizes.sort_by(f64::total_cmp);
+        sizes.dedup();
+        for n in sizes {
+            let (x, y) = map(n, y_lo);
+            root.draw(&PathElement::new(
+                vec![(x, y), (x, y - tick)],
+                BLACK.stroke_width(2),
+            ))?;
+            root.draw(&Text::new(
+                format!("{}", n.round() as u64),
+                (x, y + tick / 2),
+                style::font(th.tick).pos(Pos::new(HPos::Center, VPos::Top)),
+            ))?;
+        }
+        for decade in (y_lo.log10().floor() as i32)..=(y_hi.log10().ceil() as i32) {
+            for m in [1.0, 1.5, 2.0, 3.0, 5.0, 7.0] {
+                let v = m * 10f64.powi(decade);
+                if v < y_lo || v > y_hi {
+                    continue;
+                }
+                let (x, y) = map(x_lo, v);
                 root.draw(&PathElement::new(
-                    vec![(x, y), (x, y - tick)],
+                    vec![(x, y), (x + tick, y)],
                     BLACK.stroke_width(2),
                 ))?;
                 root.draw(&Text::new(
-                    format!("{}", n.round() as u64),
-                    (x, y + tick / 2),
-                    style::font(th.tick).pos(Pos::new(HPos::Center, VPos::Top)),
+                    style::fmt_tick(v),
+                    (x - tick / 2, y),
+                    style::font(th.tick).pos(Pos::new(HPos::Right, VPos::Center)),
                 ))?;
             }
-            for decade in (y_lo.log10().floor() as i32)..=(y_hi.log10().ceil() as i32) {
-                for m in [1.0, 1.5, 2.0, 3.0, 5.0, 7.0] {
-                    let v = m * 10f64.powi(decade);
-                    if v < y_lo || v > y_hi {
-                        continue;
-                    }
-                    let (x, y) = map(x_lo, v);
-                    root.draw(&PathElement::new(
-                        vec![(x, y), (x + tick, y)],
-                        BLACK.stroke_width(2),
-                    ))?;
-                    root.draw(&Text::new(
-                        style::fmt_tick(v),
-                        (x - tick / 2, y),
-                        style::font(th.tick).pos(Pos::new(HPos::Right, VPos::Center)),
-                    ))?;
+        }
+        Ok(())
+    }
+
+    /// The nu = 1 reference, then each rate's points and fitted slope.
+    fn draw_rates<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        map: &dyn Fn(f64, f64) -> (i32, i32),
+        get: Unit,
+        (x_lo, x_hi): (f64, f64),
+        (y_lo, y_hi): (f64, f64),
+    ) -> DrawResult<DB> {
+        let th = self.theme;
+        // a line of `slope` through (x0, y0) in ln-ln, over N from n.0 to n.1
+        let line_through = |(x0, y0): (f64, f64), slope: f64, n: (f64, f64)| -> Vec<(i32, i32)> {
+            let (a, b) = (n.0.max(x_lo).ln(), n.1.min(x_hi).ln());
+            (0..=40)
+                .map(|i| a + (b - a) * i as f64 / 40.0)
+                .map(|lx| (lx.exp(), (y0 + slope * (lx - x0)).exp()))
+                .filter(|&(_, y)| y >= y_lo && y <= y_hi)
+                .map(|(x, y)| map(x, y))
+                .collect()
+        };
+        // the nu = 1 reference through the first rate's smallest size
+        if let Some(&(n, wd, _)) = self.rates.first().and_then(|r| get(r).points.first()) {
+            let pixels = line_through((n.ln(), wd.ln()), -0.5, (x_lo, x_hi));
+            style::dashed_path(root, &pixels, &REFERENCE, th.line)?;
+        }
+        for (i, r) in self.rates.iter().enumerate() {
+            let s = get(r);
+            let colour = style::size_colour(i);
+            let span = style::finite_range(s.points.iter().map(|p| p.0)).unwrap_or((1.0, 1.0));
+            if let (Some(c), true) = (centroid(&s.points), s.slope.is_finite()) {
+                let pixels = line_through(c, s.slope, (span.0 / 1.15, span.1 * 1.15));
+                if pixels.len() > 1 {
+                    root.draw(&PathElement::new(pixels, colour.stroke_width(th.line)))?;
                 }
             }
-            // a line of `slope` through (x0, y0) in ln-ln, over N from n.0 to n.1
-            let line_through =
-                |(x0, y0): (f64, f64), slope: f64, n: (f64, f64)| -> Vec<(i32, i32)> {
-                    let (a, b) = (n.0.max(x_lo).ln(), n.1.min(x_hi).ln());
-                    (0..=40)
-                        .map(|i| a + (b - a) * i as f64 / 40.0)
-                        .map(|lx| (lx.exp(), (y0 + slope * (lx - x0)).exp()))
-                        .filter(|&(_, y)| y >= y_lo && y <= y_hi)
-                        .map(|(x, y)| map(x, y))
-                        .collect()
-                };
-            // the nu = 1 reference through the first rate's smallest size
-            if let Some(&(n, wd, _)) = self.rates.first().and_then(|r| get(r).points.first()) {
-                let pixels = line_through((n.ln(), wd.ln()), -0.5, (x_lo, x_hi));
-                style::dashed_path(root, &pixels, &REFERENCE, th.line)?;
-            }
-            for (i, r) in self.rates.iter().enumerate() {
-                let s = get(r);
-                let colour = style::size_colour(i);
-                let span = style::finite_range(s.points.iter().map(|p| p.0)).unwrap_or((1.0, 1.0));
-                if let (Some(c), true) = (centroid(&s.points), s.slope.is_finite()) {
-                    let pixels = line_through(c, s.slope, (span.0 / 1.15, span.1 * 1.15));
-                    if pixels.len() > 1 {
-                        root.draw(&PathElement::new(pixels, colour.stroke_width(th.line)))?;
-                    }
-                }
-                style::series(
-                    root,
-                    &map,
-                    &s.points,
-                    &SeriesStyle {
-                        colour,
-                        marker: Marker::Circle,
-                        radius: (0.3 * th.text) as i32,
-                        line: 0,
-                    },
-                )?;
-            }
-            style::frame(root, plot)?;
-            style::axis_titles(
+            style::series(
                 root,
-                style::pixel_rect(area),
-                plot,
-                &["number of particles N", "N"],
-                y_title,
-                th.text,
+                map,
+                &s.points,
+                &SeriesStyle {
+                    colour,
+                    marker: Marker::Circle,
+                    radius: (0.3 * th.text) as i32,
+                    line: 0,
+                },
             )?;
-            style::panel_letter(root, style::pixel_rect(area), ["A", "B", "C"][k], &th)?;
         }
         Ok(())
     }
