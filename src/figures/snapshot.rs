@@ -174,24 +174,24 @@ impl Fig1<'_> {
     ) -> DrawResult<DB> {
         let s = self.snap;
         let corners = self.corners();
-        let (x_lo, x_hi, y_lo, y_hi) = match view {
+        let range = match view {
             View::Whole => {
                 let pad = 1.0;
                 let xs = corners.iter().map(|c| c[0]);
                 let ys = corners.iter().map(|c| c[1]);
                 let (x_lo, x_hi) = style::finite_range(xs).unwrap_or((0.0, 1.0));
                 let (y_lo, y_hi) = style::finite_range(ys).unwrap_or((0.0, 1.0));
-                (x_lo - pad, x_hi + pad, y_lo - pad, y_hi + pad)
+                PanelRange {
+                    x: (x_lo - pad, x_hi + pad),
+                    y: (y_lo - pad, y_hi + pad),
+                }
             }
-            View::Window(w) => (w[0], w[2], w[1], w[3]),
+            View::Window(w) => PanelRange {
+                x: (w[0], w[2]),
+                y: (w[1], w[3]),
+            },
         };
-        // Whether a point (d0) can show in this panel (everything, for the whole cell).
-        let near = |p: [f64; 2], margin: f64| {
-            p[0] >= x_lo - margin
-                && p[0] <= x_hi + margin
-                && p[1] >= y_lo - margin
-                && p[1] <= y_hi + margin
-        };
+        let ((x_lo, x_hi), (y_lo, y_hi)) = (range.x, range.y);
         let (bw, bh) = ((bx.2 - bx.0) as f64, (bx.3 - bx.1) as f64);
         let scale = (bw / (x_hi - x_lo)).min(bh / (y_hi - y_lo));
         let used = ((x_hi - x_lo) * scale, (y_hi - y_lo) * scale);
@@ -204,21 +204,56 @@ impl Fig1<'_> {
             data_min: (x_lo, y_lo),
             data_max_y: y_hi,
         };
-
-        // Particles, with the periodic copies of those that straddle an edge; only when
-        // a small disk's outline is visible as a ring at this resolution (radius of at
-        // least MIN_RING_PX pixels). Below that the faint rings merge into a gray
-        // texture under the links, and at N = 25600 they were most of the figure's
-        // cost (plus 77k SVG elements).
-        let (lx, ly) = (s.cell.lx, s.cell.ly);
         let r_max = s.radii.iter().cloned().fold(0.5, f64::max);
+        self.draw_particles(root, &mapping, &range, r_max)?;
+        self.draw_links(root, k, &mapping, &range, f_ref, view)?;
+        if let View::Window(w) = view {
+            return self.window_frame(root, bx, &mapping, w, r_max);
+        }
+        let px = self.mask_outside_cell(root, bx, &mapping, r_max)?;
+        self.panel_title(root, k, bx, &px)
+    }
+}
+
+/// What a panel of Fig. 1 shows, in d0: x from .0 to .1, y likewise.
+struct PanelRange {
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl PanelRange {
+    /// Whether a point can show in the panel, `margin` d0 outside it allowed.
+    fn near(&self, p: [f64; 2], margin: f64) -> bool {
+        p[0] >= self.x.0 - margin
+            && p[0] <= self.x.1 + margin
+            && p[1] >= self.y.0 - margin
+            && p[1] <= self.y.1 + margin
+    }
+}
+
+impl Fig1<'_> {
+    /// Particles, with the periodic copies of those that straddle an edge; only when
+    /// a small disk's outline is visible as a ring at this resolution (radius of at
+    /// least MIN_RING_PX pixels). Below that the faint rings merge into a gray
+    /// texture under the links, and at N = 25600 they were most of the figure's
+    /// cost (plus 77k SVG elements).
+    fn draw_particles<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        mapping: &Mapping,
+        range: &PanelRange,
+        r_max: f64,
+    ) -> DrawResult<DB> {
+        let s = self.snap;
+        let scale = mapping.scale;
+        let (lx, ly) = (s.cell.lx, s.cell.ly);
         let r_min = s.radii.iter().cloned().fold(r_max, f64::min);
         if r_min * scale >= MIN_RING_PX {
             let delta = [r_max * 1.5 / lx, r_max * 1.5 / ly];
             let circle_style = PARTICLE.stroke_width(1);
             for (p, &r) in s.positions.iter().zip(&s.radii) {
                 for c in s.cell.images_near(*p, delta) {
-                    if !near(c, 2.0 * r_max) {
+                    if !range.near(c, 2.0 * r_max) {
                         continue;
                     }
                     let rad = (r * scale).round().max(1.0) as i32;
@@ -226,8 +261,20 @@ impl Fig1<'_> {
                 }
             }
         }
+        Ok(())
+    }
 
-        // Links, each clipped to the cell with its periodic copies.
+    /// Links of panel `k`, each clipped to the cell with its periodic copies, their
+    /// width by force relative to `f_ref`.
+    fn draw_links<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        k: usize,
+        mapping: &Mapping,
+        range: &PanelRange,
+        f_ref: f64,
+        view: View,
+    ) -> DrawResult<DB> {
         let w_max = (0.42 * mapping.scale).clamp(2.0, 16.0);
         for link in self.links(k) {
             let width = (w_max * link.force / f_ref).clamp(1.0, w_max).round() as u32;
@@ -237,18 +284,28 @@ impl Fig1<'_> {
                     // A piece (at most a contact, r_i + r_j <= 1.4 d0, long) that shows
                     // in the window has both ends within 1.45 d0 of it; skipping the
                     // others keeps what spills past the window inside the panel gap.
-                    if !near(*a, 1.45) || !near(*b, 1.45) {
+                    if !range.near(*a, 1.45) || !range.near(*b, 1.45) {
                         continue;
                     }
                 }
                 root.draw(&PathElement::new(vec![mapping.px(*a), mapping.px(*b)], st))?;
             }
         }
-        if let View::Window(w) = view {
-            return self.window_frame(root, bx, &mapping, w, r_max);
-        }
+        Ok(())
+    }
 
-        // Mask what lies outside the parallelogram (particle copies, line caps).
+    /// Masks what lies outside the parallelogram (particle copies, line caps), draws
+    /// the cell's edges and where the zoomed panel looks; returns the cell's corners in
+    /// pixels.
+    fn mask_outside_cell<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        bx: (i32, i32, i32, i32),
+        mapping: &Mapping,
+        r_max: f64,
+    ) -> std::result::Result<Vec<(i32, i32)>, DrawingAreaErrorKind<DB::ErrorType>> {
+        let corners = self.corners();
+        let scale = mapping.scale;
         let px: Vec<(i32, i32)> = corners.iter().map(|c| mapping.px(*c)).collect();
         // Beyond the panel box by as far as a periodic particle copy can reach
         // (its centre up to 1.5 r_max outside the cell, plus its radius).
@@ -280,8 +337,18 @@ impl Fig1<'_> {
                 BLACK.stroke_width(2),
             ))?;
         }
+        Ok(px)
+    }
 
-        // Panel title above the cell.
+    /// The panel's letter and its threshold, above the cell.
+    fn panel_title<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        k: usize,
+        bx: (i32, i32, i32, i32),
+        px: &[(i32, i32)],
+    ) -> DrawResult<DB> {
+        let s = self.snap;
         let letter = ["A", "B", "C"][k];
         let fc = s.thresholds[1];
         let rel = ["<", "=", ">"][k];
