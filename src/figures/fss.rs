@@ -232,16 +232,7 @@ impl Fig2 {
         let area = root.clone().shrink(corner, (iw as u32, ih as u32));
         area.fill(&WHITE)?;
         let (wx_lo, wx_hi) = self.inset_window(c);
-        let pts: Vec<Vec<(f64, f64, f64)>> = self
-            .sizes
-            .iter()
-            .map(|s| {
-                self.collapsed(c, s, k)
-                    .into_iter()
-                    .filter(|p| p.0 >= wx_lo && p.0 <= wx_hi && p.1.is_finite())
-                    .collect()
-            })
-            .collect();
+        let pts = self.inset_points(c, k, (wx_lo, wx_hi));
         let (y_lo, y_hi) =
             style::finite_range(pts.iter().flatten().map(|p| p.1)).unwrap_or((0.0, 1.0));
         let (y_lo, y_hi) = style::padded(y_lo.min(0.0), y_hi, 0.06);
@@ -293,7 +284,6 @@ impl Fig2 {
             BLACK.stroke_width(1),
         ))?;
         style::frame(root, iplot)?;
-        let iy0 = iplot.1;
         style::axis_titles(
             root,
             (corner.0, corner.1, corner.0 + iw, corner.1 + ih),
@@ -306,7 +296,39 @@ impl Fig2 {
             &[INSET_Y[k]],
             small,
         )?;
-        // The exponent this panel's collapse determines.
+        self.inset_label(root, corner, iw, iplot.1, k, c)
+    }
+
+    /// Each size's collapsed points of panel `k` inside the inset's x window.
+    fn inset_points(
+        &self,
+        c: &Collapse,
+        k: usize,
+        (wx_lo, wx_hi): (f64, f64),
+    ) -> Vec<Vec<(f64, f64, f64)>> {
+        self.sizes
+            .iter()
+            .map(|s| {
+                self.collapsed(c, s, k)
+                    .into_iter()
+                    .filter(|p| p.0 >= wx_lo && p.0 <= wx_hi && p.1.is_finite())
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The exponent this inset's collapse determines (with f_c when it fits), above
+    /// the inset's plot, whose top is at `iy0`.
+    fn inset_label<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        corner: (i32, i32),
+        iw: i32,
+        iy0: i32,
+        k: usize,
+        c: &Collapse,
+    ) -> DrawResult<DB> {
+        let small = self.theme.small;
         let (sym, v, e) = match k {
             0 => ("\u{03BD}", c.nu, c.nu_err),
             1 => ("\u{03B2}", c.beta, c.beta_err),
