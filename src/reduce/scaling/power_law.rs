@@ -546,10 +546,15 @@ fn fit_a_prime(pts: &[(f64, f64, f64)], b: f64, rc: f64) -> (f64, f64, f64) {
     (a, (1.0 / den).sqrt(), chi2)
 }
 
-/// Fit the nu(rate) and gamma(rate) laws on the points with rate > `opts.rc` and
-/// finite nu, nu_err > 0: at least three (four when rc is fitted). A fitted rc ranges
-/// over `(1e-3, 0.999) x` the smallest rate used.
-pub fn fit_rate_law(points: &[RatePoint], opts: &RateLawOptions) -> Result<RateLaw, ScalingError> {
+/// Reduced points of the law, `(rate, value - baseline, error)`.
+type LawPoints = Vec<(f64, f64, f64)>;
+
+/// The points the law is fitted on (rate > rc, finite nu with an error), and their nu
+/// and gamma (where gamma has an error) reduced by the RP baselines.
+fn law_points(
+    points: &[RatePoint],
+    opts: &RateLawOptions,
+) -> Result<(Vec<RatePoint>, LawPoints, LawPoints), ScalingError> {
     let used: Vec<RatePoint> = points
         .iter()
         .copied()
@@ -565,15 +570,50 @@ pub fn fit_rate_law(points: &[RatePoint], opts: &RateLawOptions) -> Result<RateL
             ),
         });
     }
-    let nu_pts: Vec<(f64, f64, f64)> = used
+    let nu_pts: LawPoints = used
         .iter()
         .map(|p| (p.rate, p.nu - opts.nu_rp, p.nu_err))
         .collect();
-    let gamma_pts: Vec<(f64, f64, f64)> = used
+    let gamma_pts: LawPoints = used
         .iter()
         .filter(|p| p.gamma.is_finite() && p.gamma_err > 0.0)
         .map(|p| (p.rate, p.gamma - opts.gamma_rp, p.gamma_err))
         .collect();
+    Ok((used, nu_pts, gamma_pts))
+}
+
+/// The parametric bootstrap of the law: each point redrawn from a normal of its error,
+/// refitted; the replicates' a, b and a'.
+fn bootstrap_law(
+    nu_pts: &[(f64, f64, f64)],
+    gamma_pts: &[(f64, f64, f64)],
+    opts: &RateLawOptions,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut rng = Pcg64::seed_from_u64(opts.seed);
+    let mut boots = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..opts.bootstrap {
+        let redraw = |pts: &[(f64, f64, f64)], rng: &mut Pcg64| -> Vec<(f64, f64, f64)> {
+            pts.iter()
+                .map(|&(r, y, e)| (r, y + e * gaussian(rng), e))
+                .collect()
+        };
+        let nu_r = redraw(nu_pts, &mut rng);
+        let (ab, bb, rcb) = fit_params(&nu_r, opts.rc, opts.fit_rc);
+        boots.0.push(ab);
+        boots.1.push(bb);
+        if !gamma_pts.is_empty() {
+            let g_r = redraw(gamma_pts, &mut rng);
+            boots.2.push(fit_a_prime(&g_r, bb, rcb).0);
+        }
+    }
+    boots
+}
+
+/// Fit the nu(rate) and gamma(rate) laws on the points with rate > `opts.rc` and
+/// finite nu, nu_err > 0: at least three (four when rc is fitted). A fitted rc ranges
+/// over `(1e-3, 0.999) x` the smallest rate used.
+pub fn fit_rate_law(points: &[RatePoint], opts: &RateLawOptions) -> Result<RateLaw, ScalingError> {
+    let (used, nu_pts, gamma_pts) = law_points(points, opts)?;
     let (a, b, rc) = fit_params(&nu_pts, opts.rc, opts.fit_rc);
     let chi2 = profile_a(&nu_pts, b, rc).1;
     let np = if opts.fit_rc { 3.0 } else { 2.0 };
@@ -585,23 +625,7 @@ pub fn fit_rate_law(points: &[RatePoint], opts: &RateLawOptions) -> Result<RateL
         fit_a_prime(&gamma_pts, b, rc)
     };
 
-    let mut rng = Pcg64::seed_from_u64(opts.seed);
-    let mut boots = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..opts.bootstrap {
-        let redraw = |pts: &[(f64, f64, f64)], rng: &mut Pcg64| -> Vec<(f64, f64, f64)> {
-            pts.iter()
-                .map(|&(r, y, e)| (r, y + e * gaussian(rng), e))
-                .collect()
-        };
-        let nu_r = redraw(&nu_pts, &mut rng);
-        let (ab, bb, rcb) = fit_params(&nu_r, opts.rc, opts.fit_rc);
-        boots.0.push(ab);
-        boots.1.push(bb);
-        if !gamma_pts.is_empty() {
-            let g_r = redraw(&gamma_pts, &mut rng);
-            boots.2.push(fit_a_prime(&g_r, bb, rcb).0);
-        }
-    }
+    let boots = bootstrap_law(&nu_pts, &gamma_pts, opts);
     let dof = nu_pts.len().saturating_sub(np as usize);
     let cov_ab = cov.as_ref().map_or(f64::NAN, |c| c[0][1]);
     // the paper's law at its rc (1e-5, our default) and our baselines
