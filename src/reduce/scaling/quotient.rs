@@ -281,7 +281,6 @@ pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> 
         if small.thresholds != large.thresholds || small.key.n_particles == large.key.n_particles {
             continue;
         }
-        let grid = &small.thresholds;
         let ratio = large.key.n_particles as f64 / small.key.n_particles as f64;
         let units = [small.resampling_units(), large.resampling_units()];
         let mut rng = Pcg64::seed_from_u64(seed ^ (i as u64).wrapping_mul(0x9e37_79b9));
@@ -295,6 +294,52 @@ pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> 
         let reps: Vec<[Curves; 2]> = (0..replicates)
             .map(|_| curves(&[draw(&units[0], &mut rng), draw(&units[1], &mut rng)]))
             .collect();
+        let pair = Pair {
+            small,
+            large,
+            ratio,
+            full: &full,
+            reps: &reps,
+        };
+        out.extend(pair.crossing_nus());
+        amplitude_rows.extend(pair.amplitudes());
+        out.extend(pair.spread_nu(replicates, &mut rng));
+    }
+    PairEstimates {
+        nu: out,
+        amplitudes: amplitude_rows,
+    }
+}
+
+/// One pair of consecutive sizes: their curves on the full data and on each bootstrap
+/// replicate.
+struct Pair<'a> {
+    small: &'a GroupCurves,
+    large: &'a GroupCurves,
+    /// N_large / N_small.
+    ratio: f64,
+    full: &'a [Curves; 2],
+    reps: &'a [[Curves; 2]],
+}
+
+impl Pair<'_> {
+    fn nu_row(&self, observable: &str, crossing: (f64, f64), nu: (f64, f64)) -> PairNu {
+        PairNu {
+            rate: self.small.key.rate,
+            n_small: self.small.key.n_particles,
+            n_large: self.large.key.n_particles,
+            observable: observable.to_string(),
+            crossing: crossing.0,
+            crossing_err: crossing.1,
+            nu: nu.0,
+            nu_err: nu.1,
+        }
+    }
+
+    /// nu from the crossing and the slope quotient of each crossing observable.
+    fn crossing_nus(&self) -> Vec<PairNu> {
+        let (grid, ratio, full, reps) = (&self.small.thresholds, self.ratio, self.full, self.reps);
+        let mut out = Vec::new();
         for (name, get) in OBSERVABLES {
             let Some((x, nu)) = quotient(grid, get(&full[0]), get(&full[1]), ratio) else {
                 continue;
@@ -305,35 +350,39 @@ pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> 
                     quotient(grid, get(&c[0]), get(&c[1]), ratio).unwrap_or((f64::NAN, f64::NAN))
                 })
                 .unzip();
-            out.push(PairNu {
-                rate: small.key.rate,
-                n_small: small.key.n_particles,
-                n_large: large.key.n_particles,
-                observable: name.to_string(),
-                crossing: x,
-                crossing_err: spread_error(&xs),
-                nu,
-                nu_err: spread_error(&nus),
-            });
+            out.push(self.nu_row(name, (x, spread_error(&xs)), (nu, spread_error(&nus))));
         }
-        let values = amplitudes(grid, &full, ratio);
+        out
+    }
+
+    /// gamma/nu and beta/nu from the amplitudes of chi and P_inf.
+    fn amplitudes(&self) -> Vec<PairAmplitude> {
+        let (grid, ratio, full, reps) = (&self.small.thresholds, self.ratio, self.full, self.reps);
+        let mut rows = Vec::new();
+        let values = amplitudes(grid, full, ratio);
         let replicated: Vec<[f64; 3]> = reps.iter().map(|c| amplitudes(grid, c, ratio)).collect();
         for (k, (exponent, observable)) in AMPLITUDES.iter().enumerate() {
             if !values[k].is_finite() {
                 continue;
             }
             let column: Vec<f64> = replicated.iter().map(|v| v[k]).collect();
-            amplitude_rows.push(PairAmplitude {
-                rate: small.key.rate,
-                n_small: small.key.n_particles,
-                n_large: large.key.n_particles,
+            rows.push(PairAmplitude {
+                rate: self.small.key.rate,
+                n_small: self.small.key.n_particles,
+                n_large: self.large.key.n_particles,
                 exponent: exponent.to_string(),
                 observable: observable.to_string(),
                 value: values[k],
                 value_err: spread_error(&column),
             });
         }
-        // the spread of f*, from blocks of frames pooled over each size's runs
+        rows
+    }
+
+    /// nu from the spread of the first spanning thresholds, from blocks of frames
+    /// pooled over each size's runs, resampled by block.
+    fn spread_nu(&self, replicates: usize, rng: &mut Pcg64) -> Option<PairNu> {
+        let ratio = self.ratio;
         let blocks = |g: &GroupCurves| -> Vec<Vec<f64>> {
             g.runs
                 .iter()
@@ -341,37 +390,25 @@ pub fn pair_estimates(groups: &[&GroupCurves], replicates: usize, seed: u64) -> 
                 .map(|b| b.iter().flatten().copied().collect())
                 .collect()
         };
-        let (bs, bl) = (blocks(small), blocks(large));
+        let (bs, bl) = (blocks(self.small), blocks(self.large));
         let nu_of = |ws: f64, wl: f64| ratio.ln() / (DIMENSION * (ws / wl).ln());
         let pooled = |b: &[Vec<f64>]| -> Vec<f64> { b.iter().flatten().copied().collect() };
         let nu = nu_of(spread(&mut pooled(&bs)), spread(&mut pooled(&bl)));
-        if nu.is_finite() {
-            let nus: Vec<f64> = (0..replicates)
-                .map(|_| {
-                    let mut draw_from = |b: &[Vec<f64>]| -> Vec<f64> {
-                        draw_indices(b.len(), &mut rng)
-                            .into_iter()
-                            .flat_map(|k| b[k].iter().copied())
-                            .collect()
-                    };
-                    nu_of(spread(&mut draw_from(&bs)), spread(&mut draw_from(&bl)))
-                })
-                .collect();
-            out.push(PairNu {
-                rate: small.key.rate,
-                n_small: small.key.n_particles,
-                n_large: large.key.n_particles,
-                observable: "f*_spread".to_string(),
-                crossing: f64::NAN,
-                crossing_err: f64::NAN,
-                nu,
-                nu_err: spread_error(&nus),
-            });
+        if !nu.is_finite() {
+            return None;
         }
-    }
-    PairEstimates {
-        nu: out,
-        amplitudes: amplitude_rows,
+        let nus: Vec<f64> = (0..replicates)
+            .map(|_| {
+                let mut draw_from = |b: &[Vec<f64>]| -> Vec<f64> {
+                    draw_indices(b.len(), rng)
+                        .into_iter()
+                        .flat_map(|k| b[k].iter().copied())
+                        .collect()
+                };
+                nu_of(spread(&mut draw_from(&bs)), spread(&mut draw_from(&bl)))
+            })
+            .collect();
+        Some(self.nu_row("f*_spread", (f64::NAN, f64::NAN), (nu, spread_error(&nus))))
     }
 }
 
