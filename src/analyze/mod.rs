@@ -214,7 +214,46 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
     let results = crate::reduce::steady_state::drop_beyond_strain(results, options.max_strain)?;
     let mut grouped = group_stage(&results, &grid, options);
     let mut incomplete = group::incomplete_runs(&results, options.max_frames);
-    incomplete.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {
+    let unswept = unswept_runs(&inputs);
+    let not_swept = unswept.len();
+    incomplete.extend(unswept);
+    grouped
+        .warnings
+        .splice(0..0, inputs.warnings.iter().cloned());
+    let fits = fit_stage(&grouped, options, progress);
+    let critical = critical_stage(
+        &results, &sources, &grouped, &fits, &grid, options, &pass, progress,
+    )?;
+    let fits = finish_fits(fits, &critical, &grouped, options, progress);
+    let written = commit_outputs(
+        &results,
+        &grid,
+        &grouped,
+        &fits,
+        &critical,
+        &incomplete,
+        options,
+        start,
+        progress,
+    )?;
+    if !incomplete.is_empty() && !options.allow_incomplete {
+        return Err(incomplete_error(&incomplete, results.len() + not_swept));
+    }
+    Ok(AnalyzeOutcome {
+        groups: grouped.groups,
+        runs: results,
+        written,
+        warnings: grouped.warnings,
+        critical: critical.groups,
+        fits: fits.report,
+    })
+}
+
+/// The inputs' runs that were not swept, each an incomplete run: planned but not
+/// started, and pruned with none of their partials given.
+fn unswept_runs(inputs: &Inputs) -> Vec<group::IncompleteRun> {
+    let mut runs: Vec<group::IncompleteRun> = Vec::new();
+    runs.extend(inputs.unstarted.iter().map(|dir| group::IncompleteRun {
         run: dir.display().to_string(),
         frames: 0,
         planned_frames: None,
@@ -223,7 +262,7 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         reasons: vec!["a run.json but no dumps yet (a run not started)".into()],
     }));
     let pruned = inputs.pruned_without_partial();
-    incomplete.extend(pruned.iter().map(|(dir, record)| group::IncompleteRun {
+    runs.extend(pruned.iter().map(|(dir, record)| group::IncompleteRun {
         run: dir.display().to_string(),
         frames: 0,
         planned_frames: Some(record.frames),
@@ -239,25 +278,32 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
             }
         )],
     }));
-    let not_swept = inputs.unstarted.len() + pruned.len();
-    grouped
-        .warnings
-        .splice(0..0, inputs.warnings.iter().cloned());
-    let fits = fit_stage(&grouped, options, progress);
-    let critical = critical_stage(
-        &results, &sources, &grouped, &fits, &grid, options, &pass, progress,
-    )?;
-    let fits = finish_fits(fits, &critical, &grouped, options, progress);
-    // every file into OUT/.staging first, then all moved in at once, summary.json last
+    runs
+}
+
+/// Writes every output into OUT/.staging first, draws the figures there, then moves
+/// them all in at once, summary.json last (with every file's hash); returns the files.
+#[allow(clippy::too_many_arguments)]
+fn commit_outputs(
+    results: &[RunResult],
+    grid: &Grid,
+    grouped: &Grouped,
+    fits: &Fits,
+    critical: &AtCritical,
+    incomplete: &[group::IncompleteRun],
+    options: &AnalyzeOptions,
+    start: Instant,
+    progress: &dyn Progress,
+) -> Result<Vec<PathBuf>> {
     let staged = StagedOutputs::begin(&options.out)?;
     let staged_options = AnalyzeOptions {
         out: staged.dir().to_path_buf(),
         ..options.clone()
     };
-    let mut files = write_outputs(&results, &grid, &grouped, &fits, &critical, &staged_options)?;
+    let mut files = write_outputs(results, grid, grouped, fits, critical, &staged_options)?;
     let seconds = start.elapsed().as_secs_f64();
     let figures = match options.figures {
-        true => draw_stage(&grouped, &fits, &critical, staged.dir(), progress)?,
+        true => draw_stage(grouped, fits, critical, staged.dir(), progress)?,
         false => Drawn::default(),
     };
     files.extend(figures.files);
@@ -269,27 +315,16 @@ pub fn analyze(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<Anal
         .iter()
         .map(|l| l.replace(&staging, &final_dir))
         .collect();
-    let written = staged.commit(&files, |listed| {
+    staged.commit(&files, |listed| {
         let provenance = Provenance {
             command: &options.command,
-            grid: &grid,
+            grid,
             seconds,
             figures: figure_lines,
-            incomplete: &incomplete,
+            incomplete,
             files: listed,
         };
-        write_summary(provenance, &results, &grouped, &fits, &critical, options)
-    })?;
-    if !incomplete.is_empty() && !options.allow_incomplete {
-        return Err(incomplete_error(&incomplete, results.len() + not_swept));
-    }
-    Ok(AnalyzeOutcome {
-        groups: grouped.groups,
-        runs: results,
-        written,
-        warnings: grouped.warnings,
-        critical: critical.groups,
-        fits: fits.report,
+        write_summary(provenance, results, grouped, fits, critical, options)
     })
 }
 
