@@ -214,91 +214,14 @@ impl Figure for Fig3<'_> {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let th = self.theme;
-        let entries = vec![
-            (
-                Swatch::Point(style::DATA, Marker::Circle),
-                "finite-size scaling of our runs".to_string(),
-            ),
-            (
-                Swatch::Point(WITHOUT_SMALLEST, Marker::Triangle),
-                "without the smallest N".to_string(),
-            ),
-            (
-                Swatch::Band(style::BAND),
-                "rigidity percolation (RP)".to_string(),
-            ),
-            (
-                Swatch::Dashed(style::RANDOM_PERC),
-                "random percolation".to_string(),
-            ),
-            (Swatch::Dashed(PAPER_LAW), "the paper's law".to_string()),
-        ];
+        let entries = legend_entries();
         let w = self.size.0 as i32;
         let top = style::legend_height(root, &entries, w, &th);
         style::legend(root, &entries, (0, w), 0, &th)?;
         let (_, body) = root.split_vertically(top);
         let panels = body.split_evenly((1, 3));
-        let specs: [PanelSpec; 3] = [
-            (
-                NU_TITLES,
-                |p| (p.nu, p.nu_err),
-                rp::NU,
-                random_percolation::NU,
-                Some(|r| paper::law_at(r).0),
-                |p| p.nu_without_smallest,
-            ),
-            (
-                [
-                    "order-parameter exponent \u{03B2}",
-                    "exponent \u{03B2}",
-                    "\u{03B2}",
-                ],
-                |p| (p.beta, p.beta_err),
-                rp::BETA,
-                random_percolation::BETA,
-                None,
-                |p| p.beta_over_nu_without_smallest * p.nu_without_smallest,
-            ),
-            (
-                [
-                    "susceptibility exponent \u{03B3}",
-                    "exponent \u{03B3}",
-                    "\u{03B3}",
-                ],
-                |p| (p.gamma, p.gamma_err),
-                rp::GAMMA,
-                random_percolation::GAMMA,
-                Some(|r| paper::law_at(r).1),
-                |p| p.gamma_over_nu_without_smallest * p.nu_without_smallest,
-            ),
-        ];
-        for (k, (title, get, rp_value, random, law, without)) in specs.iter().enumerate() {
-            // The refit without the smallest N a little to the right (no error bar: it
-            // is one refit, its error is about the full fit's).
-            let series = vec![
-                RateSeries {
-                    points: self
-                        .points
-                        .iter()
-                        .map(|p| (p.rate * 10f64.powf(0.04), without(p), f64::NAN))
-                        .filter(|p| p.1.is_finite())
-                        .collect(),
-                    colour: WITHOUT_SMALLEST,
-                    marker: Marker::Triangle,
-                },
-                RateSeries {
-                    points: self
-                        .points
-                        .iter()
-                        .map(|p| {
-                            let (v, e) = get(p);
-                            (p.rate, v, e)
-                        })
-                        .collect(),
-                    colour: style::DATA,
-                    marker: Marker::Circle,
-                },
-            ];
+        for (k, (title, get, rp_value, random, law, without)) in panel_specs().iter().enumerate() {
+            let series = self.series(*get, *without);
             let refs = class_references(*rp_value, *random);
             value_panel(
                 root,
@@ -314,6 +237,105 @@ impl Figure for Fig3<'_> {
             )?;
         }
         Ok(())
+    }
+}
+
+/// Fig. 3's legend: our fits, the refits without the smallest N, the two classes and
+/// the paper's law.
+fn legend_entries() -> Vec<(Swatch, String)> {
+    vec![
+        (
+            Swatch::Point(style::DATA, Marker::Circle),
+            "finite-size scaling of our runs".to_string(),
+        ),
+        (
+            Swatch::Point(WITHOUT_SMALLEST, Marker::Triangle),
+            "without the smallest N".to_string(),
+        ),
+        (
+            Swatch::Band(style::BAND),
+            "rigidity percolation (RP)".to_string(),
+        ),
+        (
+            Swatch::Dashed(style::RANDOM_PERC),
+            "random percolation".to_string(),
+        ),
+        (Swatch::Dashed(PAPER_LAW), "the paper's law".to_string()),
+    ]
+}
+
+/// Fig. 3's three panels: nu, beta and gamma, with their RP and random-percolation
+/// values, the paper's law (nu, gamma) and the refit without the smallest N.
+fn panel_specs() -> [PanelSpec; 3] {
+    [
+        (
+            NU_TITLES,
+            |p| (p.nu, p.nu_err),
+            rp::NU,
+            random_percolation::NU,
+            Some(|r| paper::law_at(r).0),
+            |p| p.nu_without_smallest,
+        ),
+        (
+            [
+                "order-parameter exponent \u{03B2}",
+                "exponent \u{03B2}",
+                "\u{03B2}",
+            ],
+            |p| (p.beta, p.beta_err),
+            rp::BETA,
+            random_percolation::BETA,
+            None,
+            |p| p.beta_over_nu_without_smallest * p.nu_without_smallest,
+        ),
+        (
+            [
+                "susceptibility exponent \u{03B3}",
+                "exponent \u{03B3}",
+                "\u{03B3}",
+            ],
+            |p| (p.gamma, p.gamma_err),
+            rp::GAMMA,
+            random_percolation::GAMMA,
+            Some(|r| paper::law_at(r).1),
+            |p| p.gamma_over_nu_without_smallest * p.nu_without_smallest,
+        ),
+    ]
+}
+
+impl Fig3<'_> {
+    /// One panel's points: the fits with their errors, and the refit without the
+    /// smallest N a little to the right (no error bar: it is one refit, its error is
+    /// about the full fit's).
+    fn series(
+        &self,
+        get: fn(&ExponentsRow) -> (f64, f64),
+        without: fn(&ExponentsRow) -> f64,
+    ) -> Vec<RateSeries> {
+        vec![
+            RateSeries {
+                points: self
+                    .points
+                    .iter()
+                    .map(|p| (p.rate * 10f64.powf(0.04), without(p), f64::NAN))
+                    .filter(|p| p.1.is_finite())
+                    .collect(),
+                colour: WITHOUT_SMALLEST,
+                marker: Marker::Triangle,
+            },
+            RateSeries {
+                points: self
+                    .points
+                    .iter()
+                    .map(|p| {
+                        let (v, e) = get(p);
+                        (p.rate, v, e)
+                    })
+                    .collect(),
+                colour: style::DATA,
+                marker: Marker::Circle,
+            },
+        ]
     }
 }
 
