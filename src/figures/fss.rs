@@ -117,17 +117,9 @@ impl Fig2 {
         }
     }
 
-    fn panel<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        area: &DrawingArea<DB, Shift>,
-        k: usize,
-    ) -> DrawResult<DB> {
-        let th = &self.theme;
-        let window = self.main_window();
-        let (x_lo, x_hi) = style::padded(window.0, window.1, 0.03);
-        let points: Vec<Vec<(f64, f64, f64)>> = self
-            .sizes
+    /// Each size's (f_t, mean, error) of observable `k` inside the x window.
+    fn panel_points(&self, k: usize, window: (f64, f64)) -> Vec<Vec<(f64, f64, f64)>> {
+        self.sizes
             .iter()
             .map(|s| {
                 s.f_t
@@ -138,7 +130,19 @@ impl Fig2 {
                     .filter(|p| (window.0..=window.1).contains(&p.0))
                     .collect()
             })
-            .collect();
+            .collect()
+    }
+
+    fn panel<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        k: usize,
+    ) -> DrawResult<DB> {
+        let th = &self.theme;
+        let window = self.main_window();
+        let (x_lo, x_hi) = style::padded(window.0, window.1, 0.03);
+        let points = self.panel_points(k, window);
         let y_hi = style::finite_range(points.iter().flatten().map(|(_, m, e)| m + e.max(0.0)))
             .map(|r| r.1)
             .unwrap_or(1.0)
@@ -196,15 +200,7 @@ impl Fig2 {
             )?;
         }
         if let (Some(c), Some(p)) = (&self.collapse, placement) {
-            let (x0, y0, x1, y1) = plot;
-            let (w, h) = ((x1 - x0) as f64, (y1 - y0) as f64);
-            let rect = (
-                x0 + (p.u0 * w) as i32,
-                y1 - ((p.v0 + p.h) * h) as i32,
-                x0 + ((p.u0 + p.w) * w) as i32,
-                y1 - (p.v0 * h) as i32,
-            );
-            self.inset(root, rect, k, c)?;
+            self.inset(root, p.rect_in(plot), k, c)?;
         }
         style::frame(root, plot)?;
         let area_rect = style::pixel_rect(area);
@@ -380,6 +376,19 @@ struct Placement {
     w: f64,
     h: f64,
     headroom: f64,
+}
+
+impl Placement {
+    /// The inset's pixel rectangle in the plot rectangle `(x0, y0, x1, y1)`.
+    fn rect_in(&self, (x0, y0, x1, y1): PixelRect) -> PixelRect {
+        let (w, h) = ((x1 - x0) as f64, (y1 - y0) as f64);
+        (
+            x0 + (self.u0 * w) as i32,
+            y1 - ((self.v0 + self.h) * h) as i32,
+            x0 + ((self.u0 + self.w) * w) as i32,
+            y1 - (self.v0 * h) as i32,
+        )
+    }
 }
 
 /// The largest corner rectangle (58-75% of the plot wide, 42-60% high: narrower insets
