@@ -407,20 +407,7 @@ impl Figure for Fig1<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let (w, h) = self.size;
         let th = self.theme;
-        let s = self.snap;
-        // A robust force scale: the 99th percentile, so one outlier does not make
-        // every other link hairline-thin.
-        let mut forces: Vec<f64> = s
-            .bonds
-            .iter()
-            .map(|b| b.force)
-            .filter(|f| *f > 0.0)
-            .collect();
-        forces.sort_by(|a, b| a.total_cmp(b));
-        let f_ref = forces
-            .get(((forces.len() as f64 * 0.99) as usize).min(forces.len().saturating_sub(1)))
-            .copied()
-            .unwrap_or(1.0);
+        let f_ref = self.force_scale();
         let top = (2.2 * th.text) as i32;
         let bottom = (3.6 * th.text) as i32;
         let gap = (1.0 * th.text) as i32;
@@ -447,8 +434,44 @@ impl Figure for Fig1<'_> {
                 self.panel(root, k, bx, f_ref, View::Window(win))?;
             }
         }
+        let entries = self.legend_entries();
+        let y_legend = h as i32 - (2.5 * th.text) as i32;
+        style::legend_strip(root, &entries, (0, w as i32), y_legend, &th)?;
+        let caption = self.caption();
+        style::rich(
+            root,
+            &caption,
+            (w as i32 / 2, h as i32 - (1.0 * th.text) as i32),
+            th.small,
+            false,
+            &BLACK,
+        )
+    }
+}
+
+impl Fig1<'_> {
+    /// A robust force scale for the link widths: the 99th percentile of the positive
+    /// forces, so one outlier does not make every other link hairline-thin.
+    fn force_scale(&self) -> f64 {
+        let s = self.snap;
+        let mut forces: Vec<f64> = s
+            .bonds
+            .iter()
+            .map(|b| b.force)
+            .filter(|f| *f > 0.0)
+            .collect();
+        forces.sort_by(|a, b| a.total_cmp(b));
+        forces
+            .get(((forces.len() as f64 * 0.99) as usize).min(forces.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(1.0)
+    }
+
+    /// The largest cluster, the other kept clusters and the diluted links.
+    fn legend_entries(&self) -> Vec<(Swatch, String)> {
+        let s = self.snap;
         let rank = s.unit == ThresholdUnit::Rank;
-        let entries = vec![
+        vec![
             (Swatch::Lines(vec![LARGEST]), "largest cluster".to_string()),
             (
                 Swatch::Lines(vec![
@@ -470,9 +493,12 @@ impl Figure for Fig1<'_> {
                     "diluted, f < f_{t}".to_string()
                 },
             ),
-        ];
-        let y_legend = h as i32 - (2.5 * th.text) as i32;
-        style::legend_strip(root, &entries, (0, w as i32), y_legend, &th)?;
+        ]
+    }
+
+    /// N, rate, timestep, the link width and force unit, and what the zoomed row shows.
+    fn caption(&self) -> String {
+        let s = self.snap;
         let rate = s
             .key
             .rate
@@ -492,17 +518,9 @@ impl Figure for Fig1<'_> {
                 )
             })
             .unwrap_or_default();
-        let caption = format!(
+        format!(
             "N = {}{rate}, timestep {}; link width \u{221D} force, forces in K_{{n}}d_{{0}}{zoom}",
             s.key.n_particles, s.timestep
-        );
-        style::rich(
-            root,
-            &caption,
-            (w as i32 / 2, h as i32 - (1.0 * th.text) as i32),
-            th.small,
-            false,
-            &BLACK,
         )
     }
 }
