@@ -237,6 +237,38 @@ fn width_nu(dir: &Path) -> Result<Vec<(f64, f64)>> {
         .collect())
 }
 
+/// Each axis' largest deviation of its alternatives from `value`, and their sum in
+/// quadrature: NaN when no axis has an alternative (not a systematic error of zero).
+fn systematic(value: f64, alternatives: &[Vec<f64>; 4]) -> ([f64; 4], f64) {
+    let by_axis = alternatives.each_ref().map(|alt| {
+        alt.iter()
+            .map(|v| (v - value).abs())
+            .fold(f64::NAN, f64::max)
+    });
+    let syst = by_axis
+        .iter()
+        .filter(|d| d.is_finite())
+        .map(|d| d * d)
+        .reduce(|a, b| a + b)
+        .map_or(f64::NAN, f64::sqrt);
+    (by_axis, syst)
+}
+
+/// Why gamma is withheld at this rate, if it is: its collapse fails, and the value read
+/// instead, gamma/nu at f_c, carries its own realization check.
+fn gamma_withheld(base: &ExponentsRow, realizations: &[&ExponentsRow]) -> Option<String> {
+    let at_f_c = RealizationCheck::of(realizations, |r| {
+        (r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err)
+    });
+    let scale = at_f_c.map_or(1.0, |c| c.inflation());
+    crate::output::report_md::gamma_withheld_scaled(base, scale).map(|why| {
+        match at_f_c.map(|c| c.note()).filter(|n| !n.is_empty()) {
+            Some(n) => format!("{why}; gamma/nu at f_c: {n}"),
+            None => why,
+        }
+    })
+}
+
 /// The budget of every exponent of every rate of the baselines, against the cuts (other
 /// strain cuts) and units (other threshold units) analyses, whose rows are matched by
 /// rate, with the realization check of the single-realization analyses.
@@ -287,33 +319,10 @@ pub fn budget(inputs: &BudgetInputs, options: &FitOptions) -> Result<Vec<BudgetR
                     },
                     estimator,
                 ];
-                let by_axis = alternatives.each_ref().map(|alt| {
-                    alt.iter()
-                        .map(|v| (v - value).abs())
-                        .fold(f64::NAN, f64::max)
-                });
-                // NaN when no axis has an alternative (not a systematic error of zero)
-                let syst = by_axis
-                    .iter()
-                    .filter(|d| d.is_finite())
-                    .map(|d| d * d)
-                    .reduce(|a, b| a + b)
-                    .map_or(f64::NAN, f64::sqrt);
+                let (by_axis, syst) = systematic(value, &alternatives);
                 let check = RealizationCheck::of(&realizations, get);
                 let withheld = (name == "gamma")
-                    .then(|| {
-                        // the value read instead, gamma/nu at f_c, with its own check
-                        let at_f_c = RealizationCheck::of(&realizations, |r| {
-                            (r.gamma_over_nu_at_f_c, r.gamma_over_nu_at_f_c_err)
-                        });
-                        let scale = at_f_c.map_or(1.0, |c| c.inflation());
-                        crate::output::report_md::gamma_withheld_scaled(&base, scale).map(|why| {
-                            match at_f_c.map(|c| c.note()).filter(|n| !n.is_empty()) {
-                                Some(n) => format!("{why}; gamma/nu at f_c: {n}"),
-                                None => why,
-                            }
-                        })
-                    })
+                    .then(|| gamma_withheld(&base, &realizations))
                     .flatten();
                 let note = [withheld, check.map(|c| c.note())]
                     .into_iter()
