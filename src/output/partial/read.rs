@@ -182,6 +182,22 @@ impl Datasets<'_> {
         Ok((v, full))
     }
 
+    /// A matrix of counts: its shape `(rows, cols)` checked, every value finite and
+    /// >= 0.
+    fn count_matrix(
+        &self,
+        loc: &hdf5::Group,
+        name: &str,
+        (rows, cols): (usize, usize),
+        meaning: &str,
+    ) -> Result<Array2<f64>> {
+        let (m, full) = self.mat::<f64>(loc, name, Some(rows), Some(cols), meaning)?;
+        self.values(&full, m.iter().copied(), "a finite count >= 0", |v| {
+            v.is_finite() && v >= 0.0
+        })?;
+        Ok(m)
+    }
+
     fn mat<T: hdf5::H5Type>(
         &self,
         loc: &hdf5::Group,
@@ -646,16 +662,12 @@ fn read_per_frame(
         "a finite mean force >= 0",
         |v| v.is_finite() && v >= 0.0,
     )?;
-    let (hist, full) = r.mat::<f64>(
+    let hist = r.count_matrix(
         root,
         "size_histogram",
-        Some(k),
-        Some(SIZE_BINS),
+        (k, SIZE_BINS),
         "thresholds x log2 size bins",
     )?;
-    r.values(&full, hist.iter().copied(), "a finite count >= 0", |v| {
-        v.is_finite() && v >= 0.0
-    })?;
     let size_histogram = hist
         .rows()
         .into_iter()
@@ -706,16 +718,7 @@ fn read_pair_counts(
     }
     let nb = edges.len() - 1;
     let blocks = frames.div_ceil(block_frames);
-    let (pairs, full) = r.mat::<f64>(
-        g,
-        "pairs",
-        Some(blocks),
-        Some(nb),
-        "blocks of frames x radial bins",
-    )?;
-    r.values(&full, pairs.iter().copied(), "a finite count >= 0", |v| {
-        v.is_finite() && v >= 0.0
-    })?;
+    let pairs = r.count_matrix(g, "pairs", (blocks, nb), "blocks of frames x radial bins")?;
     let (connected, full) = r.mat::<f64>(
         g,
         "connected",
