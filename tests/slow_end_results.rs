@@ -24,6 +24,19 @@ fn transition_rows(section: &str) -> HashMap<(String, String), Vec<String>> {
 }
 
 /// The mean of a `mean ± error` cell.
+/// Whether two cells print the same mean. Each is rounded to the digits of its own
+/// error, and the errors differ between units (their block lengths do), so they agree
+/// within half a unit of the coarser one's last digit: 0.00774 and 0.007745 agree,
+/// 0.00774 and 0.00776 do not.
+fn same_mean(a: &str, b: &str) -> bool {
+    let decimals = |cell: &str| {
+        let v = cell.split('±').next().unwrap().trim();
+        v.split_once('.').map_or(0, |(_, d)| d.len()) as i32
+    };
+    let half_unit = 0.5 * 10f64.powi(-decimals(a).min(decimals(b)));
+    (mean(a) - mean(b)).abs() <= half_unit * (1.0 + 1e-9)
+}
+
 fn mean(cell: &str) -> f64 {
     cell.split('±')
         .next()
@@ -140,10 +153,11 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
     for (key, r) in &r_rows {
         let f = &f_rows[key];
         for column in [5, 7, 9, 10, 11] {
-            assert_eq!(
-                mean(&f[column]),
-                mean(&r[column]),
-                "rank {key:?} column {column}"
+            assert!(
+                same_mean(&f[column], &r[column]),
+                "rank {key:?} column {column}: {} against {}",
+                f[column],
+                r[column]
             );
         }
         let (q_chains, q_rigid) = (mean(&r[4]), mean(&r[6]));
@@ -159,10 +173,11 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
         // the kept fractions, hence the mean degrees, and the spanning cluster are
         // blind to each frame's force scale: the same means in both units
         for column in [5, 7, 9, 10, 11] {
-            assert_eq!(
-                mean(&f[column]),
-                mean(&m[column]),
-                "{key:?} column {column}"
+            assert!(
+                same_mean(&f[column], &m[column]),
+                "{key:?} column {column}: {} against {}",
+                f[column],
+                m[column]
             );
         }
         let (z_chains, z_rigid) = (mean(&f[5]), mean(&f[7]));
