@@ -331,8 +331,8 @@ fn read_partial<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDi
         shearperc::output::seal::Seal::Unsealed => "unsealed",
     };
     d.set_item("seal", seal)?;
-    d.set_item("threshold_unit", p.options.threshold_unit.as_str())?;
-    d.set_item("rigidity", p.options.rigidity)?;
+    d.set_item("threshold_unit", p.options.settings.threshold_unit.as_str())?;
+    d.set_item("rigidity", p.options.settings.rigidity)?;
     d.set_item("thresholds", PyArray1::from_vec(py, p.thresholds()))?;
     d.set_item("n_particles", data.n_particles)?;
     d.set_item("timesteps", PyArray1::from_slice(py, &data.timesteps))?;

@@ -3,7 +3,7 @@
 //! task per run, a campaign that commits results instead of dumps) and merged later
 //! with the same outputs, byte for byte, as one process reading every dump.
 //!
-//! A partial holds the run's [`RunData`] at full resolution (per frame and threshold:
+//! A partial holds the run's [`RunData`](crate::frame::sweep::RunData) at full resolution (per frame and threshold:
 //! wrap flags, largest and largest spanning cluster, chi sum; per frame: timestep,
 //! first spanning force, bonds, mean force; size histograms; rigid twins; g(r) pair
 //! counts per block at every threshold), the options and threshold grid it was made
@@ -14,8 +14,8 @@
 //! its `complete` attribute is written last; a reader refuses a file without it.
 
 //!
-//! One file a job: [`identity`] (what a run's dumps were when swept), [`write`] and
-//! [`read`] (the HDF5 layout both ways, the reader checking every dataset).
+//! One file a job: `identity.rs` (what a run's dumps were when swept), `write.rs` and
+//! `read.rs` (the HDF5 layout both ways, the reader checking every dataset).
 
 mod identity;
 mod read;
