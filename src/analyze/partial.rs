@@ -6,6 +6,7 @@ use crate::error::{Error, Result};
 
 use crate::output::partial::{self, RunIdentity};
 use crate::read::dump;
+use std::path::Path;
 
 /// Write the partial of the one run under `options.inputs` to `options.partial`.
 pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Result<AnalyzeOutcome> {
@@ -17,32 +18,7 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
             runs.len()
         )));
     };
-    if let Some(cut) = options.discard_strain {
-        return Err(Error::Invalid(format!(
-            "--partial with --discard-strain {cut}: a partial keeps every frame of its run; give --discard-strain when the partials are merged"
-        )));
-    }
-    if let Some(cut) = options.max_strain {
-        return Err(Error::Invalid(format!(
-            "--partial with --max-strain {cut}: a partial keeps every frame of its run; give --max-strain when the partials are merged"
-        )));
-    }
-    let thresholds = match &options.thresholds {
-        Some(t) if !t.is_empty() => t.clone(),
-        _ => {
-            return Err(Error::Invalid(
-                "--partial needs --thresholds: every partial of a group must share one grid (docs/partials.md says how to pick it)"
-                    .into(),
-            ))
-        }
-    };
-    if !partial::is_partial_name(dest) {
-        return Err(Error::Invalid(format!(
-            "--partial {}: the file name must end in {}, so that analyses find it",
-            dest.display(),
-            partial::SUFFIX
-        )));
-    }
+    let thresholds = check_partial_options(options, dest)?;
     if let Some(dir) = dest.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
@@ -101,4 +77,37 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
         critical: Vec::new(),
         fits: crate::reduce::fits::FitReport::default(),
     })
+}
+
+/// What a partial needs of the options: no strain cut (a partial keeps every frame; the
+/// cuts are made when partials are merged), a threshold grid (every partial of a group
+/// shares one), and a file name that analyses recognise. Returns the grid.
+fn check_partial_options(options: &AnalyzeOptions, dest: &Path) -> Result<Vec<f64>> {
+    if let Some(cut) = options.discard_strain {
+        return Err(Error::Invalid(format!(
+            "--partial with --discard-strain {cut}: a partial keeps every frame of its run; give --discard-strain when the partials are merged"
+        )));
+    }
+    if let Some(cut) = options.max_strain {
+        return Err(Error::Invalid(format!(
+            "--partial with --max-strain {cut}: a partial keeps every frame of its run; give --max-strain when the partials are merged"
+        )));
+    }
+    let thresholds = match &options.thresholds {
+        Some(t) if !t.is_empty() => t.clone(),
+        _ => {
+            return Err(Error::Invalid(
+                "--partial needs --thresholds: every partial of a group must share one grid (docs/partials.md says how to pick it)"
+                    .into(),
+            ))
+        }
+    };
+    if !partial::is_partial_name(dest) {
+        return Err(Error::Invalid(format!(
+            "--partial {}: the file name must end in {}, so that analyses find it",
+            dest.display(),
+            partial::SUFFIX
+        )));
+    }
+    Ok(thresholds)
 }
