@@ -383,14 +383,48 @@ fn read_observables(
     partition: bool,
 ) -> Result<Vec<FrameObservables>> {
     let (f, k) = (Some(frames), Some(k));
-    let meaning = "frames x thresholds";
     let flag = |name: &str| -> Result<Array2<u8>> {
-        let (a, full) = r.mat::<u8>(g, name, f, k, meaning)?;
+        let (a, full) = r.mat::<u8>(g, name, f, k, OBSERVABLE_SHAPE)?;
         r.values(&full, a.iter().copied(), "0 or 1", |v| v <= 1)?;
         Ok(a)
     };
     let (wx, wy, wb) = (flag("wrap_x")?, flag("wrap_y")?, flag("wrap_both")?);
-    let (largest, full_l) = r.mat::<u32>(g, "largest", f, k, meaning)?;
+    let largest = read_largest(r, g, (f, k), n)?;
+    let (largest_wrap, full_w) = r.mat::<u32>(g, "largest_wrap", f, k, OBSERVABLE_SHAPE)?;
+    if let Some(((i, t), v)) = largest_wrap
+        .indexed_iter()
+        .find(|((i, t), &v)| v > largest[[*i, *t]])
+    {
+        return Err(r.bad(format_args!(
+            "dataset `{full_w}`: frame {i}, threshold {t}: largest spanning cluster {v} > largest cluster {}",
+            largest[[i, t]]
+        )));
+    }
+    let chi = read_chi(r, g, (f, k), n, &largest, partition)?;
+    let chi_ns = read_chi_ns(r, g, (f, k), &chi)?;
+    Ok((0..frames)
+        .map(|i| FrameObservables {
+            wrap_x: wx.row(i).iter().map(|&v| v != 0).collect(),
+            wrap_y: wy.row(i).iter().map(|&v| v != 0).collect(),
+            wrap_both: wb.row(i).iter().map(|&v| v != 0).collect(),
+            largest: largest.row(i).to_vec(),
+            largest_wrap: largest_wrap.row(i).to_vec(),
+            chi_sum: chi.row(i).to_vec(),
+            chi_ns_sum: chi_ns.as_ref().map_or(Vec::new(), |a| a.row(i).to_vec()),
+        })
+        .collect())
+}
+
+/// Frames x thresholds: the shape every observable dataset has.
+type Shape = (Option<usize>, Option<usize>);
+
+/// What that shape means, for the refusals.
+const OBSERVABLE_SHAPE: &str = "frames x thresholds";
+
+/// `largest`: cluster sizes at most N, never growing with the threshold (shrinking
+/// in the rank unit, where a higher q keeps more bonds).
+fn read_largest(r: &Datasets, g: &hdf5::Group, (f, k): Shape, n: usize) -> Result<Array2<u32>> {
+    let (largest, full_l) = r.mat::<u32>(g, "largest", f, k, OBSERVABLE_SHAPE)?;
     r.values(
         &full_l,
         largest.iter().copied(),
@@ -410,19 +444,22 @@ fn read_observables(
             )));
         }
     }
-    let (largest_wrap, full_w) = r.mat::<u32>(g, "largest_wrap", f, k, meaning)?;
-    if let Some(((i, t), v)) = largest_wrap
-        .indexed_iter()
-        .find(|((i, t), &v)| v > largest[[*i, *t]])
-    {
-        return Err(r.bad(format_args!(
-            "dataset `{full_w}`: frame {i}, threshold {t}: largest spanning cluster {v} > largest cluster {}",
-            largest[[i, t]]
-        )));
-    }
+    Ok(largest)
+}
+
+/// `chi_sum`: finite, at most N^2, and where the clusters partition the nodes
+/// (`partition`), between m and m^2 for the m = N - largest nodes outside the largest.
+fn read_chi(
+    r: &Datasets,
+    g: &hdf5::Group,
+    (f, k): Shape,
+    n: usize,
+    largest: &Array2<u32>,
+    partition: bool,
+) -> Result<Array2<f64>> {
     let n2 = (n as f64) * (n as f64);
     let bound = format!("finite, between 0 and N^2 = {n2}");
-    let (chi, full_c) = r.mat::<f64>(g, "chi_sum", f, k, meaning)?;
+    let (chi, full_c) = r.mat::<f64>(g, "chi_sum", f, k, OBSERVABLE_SHAPE)?;
     r.values(&full_c, chi.iter().copied(), &bound, |v| {
         (0.0..=n2).contains(&v)
     })?;
@@ -439,9 +476,20 @@ fn read_observables(
             )));
         }
     }
-    let chi_ns = match g.dataset("chi_ns_sum") {
+    Ok(chi)
+}
+
+/// `chi_ns_sum` where present (partials older than it lack it): the same sum without
+/// isolated nodes, between 0 and chi_sum.
+fn read_chi_ns(
+    r: &Datasets,
+    g: &hdf5::Group,
+    (f, k): Shape,
+    chi: &Array2<f64>,
+) -> Result<Option<Array2<f64>>> {
+    Ok(match g.dataset("chi_ns_sum") {
         Ok(_) => {
-            let (a, full) = r.mat::<f64>(g, "chi_ns_sum", f, k, meaning)?;
+            let (a, full) = r.mat::<f64>(g, "chi_ns_sum", f, k, OBSERVABLE_SHAPE)?;
             // the same sum without isolated nodes: between 0 and chi_sum
             if let Some(((i, t), v)) = a
                 .indexed_iter()
@@ -455,18 +503,7 @@ fn read_observables(
             Some(a)
         }
         Err(_) => None,
-    };
-    Ok((0..frames)
-        .map(|i| FrameObservables {
-            wrap_x: wx.row(i).iter().map(|&v| v != 0).collect(),
-            wrap_y: wy.row(i).iter().map(|&v| v != 0).collect(),
-            wrap_both: wb.row(i).iter().map(|&v| v != 0).collect(),
-            largest: largest.row(i).to_vec(),
-            largest_wrap: largest_wrap.row(i).to_vec(),
-            chi_sum: chi.row(i).to_vec(),
-            chi_ns_sum: chi_ns.as_ref().map_or(Vec::new(), |a| a.row(i).to_vec()),
-        })
-        .collect())
+    })
 }
 
 /// Largest N a partial may claim (node indices are u32).
