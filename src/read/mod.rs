@@ -1,7 +1,10 @@
 //! The read layer: sources of frames. LAMMPS text dumps, plain or gzipped
 //! ([`dump`]), and synthetic lattices with a known answer ([`lattice`]). Each turns
 //! its input into [`crate::frame::Frame`]s through [`crate::frame::FrameSource`].
+//! Beside them, what a run wrote about itself: [`run_json`] and LAMMPS' log
+//! ([`lammps_log`]: loop times and CPU use).
 
 pub mod dump;
+pub mod lammps_log;
 pub mod lattice;
 pub mod run_json;

@@ -143,6 +143,45 @@ impl RunConfig {
     }
 }
 
+/// What a run's plan simulates, from its run.json: N and the plan's steps (the deck
+/// generator's `plan`; a run.json written by hand has none, and plans 0 steps).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+pub struct PlannedSteps {
+    /// Number of particles.
+    pub n_particles: u64,
+    /// The steps of the plan.
+    #[serde(default)]
+    pub plan: PlanSteps,
+}
+
+/// The step counts of run.json's `plan`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(default)]
+pub struct PlanSteps {
+    /// Timestep of the last frame (shear runs from step 0 to it).
+    pub last_frame_step: u64,
+    /// Steps of the first relaxation stage before shear (displacements limited).
+    pub relax_limited_steps: u64,
+    /// Steps of the second, damped relaxation stage.
+    pub relax_damped_steps: u64,
+}
+
+impl PlannedSteps {
+    /// `dir`'s run.json read for its plan.
+    pub fn read(dir: &Path) -> Result<PlannedSteps> {
+        let json = path(dir);
+        let text = std::fs::read_to_string(&json).map_err(|e| Error::io(&json, e))?;
+        parse_as(&text)
+            .map_err(|e| Error::parse(&json, e.line() as u64, format!("invalid run.json: {e}")))
+    }
+
+    /// Atom-steps of the whole run: N x (relaxation + shear steps).
+    pub fn atom_steps(&self) -> u64 {
+        let p = &self.plan;
+        self.n_particles * (p.last_frame_step + p.relax_limited_steps + p.relax_damped_steps)
+    }
+}
+
 /// 1-based line of the first `"key":` in a JSON text (1 when absent).
 fn key_line(text: &str, key: &str) -> u64 {
     let quoted = format!("\"{key}\"");

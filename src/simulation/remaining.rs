@@ -16,56 +16,8 @@ use super::deck::RunDescription;
 use super::params::measured_speed;
 use super::progress::last_thermo_step;
 use super::runner::read_description;
+use crate::read::lammps_log::{measured_cost, MeasuredCost};
 use std::path::Path;
-
-/// Atom-steps and core-seconds of the `Loop time` lines of one LAMMPS log.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MeasuredCost {
-    /// Sum of steps x atoms.
-    pub atom_steps: f64,
-    /// Sum of loop wall time x processes.
-    pub core_seconds: f64,
-}
-
-impl MeasuredCost {
-    /// Atom-steps per core-second (None without a measured second).
-    pub fn speed(&self) -> Option<f64> {
-        (self.core_seconds > 0.0 && self.atom_steps > 0.0)
-            .then(|| self.atom_steps / self.core_seconds)
-    }
-
-    fn add(&mut self, other: MeasuredCost) {
-        self.atom_steps += other.atom_steps;
-        self.core_seconds += other.core_seconds;
-    }
-}
-
-/// The cost measured in a LAMMPS log's text: every `Loop time of T on P procs for S
-/// steps with N atoms` line.
-pub fn measured_cost(log: &str) -> MeasuredCost {
-    let mut cost = MeasuredCost::default();
-    for line in log.lines() {
-        let Some(rest) = line.strip_prefix("Loop time of ") else {
-            continue;
-        };
-        let w: Vec<&str> = rest.split_whitespace().collect();
-        // T on P procs for S steps with N atoms
-        if w.len() < 10 || w[1] != "on" || w[3] != "procs" || w[6] != "steps" || w[9] != "atoms" {
-            continue;
-        }
-        let parsed = (
-            w[0].parse::<f64>(),
-            w[2].parse::<f64>(),
-            w[5].parse::<f64>(),
-            w[8].parse::<f64>(),
-        );
-        if let (Ok(t), Ok(p), Ok(s), Ok(n)) = parsed {
-            cost.atom_steps += s * n;
-            cost.core_seconds += t * p;
-        }
-    }
-    cost
-}
 
 /// What is left of the runs of one root.
 #[derive(Clone, Debug, PartialEq)]
@@ -220,17 +172,6 @@ impl Remaining {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn loop_lines_give_atom_steps_and_core_seconds() {
-        let log = "Step Time\n 0 1\nLoop time of 2.5 on 2 procs for 1000 steps with 256 atoms\n\
-                   \n99.9% CPU use with 2 MPI tasks\nLoop time of 1.5 on 1 procs for 400 steps with 256 atoms\n\
-                   Loop time of x on 1 procs for 3 steps with 2 atoms\n";
-        let c = measured_cost(log);
-        assert_eq!(c.atom_steps, 1400.0 * 256.0);
-        assert_eq!(c.core_seconds, 2.5 * 2.0 + 1.5);
-        assert_eq!(measured_cost("no loops").speed(), None);
-    }
 
     #[test]
     fn speed_prefers_the_same_size_and_dt_then_scales_the_nearest() {
