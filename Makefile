@@ -58,10 +58,9 @@ reproduce-small: setup
 	  target/release/shearperc-accuracy --sizes 16,32,64 --samples 250,500,1000 --out $(SMALL)/accuracy; echo; \
 	  echo "This run's granular data, first K frames of every run:"; echo; \
 	  bash scripts/frames_vs_error.sh runs/reproduce-small $(SMALL)/frames-vs-error 25 50 100; } > $(SMALL)/accuracy.md
-	$(SHEARPERC) report $(SMALL) --accuracy $(SMALL)/accuracy.md
 	$(ANALYZE) runs/reproduce-small --out $(SMALL)-mean-force --threshold-unit mean-force
 	$(SHEARPERC) report $(SMALL)-mean-force
-	python3 scripts/units_side_by_side.py $(SMALL) $(SMALL)-mean-force >> $(SMALL)/REPORT.md
+	$(SHEARPERC) report $(SMALL) --accuracy $(SMALL)/accuracy.md --beside $(SMALL)-mean-force
 	bash scripts/reproduce_rate_law.sh results/rate-law out/rate-law
 	bash scripts/reproduce_slow_end.sh results/slow-end results/rate-law out/slow-end
 	bash scripts/paper_first.sh $(SMALL)/REPORT.md out/rate-law out/slow-end

@@ -13,13 +13,14 @@
 //! | `summary.json` | [`summary_json`] | [`summary_json::Summary`] |
 //! | `.cache/run-HASH.json` | [`cache`] | [`crate::frame::sweep::RunData`] |
 //! | `*.partial.h5` | [`partial`] | [`partial::Partial`] (a run's [`crate::frame::sweep::RunData`] and provenance) |
-//! | `REPORT.md` | [`report_md`] | built from the files above |
+//! | `REPORT.md` | [`report_md`] (one analysis), [`report_across_rates`] (all rates), [`campaign_report`] (a campaign) | built from the files above |
 //!
 //! Every file is written atomically ([`write_atomic`]); numbers are spelled by
 //! [`crate::number`].
 
 mod atomic;
 pub mod cache;
+pub mod campaign_report;
 pub mod commit;
 pub mod curves_csv;
 pub mod drift_csv;
@@ -29,6 +30,7 @@ pub mod partial;
 pub mod per_frame_csv;
 pub mod rate_law_json;
 pub mod report_across_rates;
+pub mod report_both_units;
 pub mod report_md;
 pub mod results_h5;
 pub mod seal;

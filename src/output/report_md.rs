@@ -754,9 +754,14 @@ fn figures_section(md: &mut String, dir: &Path, summary: &SummaryFile) {
     }
 }
 
-/// Build REPORT.md for `dir` and write it to `dir/REPORT.md`.
-pub fn write(dir: &Path, accuracy_table: Option<&str>) -> Result<PathBuf> {
-    let md = build(dir, accuracy_table)?;
+/// Build REPORT.md for `dir` and write it to `dir/REPORT.md`; with `beside`, an
+/// analysis of the same runs in the other threshold unit, the two units' exponents
+/// side by side last ([`super::report_both_units`]).
+pub fn write(dir: &Path, accuracy_table: Option<&str>, beside: Option<&Path>) -> Result<PathBuf> {
+    let mut md = build(dir, accuracy_table)?;
+    if let Some(other) = beside {
+        md += &super::report_both_units::section(dir, other)?;
+    }
     write_atomic(&dir.join("REPORT.md"), md.as_bytes())
 }
 

@@ -339,6 +339,10 @@ pub struct ReportArgs {
     /// A Markdown speed-vs-error table to include (e.g. from shearperc-accuracy).
     #[arg(long)]
     pub accuracy: Option<PathBuf>,
+    /// An analysis of the same runs in the other threshold unit (mean-force): its
+    /// exponents beside DIR's, in a last section.
+    #[arg(long)]
+    pub beside: Option<PathBuf>,
 }
 
 impl ReportArgs {
@@ -348,7 +352,41 @@ impl ReportArgs {
             Some(p) => Some(std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?),
             None => None,
         };
-        let path = shearperc::output::report_md::write(&self.dir, table.as_deref())?;
+        let beside = self.beside.as_deref();
+        let path = shearperc::output::report_md::write(&self.dir, table.as_deref(), beside)?;
+        eprintln!("wrote {}", path.display());
+        Ok(())
+    }
+}
+
+/// `shearperc campaign-report OUT --results RESULTS`: OUT/REPORT.md of a campaign.
+#[derive(clap::Args, Debug)]
+pub struct CampaignReportArgs {
+    /// What the reproduction analysed: UNIT/rate*/ (force and mean-force), uncut/rate*/,
+    /// UNIT/all-rates/, UNIT/common/, realizations.md and collapse_check.md.
+    pub out: PathBuf,
+    /// The campaign's committed runs (N*/rate*/r*/ with run.json and log.lammps.gz),
+    /// for what they cost.
+    #[arg(long)]
+    pub results: PathBuf,
+    /// The sizes every rate shares (N2048 N4096 ...), analysed into OUT/UNIT/common/.
+    #[arg(long, num_args = 0..)]
+    pub common: Vec<String>,
+    /// The start-up strain cut the analyses used, as the report prints it.
+    #[arg(long, default_value = "2")]
+    pub discard_strain: String,
+}
+
+impl CampaignReportArgs {
+    /// Run the subcommand.
+    pub fn run(self) -> Result<()> {
+        let report = shearperc::output::campaign_report::CampaignReport {
+            out: &self.out,
+            results: &self.results,
+            common: &self.common,
+            discard_strain: &self.discard_strain,
+        };
+        let path = shearperc::output::campaign_report::write(&report)?;
         eprintln!("wrote {}", path.display());
         Ok(())
     }

@@ -10,7 +10,8 @@ mod memory;
 mod simulation_commands;
 
 use analysis_commands::{
-    DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs, SystematicsArgs,
+    CampaignReportArgs, DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs,
+    SystematicsArgs,
 };
 use clap::{Parser, Subcommand};
 use shearperc::frame::thresholds::ThresholdUnit;
@@ -54,6 +55,9 @@ enum Command {
     Report(ReportArgs),
     /// Fit the nu(rate) law and draw Figs. 3-5 across analyses of one rate each.
     RateLaw(RateLawArgs),
+    /// Write OUT/REPORT.md of a campaign from its analyses under OUT (as
+    /// `make reproduce-rate-law` makes them) and its runs' logs under --results.
+    CampaignReport(CampaignReportArgs),
     /// Write a synthetic lattice bond-percolation run (a known answer) as dumps.
     Lattice(LatticeArgs),
     /// Export one frame's force network at one threshold for network tools (GraphML for
@@ -130,6 +134,7 @@ fn main() -> std::process::ExitCode {
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),
         Command::RateLaw(args) => args.run().map_err(Into::into),
+        Command::CampaignReport(args) => args.run().map_err(Into::into),
         Command::Network(args) => args.run(),
     };
     exit::exit_status(result)

@@ -1,0 +1,99 @@
+//! REPORT.md's "Both threshold units" section (`shearperc report DIR --beside DIR2`):
+//! the exponents of two analyses of the same runs, one with thresholds in force units
+//! and one in units of each frame's mean contact force, side by side (issue 11: the
+//! mean-force unit changes the ensemble, so at small sizes it is a second estimate with
+//! its own drift; both are reported).
+
+use crate::error::Result;
+use crate::number::fmt_value_error;
+use crate::output::exponents_csv;
+use std::path::Path;
+
+/// `v` at `decimals` decimals, `–` when not known.
+fn known(v: f64, decimals: usize) -> String {
+    fmt_value_error(v, f64::NAN, decimals)
+}
+
+/// The section's text (a blank line first): one row per exponents.csv row of each
+/// analysis, or a row saying the file is missing.
+pub fn section(force_dir: &Path, mean_force_dir: &Path) -> Result<String> {
+    let mut lines = vec![
+        String::new(),
+        "## Both threshold units".to_string(),
+        String::new(),
+        format!(
+            "The same runs analysed with thresholds in force units (the paper's, above) and in \
+             units of each frame's mean contact force (`--threshold-unit mean-force`, {}).",
+            mean_force_dir.join("REPORT.md").display()
+        ),
+        String::new(),
+        "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | gamma, chi/(1-P_max) \
+         | gamma, chi without isolated particles | S (P_s, P_inf, chi) |"
+            .to_string(),
+        "|---|---|---|---|---|---|---|---|---|---|".to_string(),
+    ];
+    for (unit, dir) in [("force", force_dir), ("mean-force", mean_force_dir)] {
+        let path = dir.join("exponents.csv");
+        if !path.exists() {
+            lines.push(format!(
+                "| {unit} | no fits ({} missing) | | | | | | | | |",
+                path.display()
+            ));
+            continue;
+        }
+        for r in exponents_csv::read(&path)? {
+            let pm = |v: f64, e: f64| fmt_value_error(v, e, 3);
+            lines.push(format!(
+                "| {unit} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |",
+                crate::number::fmt_plain(r.rate),
+                fmt_value_error(r.f_c, r.f_c_err, 5),
+                pm(r.nu, r.nu_err),
+                known(r.nu_without_smallest, 3),
+                pm(r.beta, r.beta_err),
+                pm(r.gamma, r.gamma_err),
+                pm(r.gamma_stauffer, r.gamma_stauffer_err),
+                pm(r.gamma_ns, r.gamma_ns_err),
+                known(r.quality, 2),
+                known(r.quality_p_inf, 2),
+                known(r.quality_chi, 2),
+            ));
+        }
+    }
+    let mut text = lines.join("\n");
+    text.push('\n');
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reduce::scaling::exponents::ExponentsRow;
+
+    #[test]
+    fn one_row_per_fit_and_a_row_for_a_missing_file() {
+        let tmp = tempfile::tempdir().unwrap();
+        let row = ExponentsRow {
+            rate: 1e-3,
+            f_c: 0.0123456,
+            f_c_err: 0.0001,
+            nu: 1.5,
+            nu_err: 0.25,
+            quality: 1.234,
+            ..ExponentsRow::default()
+        };
+        exponents_csv::write(&tmp.path().join("exponents.csv"), &[row]).unwrap();
+        let missing = tmp.path().join("none");
+        let text = section(tmp.path(), &missing).unwrap();
+        assert!(text.starts_with("\n## Both threshold units\n"), "{text}");
+        assert!(
+            text.contains("| force | 0.001 | 0.01235 ± 0.00010 | 1.500 ± 0.250 | – | – | – | – | – | 1.23, –, – |"),
+            "{text}"
+        );
+        let gone = missing.join("exponents.csv");
+        assert!(text.contains(&format!(
+            "| mean-force | no fits ({} missing) |",
+            gone.display()
+        )));
+        assert!(text.ends_with(" | | | | | | | | |\n"), "{text}");
+    }
+}
