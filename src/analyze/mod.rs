@@ -363,6 +363,7 @@ pub(crate) mod testing {
             atoms: PathBuf::from(dir).join("atoms.dump"),
             pairs: PathBuf::from(dir).join("pairs.dump"),
             config: None,
+            run_json: String::new(),
             done: None,
         };
         let frames = first_spanning.len();

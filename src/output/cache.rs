@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 /// the content gets a new entry, and a moved run keeps its entry.
 pub fn entry(dir: &Path, run: &Run, spec: &SweepSpec) -> Result<PathBuf> {
     let identity = RunIdentity::of(run)?;
-    let run_json = crate::read::run_json::bytes_or_empty(&run.dir);
+    let run_json = run.run_json.as_bytes();
     let text = format!(
         "{}|{}|{}|{}|{}|{:016x}|{:?}|{:?}|{:?}|{}|{:?}|{}",
         env!("CARGO_PKG_VERSION"),
@@ -35,7 +35,7 @@ pub fn entry(dir: &Path, run: &Run, spec: &SweepSpec) -> Result<PathBuf> {
             identity.atoms.content,
             identity.pairs.content
         ),
-        fnv1a(&run_json),
+        fnv1a(run_json),
         spec.thresholds,
         spec.settings.pair_columns,
         spec.settings.critical,

@@ -39,13 +39,6 @@ pub fn read_text(dir: &Path) -> std::io::Result<Option<String>> {
     }
 }
 
-/// The bytes of `dir`'s run.json, empty when there is none or it cannot be read: what a
-/// partial records and the cache key hashes, so that a run.json edited after a sweep
-/// is seen as a different run.
-pub fn bytes_or_empty(dir: &Path) -> Vec<u8> {
-    std::fs::read(path(dir)).unwrap_or_default()
-}
-
 /// The text parsed as `T` (every reader of run.json goes through here).
 pub fn parse_as<T: DeserializeOwned>(text: &str) -> serde_json::Result<T> {
     serde_json::from_str(text)
@@ -95,9 +88,16 @@ impl RunConfig {
     /// `dir`'s run.json, parsed and checked ([`RunConfig::parse`]); `None` when there is
     /// none.
     pub fn read(dir: &Path) -> Result<Option<RunConfig>> {
+        Ok(RunConfig::read_with_text(dir)?.map(|(config, _)| config))
+    }
+
+    /// [`RunConfig::read`], with the text it was parsed from: what a partial records
+    /// and the cache key hashes, so that a run.json edited after a sweep is seen as a
+    /// different run (read once, when the run is opened).
+    pub fn read_with_text(dir: &Path) -> Result<Option<(RunConfig, String)>> {
         let json = path(dir);
         match read_text(dir).map_err(|e| Error::io(&json, e))? {
-            Some(text) => RunConfig::parse(&json, &text).map(Some),
+            Some(text) => Ok(Some((RunConfig::parse(&json, &text)?, text))),
             None => Ok(None),
         }
     }

@@ -240,6 +240,7 @@ mod tests {
             atoms: "atoms.dump".into(),
             pairs: "pairs.dump".into(),
             config: Some(config),
+            run_json: String::new(),
             done: Some(true),
         };
         let frames: Vec<FrameObservables> = (0..n)

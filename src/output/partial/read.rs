@@ -520,7 +520,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
     let truncations = parse_json(path, "truncations", &r.str_attr(file, "truncations")?)?;
     let grid = read_grid(r, file, &options)?;
     let k = grid.len();
-    let (n_particles, config) = read_particle_count(r, file)?;
+    let (n_particles, config, run_json) = read_particle_count(r, file)?;
     let root = file.as_group().map_err(r.h5("/"))?;
     let PerFrame {
         timesteps,
@@ -578,6 +578,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         atoms: PathBuf::from(r.str_attr(file, "atoms")?),
         pairs: PathBuf::from(r.str_attr(file, "pairs")?),
         config,
+        run_json,
         done: file
             .attr("done")
             .and_then(|a| a.read_scalar::<u8>())
@@ -623,9 +624,12 @@ fn read_grid(r: &Datasets, file: &hdf5::File, options: &SweepSpec) -> Result<Vec
     Ok(grid)
 }
 
-/// N (from 1 to MAX_PARTICLES) and the run.json the run had when it was swept, which
-/// must agree on it.
-fn read_particle_count(r: &Datasets, file: &hdf5::File) -> Result<(usize, Option<RunConfig>)> {
+/// N (from 1 to MAX_PARTICLES) and the run.json the run had when it was swept (parsed,
+/// and its text), which must agree on it.
+fn read_particle_count(
+    r: &Datasets,
+    file: &hdf5::File,
+) -> Result<(usize, Option<RunConfig>, String)> {
     let path = r.path;
     let n64 = r.attr::<u64>(file, "n_particles")?;
     if !(1..=MAX_PARTICLES).contains(&n64) {
@@ -649,7 +653,7 @@ fn read_particle_count(r: &Datasets, file: &hdf5::File) -> Result<(usize, Option
             )));
         }
     }
-    Ok((n_particles, config))
+    Ok((n_particles, config, run_json))
 }
 
 /// The root's per-frame datasets.

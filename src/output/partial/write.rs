@@ -9,7 +9,6 @@ use crate::frame::sweep::RunData;
 use crate::frame::Frame;
 use crate::output::seal;
 use crate::output::Staged;
-use crate::read::run_json;
 use crate::reduce::runs::{RunResult, SweepSpec};
 use ndarray::{Array1, Array2};
 use std::path::{Path, PathBuf};
@@ -140,8 +139,7 @@ fn write_provenance(
     set_str(file, "run", &r.run.dir.display().to_string())?;
     set_str(file, "atoms", &r.run.atoms.display().to_string())?;
     set_str(file, "pairs", &r.run.pairs.display().to_string())?;
-    let run_json = String::from_utf8_lossy(&run_json::bytes_or_empty(&r.run.dir)).into_owned();
-    set_str(file, "run_json", &run_json)?;
+    set_str(file, "run_json", &r.run.run_json)?;
     set_str(file, "options", &json(options))?;
     set_str(file, "identity", &json(identity))?;
     set_str(file, "truncations", &json(&d.truncations))?;

@@ -20,6 +20,10 @@ pub struct Run {
     pub pairs: PathBuf,
     /// run.json, if present.
     pub config: Option<RunConfig>,
+    /// run.json's text as read when the run was opened (for a partial result: as
+    /// recorded when it was swept); empty when there is none. The cache key hashes it
+    /// and a partial records it.
+    pub run_json: String,
     /// Whether the DONE marker that run.json names (`files.done`) exists; None when
     /// run.json names none (dumps not made by our decks), or, for a partial result,
     /// when the partial did not record it.
@@ -69,7 +73,10 @@ impl Run {
                 "no pairs.dump, pairs.dump.gz or pairs.dump.zst in this run directory",
             )
         })?;
-        let config = RunConfig::read(dir)?;
+        let (config, run_json) = match RunConfig::read_with_text(dir)? {
+            Some((config, text)) => (Some(config), text),
+            None => (None, String::new()),
+        };
         let done = config
             .as_ref()
             .and_then(|c| c.files.as_ref())
@@ -80,6 +87,7 @@ impl Run {
             atoms,
             pairs,
             config,
+            run_json,
             done,
         })
     }
