@@ -12,6 +12,7 @@
 
 use shearperc::analyze::{analyze, AnalyzeOptions, Quiet};
 use shearperc::frame::thresholds::parse_thresholds;
+use shearperc::reduce::scaling::accuracy::process_cpu_seconds;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -101,24 +102,15 @@ fn variants(run: &Path, work: &Path) -> (PathBuf, PathBuf, PathBuf) {
     (plain, gz, zst)
 }
 
-/// CPU seconds (user + system) of this process so far.
-fn cpu_seconds() -> f64 {
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: getrusage writes into the struct it is given.
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    tv(u.ru_utime) + tv(u.ru_stime)
-}
-
 /// Best of `reps` in CPU seconds (this process, all threads) and wall seconds.
 fn best_cpu_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, f64, T) {
     let (mut cpu, mut wall) = (f64::INFINITY, f64::INFINITY);
     let mut last = None;
     for _ in 0..reps {
-        let (c0, t) = (cpu_seconds(), Instant::now());
+        let (c0, t) = (process_cpu_seconds(), Instant::now());
         let v = f();
         wall = wall.min(t.elapsed().as_secs_f64());
-        cpu = cpu.min(cpu_seconds() - c0);
+        cpu = cpu.min(process_cpu_seconds() - c0);
         last = Some(v);
     }
     (cpu, wall, last.expect("reps >= 1"))

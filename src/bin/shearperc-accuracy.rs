@@ -75,15 +75,12 @@ fn run(args: Args) -> anyhow::Result<()> {
     // The CSV is rewritten whole (atomically) after each row, so an interrupted study
     // leaves the rows it finished and never a half-written line.
     let mut csv = csv_header() + "\n";
-    let mut written = Ok(());
-    accuracy_study(&opts, |row| {
+    accuracy_study(&opts, |row| -> anyhow::Result<()> {
         csv += &(row.csv_line(&sizes_label) + "\n");
-        if written.is_ok() {
-            written = write_atomic(&csv_path, csv.as_bytes()).map(|_| ());
-        }
+        write_atomic(&csv_path, csv.as_bytes())?;
         println!("{}", row.markdown_line());
+        Ok(())
     })?;
-    written?;
     eprintln!("wrote {}", csv_path.display());
     Ok(())
 }

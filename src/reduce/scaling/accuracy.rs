@@ -60,21 +60,18 @@ pub struct AccuracyRow {
     pub spread: [f64; 5],
 }
 
-/// CPU seconds (user + system, all threads) of this process, from /proc/self/stat
-/// (NaN where that file is missing).
+/// CPU seconds (user + system, all threads) of this process so far, from
+/// `getrusage` (microseconds; the study's rows and `benches/analyze.rs` both time
+/// with it).
 pub fn process_cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+    // SAFETY: rusage is plain data, and getrusage writes into the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: as above; RUSAGE_SELF is always a valid target.
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
         return f64::NAN;
-    };
-    // Fields after the parenthesised command name; utime and stime are fields 14, 15.
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| {
-        f.get(i)
-            .and_then(|v| v.parse::<f64>().ok())
-            .unwrap_or(f64::NAN)
-    };
-    (ticks(11) + ticks(12)) / 100.0 // USER_HZ is 100 on Linux
+    }
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    seconds(u.ru_utime) + seconds(u.ru_stime)
 }
 
 /// One repetition: every size at `samples` samples, fitted.
@@ -131,11 +128,12 @@ fn trial(
 }
 
 /// Runs the study, handing each row to `on_row` as soon as it is measured (the rows
-/// take seconds to minutes each), and returns them all.
-pub fn accuracy_study(
+/// take seconds to minutes each), and returns them all. An error of `on_row` (a row
+/// that could not be written) stops the study there and is returned.
+pub fn accuracy_study<E: From<ScalingError>>(
     opts: &AccuracyOptions,
-    mut on_row: impl FnMut(&AccuracyRow),
-) -> Result<Vec<AccuracyRow>, ScalingError> {
+    mut on_row: impl FnMut(&AccuracyRow) -> Result<(), E>,
+) -> Result<Vec<AccuracyRow>, E> {
     let grid = linear_grid(opts.grid.0, opts.grid.1, opts.grid.2);
     let mut rows = Vec::with_capacity(opts.samples.len());
     for &samples in &opts.samples {
@@ -157,7 +155,7 @@ pub fn accuracy_study(
             (row.deviation[k], row.spread[k]) = mean(&|t| t.values[k] - exact_value);
             row.sigma[k] = mean(&|t| t.errors[k]).0;
         }
-        on_row(&row);
+        on_row(&row)?;
         rows.push(row);
     }
     Ok(rows)
@@ -246,8 +244,24 @@ mod tests {
             seed: 3,
         };
         let mut seen = 0;
-        let rows = accuracy_study(&opts, |_| seen += 1).unwrap();
+        let rows = accuracy_study(&opts, |_| {
+            seen += 1;
+            Ok::<(), ScalingError>(())
+        })
+        .unwrap();
         assert_eq!((rows.len(), seen), (1, 1));
+        // a row that cannot be written stops the study with that error
+        let two = AccuracyOptions {
+            samples: vec![20, 40],
+            ..opts.clone()
+        };
+        let mut calls = 0;
+        let stopped = accuracy_study(&two, |_| {
+            calls += 1;
+            Err::<(), ScalingError>(ScalingError::Inconsistent("disk full".into()))
+        });
+        assert!(stopped.is_err());
+        assert_eq!(calls, 1, "the study went on after its row failed");
         let row = &rows[0];
         assert!(
             (row.deviation[0]).abs() < 0.05,
