@@ -153,9 +153,7 @@ fn status_of(dir: &Path, verify: bool, probe_lock: bool) -> RunStatus {
             Err(e) => {
                 status.state = RunState::Corrupt;
                 status.note = e.to_string();
-                status.frames = super::frames::frame_timesteps(&dir.join(&description.files.atoms))
-                    .map(|f| f.len() as u64)
-                    .unwrap_or(0);
+                status.frames = super::frames::readable_frames(&dir.join(&description.files.atoms));
             }
         }
         return status;

@@ -596,7 +596,12 @@ mod tests {
     fn write_dumps(dir: &Path, steps: &[u64]) {
         let frames: String = steps
             .iter()
-            .map(|s| format!("ITEM: TIMESTEP\n{s}\nITEM: NUMBER OF ATOMS\n0\n"))
+            .map(|s| {
+                format!(
+                    "ITEM: TIMESTEP\n{s}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n\
+                     0 1\n0 1\n0 1\nITEM: ATOMS id x y\n1 0 0\n"
+                )
+            })
             .collect();
         fs::write(dir.join("atoms.dump"), &frames).unwrap();
         fs::write(dir.join("pairs.dump"), &frames).unwrap();
