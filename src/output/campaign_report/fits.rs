@@ -110,6 +110,12 @@ pub(super) fn width_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
         "\"Threshold units and the width of the transition\").", "",
         "| rate | sizes | nu, width, force | nu, collapse, force | nu, width, mean-force | nu, collapse, mean-force | slope of sd(<f>) | corr(f*, <f>), smallest / largest N | width force / mean-force, largest N |",
         "|---|---|---|---|---|---|---|---|---|"]);
+    width_rows(lines, out)?;
+    width_law_line(lines, out)
+}
+
+/// One row per rate's width law (summary.json `width_scaling`) with the collapses' nu.
+fn width_rows(lines: &mut Vec<String>, out: &Path) -> Result<()> {
     let collapse = [rows(&out.join(UNITS[0]))?, rows(&out.join(UNITS[1]))?];
     for s in read_summaries(out, "force")? {
         for ws in s.width_scaling() {
@@ -157,6 +163,12 @@ pub(super) fn width_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
             ));
         }
     }
+    Ok(())
+}
+
+/// The law nu - 1.21 = a x^b through the width nu (force/all-rates/rate_law_widths.json,
+/// when `shearperc rate-law` fitted it) beside the mean-force collapses' law.
+fn width_law_line(lines: &mut Vec<String>, out: &Path) -> Result<()> {
     let widths_law = out
         .join("force")
         .join("all-rates")
