@@ -308,12 +308,37 @@ pub fn rewrite_outputs(
     let staged = StagedOutputs::begin(out)?;
     let files = write(staged.dir())?;
     let edits = edit()?;
-    let mut finals = Vec::new();
+    let (listed, relative) = list_staged(out, &staged.dir, &files)?;
+    let new_summary = match &summary {
+        Some(old) => Some(updated_summary(old, owned, &listed, edits)?),
+        None => None,
+    };
+    // from here on the old summary.json is gone until the new one is written
+    if summary.is_some() {
+        std::fs::remove_file(&summary_path).map_err(|e| Error::io(&summary_path, e))?;
+    }
+    let mut finals = move_in(out, owned, &files, &relative)?;
+    if let Some(new) = new_summary {
+        finals.push(crate::output::write_atomic(
+            &summary_path,
+            new.text().as_bytes(),
+        )?);
+    }
+    Ok(finals)
+}
+
+/// The staged `files`' summary.json entries (path relative to the staging directory,
+/// size, hash) and their paths relative to `OUT`, whose parent directories are made.
+fn list_staged(
+    out: &Path,
+    staging: &Path,
+    files: &[PathBuf],
+) -> Result<(Vec<OutputFile>, Vec<PathBuf>)> {
     let mut listed = Vec::new();
     let mut relative = Vec::new();
-    for f in &files {
+    for f in files {
         let rel = f
-            .strip_prefix(&staged.dir)
+            .strip_prefix(staging)
             .map(Path::to_path_buf)
             .map_err(|_| Error::Invalid(format!("{} was not staged", f.display())))?;
         let bytes = std::fs::metadata(f).map_err(|e| Error::io(f, e))?.len();
@@ -327,37 +352,49 @@ pub fn rewrite_outputs(
         }
         relative.push(rel);
     }
-    let new_summary = match &summary {
-        Some(old) => {
-            let mut entries: Vec<OutputFile> = old.get("files")?.unwrap_or_default();
-            let stale: Vec<String> = owned.iter().map(|p| p.display().to_string()).collect();
-            // a replaced file keeps its place in the list; a new one is appended
-            entries.retain(|e| !stale.contains(&e.path) || listed.iter().any(|f| f.path == e.path));
-            for f in &listed {
-                match entries.iter_mut().find(|e| e.path == f.path) {
-                    Some(e) => *e = f.clone(),
-                    None => entries.push(f.clone()),
-                }
-            }
-            let mut new = SummaryText {
-                path: old.path.clone(),
-                entries: old.entries.clone(),
-            };
-            new.set("files", &entries)?;
-            for (key, text) in edits {
-                match new.entries.iter_mut().find(|(k, _)| k == key) {
-                    Some((_, v)) => *v = text,
-                    None => new.entries.push((key.to_string(), text)),
-                }
-            }
-            Some(new)
+    Ok((listed, relative))
+}
+
+/// `old` summary.json with the `files` entries of `listed` replaced or appended (the
+/// `owned` ones not written again dropped) and the keys of `edits` set.
+fn updated_summary(
+    old: &SummaryText,
+    owned: &[PathBuf],
+    listed: &[OutputFile],
+    edits: Vec<(&'static str, String)>,
+) -> Result<SummaryText> {
+    let mut entries: Vec<OutputFile> = old.get("files")?.unwrap_or_default();
+    let stale: Vec<String> = owned.iter().map(|p| p.display().to_string()).collect();
+    // a replaced file keeps its place in the list; a new one is appended
+    entries.retain(|e| !stale.contains(&e.path) || listed.iter().any(|f| f.path == e.path));
+    for f in listed {
+        match entries.iter_mut().find(|e| e.path == f.path) {
+            Some(e) => *e = f.clone(),
+            None => entries.push(f.clone()),
         }
-        None => None,
-    };
-    // from here on the old summary.json is gone until the new one is written
-    if summary.is_some() {
-        std::fs::remove_file(&summary_path).map_err(|e| Error::io(&summary_path, e))?;
     }
+    let mut new = SummaryText {
+        path: old.path.clone(),
+        entries: old.entries.clone(),
+    };
+    new.set("files", &entries)?;
+    for (key, text) in edits {
+        match new.entries.iter_mut().find(|(k, _)| k == key) {
+            Some((_, v)) => *v = text,
+            None => new.entries.push((key.to_string(), text)),
+        }
+    }
+    Ok(new)
+}
+
+/// Remove the `owned` files (relative to `out`) not written again, then move the
+/// staged `files` to `out/relative`; their final paths.
+fn move_in(
+    out: &Path,
+    owned: &[PathBuf],
+    files: &[PathBuf],
+    relative: &[PathBuf],
+) -> Result<Vec<PathBuf>> {
     for old in owned {
         if !relative.contains(old) {
             let path = out.join(old);
@@ -369,16 +406,11 @@ pub fn rewrite_outputs(
             }
         }
     }
-    for (staged_file, rel) in files.iter().zip(&relative) {
+    let mut finals = Vec::new();
+    for (staged_file, rel) in files.iter().zip(relative) {
         let dest = out.join(rel);
         std::fs::rename(staged_file, &dest).map_err(|e| Error::io(&dest, e))?;
         finals.push(dest);
-    }
-    if let Some(new) = new_summary {
-        finals.push(crate::output::write_atomic(
-            &summary_path,
-            new.text().as_bytes(),
-        )?);
     }
     Ok(finals)
 }
