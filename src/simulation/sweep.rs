@@ -30,54 +30,14 @@ pub fn run_sweep(options: &SweepOptions) -> Result<()> {
         None => ParameterGrid::default(),
     };
     let root = options.root.clone().unwrap_or_else(|| grid.root.clone());
-    let mut runs = grid.runs(&root)?;
-    if let Some(k) = options.ranks {
-        for run in &mut runs {
-            run.ranks = k.max(1);
-        }
-    }
-    if !options.only.is_empty() {
-        for only in &options.only {
-            if !runs.iter().any(|r| only.matches(r)) {
-                return Err(SimulationError::Invalid(format!(
-                    "--only {only:?} matches no run of the grid"
-                )));
-            }
-        }
-        runs.retain(|r| options.only.iter().any(|o| o.matches(r)));
-    }
+    let runs = selected_runs(&grid, &root, options)?;
     let mut pending = Vec::new();
     for run in &runs {
         if prepare_run(run, &options.launcher.lmp)? {
             pending.push(run.clone());
         }
     }
-    let speed_of = |n: u64| {
-        options
-            .atom_steps_per_second
-            .unwrap_or_else(|| measured_speed(n))
-    };
-    let mut atom_steps = 0.0;
-    let mut core_seconds = 0.0;
-    for run in &pending {
-        let steps = run_atom_steps(&run.params)?;
-        atom_steps += steps;
-        core_seconds += steps / speed_of(run.params.n_particles);
-    }
-    let core_hours = core_seconds / 3600.0;
-    let speed_note = match options.atom_steps_per_second {
-        Some(s) => format!("{s:.2e} atom-steps/s per core"),
-        None => "the measured serial speed at each N (docs/producer.md)".to_string(),
-    };
-    println!(
-        "sweep {}: {} runs, {} done, {} to run: {:.3e} atom-steps, about {:.3e} core-hours at {speed_note}",
-        root.display(),
-        runs.len(),
-        runs.len() - pending.len(),
-        pending.len(),
-        atom_steps,
-        core_hours,
-    );
+    let core_hours = print_cost_estimate(&root, &runs, &pending, options)?;
     let slurm = match options.scheduler {
         Scheduler::Slurm => true,
         Scheduler::Local => false,
@@ -105,6 +65,71 @@ pub fn run_sweep(options: &SweepOptions) -> Result<()> {
         &options.launcher,
         &root,
     )
+}
+
+/// The grid's runs under `root` that the sweep asks for: all of them, or those `--only`
+/// picks (an `--only` that matches no run is an error), each with `--ranks` MPI ranks
+/// when given.
+fn selected_runs(
+    grid: &ParameterGrid,
+    root: &Path,
+    options: &SweepOptions,
+) -> Result<Vec<SweepRun>> {
+    let mut runs = grid.runs(root)?;
+    if let Some(k) = options.ranks {
+        for run in &mut runs {
+            run.ranks = k.max(1);
+        }
+    }
+    if !options.only.is_empty() {
+        for only in &options.only {
+            if !runs.iter().any(|r| only.matches(r)) {
+                return Err(SimulationError::Invalid(format!(
+                    "--only {only:?} matches no run of the grid"
+                )));
+            }
+        }
+        runs.retain(|r| options.only.iter().any(|o| o.matches(r)));
+    }
+    Ok(runs)
+}
+
+/// Prints how many runs the sweep has, how many are done, and the cost of the `pending`
+/// ones (atom-steps, and core-hours at the given or measured speed); returns the
+/// core-hours.
+fn print_cost_estimate(
+    root: &Path,
+    runs: &[SweepRun],
+    pending: &[SweepRun],
+    options: &SweepOptions,
+) -> Result<f64> {
+    let speed_of = |n: u64| {
+        options
+            .atom_steps_per_second
+            .unwrap_or_else(|| measured_speed(n))
+    };
+    let mut atom_steps = 0.0;
+    let mut core_seconds = 0.0;
+    for run in pending {
+        let steps = run_atom_steps(&run.params)?;
+        atom_steps += steps;
+        core_seconds += steps / speed_of(run.params.n_particles);
+    }
+    let core_hours = core_seconds / 3600.0;
+    let speed_note = match options.atom_steps_per_second {
+        Some(s) => format!("{s:.2e} atom-steps/s per core"),
+        None => "the measured serial speed at each N (docs/producer.md)".to_string(),
+    };
+    println!(
+        "sweep {}: {} runs, {} done, {} to run: {:.3e} atom-steps, about {:.3e} core-hours at {speed_note}",
+        root.display(),
+        runs.len(),
+        runs.len() - pending.len(),
+        pending.len(),
+        atom_steps,
+        core_hours,
+    );
+    Ok(core_hours)
 }
 
 /// How `run_local` analyses each finished run.
