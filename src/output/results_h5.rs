@@ -335,56 +335,7 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
         let mut runs = Vec::new();
         for rn in run_names {
             let rg = runs_grp.group(&rn).map_err(&e)?;
-            let counts: Vec<u64> = rg
-                .dataset("block_frame_counts")
-                .and_then(|d| d.read_raw())
-                .map_err(&e)?;
-            let blocks_grp = rg.group("blocks").map_err(&e)?;
-            let mut blocks: Vec<ThresholdSums> = counts
-                .iter()
-                .map(|&c| {
-                    let mut s = ThresholdSums::zeros(thresholds.len());
-                    s.frames = c;
-                    s
-                })
-                .collect();
-            for (k, name) in SUM_NAMES.iter().enumerate() {
-                let a: ndarray::Array2<f64> = blocks_grp
-                    .dataset(name)
-                    .and_then(|d| d.read_2d())
-                    .map_err(&e)?;
-                for (b, s) in blocks.iter_mut().enumerate() {
-                    let target = match k {
-                        0 => &mut s.wrap_any,
-                        1 => &mut s.wrap_x,
-                        2 => &mut s.wrap_y,
-                        3 => &mut s.wrap_both,
-                        4 => &mut s.largest,
-                        5 => &mut s.largest_wrap,
-                        _ => &mut s.chi_sum,
-                    };
-                    target.copy_from_slice(a.row(b).as_slice().unwrap_or(&a.row(b).to_vec()));
-                }
-            }
-            // Optional: chi without isolated nodes (absent in older files).
-            if let Ok(d) = blocks_grp.dataset("chi_ns_sum") {
-                let a: ndarray::Array2<f64> = d.read_2d().map_err(&e)?;
-                for (b, s) in blocks.iter_mut().enumerate() {
-                    s.chi_ns_sum = a.row(b).to_vec();
-                }
-            }
-            // Each frame's first spanning force (NaN: never spans), for the exact P_s.
-            let first_spanning: Vec<Option<f64>> = rg
-                .dataset("first_spanning_force")
-                .and_then(|d| d.read_raw::<f64>())
-                .map(|v| v.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect())
-                .unwrap_or_default();
-            runs.push(RunSums {
-                run: read_attr_str(&rg, "run").unwrap_or(rn.clone()),
-                block_frames: read_attr_f64(&rg, "block_frames").unwrap_or(1.0) as usize,
-                blocks,
-                first_spanning,
-            });
+            runs.push(read_run_sums(path, &rg, &rn, thresholds.len())?);
         }
         out.push(GroupCurves {
             key,
@@ -394,6 +345,63 @@ pub fn read_groups(path: &Path) -> Result<Vec<GroupCurves>> {
         });
     }
     Ok(out)
+}
+
+/// One run's group of results.h5 (`groups/NAME/runs/RN`) back: its block sums at
+/// `thresholds` grid points, the optional chi without isolated nodes, and each frame's
+/// first spanning force.
+fn read_run_sums(path: &Path, rg: &hdf5::Group, rn: &str, thresholds: usize) -> Result<RunSums> {
+    let e = h5err(path);
+    let counts: Vec<u64> = rg
+        .dataset("block_frame_counts")
+        .and_then(|d| d.read_raw())
+        .map_err(&e)?;
+    let blocks_grp = rg.group("blocks").map_err(&e)?;
+    let mut blocks: Vec<ThresholdSums> = counts
+        .iter()
+        .map(|&c| {
+            let mut s = ThresholdSums::zeros(thresholds);
+            s.frames = c;
+            s
+        })
+        .collect();
+    for (k, name) in SUM_NAMES.iter().enumerate() {
+        let a: ndarray::Array2<f64> = blocks_grp
+            .dataset(name)
+            .and_then(|d| d.read_2d())
+            .map_err(&e)?;
+        for (b, s) in blocks.iter_mut().enumerate() {
+            let target = match k {
+                0 => &mut s.wrap_any,
+                1 => &mut s.wrap_x,
+                2 => &mut s.wrap_y,
+                3 => &mut s.wrap_both,
+                4 => &mut s.largest,
+                5 => &mut s.largest_wrap,
+                _ => &mut s.chi_sum,
+            };
+            target.copy_from_slice(a.row(b).as_slice().unwrap_or(&a.row(b).to_vec()));
+        }
+    }
+    // Optional: chi without isolated nodes (absent in older files).
+    if let Ok(d) = blocks_grp.dataset("chi_ns_sum") {
+        let a: ndarray::Array2<f64> = d.read_2d().map_err(&e)?;
+        for (b, s) in blocks.iter_mut().enumerate() {
+            s.chi_ns_sum = a.row(b).to_vec();
+        }
+    }
+    // Each frame's first spanning force (NaN: never spans), for the exact P_s.
+    let first_spanning: Vec<Option<f64>> = rg
+        .dataset("first_spanning_force")
+        .and_then(|d| d.read_raw::<f64>())
+        .map(|v| v.into_iter().map(|f| (!f.is_nan()).then_some(f)).collect())
+        .unwrap_or_default();
+    Ok(RunSums {
+        run: read_attr_str(rg, "run").unwrap_or(rn.to_string()),
+        block_frames: read_attr_f64(rg, "block_frames").unwrap_or(1.0) as usize,
+        blocks,
+        first_spanning,
+    })
 }
 
 /// Read `/critical` back (empty when the file has none).

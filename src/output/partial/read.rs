@@ -573,18 +573,7 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         discarded_frames: 0,
         late_frames_dropped: 0,
     };
-    let run = Run {
-        dir: PathBuf::from(r.str_attr(file, "run")?),
-        atoms: PathBuf::from(r.str_attr(file, "atoms")?),
-        pairs: PathBuf::from(r.str_attr(file, "pairs")?),
-        config,
-        run_json,
-        done: file
-            .attr("done")
-            .and_then(|a| a.read_scalar::<u8>())
-            .ok()
-            .map(|v| v != 0),
-    };
+    let run = read_run(r, file, config, run_json)?;
     let first_frame = match group("first_frame") {
         Some(g) => Some(read_frame(r, &g, n_particles)?),
         None => None,
@@ -596,6 +585,28 @@ fn read_body(r: &Datasets, file: &hdf5::File) -> Result<Partial> {
         identity,
         first_frame,
         seal: Seal::Unsealed,
+    })
+}
+
+/// The run the partial was swept from: its directory and dumps as recorded, the
+/// run.json it had then, and whether its DONE marker existed (absent: not recorded).
+fn read_run(
+    r: &Datasets,
+    file: &hdf5::File,
+    config: Option<RunConfig>,
+    run_json: String,
+) -> Result<Run> {
+    Ok(Run {
+        dir: PathBuf::from(r.str_attr(file, "run")?),
+        atoms: PathBuf::from(r.str_attr(file, "atoms")?),
+        pairs: PathBuf::from(r.str_attr(file, "pairs")?),
+        config,
+        run_json,
+        done: file
+            .attr("done")
+            .and_then(|a| a.read_scalar::<u8>())
+            .ok()
+            .map(|v| v != 0),
     })
 }
 
