@@ -49,37 +49,8 @@ fn exponents_table(md: &mut String, rows: &[ExponentsRow]) {
     }
 }
 
-/// The report's markdown.
-pub fn build(r: &AcrossRatesReport) -> String {
-    let mut md = String::new();
-    let unit = r
-        .summaries
-        .first()
-        .map_or("force", |s| s.threshold_unit().as_str());
-    let _ = writeln!(md, "# shearperc across rates ({unit} unit)\n");
-    let _ = writeln!(
-        md,
-        "## Force chains: exponents at every fitted rate\n\nConnectivity percolation of the \
-         kept force network, finite-size scaling of P_s, P_inf and chi (bootstrap errors). \
-         Rigidity percolation: nu = {} ± {}, beta = {} ± {}, gamma = {} ± {}.\n",
-        rp::NU.0,
-        rp::NU.1,
-        rp::BETA.0,
-        rp::BETA.1,
-        rp::GAMMA.0,
-        rp::GAMMA.1
-    );
-    exponents_table(&mut md, r.rows);
-    if !r.rigid_rows.is_empty() {
-        let _ = writeln!(
-            md,
-            "\n## Rigid clusters: exponents at every fitted rate\n\nThe same fits on the rigid \
-             clusters of the same frames (pebble game, `--rigidity`).\n"
-        );
-        exponents_table(&mut md, r.rigid_rows);
-    }
-    let groups: Vec<&serde_json::Value> = r.summaries.iter().flat_map(|s| s.groups()).collect();
-    transitions_table(&mut md, unit, &groups);
+/// The crossover fitted with nu0, a, b and rc free, or why it was not.
+fn crossover_section(md: &mut String, r: &AcrossRatesReport) {
     let _ = writeln!(md, "\n## The crossover, rc and nu0 free\n");
     match r.crossover {
         Some(c) => {
@@ -112,6 +83,40 @@ pub fn build(r: &AcrossRatesReport) -> String {
             );
         }
     }
+}
+
+/// The report's markdown.
+pub fn build(r: &AcrossRatesReport) -> String {
+    let mut md = String::new();
+    let unit = r
+        .summaries
+        .first()
+        .map_or("force", |s| s.threshold_unit().as_str());
+    let _ = writeln!(md, "# shearperc across rates ({unit} unit)\n");
+    let _ = writeln!(
+        md,
+        "## Force chains: exponents at every fitted rate\n\nConnectivity percolation of the \
+         kept force network, finite-size scaling of P_s, P_inf and chi (bootstrap errors). \
+         Rigidity percolation: nu = {} ± {}, beta = {} ± {}, gamma = {} ± {}.\n",
+        rp::NU.0,
+        rp::NU.1,
+        rp::BETA.0,
+        rp::BETA.1,
+        rp::GAMMA.0,
+        rp::GAMMA.1
+    );
+    exponents_table(&mut md, r.rows);
+    if !r.rigid_rows.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n## Rigid clusters: exponents at every fitted rate\n\nThe same fits on the rigid \
+             clusters of the same frames (pebble game, `--rigidity`).\n"
+        );
+        exponents_table(&mut md, r.rigid_rows);
+    }
+    let groups: Vec<&serde_json::Value> = r.summaries.iter().flat_map(|s| s.groups()).collect();
+    transitions_table(&mut md, unit, &groups);
+    crossover_section(&mut md, r);
     let _ = writeln!(md, "\n## The rate law at the paper's rc, nu0 = 1.21\n");
     match r.law {
         Some(l) => {
