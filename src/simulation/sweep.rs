@@ -209,9 +209,7 @@ pub fn run_local(
     launcher: &Launcher,
     root: &Path,
 ) -> Result<()> {
-    let analyzer = analysis.analyzer;
-    let analysis_options = analysis.options;
-    let partials = analyzer_has_partial(analyzer);
+    let partials = analyzer_has_partial(analysis.analyzer);
     let queue = Mutex::new(runs.iter().collect::<VecDeque<_>>());
     let failures = Mutex::new(Vec::new());
     let total = runs.len();
@@ -223,42 +221,12 @@ pub fn run_local(
                     break;
                 };
                 let started = std::time::Instant::now();
-                let launcher = Launcher {
-                    ranks: run.ranks,
-                    ..launcher.clone()
-                };
-                let mut result = run_dir(&run.dir, &launcher).map_err(SimulationError::from);
-                if partials && matches!(result, Ok(RunOutcome::Finished)) {
-                    if let Err(e) = analyze_partial(analyzer, &run.dir, analysis_options) {
-                        result = Err(e);
-                    } else if analysis.delete_dumps {
-                        if let Err(e) = super::prune::prune_run(&run.dir, &[], false) {
-                            result = Err(e);
-                        }
-                    }
-                }
+                let result = run_and_analyze(run, launcher, analysis, partials);
                 let mut count = finished.lock().expect("count lock");
                 *count += 1;
-                let failure = match result {
-                    Ok(RunOutcome::Finished) => {
-                        println!(
-                            "[{count}/{total}] {} finished in {:.1} s",
-                            run.dir.display(),
-                            started.elapsed().as_secs_f64()
-                        );
-                        None
-                    }
-                    Ok(RunOutcome::AlreadyDone) => {
-                        println!("[{count}/{total}] {} already DONE", run.dir.display());
-                        None
-                    }
-                    Ok(RunOutcome::Busy { holder }) => Some(format!(
-                        "being run by another process ({holder}); not started here"
-                    )),
-                    Err(e) => Some(e.to_string()),
-                };
-                if let Some(message) = failure {
-                    eprintln!("[{count}/{total}] {} FAILED: {message}", run.dir.display());
+                let progress = format!("[{count}/{total}] {}", run.dir.display());
+                if let Some(message) = report_run(&progress, result, started) {
+                    eprintln!("{progress} FAILED: {message}");
                     failures
                         .lock()
                         .expect("failure lock")
@@ -277,21 +245,80 @@ pub fn run_local(
         )));
     }
     if partials && total > 0 {
-        let out = root.join("analysis");
-        let status = Command::new(analyzer)
-            .arg(root)
-            .arg("--out")
-            .arg(&out)
-            .args(analysis_options)
-            .status()
-            .doing(|| format!("running {}", analyzer.display()))?;
-        if !status.success() {
-            return Err(SimulationError::Invalid(format!(
-                "merging {} into {} failed ({status})",
-                root.display(),
-                out.display()
-            )));
+        merge_partials(analysis.analyzer, root, analysis.options)?;
+    }
+    Ok(())
+}
+
+/// Runs one run with its own number of ranks; when it finished and `partials`, analyses
+/// it into its partial and then, with `delete_dumps`, deletes its dumps. The first
+/// error of the three is the result.
+fn run_and_analyze(
+    run: &SweepRun,
+    launcher: &Launcher,
+    analysis: &LocalAnalysis,
+    partials: bool,
+) -> Result<RunOutcome> {
+    let launcher = Launcher {
+        ranks: run.ranks,
+        ..launcher.clone()
+    };
+    let mut result = run_dir(&run.dir, &launcher).map_err(SimulationError::from);
+    if partials && matches!(result, Ok(RunOutcome::Finished)) {
+        if let Err(e) = analyze_partial(analysis.analyzer, &run.dir, analysis.options) {
+            result = Err(e);
+        } else if analysis.delete_dumps {
+            if let Err(e) = super::prune::prune_run(&run.dir, &[], false) {
+                result = Err(e);
+            }
         }
+    }
+    result
+}
+
+/// Prints the progress line of a finished or already-DONE run (`progress` is
+/// `[count/total] RUN`); returns why the run failed otherwise (busy elsewhere, or its
+/// error).
+fn report_run(
+    progress: &str,
+    result: Result<RunOutcome>,
+    started: std::time::Instant,
+) -> Option<String> {
+    match result {
+        Ok(RunOutcome::Finished) => {
+            println!(
+                "{progress} finished in {:.1} s",
+                started.elapsed().as_secs_f64()
+            );
+            None
+        }
+        Ok(RunOutcome::AlreadyDone) => {
+            println!("{progress} already DONE");
+            None
+        }
+        Ok(RunOutcome::Busy { holder }) => Some(format!(
+            "being run by another process ({holder}); not started here"
+        )),
+        Err(e) => Some(e.to_string()),
+    }
+}
+
+/// `shearperc-analyze ROOT --out ROOT/analysis [options]`: merges the runs' partials.
+fn merge_partials(analyzer: &Path, root: &Path, options: &[String]) -> Result<()> {
+    let out = root.join("analysis");
+    let status = Command::new(analyzer)
+        .arg(root)
+        .arg("--out")
+        .arg(&out)
+        .args(options)
+        .status()
+        .doing(|| format!("running {}", analyzer.display()))?;
+    if !status.success() {
+        return Err(SimulationError::Invalid(format!(
+            "merging {} into {} failed ({status})",
+            root.display(),
+            out.display()
+        )));
     }
     Ok(())
 }
