@@ -20,14 +20,7 @@ pub fn submit_sweep(
     let s = Submission::new(root, grid, options)?;
     let mpi = lmp_mpi(&s.lmp);
     let mpi_types = srun_mpi_types();
-    // one submission at a time per root: a second `shearperc sweep` started at the same
-    // moment waits here, then finds the first one's tasks in squeue and skips them
-    let _submitting = if options.dry_run {
-        None
-    } else {
-        let path = s.slurm_dir.join("submit.lock");
-        Some(FileLock::take_waiting(&path).doing(|| format!("locking {}", path.display()))?)
-    };
+    let _submitting = s.take_submit_lock()?;
     let jobs = read_jobs(root)?;
     let queued = if options.dry_run {
         BTreeMap::new()
@@ -39,21 +32,7 @@ pub fn submit_sweep(
     let mut any_group = false;
     for (n, rate) in size_rate_groups(runs) {
         let group = group_of(runs, n, rate);
-        let mut todo = Vec::new();
-        for run in &group {
-            if !pending.contains(run) {
-                continue;
-            }
-            if let Some(job) = queued.get(&s.absolute(&run.dir)) {
-                skipped.push(format!("{} ({job})", run.dir.display()));
-                continue;
-            }
-            if let Some(holder) = lock_holder(&run.dir) {
-                skipped.push(format!("{} (running: {holder})", run.dir.display()));
-                continue;
-            }
-            todo.push(*run);
-        }
+        let todo = s.runs_to_submit(&group, pending, &queued, &mut skipped);
         if todo.is_empty() {
             continue;
         }
@@ -61,19 +40,8 @@ pub fn submit_sweep(
         let launch = choose_launch(&options.slurm_launcher, todo[0].ranks, mpi, &mpi_types)?;
         analysis_ids.extend(s.submit_group(n, rate, &group, &todo, &launch)?);
     }
-    // DONE runs without a partial result (a broken chain, runs finished before the
-    // analyzer had --partial): analysis tasks with nothing to wait for
-    if analyzer_has_partial(&s.analyzer) {
-        for (n, rate) in size_rate_groups(runs) {
-            match s.submit_reanalysis(n, rate, &group_of(runs, n, rate))? {
-                Reanalysis::NothingToDo => {}
-                Reanalysis::Written => any_group = true,
-                Reanalysis::Submitted(id) => {
-                    analysis_ids.push(id);
-                    any_group = true;
-                }
-            }
-        }
+    if analyzer_has_partial(&s.analyzer) && s.submit_reanalyses(runs, &mut analysis_ids)? {
+        any_group = true;
     }
     if !skipped.is_empty() {
         println!(
@@ -239,6 +207,70 @@ impl<'a> Submission<'a> {
             },
         )?;
         Ok(job_id)
+    }
+
+    /// Takes `ROOT/slurm/submit.lock`, waiting for it, unless `--dry-run`: one
+    /// submission at a time per root, so a second `shearperc sweep` started at the same
+    /// moment waits here, then finds the first one's tasks in squeue and skips them.
+    fn take_submit_lock(&self) -> Result<Option<FileLock>> {
+        if self.options.dry_run {
+            return Ok(None);
+        }
+        let path = self.slurm_dir.join("submit.lock");
+        Ok(Some(
+            FileLock::take_waiting(&path).doing(|| format!("locking {}", path.display()))?,
+        ))
+    }
+
+    /// The runs of a group still to submit: pending, not queued in SLURM (`queued`, by
+    /// absolute run directory) and not running (its lock held). Each other pending run
+    /// goes to `skipped`, with its job or the lock's holder.
+    fn runs_to_submit<'r>(
+        &self,
+        group: &[&'r SweepRun],
+        pending: &[SweepRun],
+        queued: &BTreeMap<PathBuf, String>,
+        skipped: &mut Vec<String>,
+    ) -> Vec<&'r SweepRun> {
+        let mut todo = Vec::new();
+        for run in group {
+            if !pending.contains(run) {
+                continue;
+            }
+            if let Some(job) = queued.get(&self.absolute(&run.dir)) {
+                skipped.push(format!("{} ({job})", run.dir.display()));
+                continue;
+            }
+            if let Some(holder) = lock_holder(&run.dir) {
+                skipped.push(format!("{} (running: {holder})", run.dir.display()));
+                continue;
+            }
+            todo.push(*run);
+        }
+        todo
+    }
+
+    /// Reanalysis arrays, group by group, for DONE runs without a partial result (a
+    /// broken chain, runs finished before the analyzer had --partial): analysis tasks
+    /// with nothing to wait for. Their job ids go to `analysis_ids`; returns whether any
+    /// script was written.
+    fn submit_reanalyses(
+        &self,
+        runs: &[SweepRun],
+        analysis_ids: &mut Vec<String>,
+    ) -> Result<bool> {
+        let mut any_group = false;
+        for (n, rate) in size_rate_groups(runs) {
+            match self.submit_reanalysis(n, rate, &group_of(runs, n, rate))? {
+                Reanalysis::NothingToDo => {}
+                Reanalysis::Written => any_group = true,
+                Reanalysis::Submitted(id) => {
+                    analysis_ids.push(id);
+                    any_group = true;
+                }
+            }
+        }
+        Ok(any_group)
     }
 
     /// One group's simulation array and the analysis array after it (written, and
