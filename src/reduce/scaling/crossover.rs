@@ -60,6 +60,33 @@ fn linear(pts: &[(f64, f64, f64)], rc: f64, b: f64) -> Option<(f64, f64, f64)> {
     weighted_line(pts, u, 1e-12 * scale.max(1e-300))
 }
 
+/// J^T W J of the law's parameters (nu0, a, b, rc) at the fit, over `(rate, nu,
+/// nu_err)` points with weights 1/err^2; rates at or below rc depend on nu0 only.
+fn information_matrix(pts: &[(f64, f64, f64)], a: f64, b: f64, rc: f64) -> Vec<Vec<f64>> {
+    let mut jtj = vec![vec![0.0; 4]; 4];
+    for &(rate, _, e) in pts {
+        let x = reduced(rate, rc);
+        let g = if x > 0.0 {
+            let xb = x.powf(b);
+            [
+                1.0,
+                xb,
+                a * xb * x.ln(),
+                a * b * x.powf(b - 1.0) * (-rate / (rc * rc)),
+            ]
+        } else {
+            [1.0, 0.0, 0.0, 0.0]
+        };
+        let w = 1.0 / (e * e);
+        for i in 0..4 {
+            for j in 0..4 {
+                jtj[i][j] += w * g[i] * g[j];
+            }
+        }
+    }
+    jtj
+}
+
 /// Fit the crossover law to `(rate, nu, nu_err)` points (rates > 0, errors > 0). rc is
 /// searched from 1/100 of the smallest rate up to the third largest rate (at least
 /// three rates above it determine a and b). None with fewer than [`MIN_RATES`] usable
@@ -105,28 +132,7 @@ pub fn fit_crossover(points: &[(f64, f64, f64)]) -> Option<CrossoverLaw> {
     let rc = lrc.exp();
     let b = best_b(rc);
     let (nu0, a, chi2) = linear(&pts, rc, b)?;
-    // J^T W J of (nu0, a, b, rc); rates at or below rc depend on nu0 only
-    let mut jtj = vec![vec![0.0; 4]; 4];
-    for &(rate, _, e) in &pts {
-        let x = reduced(rate, rc);
-        let g = if x > 0.0 {
-            let xb = x.powf(b);
-            [
-                1.0,
-                xb,
-                a * xb * x.ln(),
-                a * b * x.powf(b - 1.0) * (-rate / (rc * rc)),
-            ]
-        } else {
-            [1.0, 0.0, 0.0, 0.0]
-        };
-        let w = 1.0 / (e * e);
-        for i in 0..4 {
-            for j in 0..4 {
-                jtj[i][j] += w * g[i] * g[j];
-            }
-        }
-    }
+    let jtj = information_matrix(&pts, a, b, rc);
     let cov = invert(&jtj)?;
     let se: Vec<f64> = (0..4).map(|i| cov[i][i].max(0.0).sqrt()).collect();
     let mut correlation = [[f64::NAN; 4]; 4];

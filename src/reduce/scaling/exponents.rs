@@ -597,6 +597,55 @@ fn estimate(
     )?;
     let (f_c, nu) = (spanning.params.f_c, spanning.params.nu);
 
+    let collapses = amplitude_collapses(gs, opts, start, run, (f_c, nu))?;
+    let gamma_over_nu_ns_at_f_c = gs
+        .without_singletons
+        .as_ref()
+        .map_or(f64::NAN, |series| at_critical_point(series, f_c, false).1);
+
+    let (mass, d_f) = at_critical_point(&gs.largest, f_c, true);
+    let (_, minus_beta_over_nu) = at_critical_point(&gs.strength, f_c, false);
+    let (_, gamma_over_nu) = at_critical_point(&gs.susceptibility, f_c, false);
+    let (_, gamma_over_nu_stauffer) = at_critical_point(&gs.stauffer, f_c, false);
+    Ok(Estimates {
+        spanning,
+        strength: collapses.strength,
+        susceptibility: collapses.susceptibility,
+        susceptibility_stauffer: collapses.susceptibility_stauffer,
+        crossings,
+        mass,
+        d_f,
+        beta_over_nu_at_f_c: -minus_beta_over_nu,
+        gamma_over_nu_at_f_c: gamma_over_nu,
+        gamma_over_nu_stauffer_at_f_c: gamma_over_nu_stauffer,
+        susceptibility_ns: collapses.susceptibility_ns,
+        gamma_over_nu_ns_at_f_c,
+    })
+}
+
+/// The amplitude collapses at the P_s collapse's critical point.
+struct AmplitudeCollapses {
+    strength: CollapseFit,
+    susceptibility: CollapseFit,
+    susceptibility_stauffer: CollapseFit,
+    susceptibility_ns: Option<CollapseFit>,
+}
+
+/// A collapse fit (`collapse::fit`, or `collapse::fit_with_widths` for the full data).
+type CollapseRun =
+    fn(&[SizeSeries], Window, Free, CollapseParams, &[f64]) -> Result<CollapseFit, ScalingError>;
+
+/// The amplitude exponents kappa of P_inf (-beta/nu), chi, chi_S (gamma/nu) and chi
+/// without isolated nodes, each collapsed at the P_s fit's (f_c, nu) from a kappa
+/// scan (or, for a replicate, from the full data's kappa). chi_ns that fails to
+/// collapse is left out, not the whole fit.
+fn amplitude_collapses(
+    gs: &GroupSeries,
+    opts: &FitOptions,
+    start: Option<&Estimates>,
+    run: CollapseRun,
+    (f_c, nu): (f64, f64),
+) -> Result<AmplitudeCollapses, ScalingError> {
     let amplitude = |series: &[SizeSeries], range: (f64, f64), previous: Option<f64>| {
         let window = opts.amplitude_window.unwrap_or(opts.window);
         let k0 =
@@ -619,14 +668,11 @@ fn estimate(
         (0.0, 3.0),
         start.map(|e| e.susceptibility.params.kappa),
     )?;
-
     let susceptibility_stauffer = amplitude(
         &gs.stauffer,
         (0.0, 3.0),
         start.map(|e| e.susceptibility_stauffer.params.kappa),
     )?;
-
-    // chi without isolated nodes: a failed collapse leaves it out, not the whole fit.
     let susceptibility_ns = gs.without_singletons.as_ref().and_then(|series| {
         amplitude(
             series,
@@ -635,28 +681,11 @@ fn estimate(
         )
         .ok()
     });
-    let gamma_over_nu_ns_at_f_c = gs
-        .without_singletons
-        .as_ref()
-        .map_or(f64::NAN, |series| at_critical_point(series, f_c, false).1);
-
-    let (mass, d_f) = at_critical_point(&gs.largest, f_c, true);
-    let (_, minus_beta_over_nu) = at_critical_point(&gs.strength, f_c, false);
-    let (_, gamma_over_nu) = at_critical_point(&gs.susceptibility, f_c, false);
-    let (_, gamma_over_nu_stauffer) = at_critical_point(&gs.stauffer, f_c, false);
-    Ok(Estimates {
-        spanning,
+    Ok(AmplitudeCollapses {
         strength,
         susceptibility,
         susceptibility_stauffer,
-        crossings,
-        mass,
-        d_f,
-        beta_over_nu_at_f_c: -minus_beta_over_nu,
-        gamma_over_nu_at_f_c: gamma_over_nu,
-        gamma_over_nu_stauffer_at_f_c: gamma_over_nu_stauffer,
         susceptibility_ns,
-        gamma_over_nu_ns_at_f_c,
     })
 }
 
