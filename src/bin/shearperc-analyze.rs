@@ -176,16 +176,9 @@ fn main() -> std::process::ExitCode {
     exit::exit_status(run(Args::parse()))
 }
 
-/// Analyze as `args` asks; errors go back to `main`, which prints them without a backtrace.
-fn run(args: Args) -> anyhow::Result<()> {
-    check_limits(&args)?;
-    if let Some(t) = args.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-            .context("setting up the thread pool")?;
-    }
-    let options = AnalyzeOptions {
+/// The library's options from the command line (thresholds and pair columns parsed).
+fn analyze_options(args: &Args) -> anyhow::Result<AnalyzeOptions> {
+    Ok(AnalyzeOptions {
         inputs: args.runs.clone(),
         out: args.out.clone(),
         thresholds: args
@@ -227,7 +220,19 @@ fn run(args: Args) -> anyhow::Result<()> {
         partial: args.partial.clone(),
         threshold_unit: args.threshold_unit,
         allow_incomplete: args.allow_incomplete,
-    };
+    })
+}
+
+/// Analyze as `args` asks; errors go back to `main`, which prints them without a backtrace.
+fn run(args: Args) -> anyhow::Result<()> {
+    check_limits(&args)?;
+    if let Some(t) = args.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("setting up the thread pool")?;
+    }
+    let options = analyze_options(&args)?;
     let show = !args.quiet && std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let bar = ProgressBar::with_draw_target(
         None,
