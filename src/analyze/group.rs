@@ -41,6 +41,31 @@ pub fn default_block_frames(run: &RunResult) -> usize {
     crate::reduce::scaling::autocorrelation::block_length(&run.first_spanning_series())
 }
 
+/// A group's transition width: the spread of its runs' first spanning forces
+/// (and of their mean contact forces), with each run's block length.
+fn group_width(
+    g: &GroupCurves,
+    runs: &[&RunResult],
+    block_of: &dyn Fn(&RunResult) -> usize,
+    options: &AnalyzeOptions,
+) -> Option<TransitionWidth> {
+    let frames: Vec<RunSpanningSeries> = runs
+        .iter()
+        .map(|r| RunSpanningSeries {
+            first_spanning: &r.first_spanning_force,
+            mean_force: &r.mean_force,
+            block_frames: block_of(r),
+            kept: r.data.first_spanning_kept.as_deref(),
+        })
+        .collect();
+    transition_width(
+        g.key.n_particles,
+        &frames,
+        options.threshold_unit,
+        g.key.n_particles as u64,
+    )
+}
+
 /// Stage 4: group the results.
 pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions) -> Grouped {
     let block_of = |r: &RunResult| {
@@ -80,23 +105,7 @@ pub fn group_stage(results: &[RunResult], grid: &Grid, options: &AnalyzeOptions)
     let widths = groups
         .iter()
         .zip(&group_runs)
-        .map(|(g, runs)| {
-            let frames: Vec<RunSpanningSeries> = runs
-                .iter()
-                .map(|r| RunSpanningSeries {
-                    first_spanning: &r.first_spanning_force,
-                    mean_force: &r.mean_force,
-                    block_frames: block_of(r),
-                    kept: r.data.first_spanning_kept.as_deref(),
-                })
-                .collect();
-            transition_width(
-                g.key.n_particles,
-                &frames,
-                options.threshold_unit,
-                g.key.n_particles as u64,
-            )
-        })
+        .map(|(g, runs)| group_width(g, runs, &block_of, options))
         .collect();
     let transitions = group_runs
         .iter()
