@@ -49,6 +49,43 @@ pub(super) fn class_references(rp_value: (f64, f64), random: f64) -> Vec<Referen
     ]
 }
 
+/// The paper's law (when given) at 81 log-spaced rates of the x range, only where the
+/// paper measured it.
+fn law_curve(law: Option<fn(f64) -> f64>, (x_lo, x_hi): (f64, f64)) -> Vec<(f64, f64)> {
+    let n_curve = 80;
+    let (c_lo, c_hi) = (x_lo.max(paper::RATES.0), x_hi.min(paper::RATES.1));
+    law.map_or_else(Vec::new, |f| {
+        (0..=n_curve)
+            .map(|i| c_lo * (c_hi / c_lo).powf(i as f64 / n_curve as f64))
+            .map(|x| (x, f(x)))
+            .filter(|p| p.1.is_finite())
+            .collect()
+    })
+}
+
+/// The y range that holds every point with its error bar, every reference band and
+/// the law's curve ((0, 1) when nothing is finite).
+fn value_range(
+    series: &[RateSeries],
+    references: &[Reference],
+    curve: &[(f64, f64)],
+) -> (f64, f64) {
+    let ys = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .flat_map(|p| {
+            let e = if p.2.is_finite() { p.2 } else { 0.0 };
+            [p.1 - e, p.1 + e]
+        })
+        .chain(
+            references
+                .iter()
+                .flat_map(|r| [r.value - r.band, r.value + r.band]),
+        )
+        .chain(curve.iter().map(|p| p.1));
+    style::finite_range(ys).unwrap_or((0.0, 1.0))
+}
+
 /// One panel of value against a log x axis (the rate in Figs. 3-4, the smallest N in
 /// the drift figure), with references, series and, given a law of the rate, the
 /// paper's law over the rates it measured.
@@ -66,30 +103,8 @@ pub(super) fn value_panel<DB: DrawingBackend>(
     letter: Option<&str>,
 ) -> DrawResult<DB> {
     let (x_lo, x_hi) = style::log_range(rates.0, rates.1);
-    let n_curve = 80;
-    // The paper's law only where the paper measured it.
-    let (c_lo, c_hi) = (x_lo.max(paper::RATES.0), x_hi.min(paper::RATES.1));
-    let curve: Vec<(f64, f64)> = law.map_or_else(Vec::new, |f| {
-        (0..=n_curve)
-            .map(|i| c_lo * (c_hi / c_lo).powf(i as f64 / n_curve as f64))
-            .map(|x| (x, f(x)))
-            .filter(|p| p.1.is_finite())
-            .collect()
-    });
-    let ys = series
-        .iter()
-        .flat_map(|s| s.points.iter())
-        .flat_map(|p| {
-            let e = if p.2.is_finite() { p.2 } else { 0.0 };
-            [p.1 - e, p.1 + e]
-        })
-        .chain(
-            references
-                .iter()
-                .flat_map(|r| [r.value - r.band, r.value + r.band]),
-        )
-        .chain(curve.iter().map(|p| p.1));
-    let (y_lo, y_hi) = style::finite_range(ys).unwrap_or((0.0, 1.0));
+    let curve = law_curve(law, (x_lo, x_hi));
+    let (y_lo, y_hi) = value_range(series, references, &curve);
     let (y_lo, y_hi) = style::padded(y_lo, y_hi, 0.12);
     let mut chart = ChartBuilder::on(area)
         .margin_top((0.5 * th.text) as i32)
