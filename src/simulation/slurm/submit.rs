@@ -254,11 +254,7 @@ impl<'a> Submission<'a> {
     /// broken chain, runs finished before the analyzer had --partial): analysis tasks
     /// with nothing to wait for. Their job ids go to `analysis_ids`; returns whether any
     /// script was written.
-    fn submit_reanalyses(
-        &self,
-        runs: &[SweepRun],
-        analysis_ids: &mut Vec<String>,
-    ) -> Result<bool> {
+    fn submit_reanalyses(&self, runs: &[SweepRun], analysis_ids: &mut Vec<String>) -> Result<bool> {
         let mut any_group = false;
         for (n, rate) in size_rate_groups(runs) {
             match self.submit_reanalysis(n, rate, &group_of(runs, n, rate))? {
@@ -285,58 +281,17 @@ impl<'a> Submission<'a> {
     ) -> Result<Option<String>> {
         let options = self.options;
         let ranks = todo[0].ranks;
-        if launch.kind == LaunchKind::Mpirun {
-            let mpirun = options
-                .launcher
-                .mpirun
-                .first()
-                .map(String::as_str)
-                .unwrap_or("");
-            if find_on_path(mpirun).is_none() && self.grid.prologue.lines().is_empty() {
-                return Err(SimulationError::Invalid(format!(
-                    "N = {n}: {ranks} ranks need an MPI launcher: {}, but `{mpirun}` is not on PATH \
-                     (install openmpi-bin, pass --mpirun, or load it in the grid's prologue)",
-                    launch.why
-                )));
-            }
-        }
-        let speed = options
-            .atom_steps_per_second
-            .unwrap_or_else(|| measured_speed(n));
-        let estimate = estimate_walltime_seconds(&group[0].params, speed, ranks)?;
-        let cap = self.cap();
-        if estimate > cap {
-            eprintln!(
-                "note: N = {n}, rate = {rate:e}: estimated {:.1} h exceeds --max-walltime-hours {}; \
-                 each task requeues itself at the limit and resumes from its last restart file",
-                estimate / 3600.0,
-                options.max_walltime_hours
-            );
-        }
+        self.check_mpirun(n, ranks, launch)?;
+        let (speed, estimate) = self.walltime_estimate(n, rate, group, ranks)?;
         let name = format!("N{n}_rate{rate:e}");
         let tasks: Vec<u64> = todo.iter().map(|r| r.realization).collect();
         let run_dirs = self.run_dirs(group);
         let sim_path = self.simulation_script(
             &name, n, rate, group, &tasks, ranks, launch, speed, estimate, &run_dirs,
         )?;
-        // analysis array: task k after simulation task k
         let analysis_name = format!("analysis-{name}");
-        let ana_path = write_analysis_script(
-            &AnalysisScript {
-                name: &analysis_name,
-                n,
-                rate,
-                tasks: &tasks,
-                time: slurm_time((estimate * 0.25).clamp(1800.0, cap.max(1800.0))),
-                after_simulation: true,
-            },
-            &self.slurm_dir,
-            &self.absolute(&self.slurm_dir),
-            self.grid,
-            &run_dirs,
-            &self.analyzer,
-            options,
-        )?;
+        let ana_path =
+            self.analysis_script(&analysis_name, n, rate, &tasks, estimate, &run_dirs)?;
         if options.dry_run {
             println!(
                 "wrote {} and {} (dry run: not submitted)",
@@ -367,6 +322,84 @@ impl<'a> Submission<'a> {
             launch.why
         );
         Ok(Some(ana_id))
+    }
+
+    /// With mpirun as the launcher, checks that `mpirun` (`--mpirun`) is on PATH here or
+    /// may be after the grid's prologue; `ranks` ranks of N = `n` need it.
+    fn check_mpirun(&self, n: u64, ranks: u32, launch: &SlurmLaunch) -> Result<()> {
+        if launch.kind == LaunchKind::Mpirun {
+            let mpirun = self
+                .options
+                .launcher
+                .mpirun
+                .first()
+                .map(String::as_str)
+                .unwrap_or("");
+            if find_on_path(mpirun).is_none() && self.grid.prologue.lines().is_empty() {
+                return Err(SimulationError::Invalid(format!(
+                    "N = {n}: {ranks} ranks need an MPI launcher: {}, but `{mpirun}` is not on PATH \
+                     (install openmpi-bin, pass --mpirun, or load it in the grid's prologue)",
+                    launch.why
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The speed (atom-steps/s per rank: `--atom-steps-per-second` or the measured one at
+    /// N) and a group's estimated walltime at it, seconds; notes when the estimate
+    /// exceeds `--max-walltime-hours` (the tasks then requeue themselves).
+    fn walltime_estimate(
+        &self,
+        n: u64,
+        rate: f64,
+        group: &[&SweepRun],
+        ranks: u32,
+    ) -> Result<(f64, f64)> {
+        let speed = self
+            .options
+            .atom_steps_per_second
+            .unwrap_or_else(|| measured_speed(n));
+        let estimate = estimate_walltime_seconds(&group[0].params, speed, ranks)?;
+        if estimate > self.cap() {
+            eprintln!(
+                "note: N = {n}, rate = {rate:e}: estimated {:.1} h exceeds --max-walltime-hours {}; \
+                 each task requeues itself at the limit and resumes from its last restart file",
+                estimate / 3600.0,
+                self.options.max_walltime_hours
+            );
+        }
+        Ok((speed, estimate))
+    }
+
+    /// The analysis array's script of one group, written to `ROOT/slurm/NAME.sbatch`:
+    /// task k after simulation task k, a quarter of the simulation's `estimate` as its
+    /// walltime (at least 30 min, at most the cap).
+    fn analysis_script(
+        &self,
+        name: &str,
+        n: u64,
+        rate: f64,
+        tasks: &[u64],
+        estimate: f64,
+        run_dirs: &BTreeMap<u64, PathBuf>,
+    ) -> Result<PathBuf> {
+        write_analysis_script(
+            &AnalysisScript {
+                name,
+                n,
+                rate,
+                tasks,
+                time: slurm_time((estimate * 0.25).clamp(1800.0, self.cap().max(1800.0))),
+                after_simulation: true,
+            },
+            &self.slurm_dir,
+            &self.absolute(&self.slurm_dir),
+            self.grid,
+            run_dirs,
+            &self.analyzer,
+            self.options,
+        )
     }
 
     /// The simulation array's script of one group, written to `ROOT/slurm/NAME.sbatch`.
