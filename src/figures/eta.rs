@@ -23,6 +23,66 @@ const ETA_BETA: RGBColor = RGBColor(230, 120, 0);
 const ETA_GAMMA: RGBColor = RGBColor(40, 150, 60);
 const ETA_DF: RGBColor = RGBColor(140, 60, 170);
 
+/// The four estimates of eta as series against the rate (each nudged along the log
+/// axis so overlapping bars stay apart), with their legend entries; an estimate with
+/// no finite point is left out.
+fn eta_series(points: &[&ExponentsRow]) -> (Vec<RateSeries>, Vec<(Swatch, String)>) {
+    // Small multiplicative offsets on the log axis so overlapping bars stay apart.
+    let dodge = |k: f64| 10f64.powf(0.025 * k);
+    let all: [(Getter, RGBColor, Marker, &str, f64); 4] = [
+        (
+            |p| (p.eta_gr, p.eta_gr_err),
+            ETA_GR,
+            Marker::Circle,
+            "\u{03B7} from g(r)",
+            -1.5,
+        ),
+        (
+            |p| (p.eta_beta, p.eta_beta_err),
+            ETA_BETA,
+            Marker::Triangle,
+            "2\u{03B2}/\u{03BD}",
+            -0.5,
+        ),
+        (
+            |p| (p.eta_gamma, p.eta_gamma_err),
+            ETA_GAMMA,
+            Marker::Diamond,
+            "2 \u{2212} \u{03B3}/\u{03BD}",
+            0.5,
+        ),
+        (
+            |p| (2.0 * (2.0 - p.d_f), 2.0 * p.d_f_err),
+            ETA_DF,
+            Marker::Square,
+            "2(2 \u{2212} d_{f})",
+            1.5,
+        ),
+    ];
+    let mut series = Vec::new();
+    let mut entries = Vec::new();
+    for (get, colour, marker, label, k) in all {
+        let points: Vec<(f64, f64, f64)> = points
+            .iter()
+            .map(|p| {
+                let (v, e) = get(p);
+                (p.rate * dodge(k), v, e)
+            })
+            .filter(|p| p.1.is_finite())
+            .collect();
+        if points.is_empty() {
+            continue;
+        }
+        entries.push((Swatch::Point(colour, marker), label.to_string()));
+        series.push(RateSeries {
+            points,
+            colour,
+            marker,
+        });
+    }
+    (series, entries)
+}
+
 impl Figure for Fig4<'_> {
     fn size(&self) -> (u32, u32) {
         self.size
@@ -30,60 +90,7 @@ impl Figure for Fig4<'_> {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let th = self.theme;
-        // Small multiplicative offsets on the log axis so overlapping bars stay apart.
-        let dodge = |k: f64| 10f64.powf(0.025 * k);
-        let all: [(Getter, RGBColor, Marker, &str, f64); 4] = [
-            (
-                |p| (p.eta_gr, p.eta_gr_err),
-                ETA_GR,
-                Marker::Circle,
-                "\u{03B7} from g(r)",
-                -1.5,
-            ),
-            (
-                |p| (p.eta_beta, p.eta_beta_err),
-                ETA_BETA,
-                Marker::Triangle,
-                "2\u{03B2}/\u{03BD}",
-                -0.5,
-            ),
-            (
-                |p| (p.eta_gamma, p.eta_gamma_err),
-                ETA_GAMMA,
-                Marker::Diamond,
-                "2 \u{2212} \u{03B3}/\u{03BD}",
-                0.5,
-            ),
-            (
-                |p| (2.0 * (2.0 - p.d_f), 2.0 * p.d_f_err),
-                ETA_DF,
-                Marker::Square,
-                "2(2 \u{2212} d_{f})",
-                1.5,
-            ),
-        ];
-        let mut series = Vec::new();
-        let mut entries = Vec::new();
-        for (get, colour, marker, label, k) in all {
-            let points: Vec<(f64, f64, f64)> = self
-                .points
-                .iter()
-                .map(|p| {
-                    let (v, e) = get(p);
-                    (p.rate * dodge(k), v, e)
-                })
-                .filter(|p| p.1.is_finite())
-                .collect();
-            if points.is_empty() {
-                continue;
-            }
-            entries.push((Swatch::Point(colour, marker), label.to_string()));
-            series.push(RateSeries {
-                points,
-                colour,
-                marker,
-            });
-        }
+        let (series, mut entries) = eta_series(&self.points);
         entries.push((
             Swatch::Band(style::BAND),
             format!("RP \u{03B7} = {}", style::fmt_paren(rp::ETA.0, rp::ETA.1)),
