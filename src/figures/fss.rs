@@ -538,6 +538,38 @@ pub fn fig2_fss_rigid(
     draw_fig2(rigid_groups, rigid_fits, rate, dir, Some("rigid clusters"))
 }
 
+impl SizeCurves {
+    /// A group's P_s, P_inf and chi curves with their errors.
+    fn of(g: &GroupCurves) -> SizeCurves {
+        let m = g.means();
+        let e = g.errors();
+        SizeCurves {
+            n: g.key.n_particles,
+            f_t: g.thresholds.clone(),
+            mean: [m.p_s, m.p_inf, m.chi],
+            err: [e.p_s, e.p_inf, e.chi],
+        }
+    }
+}
+
+/// The exponents the insets collapse with: the given collapse, else the fitted row of
+/// `rate`; None unless f_c, nu > 0, beta and gamma are all finite.
+fn fig2_collapse(fits: &FitInputs, rate: Option<f64>) -> Option<Collapse> {
+    let collapse = fits.collapse.clone().or_else(|| {
+        fits.exponents
+            .iter()
+            .find(|p| rate.is_some() && same_rate(Some(p.rate), rate))
+            .map(Collapse::from)
+    });
+    collapse.filter(|c| {
+        c.f_c.is_finite()
+            && c.nu.is_finite()
+            && c.nu > 0.0
+            && c.beta.is_finite()
+            && c.gamma.is_finite()
+    })
+}
+
 fn draw_fig2(
     groups: &[GroupCurves],
     fits: &FitInputs,
@@ -574,32 +606,8 @@ fn draw_fig2(
         })
         .collect();
     chosen.sort_by_key(|g| g.key.n_particles);
-    let sizes: Vec<SizeCurves> = chosen
-        .iter()
-        .map(|g| {
-            let m = g.means();
-            let e = g.errors();
-            SizeCurves {
-                n: g.key.n_particles,
-                f_t: g.thresholds.clone(),
-                mean: [m.p_s, m.p_inf, m.chi],
-                err: [e.p_s, e.p_inf, e.chi],
-            }
-        })
-        .collect();
-    let collapse = fits.collapse.clone().or_else(|| {
-        fits.exponents
-            .iter()
-            .find(|p| rate.is_some() && same_rate(Some(p.rate), rate))
-            .map(Collapse::from)
-    });
-    let collapse = collapse.filter(|c| {
-        c.f_c.is_finite()
-            && c.nu.is_finite()
-            && c.nu > 0.0
-            && c.beta.is_finite()
-            && c.gamma.is_finite()
-    });
+    let sizes: Vec<SizeCurves> = chosen.iter().map(|g| SizeCurves::of(g)).collect();
+    let collapse = fig2_collapse(fits, rate);
     let note = format!(
         "rate {}, N = {}{}",
         rate.map(|r| format!("{r:e}"))
