@@ -143,11 +143,7 @@ impl Fig2 {
         let window = self.main_window();
         let (x_lo, x_hi) = style::padded(window.0, window.1, 0.03);
         let points = self.panel_points(k, window);
-        let y_hi = style::finite_range(points.iter().flatten().map(|(_, m, e)| m + e.max(0.0)))
-            .map(|r| r.1)
-            .unwrap_or(1.0)
-            .max(if k == 0 { 1.0 } else { 1e-9 });
-        let y_hi = y_hi * 1.06;
+        let y_hi = panel_top(&points, k);
         // Room for the inset: a corner free of data, with headroom added above the
         // curves when no corner is free.
         let placement = self
@@ -536,6 +532,16 @@ pub fn fig2_fss_rigid(
     dir: &Path,
 ) -> Result<Outcome> {
     draw_fig2(rigid_groups, rigid_fits, rate, dir, Some("rigid clusters"))
+}
+
+/// The top of panel `k`'s y axis: 6% above the highest point with its error bar (at
+/// least 1 for P_s, panel 0).
+fn panel_top(points: &[Vec<(f64, f64, f64)>], k: usize) -> f64 {
+    let y_hi = style::finite_range(points.iter().flatten().map(|(_, m, e)| m + e.max(0.0)))
+        .map(|r| r.1)
+        .unwrap_or(1.0)
+        .max(if k == 0 { 1.0 } else { 1e-9 });
+    y_hi * 1.06
 }
 
 impl SizeCurves {
