@@ -112,6 +112,42 @@ pub fn prune_run(dir: &Path, candidates: &[Candidate], dry_run: bool) -> Result<
         return finish_deletion(dir, &record, dry_run);
     }
     let lock = take_lock(dir)?;
+    require_done(dir)?;
+    let description = read_description(dir)?;
+    let steps: Vec<i64> = description.plan.frame_steps().map(|s| s as i64).collect();
+    let run = Run::open(dir)?;
+    let identity = RunIdentity::of(&run)?;
+    let verified = verified_partials(dir, candidates, &identity, &steps)?;
+    let bytes = identity.atoms.size + identity.pairs.size;
+    if dry_run {
+        return Ok(PruneOutcome::Pruned {
+            bytes,
+            partials: verified,
+        });
+    }
+    let record = DumpsDeleted {
+        dumps: identity,
+        partials: verified.iter().map(|p| p.display().to_string()).collect(),
+        frames: steps.len() as u64,
+        bytes,
+        deleted_by: format!("shearperc {}", env!("CARGO_PKG_VERSION")),
+        unix_time: std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0),
+    };
+    write_record(dir, &record)?;
+    finish_deletion(dir, &record, false)?;
+    drop(lock);
+    Ok(PruneOutcome::Pruned {
+        bytes,
+        partials: verified,
+    })
+}
+
+/// An error unless the run in `dir` (whose lock the caller holds) is DONE, naming its
+/// state, frames and note.
+fn require_done(dir: &Path) -> Result<()> {
     let status = run_status_under_lock(dir, false);
     if status.state != RunState::Done {
         return Err(SimulationError::Invalid(format!(
@@ -127,23 +163,32 @@ pub fn prune_run(dir: &Path, candidates: &[Candidate], dry_run: bool) -> Result<
             }
         )));
     }
-    let description = read_description(dir)?;
-    let steps: Vec<i64> = description.plan.frame_steps().map(|s| s as i64).collect();
-    let run = Run::open(dir)?;
-    let identity = RunIdentity::of(&run)?;
+    Ok(())
+}
+
+/// The partials, among those inside `dir` and `candidates`, that stand for the run's
+/// dumps `identity` with frame timesteps `steps`: absolute paths, sorted, each once.
+/// None is an error that names the ones refused (every one inside the run, and those
+/// made from these dumps).
+fn verified_partials(
+    dir: &Path,
+    candidates: &[Candidate],
+    identity: &RunIdentity,
+    steps: &[i64],
+) -> Result<Vec<PathBuf>> {
     let inside = read_candidates(&[dir.to_path_buf()])?;
     let mut verified = Vec::new();
     let mut refused = Vec::new();
     for c in inside.iter().chain(candidates) {
         match &c.read {
-            Ok(p) => match mismatch(p, &identity, &steps) {
+            Ok(p) => match mismatch(p, identity, steps) {
                 None => verified.push(absolute(&c.path)),
                 // a partial of another run among the candidates is no news; one of
                 // these dumps that misses frames, or any inside the run, is
                 Some(why)
                     if c.path.starts_with(dir)
-                        || p.identity.same_content(&identity)
-                        || p.identity.same_size_and_ends(&identity) =>
+                        || p.identity.same_content(identity)
+                        || p.identity.same_size_and_ends(identity) =>
                 {
                     refused.push(format!("{}: {why}", c.path.display()))
                 }
@@ -168,35 +213,17 @@ pub fn prune_run(dir: &Path, candidates: &[Candidate], dry_run: bool) -> Result<
             }
         )));
     }
-    let bytes = identity.atoms.size + identity.pairs.size;
-    if dry_run {
-        return Ok(PruneOutcome::Pruned {
-            bytes,
-            partials: verified,
-        });
-    }
-    let record = DumpsDeleted {
-        dumps: identity,
-        partials: verified.iter().map(|p| p.display().to_string()).collect(),
-        frames: steps.len() as u64,
-        bytes,
-        deleted_by: format!("shearperc {}", env!("CARGO_PKG_VERSION")),
-        unix_time: std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_secs())
-            .unwrap_or(0),
-    };
+    Ok(verified)
+}
+
+/// Write the DUMPS_DELETED record into `dir` (atomically), before any dump is deleted.
+fn write_record(dir: &Path, record: &DumpsDeleted) -> Result<()> {
     let record_path = dir.join(partial::DUMPS_DELETED_FILE);
-    let json = serde_json::to_string_pretty(&record)
+    let json = serde_json::to_string_pretty(record)
         .doing(|| format!("encoding {}", record_path.display()))?
         + "\n";
     write_atomic(&record_path, json.as_bytes())?;
-    finish_deletion(dir, &record, false)?;
-    drop(lock);
-    Ok(PruneOutcome::Pruned {
-        bytes,
-        partials: verified,
-    })
+    Ok(())
 }
 
 /// Delete what is left of the dumps a record names (a deletion cut short), each only
