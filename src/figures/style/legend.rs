@@ -142,6 +142,73 @@ pub(crate) fn legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One legend entry's swatch between `sx0` and `sx1` at height `y`: a line with its
+/// marker, a point with its error bar, a dashed line, a band, a fit's band and line,
+/// or a row of coloured lines (nothing for text alone).
+fn draw_swatch<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    swatch: &Swatch,
+    (sx0, sx1): (i32, i32),
+    y: i32,
+    theme: &Theme,
+) -> DrawResult<DB> {
+    let px = theme.text;
+    let r = (0.3 * px) as i32;
+    match swatch {
+        Swatch::Series(c, m) => {
+            root.draw(&PathElement::new(
+                vec![(sx0, y), (sx1, y)],
+                c.stroke_width(theme.line),
+            ))?;
+            marker(root, *m, ((sx0 + sx1) / 2, y), r, c)?;
+        }
+        Swatch::Point(c, m) => {
+            let mid = (sx0 + sx1) / 2;
+            let bar = (0.45 * px) as i32;
+            error_bar(
+                root,
+                mid,
+                (y + bar, y - bar),
+                r,
+                c.stroke_width(theme.line.max(2)),
+            )?;
+            marker(root, *m, (mid, y), r, c)?;
+        }
+        Swatch::Dashed(c) => dashed(root, (sx0, y), (sx1, y), c, theme.line + 1)?,
+        Swatch::Band(c) => {
+            root.draw(&Rectangle::new(
+                [(sx0, y - (0.4 * px) as i32), (sx1, y + (0.4 * px) as i32)],
+                c.mix(0.55).filled(),
+            ))?;
+            dashed(root, (sx0, y), (sx1, y), &BLACK, theme.line)?;
+        }
+        Swatch::Fit(c) => {
+            root.draw(&Rectangle::new(
+                [(sx0, y - (0.4 * px) as i32), (sx1, y + (0.4 * px) as i32)],
+                c.mix(0.25).filled(),
+            ))?;
+            root.draw(&PathElement::new(
+                vec![(sx0, y), (sx1, y)],
+                c.stroke_width(theme.line),
+            ))?;
+        }
+        Swatch::Text => {}
+        Swatch::Lines(colours) => {
+            let k = colours.len().max(1) as f64;
+            let step = (sx1 - sx0) as f64 / k;
+            for (i, c) in colours.iter().enumerate() {
+                let a = sx0 + (i as f64 * step) as i32;
+                let b = sx0 + ((i as f64 + 0.8) * step) as i32;
+                root.draw(&PathElement::new(
+                    vec![(a, y), (b, y)],
+                    c.stroke_width(theme.line * 3),
+                ))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A horizontal legend strip centred in `(x0..x1, y)`: swatches and rich labels.
 pub(crate) fn legend_strip<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -163,59 +230,7 @@ pub(crate) fn legend_strip<DB: DrawingBackend>(
             _ => swatch_width(swatch, px),
         };
         let (sx0, sx1) = (x as i32, (x + swatch_w) as i32);
-        let r = (0.3 * px) as i32;
-        match swatch {
-            Swatch::Series(c, m) => {
-                root.draw(&PathElement::new(
-                    vec![(sx0, y), (sx1, y)],
-                    c.stroke_width(theme.line),
-                ))?;
-                marker(root, *m, ((sx0 + sx1) / 2, y), r, c)?;
-            }
-            Swatch::Point(c, m) => {
-                let mid = (sx0 + sx1) / 2;
-                let bar = (0.45 * px) as i32;
-                error_bar(
-                    root,
-                    mid,
-                    (y + bar, y - bar),
-                    r,
-                    c.stroke_width(theme.line.max(2)),
-                )?;
-                marker(root, *m, (mid, y), r, c)?;
-            }
-            Swatch::Dashed(c) => dashed(root, (sx0, y), (sx1, y), c, theme.line + 1)?,
-            Swatch::Band(c) => {
-                root.draw(&Rectangle::new(
-                    [(sx0, y - (0.4 * px) as i32), (sx1, y + (0.4 * px) as i32)],
-                    c.mix(0.55).filled(),
-                ))?;
-                dashed(root, (sx0, y), (sx1, y), &BLACK, theme.line)?;
-            }
-            Swatch::Fit(c) => {
-                root.draw(&Rectangle::new(
-                    [(sx0, y - (0.4 * px) as i32), (sx1, y + (0.4 * px) as i32)],
-                    c.mix(0.25).filled(),
-                ))?;
-                root.draw(&PathElement::new(
-                    vec![(sx0, y), (sx1, y)],
-                    c.stroke_width(theme.line),
-                ))?;
-            }
-            Swatch::Text => {}
-            Swatch::Lines(colours) => {
-                let k = colours.len().max(1) as f64;
-                let step = (sx1 - sx0) as f64 / k;
-                for (i, c) in colours.iter().enumerate() {
-                    let a = sx0 + (i as f64 * step) as i32;
-                    let b = sx0 + ((i as f64 + 0.8) * step) as i32;
-                    root.draw(&PathElement::new(
-                        vec![(a, y), (b, y)],
-                        c.stroke_width(theme.line * 3),
-                    ))?;
-                }
-            }
-        }
+        draw_swatch(root, swatch, (sx0, sx1), y, theme)?;
         rich(
             root,
             label,
