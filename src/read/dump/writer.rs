@@ -72,11 +72,25 @@ pub fn frame_text(frame: &Frame, options: &WriteOptions) -> (String, String) {
             .map(|r| r[k])
             .unwrap_or(frame.ids[k])
     };
+    (
+        atoms_text(frame, options, &cell, &id_of),
+        pairs_text(frame, options, &cell, &id_of),
+    )
+}
+
+/// The atoms-dump frame: positions wrapped into the (possibly flipped) `cell`, rows in
+/// the options' order, ids through `id_of`.
+fn atoms_text(
+    frame: &Frame,
+    options: &WriteOptions,
+    cell: &Cell,
+    id_of: &dyn Fn(usize) -> u64,
+) -> String {
     let mut atoms = format!(
         "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\n{}",
         frame.timestep,
         frame.n_particles(),
-        box_header(&cell)
+        box_header(cell)
     );
     atoms.push_str(if frame.radii.is_some() {
         "ITEM: ATOMS id type radius x y\n"
@@ -105,6 +119,17 @@ pub fn frame_text(frame: &Frame, options: &WriteOptions) -> (String, String) {
             )),
         }
     }
+    atoms
+}
+
+/// The pairs-dump frame: each contact's ids (swapped if asked), distance and force,
+/// rows in the options' order, under the options' column names (the deck's default).
+fn pairs_text(
+    frame: &Frame,
+    options: &WriteOptions,
+    cell: &Cell,
+    id_of: &dyn Fn(usize) -> u64,
+) -> String {
     let names: [String; 3] = options.pair_column_names.clone().unwrap_or_else(|| {
         [
             DECK_PAIR_COLUMNS[0].into(),
@@ -116,7 +141,7 @@ pub fn frame_text(frame: &Frame, options: &WriteOptions) -> (String, String) {
         "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}\n{}",
         frame.timestep,
         frame.contacts.len(),
-        box_header(&cell)
+        box_header(cell)
     );
     pairs.push_str(&format!(
         "ITEM: ENTRIES {} {} dist {}\n",
@@ -143,7 +168,7 @@ pub fn frame_text(frame: &Frame, options: &WriteOptions) -> (String, String) {
             fmt_f64(c.force)
         ));
     }
-    (atoms, pairs)
+    pairs
 }
 
 /// Write frames into a run directory as `atoms.dump[.gz|.zst]` and `pairs.dump[.gz|.zst]`,
