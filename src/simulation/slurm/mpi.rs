@@ -82,43 +82,17 @@ pub fn choose_launch(
              MPI build of LAMMPS"
         )));
     }
-    let has = |t: &str| mpi_types.iter().any(|m| m == t);
-    let srun_type = match mpi {
-        LmpMpi::OpenMpi if has("pmix") => Some("pmix"),
-        LmpMpi::Mpich if has("pmi2") => Some("pmi2"),
-        LmpMpi::Other if ranks == 1 => Some("none"),
-        _ => None,
-    };
-    let offered = if mpi_types.is_empty() {
-        "none found (srun --mpi=list)".to_string()
-    } else {
-        mpi_types.join(", ")
-    };
-    let srun = |t: &str| SlurmLaunch {
-        kind: LaunchKind::Srun,
-        srun: vec!["srun".into(), format!("--mpi={t}")],
-        why: format!("srun --mpi={t}: lmp's MPI is {mpi:?}, SLURM offers {offered}"),
-    };
+    let srun_type = srun_plugin(mpi, ranks, mpi_types);
+    let offered = offered_plugins(mpi_types);
     match requested {
-        "direct" => {
-            if ranks > 1 {
-                return Err(SimulationError::Invalid(format!(
-                    "--slurm-launcher direct starts one rank, but a group has {ranks} ranks"
-                )));
-            }
-            Ok(SlurmLaunch {
-                kind: LaunchKind::Direct,
-                srun: Vec::new(),
-                why: "lmp itself (one rank)".into(),
-            })
-        }
+        "direct" => direct_launch(ranks),
         "mpirun" => Ok(SlurmLaunch {
             kind: LaunchKind::Mpirun,
             srun: Vec::new(),
             why: "mpirun inside the allocation (--slurm-launcher mpirun)".into(),
         }),
         "srun" => match srun_type {
-            Some(t) => Ok(srun(t)),
+            Some(t) => Ok(srun_launch(t, mpi, &offered)),
             None => Err(SimulationError::Invalid(format!(
                 "--slurm-launcher srun cannot start this lmp: its MPI is {mpi:?} and SLURM's MPI \
                  plugins are {offered} (Open MPI needs pmix: on Debian `apt-get install libpmix-dev` on \
@@ -126,29 +100,78 @@ pub fn choose_launch(
                  (the default when srun cannot work)"
             ))),
         },
-        "auto" => {
-            if ranks == 1 {
-                return Ok(SlurmLaunch {
-                    kind: LaunchKind::Direct,
-                    srun: Vec::new(),
-                    why: "lmp itself (one rank: no MPI launcher needed)".into(),
-                });
-            }
-            Ok(match srun_type {
-                Some(t) if t != "none" => srun(t),
-                _ => SlurmLaunch {
-                    kind: LaunchKind::Mpirun,
-                    srun: Vec::new(),
-                    why: format!(
-                        "mpirun inside the allocation: lmp's MPI is {mpi:?} and SLURM offers {offered}, \
-                         so srun cannot start it"
-                    ),
-                },
-            })
-        }
+        "auto" => Ok(auto_launch(ranks, srun_type, mpi, &offered)),
         other => Err(SimulationError::Invalid(format!(
             "--slurm-launcher {other:?}: expected auto, direct, srun or mpirun"
         ))),
+    }
+}
+
+/// The srun MPI plugin that starts `ranks` ranks of an lmp built with `mpi`, if SLURM
+/// offers it (`mpi_types`): pmix for Open MPI, pmi2 for MPICH, "none" for one rank of
+/// an unknown MPI.
+fn srun_plugin(mpi: LmpMpi, ranks: u32, mpi_types: &[String]) -> Option<&'static str> {
+    let has = |t: &str| mpi_types.iter().any(|m| m == t);
+    match mpi {
+        LmpMpi::OpenMpi if has("pmix") => Some("pmix"),
+        LmpMpi::Mpich if has("pmi2") => Some("pmi2"),
+        LmpMpi::Other if ranks == 1 => Some("none"),
+        _ => None,
+    }
+}
+
+/// SLURM's MPI plugins as a message names them.
+fn offered_plugins(mpi_types: &[String]) -> String {
+    if mpi_types.is_empty() {
+        "none found (srun --mpi=list)".to_string()
+    } else {
+        mpi_types.join(", ")
+    }
+}
+
+/// `srun --mpi=PLUGIN`, and why (lmp's MPI, the plugins SLURM `offered`).
+fn srun_launch(plugin: &str, mpi: LmpMpi, offered: &str) -> SlurmLaunch {
+    SlurmLaunch {
+        kind: LaunchKind::Srun,
+        srun: vec!["srun".into(), format!("--mpi={plugin}")],
+        why: format!("srun --mpi={plugin}: lmp's MPI is {mpi:?}, SLURM offers {offered}"),
+    }
+}
+
+/// `--slurm-launcher direct`: lmp itself, which starts one rank only.
+fn direct_launch(ranks: u32) -> Result<SlurmLaunch> {
+    if ranks > 1 {
+        return Err(SimulationError::Invalid(format!(
+            "--slurm-launcher direct starts one rank, but a group has {ranks} ranks"
+        )));
+    }
+    Ok(SlurmLaunch {
+        kind: LaunchKind::Direct,
+        srun: Vec::new(),
+        why: "lmp itself (one rank)".into(),
+    })
+}
+
+/// `--slurm-launcher auto`: lmp itself for one rank; for more, srun with `srun_type`
+/// when there is one that starts MPI ranks, else mpirun inside the allocation.
+fn auto_launch(ranks: u32, srun_type: Option<&str>, mpi: LmpMpi, offered: &str) -> SlurmLaunch {
+    if ranks == 1 {
+        return SlurmLaunch {
+            kind: LaunchKind::Direct,
+            srun: Vec::new(),
+            why: "lmp itself (one rank: no MPI launcher needed)".into(),
+        };
+    }
+    match srun_type {
+        Some(t) if t != "none" => srun_launch(t, mpi, offered),
+        _ => SlurmLaunch {
+            kind: LaunchKind::Mpirun,
+            srun: Vec::new(),
+            why: format!(
+                "mpirun inside the allocation: lmp's MPI is {mpi:?} and SLURM offers {offered}, \
+                 so srun cannot start it"
+            ),
+        },
     }
 }
 
