@@ -7,11 +7,31 @@
 use crate::error::Result;
 use crate::number::fmt_value_error;
 use crate::output::exponents_csv;
+use crate::reduce::scaling::exponents::ExponentsRow;
 use std::path::Path;
 
 /// `v` at `decimals` decimals, `–` when not known.
 fn known(v: f64, decimals: usize) -> String {
     fmt_value_error(v, f64::NAN, decimals)
+}
+
+/// The cells rate | f_c | nu | nu without the smallest N | beta | gamma | gamma of
+/// chi/(1 - P_max) | gamma of chi without isolated particles of a fit (3 decimals, f_c
+/// 5; `–` where not estimated): the columns this section and the campaign report's
+/// exponents table share.
+pub(crate) fn fit_cells(r: &ExponentsRow) -> String {
+    let pm = |v: f64, e: f64| fmt_value_error(v, e, 3);
+    [
+        crate::number::fmt_plain(r.rate),
+        fmt_value_error(r.f_c, r.f_c_err, 5),
+        pm(r.nu, r.nu_err),
+        known(r.nu_without_smallest, 3),
+        pm(r.beta, r.beta_err),
+        pm(r.gamma, r.gamma_err),
+        pm(r.gamma_stauffer, r.gamma_stauffer_err),
+        pm(r.gamma_ns, r.gamma_ns_err),
+    ]
+    .join(" | ")
 }
 
 /// The section's text (a blank line first): one row per exponents.csv row of each
@@ -42,17 +62,9 @@ pub fn section(force_dir: &Path, mean_force_dir: &Path) -> Result<String> {
             continue;
         }
         for r in exponents_csv::read(&path)? {
-            let pm = |v: f64, e: f64| fmt_value_error(v, e, 3);
             lines.push(format!(
-                "| {unit} | {} | {} | {} | {} | {} | {} | {} | {} | {}, {}, {} |",
-                crate::number::fmt_plain(r.rate),
-                fmt_value_error(r.f_c, r.f_c_err, 5),
-                pm(r.nu, r.nu_err),
-                known(r.nu_without_smallest, 3),
-                pm(r.beta, r.beta_err),
-                pm(r.gamma, r.gamma_err),
-                pm(r.gamma_stauffer, r.gamma_stauffer_err),
-                pm(r.gamma_ns, r.gamma_ns_err),
+                "| {unit} | {} | {}, {}, {} |",
+                fit_cells(&r),
                 known(r.quality, 2),
                 known(r.quality_p_inf, 2),
                 known(r.quality_chi, 2),
@@ -67,7 +79,6 @@ pub fn section(force_dir: &Path, mean_force_dir: &Path) -> Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reduce::scaling::exponents::ExponentsRow;
 
     #[test]
     fn one_row_per_fit_and_a_row_for_a_missing_file() {

@@ -31,15 +31,8 @@ pub(super) fn exponents_section(lines: &mut Vec<String>, out: &Path) -> Result<(
         for r in rows(&out.join(unit))? {
             let flag = if r.quality > 2.0 { " (S > 2)" } else { "" };
             lines.push(format!(
-                "| {unit} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}{flag} | {} |",
-                rate_cell(&r),
-                fmt_value_error(r.f_c, r.f_c_err, 5),
-                pm(r.nu, r.nu_err),
-                known(r.nu_without_smallest, 3),
-                pm(r.beta, r.beta_err),
-                pm(r.gamma, r.gamma_err),
-                pm(r.gamma_stauffer, r.gamma_stauffer_err),
-                pm(r.gamma_ns, r.gamma_ns_err),
+                "| {unit} | {} | {} | {} | {} | {} | {}{flag} | {} |",
+                crate::output::report_both_units::fit_cells(&r),
                 pm(r.eta_gr, r.eta_gr_err),
                 pm(r.eta_beta, r.eta_beta_err),
                 pm(r.eta_gamma, r.eta_gamma_err),
