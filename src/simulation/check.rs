@@ -84,6 +84,8 @@ pub fn run_status_under_lock(dir: &Path, verify: bool) -> RunStatus {
     status_of(dir, verify, false)
 }
 
+/// The state of one run directory; `probe_lock`: a held lock means another process is
+/// running it.
 fn status_of(dir: &Path, verify: bool, probe_lock: bool) -> RunStatus {
     let mut status = RunStatus {
         dir: dir.to_path_buf(),
@@ -108,54 +110,11 @@ fn status_of(dir: &Path, verify: bool, probe_lock: bool) -> RunStatus {
         return status;
     }
     let done = dir.join(DONE_FILE).exists();
-    match DumpsDeleted::read(dir) {
-        Ok(Some(record)) if done => {
-            status.state = RunState::Pruned;
-            status.frames = record.frames;
-            status.note = format!("dumps deleted; kept as {}", record.partials.join(", "));
-            return status;
-        }
-        Ok(Some(_)) => {
-            status.state = RunState::Corrupt;
-            status.note = format!("a {DUMPS_DELETED_FILE} record but no DONE");
-            return status;
-        }
-        Ok(None) => {}
-        Err(e) => {
-            status.state = RunState::Corrupt;
-            status.note = e.to_string();
-            return status;
-        }
+    if deletion_record_state(dir, done, &mut status) {
+        return status;
     }
     if done || dir.join(ASSEMBLED_FILE).exists() {
-        if done && !verify {
-            if let Some(record) = read_done(dir) {
-                let sizes_match = record.files.iter().all(|(name, bytes)| {
-                    fs::metadata(dir.join(name)).map(|m| m.len()).ok() == Some(*bytes)
-                });
-                if sizes_match && record.frames == status.planned {
-                    status.state = RunState::Done;
-                    status.frames = record.frames;
-                    return status;
-                }
-            }
-        }
-        match check_frames(dir, &description) {
-            Ok(()) if done => {
-                status.state = RunState::Done;
-                status.frames = status.planned;
-            }
-            Ok(()) => {
-                status.state = RunState::Partial;
-                status.frames = status.planned;
-                status.note = "assembled and complete, not yet DONE: `shearperc run` checks it and writes DONE".into();
-            }
-            Err(e) => {
-                status.state = RunState::Corrupt;
-                status.note = e.to_string();
-                status.frames = super::frames::readable_frames(&dir.join(&description.files.atoms));
-            }
-        }
+        assembled_state(dir, &description, done, verify, &mut status);
         return status;
     }
     if dir.join(RESTART_FILE).exists() || dir.join("frames").exists() {
@@ -163,6 +122,80 @@ fn status_of(dir: &Path, verify: bool, probe_lock: bool) -> RunStatus {
         status.frames = frame_files(dir);
     }
     status
+}
+
+/// Sets the state of a run that has a DUMPS_DELETED record, or whose record cannot be
+/// read: pruned when it is also DONE, else corrupt. Returns whether it set one (false:
+/// no record).
+fn deletion_record_state(dir: &Path, done: bool, status: &mut RunStatus) -> bool {
+    match DumpsDeleted::read(dir) {
+        Ok(Some(record)) if done => {
+            status.state = RunState::Pruned;
+            status.frames = record.frames;
+            status.note = format!("dumps deleted; kept as {}", record.partials.join(", "));
+            true
+        }
+        Ok(Some(_)) => {
+            status.state = RunState::Corrupt;
+            status.note = format!("a {DUMPS_DELETED_FILE} record but no DONE");
+            true
+        }
+        Ok(None) => false,
+        Err(e) => {
+            status.state = RunState::Corrupt;
+            status.note = e.to_string();
+            true
+        }
+    }
+}
+
+/// Sets the state of a DONE or ASSEMBLED run: done at once when DONE's record of the
+/// dumps still matches (unless `verify`); else from re-reading the dumps: done,
+/// partial (assembled and complete but not yet DONE) or corrupt (with the frames that
+/// can be read).
+fn assembled_state(
+    dir: &Path,
+    description: &RunDescription,
+    done: bool,
+    verify: bool,
+    status: &mut RunStatus,
+) {
+    if done && !verify {
+        if let Some(frames) = recorded_frames_if_unchanged(dir, status.planned) {
+            status.state = RunState::Done;
+            status.frames = frames;
+            return;
+        }
+    }
+    match check_frames(dir, description) {
+        Ok(()) if done => {
+            status.state = RunState::Done;
+            status.frames = status.planned;
+        }
+        Ok(()) => {
+            status.state = RunState::Partial;
+            status.frames = status.planned;
+            status.note =
+                "assembled and complete, not yet DONE: `shearperc run` checks it and writes DONE"
+                    .into();
+        }
+        Err(e) => {
+            status.state = RunState::Corrupt;
+            status.note = e.to_string();
+            status.frames = super::frames::readable_frames(&dir.join(&description.files.atoms));
+        }
+    }
+}
+
+/// The frames DONE recorded, when every file it names still has the size it recorded
+/// and the frames are the `planned` ones; `None` otherwise (or without a readable DONE).
+fn recorded_frames_if_unchanged(dir: &Path, planned: u64) -> Option<u64> {
+    let record = read_done(dir)?;
+    let sizes_match = record
+        .files
+        .iter()
+        .all(|(name, bytes)| fs::metadata(dir.join(name)).map(|m| m.len()).ok() == Some(*bytes));
+    (sizes_match && record.frames == planned).then_some(record.frames)
 }
 
 /// Run directories (holding run.json) under `root`, sorted.
