@@ -10,11 +10,11 @@
 //! (`realizations.md`) and the independent collapse check (`collapse_check.md`) — and
 //! the campaign's runs themselves (RESULTS/N*/rate*/r*/: run.json and log.lammps.gz)
 //! for what they cost. Sections, in order:
-//! - [`runs`]: the groups (runs, frames, tau_int, resampling blocks), the start-up
+//! - `runs.rs`: the groups (runs, frames, tau_int, resampling blocks), the start-up
 //!   transient with and without the strain cut, and the force scale against the rate;
-//! - [`fits`]: the exponents in both units, the transition widths, the finite-size
+//! - `fits.rs`: the exponents in both units, the transition widths, the finite-size
 //!   drift, the per-rate verdicts, and the rate law on all and on the common sizes;
-//! - [`cost`]: the CPU-hours of every run, from LAMMPS' own loop times.
+//! - `cost.rs`: the CPU-hours of every run, from LAMMPS' own loop times.
 //!
 //! Numbers are spelled by [`crate::number`]; a value that is not known prints `–`.
 
