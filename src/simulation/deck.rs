@@ -253,7 +253,19 @@ pub const DECK_TEMPLATE: &str = include_str!("../../lammps_inputs/in.shear");
 /// (name, value, comment). `lmp -var NAME VALUE ... -in lammps_inputs/in.shear` with
 /// these runs the same deck as the run's `in.lmp`.
 pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, String, String)> {
-    let restart_frames = plan.restart_every_steps / plan.steps_between;
+    let mut variables = system_variables(p, plan);
+    variables.extend(schedule_variables(p, plan));
+    variables.extend(dump_variables(p));
+    variables.extend(relaxation_variables(plan));
+    variables
+}
+
+/// One `-var` parameter of the deck: (name, value, comment).
+type DeckVariable = (&'static str, String, String);
+
+/// The packing (N, phi, seed), the shear rate, the contact law (Kn, gamma_n) and the
+/// time step.
+fn system_variables(p: &RunParams, plan: &RunPlan) -> Vec<DeckVariable> {
     vec![
         ("n", p.n_particles.to_string(), "number of disks N".into()),
         (
@@ -282,6 +294,14 @@ pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, Strin
             p.dt.to_string(),
             format!("timestep [tau0]; stability limit {:.4}", plan.dt_limit),
         ),
+    ]
+}
+
+/// When frames and restart files are written: the strain sheared before the first
+/// frame and between frames, the number of frames, the frames between restart files.
+fn schedule_variables(p: &RunParams, plan: &RunPlan) -> Vec<DeckVariable> {
+    let restart_frames = plan.restart_every_steps / plan.steps_between;
+    vec![
         (
             "strain_discard",
             p.strain_discard.to_string(),
@@ -317,6 +337,12 @@ pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, Strin
                 plan.restart_every_steps
             ),
         ),
+    ]
+}
+
+/// What the dumps hold and how: gzipped or not, and the atoms dump's columns.
+fn dump_variables(p: &RunParams) -> Vec<DeckVariable> {
+    vec![
         (
             "gzip",
             u8::from(p.compression == Compression::Gzip).to_string(),
@@ -327,6 +353,13 @@ pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, Strin
             format!("\"{}\"", p.atom_columns.join(" ")),
             "atoms-dump columns".into(),
         ),
+    ]
+}
+
+/// The steps of the two relaxations before shearing: capped-displacement overlap
+/// removal, then damped relaxation.
+fn relaxation_variables(plan: &RunPlan) -> Vec<DeckVariable> {
+    vec![
         (
             "relax_limited_steps",
             plan.relax_limited_steps.to_string(),
