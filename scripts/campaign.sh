@@ -35,7 +35,7 @@
 # - --delete-dumps: once a run's partials are written (and committed, with --commit),
 #   delete its dumps with `shearperc prune`, which first verifies that the partials hold
 #   every frame of exactly those dumps. Default: keep them (~5 GB per N = 65536 run;
-#   re-analysing with new options needs them).
+#   re-analyzing with new options needs them).
 # - Progress: each run's frames against its plan with an ETA (`shearperc run`, one line a
 #   minute in runs/.../r*.campaign.log), and after every run the whole campaign's ETA
 #   (`shearperc check RUNS_ROOT --jobs K`: what is left at the speed measured here).

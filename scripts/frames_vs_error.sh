@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed against error on granular data: analyse the same runs with the first K frames
+# Speed against error on granular data: analyze the same runs with the first K frames
 # of every run, for several K, and tabulate f_c and nu (with bootstrap errors) against
 # the analysis' CPU seconds. Usage: frames_vs_error.sh RUNS_DIR OUT_DIR K1 K2 ...
 set -euo pipefail

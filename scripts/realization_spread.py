@@ -5,7 +5,7 @@
 
 For every rate of RESULTS (results/rate-law: N*/rate*/r*/ partials) that has at least two
 realizations over at least three common sizes, each realization r (r00, r01, ...: its own
-seeds, so its own packings and trajectories) is analysed alone over those sizes with
+seeds, so its own packings and trajectories) is analyzed alone over those sizes with
 $ANALYZE, in both threshold units, into OUT/UNIT/rate*/r*/. Each of those fits reports a
 bootstrap error (SPEC §4: blocks of 4 tau_int frames); if that error is honest, the
 realizations' values scatter by about that much. Per exponent the section gives
@@ -70,7 +70,7 @@ def fit_row(path):
         return next(csv.DictReader(f), None)
 
 
-def analysed(analyze, inputs, dest, unit):
+def analyzed(analyze, inputs, dest, unit):
     """The fit row of `shearperc-analyze INPUTS --out DEST` (None when it fits nothing)."""
     discard = os.environ.get("DISCARD_STRAIN")
     extra = ["--discard-strain", discard] if discard else []
@@ -109,7 +109,7 @@ def main(results, out, rate_analyses=None):
         for unit in UNITS:
             fits = {}
             for r in reals:
-                row = analysed(analyze, [os.path.join(results, f"N{n}", f"rate{rate}", r) for n in sizes],
+                row = analyzed(analyze, [os.path.join(results, f"N{n}", f"rate{rate}", r) for n in sizes],
                                os.path.join(out, unit, f"rate{rate}", r), unit)
                 if row is not None:
                     fits[r] = row
@@ -119,7 +119,7 @@ def main(results, out, rate_analyses=None):
             if own and sizes == sizes_of_rate(results, rate) and os.path.exists(own):
                 pooled = fit_row(own)
             else:
-                pooled = analysed(analyze, [os.path.join(results, f"N{n}", f"rate{rate}") for n in sizes],
+                pooled = analyzed(analyze, [os.path.join(results, f"N{n}", f"rate{rate}") for n in sizes],
                                   os.path.join(out, unit, f"rate{rate}", "pooled"), unit)
             for q in QUANTITIES:
                 pairs = [(number(f, q), number(f, q + "_err")) for f in fits.values()]

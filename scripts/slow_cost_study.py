@@ -181,7 +181,7 @@ def main():
                 "analysis_s": analysis_seconds(os.path.join(d, "analysis", "summary.json")),
             })
     if not branches:
-        sys.exit("slow_cost_study: no finished, analysed branch under " + out)
+        sys.exit("slow_cost_study: no finished, analyzed branch under " + out)
 
     keys = ["f_star", "mean_force", "f_star_over_mean", "Z", "rattlers", "q10", "q50", "q90", "q99"]
     print("# Slow-rate cost study (issue 26 A): timestep and frame spacing\n")

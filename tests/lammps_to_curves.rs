@@ -55,7 +55,7 @@ fn a_tiny_lammps_run_is_analysed_without_flags() {
     .unwrap();
     assert_eq!(outcome.runs.len(), 1);
     let r = &outcome.runs[0];
-    assert_eq!(r.frames.len(), 6, "every planned frame is analysed");
+    assert_eq!(r.frames.len(), 6, "every planned frame is analyzed");
     assert_eq!(r.key.n_particles, 128);
     assert_eq!(r.key.rate, Some(1e-3));
     // A jammed packing at phi = 0.86: about two contacts per particle carry force.

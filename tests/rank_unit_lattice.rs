@@ -207,7 +207,7 @@ fn rank_unit_rigid_clusters_cross_at_the_rigidity_threshold() {
 }
 
 /// Rank-unit partials merge into the same curves.csv and exponents.csv, byte for byte,
-/// as the dumps analysed in one process (SPEC §7), and are read back with the rank
+/// as the dumps analyzed in one process (SPEC §7), and are read back with the rank
 /// unit's direction (a higher q keeps more bonds, the frames span from q* up). Both
 /// without the critical observables (`analyze` passes --no-critical).
 #[test]

@@ -433,7 +433,7 @@ fn reproduce_rate_law_writes_its_report_from_the_committed_partials() {
 /// unit, every size N = 2048-65536): pair by pair, the chi peaks' gamma/nu is not one
 /// number (chi^2/dof of the five pairs about their weighted mean measured 15.8, with
 /// N = 16384's peak low against both neighbours: 8192 -> 16384 gives 1.40(7), 16384 ->
-/// 32768 2.09(7)). Analysing every size over one strain window (2 to 4.3, what N = 65536
+/// 32768 2.09(7)). Analyzing every size over one strain window (2 to 4.3, what N = 65536
 /// covers) halves the collapse's S (12.9 -> 6.2) but keeps the dip at N = 16384.
 #[test]
 fn the_chi_collapse_at_1e3_fails_pair_by_pair() {

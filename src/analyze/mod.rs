@@ -101,7 +101,7 @@ pub struct AnalyzeOptions {
     /// Partial results keep every frame; the cut is made when they are merged.
     pub discard_strain: Option<f64>,
     /// Drop every run's frames at a shear strain above this, so that every size is
-    /// analysed over one strain window; None keeps them all. Made when partials are
+    /// analyzed over one strain window; None keeps them all. Made when partials are
     /// merged, as the cut above.
     pub max_strain: Option<f64>,
 }
@@ -335,7 +335,7 @@ fn incomplete_error(incomplete: &[group::IncompleteRun], runs: usize) -> crate::
         .map(|r| format!("{} ({})", r.run, r.reasons.join("; ")))
         .collect();
     crate::error::Error::Invalid(format!(
-        "{} of {runs} runs are incomplete: {}; the outputs were written with \"complete\": false in summary.json; let the runs finish, or give --allow-incomplete to analyse what they hold",
+        "{} of {runs} runs are incomplete: {}; the outputs were written with \"complete\": false in summary.json; let the runs finish, or give --allow-incomplete to analyze what they hold",
         incomplete.len(),
         list.join(", ")
     ))

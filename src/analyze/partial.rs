@@ -56,7 +56,7 @@ pub fn write_partial(options: &AnalyzeOptions, progress: &dyn Progress) -> Resul
     if !RunIdentity::unchanged_since(run, &identity)? {
         return Err(Error::input(
             &run.dir,
-            "the dumps changed while they were analysed (is the run still being written?)",
+            "the dumps changed while they were analyzed (is the run still being written?)",
         ));
     }
     let written = partial::write(

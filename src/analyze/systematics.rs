@@ -4,7 +4,7 @@
 //! not say how far the exponent moves when a choice the analysis made is made otherwise.
 //! Per rate, each exponent of a baseline analysis (its exponents.csv) is compared with
 //! the same exponent under each other choice along four axes:
-//! - **strain cut**: the same inputs analysed with another `--discard-strain` (the
+//! - **strain cut**: the same inputs analyzed with another `--discard-strain` (the
 //!   `--cut` analyses);
 //! - **size window**: the baseline's curves refitted without the smallest size and on
 //!   the largest three (read back from its results.h5, as `shearperc drift` does);

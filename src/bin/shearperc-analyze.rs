@@ -66,7 +66,7 @@ struct Args {
     #[arg(long, value_name = "S")]
     discard_strain: Option<f64>,
     /// Drop every run's frames at a shear strain above S, so that every size is
-    /// analysed over the same strain window (with --discard-strain; a large system's
+    /// analyzed over the same strain window (with --discard-strain; a large system's
     /// run covers less strain than a small one's). Default: keep all frames
     #[arg(long, value_name = "S")]
     max_strain: Option<f64>,
@@ -259,7 +259,7 @@ fn run(args: Args) -> anyhow::Result<()> {
     }
     let frames: usize = outcome.runs.iter().map(|r| r.frames.len()).sum();
     eprintln!(
-        "{} runs, {} groups, {} frames analysed",
+        "{} runs, {} groups, {} frames analyzed",
         outcome.runs.len(),
         outcome.groups.len(),
         frames

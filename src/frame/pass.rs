@@ -69,7 +69,7 @@ pub fn run_analysis<S: FrameSource + Send, A: RunAnalysis>(
 ///
 /// With one worker thread, reading and analyzing alternate on this thread. With more,
 /// a reader thread reads (and decompresses) ahead while the pool assembles and
-/// analyses the previous batch: reading is serial, and without the overlap it was
+/// analyzes the previous batch: reading is serial, and without the overlap it was
 /// the whole cost of a gz or zstd run on one core while the others waited. At most
 /// `3 * batch` raw frames are held at once (one batch in analysis, two read ahead).
 pub fn stream<S: FrameSource + Send, A: FrameAnalysis>(

@@ -42,7 +42,7 @@ pub fn section(force_dir: &Path, mean_force_dir: &Path) -> Result<String> {
         "## Both threshold units".to_string(),
         String::new(),
         format!(
-            "The same runs analysed with thresholds in force units (the paper's, above) and in \
+            "The same runs analyzed with thresholds in force units (the paper's, above) and in \
              units of each frame's mean contact force (`--threshold-unit mean-force`, {}).",
             mean_force_dir.join("REPORT.md").display()
         ),

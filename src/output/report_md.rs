@@ -203,7 +203,7 @@ fn drift_section(md: &mut String, rows: &[ExponentsRow]) {
          particles add 1 each, a non-critical background). gamma from chi/(1 − P_max) uses \
          Stauffer's normalisation per site outside the largest cluster; gamma from chi \
          without isolated particles (chi_ns) drops that background (empty where the runs \
-         were analysed before chi_ns was measured). Collapse quality S of chi/(1 − P_max) \
+         were analyzed before chi_ns was measured). Collapse quality S of chi/(1 − P_max) \
          and of chi_ns: {}.",
         rows.iter()
             .map(|r| format!(

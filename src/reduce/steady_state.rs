@@ -198,7 +198,7 @@ pub fn discard_start_up(
 
 /// Drop, from every run, the trailing frames at a strain above `max_strain`
 /// (`--max-strain`; nothing when it is None), after [`discard_start_up`]: with both,
-/// every size is analysed over the same strain window (the largest sizes' runs are the
+/// every size is analyzed over the same strain window (the largest sizes' runs are the
 /// shortest in strain). A run left without frames is an error naming it.
 pub fn drop_beyond_strain(
     results: Vec<RunResult>,

@@ -132,7 +132,7 @@ fn print_cost_estimate(
     Ok(core_hours)
 }
 
-/// How `run_local` analyses each finished run.
+/// How `run_local` analyzes each finished run.
 pub struct LocalAnalysis<'a> {
     /// `shearperc-analyze`.
     pub analyzer: &'a Path,
@@ -334,7 +334,7 @@ fn analyze_partial(analyzer: &Path, dir: &Path, options: &[String]) -> Result<()
         .doing(|| format!("running {}", analyzer.display()))?;
     if !status.success() {
         return Err(SimulationError::Invalid(format!(
-            "analysing {} failed ({status})",
+            "analyzing {} failed ({status})",
             dir.display()
         )));
     }

@@ -362,14 +362,14 @@ impl ReportArgs {
 /// `shearperc campaign-report OUT --results RESULTS`: OUT/REPORT.md of a campaign.
 #[derive(clap::Args, Debug)]
 pub struct CampaignReportArgs {
-    /// What the reproduction analysed: UNIT/rate*/ (force and mean-force), uncut/rate*/,
+    /// What the reproduction analyzed: UNIT/rate*/ (force and mean-force), uncut/rate*/,
     /// UNIT/all-rates/, UNIT/common/, realizations.md and collapse_check.md.
     pub out: PathBuf,
     /// The campaign's committed runs (N*/rate*/r*/ with run.json and log.lammps.gz),
     /// for what they cost.
     #[arg(long)]
     pub results: PathBuf,
-    /// The sizes every rate shares (N2048 N4096 ...), analysed into OUT/UNIT/common/.
+    /// The sizes every rate shares (N2048 N4096 ...), analyzed into OUT/UNIT/common/.
     #[arg(long, num_args = 0..)]
     pub common: Vec<String>,
     /// The start-up strain cut the analyses used, as the report prints it.

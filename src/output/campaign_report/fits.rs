@@ -47,7 +47,7 @@ pub(super) fn exponents_section(lines: &mut Vec<String>, out: &Path) -> Result<(
         "They are statistical only: the drift when the smallest N is dropped is the finite-size",
         "systematic, and it is larger. Per rate and unit, reports with figures and verdicts:",
         "force/rate*/REPORT.md, mean-force/rate*/REPORT.md. One analysis holds one threshold",
-        "grid, so rates are analysed one at a time and combined by `shearperc rate-law`."]);
+        "grid, so rates are analyzed one at a time and combined by `shearperc rate-law`."]);
     Ok(())
 }
 

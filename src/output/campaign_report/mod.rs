@@ -1,5 +1,5 @@
 //! The campaign's REPORT.md (`make reproduce-rate-law`, `shearperc campaign-report`):
-//! every rate of a campaign analysed from its committed partials, in one Markdown
+//! every rate of a campaign analyzed from its committed partials, in one Markdown
 //! file beside the per-rate reports ([`super::report_md`]) and the across-rates one
 //! ([`super::report_across_rates`]).
 //!
@@ -29,7 +29,7 @@ use crate::output::write_atomic;
 use crate::reduce::scaling::exponents::ExponentsRow;
 use std::path::{Path, PathBuf};
 
-/// The threshold units the campaign is analysed in, in the report's order.
+/// The threshold units the campaign is analyzed in, in the report's order.
 const UNITS: [&str; 2] = ["force", "mean-force"];
 
 /// What the report is built from.

@@ -80,11 +80,11 @@ pub(crate) fn write_analysis_script(
     let _ = writeln!(
         ana,
         "\
-if [ ! -e \"$run/DONE\" ]; then echo \"shearperc: $run is not DONE: nothing to analyse\" >&2; exit 1; fi
+if [ ! -e \"$run/DONE\" ]; then echo \"shearperc: $run is not DONE: nothing to analyze\" >&2; exit 1; fi
 if {analyzer_q} --help | grep -q -- --partial; then
   {analyze}
 else
-  echo \"shearperc: this shearperc-analyze cannot write partial results (no --partial); the merge job analyses the dumps\"
+  echo \"shearperc: this shearperc-analyze cannot write partial results (no --partial); the merge job analyzes the dumps\"
 fi"
     );
     let path = slurm_dir.join(format!("{}.sbatch", script.name));
