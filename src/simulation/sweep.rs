@@ -306,36 +306,37 @@ fn report_run(
 /// `shearperc-analyze ROOT --out ROOT/analysis [options]`: merges the runs' partials.
 fn merge_partials(analyzer: &Path, root: &Path, options: &[String]) -> Result<()> {
     let out = root.join("analysis");
-    let status = Command::new(analyzer)
-        .arg(root)
-        .arg("--out")
-        .arg(&out)
-        .args(options)
-        .status()
-        .doing(|| format!("running {}", analyzer.display()))?;
-    if !status.success() {
-        return Err(SimulationError::Invalid(format!(
-            "merging {} into {} failed ({status})",
-            root.display(),
-            out.display()
-        )));
-    }
-    Ok(())
+    let args = [root.as_os_str(), "--out".as_ref(), out.as_os_str()];
+    run_analyzer(analyzer, &args, options, || {
+        format!("merging {} into {}", root.display(), out.display())
+    })
 }
 
 /// `shearperc-analyze RUN --partial RUN/analysis.partial.h5 [options]`.
 fn analyze_partial(analyzer: &Path, dir: &Path, options: &[String]) -> Result<()> {
+    let partial = dir.join("analysis.partial.h5");
+    let args = [dir.as_os_str(), "--partial".as_ref(), partial.as_os_str()];
+    run_analyzer(analyzer, &args, options, || {
+        format!("analyzing {}", dir.display())
+    })
+}
+
+/// Run the analyzer on `args` then `options`; a failure says what it was `doing`.
+fn run_analyzer(
+    analyzer: &Path,
+    args: &[&std::ffi::OsStr],
+    options: &[String],
+    doing: impl Fn() -> String,
+) -> Result<()> {
     let status = Command::new(analyzer)
-        .arg(dir)
-        .arg("--partial")
-        .arg(dir.join("analysis.partial.h5"))
+        .args(args)
         .args(options)
         .status()
         .doing(|| format!("running {}", analyzer.display()))?;
     if !status.success() {
         return Err(SimulationError::Invalid(format!(
-            "analyzing {} failed ({status})",
-            dir.display()
+            "{} failed ({status})",
+            doing()
         )));
     }
     Ok(())
