@@ -152,6 +152,12 @@ pub fn fmt_value_error(v: f64, e: f64, decimals: usize) -> String {
     }
 }
 
+/// `v` at `decimals` decimals, `–` when it is not known (NaN): a table cell without
+/// an error.
+pub fn fmt_known(v: f64, decimals: usize) -> String {
+    fmt_value_error(v, f64::NAN, decimals)
+}
+
 /// `v` at `decimals` decimals (`{:.N}`, NaN and the infinities as printf spells them).
 pub fn fmt_decimals(v: f64, decimals: usize) -> String {
     non_finite(v).unwrap_or_else(|| format!("{v:.decimals$}"))
@@ -207,6 +213,10 @@ mod tests {
         assert_eq!(fmt_value_error(1.2345, 0.0321, 3), "1.234 ± 0.032");
         assert_eq!(fmt_value_error(1.2345, f64::NAN, 2), "1.23");
         assert_eq!(fmt_value_error(f64::NAN, 0.1, 2), "–");
+        assert_eq!(
+            (fmt_known(1.2345, 1), fmt_known(f64::NAN, 1)),
+            ("1.2".into(), "–".into())
+        );
         assert_eq!(fmt_decimals(f64::NAN, 2), "nan");
         for (v, want) in short {
             assert_eq!(fmt_short(v), want, "repr of {v}");

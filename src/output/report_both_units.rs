@@ -5,15 +5,10 @@
 //! its own drift; both are reported).
 
 use crate::error::Result;
-use crate::number::fmt_value_error;
+use crate::number::{fmt_known, fmt_value_error};
 use crate::output::exponents_csv;
 use crate::reduce::scaling::exponents::ExponentsRow;
 use std::path::Path;
-
-/// `v` at `decimals` decimals, `–` when not known.
-fn known(v: f64, decimals: usize) -> String {
-    fmt_value_error(v, f64::NAN, decimals)
-}
 
 /// The cells rate | f_c | nu | nu without the smallest N | beta | gamma | gamma of
 /// chi/(1 - P_max) | gamma of chi without isolated particles of a fit (3 decimals, f_c
@@ -25,7 +20,7 @@ pub(crate) fn fit_cells(r: &ExponentsRow) -> String {
         crate::number::fmt_plain(r.rate),
         fmt_value_error(r.f_c, r.f_c_err, 5),
         pm(r.nu, r.nu_err),
-        known(r.nu_without_smallest, 3),
+        fmt_known(r.nu_without_smallest, 3),
         pm(r.beta, r.beta_err),
         pm(r.gamma, r.gamma_err),
         pm(r.gamma_stauffer, r.gamma_stauffer_err),
@@ -65,9 +60,9 @@ pub fn section(force_dir: &Path, mean_force_dir: &Path) -> Result<String> {
             lines.push(format!(
                 "| {unit} | {} | {}, {}, {} |",
                 fit_cells(&r),
-                known(r.quality, 2),
-                known(r.quality_p_inf, 2),
-                known(r.quality_chi, 2),
+                fmt_known(r.quality, 2),
+                fmt_known(r.quality_p_inf, 2),
+                fmt_known(r.quality_chi, 2),
             ));
         }
     }

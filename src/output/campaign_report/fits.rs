@@ -3,11 +3,11 @@
 //! on every size and on the common ones.
 
 use super::{
-    by_rate, file_lines, json_f64, json_text, known, paper_law_cell, rate_cell, read_summaries,
-    rows, UNITS,
+    by_rate, file_lines, json_f64, json_text, paper_law_cell, rate_cell, read_summaries, rows,
+    UNITS,
 };
 use crate::error::{Error, Result};
-use crate::number::{fmt_general, fmt_value_error};
+use crate::number::{fmt_general, fmt_known, fmt_value_error};
 use crate::output::{exponents_csv, rate_law_json};
 use crate::reduce::scaling::power_law::RateLaw;
 use serde_json::Value;
@@ -37,7 +37,7 @@ pub(super) fn exponents_section(lines: &mut Vec<String>, out: &Path) -> Result<(
                 pm(r.eta_beta, r.eta_beta_err),
                 pm(r.eta_gamma, r.eta_gamma_err),
                 pm(r.d_f, r.d_f_err),
-                known(r.quality, 2),
+                fmt_known(r.quality, 2),
                 paper_law_cell(r.rate),
             ));
         }
@@ -245,9 +245,9 @@ pub(super) fn drift_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
                     pm(r.nu, r.nu_err),
                     pm(r.beta_over_nu, r.beta_over_nu_err),
                     pm(r.gamma_over_nu, r.gamma_over_nu_err),
-                    known(r.quality, 1),
-                    known(r.quality_p_inf, 1),
-                    known(r.quality_chi, 1),
+                    fmt_known(r.quality, 1),
+                    fmt_known(r.quality_p_inf, 1),
+                    fmt_known(r.quality_chi, 1),
                 ));
             }
         }

@@ -133,11 +133,6 @@ fn rate_cell(r: &ExponentsRow) -> String {
     crate::number::fmt_plain(r.rate)
 }
 
-/// `v` at `decimals` decimals, `–` when not known (NaN).
-fn known(v: f64, decimals: usize) -> String {
-    crate::number::fmt_value_error(v, f64::NAN, decimals)
-}
-
 /// A JSON value as the report prints it: integers as integers, other numbers in
 /// [`crate::number::fmt_short`], strings as they are, null as `None`.
 fn json_text(v: &serde_json::Value) -> String {

@@ -1,9 +1,9 @@
 //! The campaign report's sections from the analyses' summary.json and curves.csv:
 //! the groups, the start-up transient, and the force scale against the rate.
 
-use super::{by_rate, json_f64, json_text, known, rate_cell, rows, CampaignReport};
+use super::{by_rate, json_f64, json_text, rate_cell, rows, CampaignReport};
 use crate::error::{Error, Result};
-use crate::number::{fmt_general, fmt_value_error};
+use crate::number::{fmt_general, fmt_known, fmt_value_error};
 use crate::output::exponents_csv;
 use crate::output::summary_json::SummaryFile;
 use serde_json::Value;
@@ -183,9 +183,9 @@ fn cut_effect_table(lines: &mut Vec<String>, out: &Path) -> Result<()> {
                 "| {} | {} | {} | {} | {} |",
                 rate_cell(&u),
                 fmt_value_error(u.nu, u.nu_err, 3),
-                known(u.nu_without_smallest, 3),
+                fmt_known(u.nu_without_smallest, 3),
                 fmt_value_error(c.nu, c.nu_err, 3),
-                known(c.nu_without_smallest, 3),
+                fmt_known(c.nu_without_smallest, 3),
             ));
         }
     }
