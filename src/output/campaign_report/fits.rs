@@ -3,8 +3,7 @@
 //! on every size and on the common ones.
 
 use super::{
-    by_rate, file_lines, json_f64, json_text, paper_law_cell, rate_cell, read_summaries, rows,
-    UNITS,
+    by_rate, file_lines, json_f64, json_text, paper_law_cell, rate_cell, rows, Analyses, UNITS,
 };
 use crate::error::{Error, Result};
 use crate::number::{fmt_general, fmt_known, fmt_value_error};
@@ -23,16 +22,16 @@ fn push_all(lines: &mut Vec<String>, text: &[&str]) {
 }
 
 /// Every rate's exponents in both threshold units beside the paper's law.
-pub(super) fn exponents_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
+pub(super) fn exponents_section(lines: &mut Vec<String>, analyses: &Analyses) {
     push_all(lines, &["", "## Exponents in both threshold units", "",
         "| unit | rate | f_c | nu | nu without smallest N | beta | gamma | gamma, chi/(1-P_max) | gamma, chi without isolated particles | eta g(r) | eta = 2 beta/nu | eta = 2 - gamma/nu | d_f | quality S (P_s) | paper's law nu / gamma |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]);
-    for unit in UNITS {
-        for r in rows(&out.join(unit))? {
+    for (unit, rows) in analyses.units() {
+        for r in rows {
             let flag = if r.quality > 2.0 { " (S > 2)" } else { "" };
             lines.push(format!(
                 "| {unit} | {} | {} | {} | {} | {} | {}{flag} | {} |",
-                crate::output::report_both_units::fit_cells(&r),
+                crate::output::report_both_units::fit_cells(r),
                 pm(r.eta_gr, r.eta_gr_err),
                 pm(r.eta_beta, r.eta_beta_err),
                 pm(r.eta_gamma, r.eta_gamma_err),
@@ -48,7 +47,6 @@ pub(super) fn exponents_section(lines: &mut Vec<String>, out: &Path) -> Result<(
         "systematic, and it is larger. Per rate and unit, reports with figures and verdicts:",
         "force/rate*/REPORT.md, mean-force/rate*/REPORT.md. One analysis holds one threshold",
         "grid, so rates are analyzed one at a time and combined by `shearperc rate-law`."]);
-    Ok(())
 }
 
 /// The realization check (realizations.md, when written) and the independent
@@ -92,7 +90,11 @@ fn law_ab(l: Option<&RateLaw>) -> String {
 
 /// The transition width's nu against the collapse's, per rate and unit, and the
 /// law through the width nu (force/all-rates/rate_law_widths.json).
-pub(super) fn width_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
+pub(super) fn width_section(
+    lines: &mut Vec<String>,
+    out: &Path,
+    analyses: &Analyses,
+) -> Result<()> {
     push_all(lines, &["", "## The width of the transition: nu without a collapse, and the two units", "",
         "Per size, the spread of the frames' first spanning forces f* over their mean, in absolute",
         "force and in units of each frame's mean contact force <f>, with the spread of <f> itself",
@@ -103,14 +105,14 @@ pub(super) fn width_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
         "\"Threshold units and the width of the transition\").", "",
         "| rate | sizes | nu, width, force | nu, collapse, force | nu, width, mean-force | nu, collapse, mean-force | slope of sd(<f>) | corr(f*, <f>), smallest / largest N | width force / mean-force, largest N |",
         "|---|---|---|---|---|---|---|---|---|"]);
-    width_rows(lines, out)?;
+    width_rows(lines, out, analyses)?;
     width_law_line(lines, out)
 }
 
 /// One row per rate's width law (summary.json `width_scaling`) with the collapses' nu.
-fn width_rows(lines: &mut Vec<String>, out: &Path) -> Result<()> {
-    let collapse = [rows(&out.join(UNITS[0]))?, rows(&out.join(UNITS[1]))?];
-    for s in read_summaries(out, "force")? {
+fn width_rows(lines: &mut Vec<String>, out: &Path, analyses: &Analyses) -> Result<()> {
+    let collapse = &analyses.fits;
+    for s in analyses.summaries() {
         for ws in s.width_scaling() {
             let rate = json_f64(&ws["rate"]);
             let nu = |k: usize| {
@@ -292,20 +294,19 @@ fn p_value(v: f64) -> String {
 }
 
 /// The rate law across every rate (UNIT/all-rates/rate_law.json), per unit.
-pub(super) fn rate_law_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
+pub(super) fn rate_law_section(lines: &mut Vec<String>, out: &Path, analyses: &Analyses) {
     push_all(lines, &["", "## The rate law across rates", ""]);
-    for unit in UNITS {
+    for (unit, fitted) in analyses.units() {
         let law = rate_law_json::read(&out.join(unit).join("all-rates").join("rate_law.json"));
         match law {
             Some(l) => law_lines(lines, unit, &l),
             None => lines.push(format!(
                 "- {unit}: not fitted: {} fitted rate(s), the law needs three above rc.",
-                rows(&out.join(unit))?.len()
+                fitted.len()
             )),
         }
         lines.push(format!("  Figures: {unit}/all-rates/figures/fig3_exponents.png, fig4_eta.png, fig5_rate_law.png (our points beside the paper's law)."));
     }
-    Ok(())
 }
 
 /// One unit's law: a, b, a'; the tests against the paper's law; the free baseline.

@@ -52,17 +52,17 @@ pub fn build(r: &CampaignReport) -> Result<String> {
         "# The rate law from our own simulations (committed partial results)".to_string(),
         String::new(),
     ];
-    let summaries = read_summaries(r.out, "force")?;
-    runs::groups_section(&mut lines, &summaries);
-    runs::start_up_section(&mut lines, r, &summaries)?;
-    fits::exponents_section(&mut lines, r.out)?;
+    let analyses = Analyses::read(r.out)?;
+    runs::groups_section(&mut lines, &analyses);
+    runs::start_up_section(&mut lines, r, &analyses)?;
+    fits::exponents_section(&mut lines, &analyses);
     fits::checks_sections(&mut lines, r.out)?;
-    fits::width_section(&mut lines, r.out)?;
+    fits::width_section(&mut lines, r.out, &analyses)?;
     fits::drift_section(&mut lines, r.out)?;
     fits::verdicts_section(&mut lines, r.out)?;
-    fits::rate_law_section(&mut lines, r.out)?;
+    fits::rate_law_section(&mut lines, r.out, &analyses);
     fits::common_section(&mut lines, r.out, r.common)?;
-    runs::force_scale_section(&mut lines, r.out)?;
+    runs::force_scale_section(&mut lines, &analyses)?;
     cost::cost_section(&mut lines, r.results)?;
     let mut text = lines.join("\n");
     text.push('\n');
@@ -109,6 +109,39 @@ fn by_rate(dir: &Path, file: &str) -> Result<Vec<PathBuf>> {
     }
     found.sort_by(|a, b| b.0.total_cmp(&a.0));
     Ok(found.into_iter().map(|(_, p)| p).collect())
+}
+
+/// What most sections read of the per-rate analyses, read once: every rate's
+/// force-unit summary.json beside its directory (fastest rate first), and the
+/// exponents.csv rows of both units ([`UNITS`] order).
+struct Analyses {
+    force: Vec<(PathBuf, SummaryFile)>,
+    fits: [Vec<ExponentsRow>; 2],
+}
+
+impl Analyses {
+    fn read(out: &Path) -> Result<Analyses> {
+        let force = by_rate(&out.join("force"), "summary.json")?
+            .into_iter()
+            .map(|p| {
+                let summary = SummaryFile::read(&p)?;
+                let dir = p.parent().unwrap_or(Path::new(".")).to_path_buf();
+                Ok((dir, summary))
+            })
+            .collect::<Result<_>>()?;
+        let fits = [rows(&out.join(UNITS[0]))?, rows(&out.join(UNITS[1]))?];
+        Ok(Analyses { force, fits })
+    }
+
+    /// The force-unit summaries, fastest rate first.
+    fn summaries(&self) -> impl Iterator<Item = &SummaryFile> {
+        self.force.iter().map(|(_, s)| s)
+    }
+
+    /// Each unit's fits, in [`UNITS`] order.
+    fn units(&self) -> impl Iterator<Item = (&'static str, &[ExponentsRow])> {
+        UNITS.into_iter().zip(self.fits.iter().map(Vec::as_slice))
+    }
 }
 
 /// Every rate's summary.json of one unit, fastest rate first.

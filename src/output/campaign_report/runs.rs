@@ -1,11 +1,12 @@
 //! The campaign report's sections from the analyses' summary.json and curves.csv:
 //! the groups, the start-up transient, and the force scale against the rate.
 
-use super::{by_rate, json_f64, json_text, rate_cell, rows, CampaignReport};
+use super::{by_rate, json_f64, json_text, rate_cell, Analyses, CampaignReport};
 use crate::error::{Error, Result};
 use crate::number::{fmt_general, fmt_known, fmt_value_error};
 use crate::output::exponents_csv;
 use crate::output::summary_json::SummaryFile;
+use crate::reduce::scaling::exponents::ExponentsRow;
 use serde_json::Value;
 use std::path::Path;
 
@@ -40,16 +41,19 @@ fn group_runs<'a>(summary: &'a SummaryFile, key: &GroupKey) -> Vec<&'a Value> {
 
 /// The opening counts and the groups table: runs, frames kept, tau_int, effectively
 /// independent frames (sum over runs of frames / 2 tau_int) and the resampling blocks.
-pub(super) fn groups_section(lines: &mut Vec<String>, summaries: &[SummaryFile]) {
-    let runs: usize = summaries.iter().map(|s| s.runs().count()).sum();
-    let frames: u64 = summaries.iter().filter_map(|s| s.frames().as_u64()).sum();
+pub(super) fn groups_section(lines: &mut Vec<String>, analyses: &Analyses) {
+    let runs: usize = analyses.summaries().map(|s| s.runs().count()).sum();
+    let frames: u64 = analyses
+        .summaries()
+        .filter_map(|s| s.frames().as_u64())
+        .sum();
     lines.push(format!(
         "Runs: {runs}; frames kept (after the start-up cut below): {frames}. Groups:"
     ));
     lines.push(String::new());
     lines.push("| N | rate | runs | frames kept | tau_int of the first spanning force (frames) | effectively independent frames | resampling block (frames) | resampling units |".into());
     lines.push("|---|---|---|---|---|---|---|---|".into());
-    for summary in summaries {
+    for summary in analyses.summaries() {
         for g in summary.groups() {
             let runs = group_runs(summary, &GroupKey::of(g));
             let mut blocks: Vec<u64> = runs
@@ -119,7 +123,7 @@ const START_UP_TEXT: [&str; 5] = [
 pub(super) fn start_up_section(
     lines: &mut Vec<String>,
     r: &CampaignReport,
-    summaries: &[SummaryFile],
+    analyses: &Analyses,
 ) -> Result<()> {
     lines.push(String::new());
     lines.push(format!(
@@ -140,7 +144,7 @@ pub(super) fn start_up_section(
             .last()
             .and_then(|g| g.get("start_up"))
     };
-    for summary in summaries {
+    for summary in analyses.summaries() {
         let mut groups: Vec<&Value> = summary.groups().collect();
         groups.sort_by(|a, b| {
             let (ka, kb) = (GroupKey::of(a), GroupKey::of(b));
@@ -163,17 +167,17 @@ pub(super) fn start_up_section(
             ));
         }
     }
-    cut_effect_table(lines, r.out)
+    cut_effect_table(lines, r.out, &analyses.fits[0])
 }
 
-/// nu with every frame and with the cut, with and without the smallest size.
-fn cut_effect_table(lines: &mut Vec<String>, out: &Path) -> Result<()> {
+/// nu with every frame and with the cut (the force unit's fits, `cut`), with and
+/// without the smallest size.
+fn cut_effect_table(lines: &mut Vec<String>, out: &Path, cut: &[ExponentsRow]) -> Result<()> {
     lines.push(String::new());
     lines.push("What the cut does to nu (force units, every rate's sizes; the uncut fits in out/rate-law/uncut/):".into());
     lines.push(String::new());
     lines.push("| rate | nu, all frames | nu without smallest N, all frames | nu, with the cut | nu without smallest N, with the cut |".into());
     lines.push("|---|---|---|---|---|".into());
-    let cut = rows(&out.join("force"))?;
     for p in by_rate(&out.join("uncut"), "exponents.csv")? {
         for u in exponents_csv::read(&p)? {
             let Some(c) = cut.iter().find(|c| rate_cell(c) == rate_cell(&u)) else {
@@ -233,11 +237,9 @@ fn half_crossing(curves: &Path) -> Result<f64> {
 
 /// At N = 2048, the size every rate has: f* where P_s = 1/2, the frames' mean contact
 /// force <f>, their ratio, and the fitted f_c where the rate has one (issue 14).
-pub(super) fn force_scale_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
+pub(super) fn force_scale_section(lines: &mut Vec<String>, analyses: &Analyses) -> Result<()> {
     let mut table = Vec::new();
-    for summary_path in by_rate(&out.join("force"), "summary.json")? {
-        let dir = summary_path.parent().unwrap_or(Path::new("."));
-        let summary = SummaryFile::read(&summary_path)?;
+    for (dir, summary) in &analyses.force {
         let runs: Vec<&Value> = summary
             .runs()
             .filter(|r| r["n_particles"].as_u64() == Some(2048))
