@@ -13,29 +13,29 @@ use std::path::Path;
 /// A group's (N, rate) as summary.json writes it: the printed values, and the
 /// numbers they compare by.
 #[derive(Clone, Debug)]
-struct GroupKey<'a> {
+struct SummaryGroupKey<'a> {
     n: &'a Value,
     rate: &'a Value,
 }
 
-impl GroupKey<'_> {
-    fn of(v: &Value) -> GroupKey<'_> {
-        GroupKey {
+impl SummaryGroupKey<'_> {
+    fn of(v: &Value) -> SummaryGroupKey<'_> {
+        SummaryGroupKey {
             n: &v["n_particles"],
             rate: &v["rate"],
         }
     }
 
-    fn same(&self, other: &GroupKey) -> bool {
+    fn same(&self, other: &SummaryGroupKey) -> bool {
         self.n.as_f64() == other.n.as_f64() && self.rate.as_f64() == other.rate.as_f64()
     }
 }
 
 /// The runs of `summary` in the group `key`.
-fn group_runs<'a>(summary: &'a SummaryFile, key: &GroupKey) -> Vec<&'a Value> {
+fn group_runs<'a>(summary: &'a SummaryFile, key: &SummaryGroupKey) -> Vec<&'a Value> {
     summary
         .runs()
-        .filter(|r| GroupKey::of(r).same(key))
+        .filter(|r| SummaryGroupKey::of(r).same(key))
         .collect()
 }
 
@@ -55,7 +55,7 @@ pub(super) fn groups_section(lines: &mut Vec<String>, analyses: &Analyses) {
     lines.push("|---|---|---|---|---|---|---|---|".into());
     for summary in analyses.summaries() {
         for g in summary.groups() {
-            let runs = group_runs(summary, &GroupKey::of(g));
+            let runs = group_runs(summary, &SummaryGroupKey::of(g));
             let mut blocks: Vec<u64> = runs
                 .iter()
                 .filter_map(|r| r["block_frames"].as_u64())
@@ -136,24 +136,24 @@ pub(super) fn start_up_section(
     lines.push("| N | rate | frames left out by the cut | early/late deviation, all frames (limit) | mean shift | with the cut (limit) | mean shift |".into());
     lines.push("|---|---|---|---|---|---|---|".into());
     let uncut = super::read_summaries(r.out, "uncut")?;
-    let uncut_check = |key: &GroupKey| {
+    let uncut_check = |key: &SummaryGroupKey| {
         uncut
             .iter()
             .flat_map(|s| s.groups())
-            .filter(|g| GroupKey::of(g).same(key))
+            .filter(|g| SummaryGroupKey::of(g).same(key))
             .last()
             .and_then(|g| g.get("start_up"))
     };
     for summary in analyses.summaries() {
         let mut groups: Vec<&Value> = summary.groups().collect();
         groups.sort_by(|a, b| {
-            let (ka, kb) = (GroupKey::of(a), GroupKey::of(b));
+            let (ka, kb) = (SummaryGroupKey::of(a), SummaryGroupKey::of(b));
             json_f64(kb.rate)
                 .total_cmp(&json_f64(ka.rate))
                 .then(json_f64(ka.n).total_cmp(&json_f64(kb.n)))
         });
         for g in groups {
-            let key = GroupKey::of(g);
+            let key = SummaryGroupKey::of(g);
             let dropped: u64 = group_runs(summary, &key)
                 .iter()
                 .filter_map(|r| r["discarded_frames"].as_u64())
