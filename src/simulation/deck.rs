@@ -252,7 +252,7 @@ pub const DECK_TEMPLATE: &str = include_str!("../../lammps_inputs/in.shear");
 /// The `-var` parameters of [`DECK_TEMPLATE`] for one run, in the template's order, as
 /// (name, value, comment). `lmp -var NAME VALUE ... -in lammps_inputs/in.shear` with
 /// these runs the same deck as the run's `in.lmp`.
-pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, String, String)> {
+pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<DeckVariable> {
     let mut variables = system_variables(p, plan);
     variables.extend(schedule_variables(p, plan));
     variables.extend(dump_variables(p));
@@ -261,7 +261,7 @@ pub fn deck_variables(p: &RunParams, plan: &RunPlan) -> Vec<(&'static str, Strin
 }
 
 /// One `-var` parameter of the deck: (name, value, comment).
-type DeckVariable = (&'static str, String, String);
+pub type DeckVariable = (&'static str, String, String);
 
 /// The packing (N, phi, seed), the shear rate, the contact law (Kn, gamma_n) and the
 /// time step.
