@@ -4,7 +4,7 @@
 //! ([`super::report_across_rates`]).
 //!
 //! It reads what `scripts/reproduce_rate_law.sh` wrote under OUT — per rate and
-//! threshold unit an analysis (`UNIT/rateR/`: summary.json, exponents.csv, curves.csv,
+//! threshold unit an analysis (`UNIT/rateR/`: summary.json, exponents.csv, results.h5,
 //! drift/drift.csv, REPORT.md), the uncut analyses (`uncut/rateR/`), the laws across
 //! rates (`UNIT/all-rates/`, `UNIT/common/`), the realization check
 //! (`realizations.md`) and the independent collapse check (`collapse_check.md`) — and

@@ -2,10 +2,10 @@
 //! the groups, the start-up transient, and the force scale against the rate.
 
 use super::{by_rate, json_f64, json_text, rate_cell, Analyses, CampaignReport};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::number::{fmt_general, fmt_known, fmt_value_error};
-use crate::output::exponents_csv;
 use crate::output::summary_json::SummaryFile;
+use crate::output::{exponents_csv, results_h5};
 use crate::reduce::scaling::exponents::ExponentsRow;
 use serde_json::Value;
 use std::path::Path;
@@ -197,34 +197,15 @@ fn cut_effect_table(lines: &mut Vec<String>, out: &Path, cut: &[ExponentsRow]) -
 }
 
 /// The threshold where the P_s of N = 2048 crosses 1/2, linear between grid points
-/// (NaN when it never does), from a curves.csv.
-fn half_crossing(curves: &Path) -> Result<f64> {
-    let text = std::fs::read_to_string(curves).map_err(|e| Error::io(curves, e))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let column = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| Error::input(curves, format!("no column {name} in the header")))
+/// (NaN when it never does or the analysis has no such group), from its results.h5:
+/// the same P_s(f_t) as its curves.csv, which is written from these curves.
+fn half_crossing(results: &Path) -> Result<f64> {
+    let groups = results_h5::read_groups(results)?;
+    let Some(g) = groups.iter().find(|g| g.key.n_particles == 2048) else {
+        return Ok(f64::NAN);
     };
-    let (n, t, p) = (column("n_particles")?, column("f_t")?, column("P_s")?);
-    let mut ps = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.get(n) != Some(&"2048") {
-            continue;
-        }
-        let number = |i: usize| {
-            cells
-                .get(i)
-                .and_then(|c| crate::number::parse_cell(c).ok())
-                .ok_or_else(|| {
-                    Error::input(curves, format!("line {}: column {i}: not a number", k + 2))
-                })
-        };
-        ps.push((number(t)?, number(p)?));
-    }
+    let p_s = g.means().p_s;
+    let mut ps: Vec<(f64, f64)> = g.thresholds.iter().copied().zip(p_s).collect();
     ps.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     Ok(ps
         .windows(2)
@@ -253,7 +234,7 @@ pub(super) fn force_scale_section(lines: &mut Vec<String>, analyses: &Analyses) 
             .map(|r| json_f64(&r["mean_force"]) * json_f64(&r["frames"]))
             .fold(0.0, |s, x| s + x);
         let mean_f = weighted / frames as f64;
-        let half = half_crossing(&dir.join("curves.csv"))?;
+        let half = half_crossing(&dir.join("results.h5"))?;
         let fc = exponents_csv::read(&dir.join("exponents.csv"))?
             .last()
             .map_or("–".into(), |r| fmt_value_error(r.f_c, r.f_c_err, 5));
