@@ -7,7 +7,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::number::{fmt_general, fmt_known, fmt_value_error};
-use crate::output::{exponents_csv, rate_law_json};
+use crate::output::{drift_csv, rate_law_json};
 use crate::reduce::scaling::power_law::RateLaw;
 use serde_json::Value;
 use std::path::Path;
@@ -228,15 +228,8 @@ pub(super) fn drift_section(lines: &mut Vec<String>, out: &Path) -> Result<()> {
     );
     for unit in UNITS {
         for p in by_rate(&out.join(unit), "drift/drift.csv")? {
-            let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
-            let rows = exponents_csv::parse(&text).map_err(|m| Error::input(&p, m))?;
-            let sets = text.lines().filter(|l| !l.trim().is_empty()).skip(1);
-            for (r, line) in rows.iter().zip(sets) {
-                let kind = if line.split(',').next() == Some("from") {
-                    "from"
-                } else {
-                    "window"
-                };
+            for point in drift_csv::read(&p)? {
+                let (r, kind) = (&point.row, point.set.as_str());
                 lines.push(format!(
                     "| {unit} | {} | {kind} | {}-{} ({}) | {} | {} | {} | {} | {}, {}, {} |",
                     rate_cell(r),
