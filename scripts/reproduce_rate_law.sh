@@ -70,9 +70,11 @@ if [ -n "$common" ]; then
   done
 fi
 # The error bars against the spread of independent realizations: each realization fitted
-# alone over the sizes all of them have (scripts/realization_spread.py).
+# alone over the sizes all of them have (shearperc realizations), the pooled fits read
+# from the analyses above.
 rm -rf "$out/realizations"
-ANALYZE="$analyze" DISCARD_STRAIN="$discard" python3 scripts/realization_spread.py "$results" "$out/realizations" "$out" > "$out/realizations.md"
+"$shearperc" realizations "$results" --out "$out/realizations" --pooled-from "$out" \
+  --discard-strain "$discard" --report "$out/realizations.md" 2>&1 | { grep -v '^wrote ' >&2 || true; }
 # An independent recomputation of every rate's P_inf and chi collapses from its curves.csv
 # (scripts/collapse_check.py, standard-library Python): a mismatch fails the reproduction.
 python3 scripts/collapse_check.py "$out"/force/rate*/ "$out"/mean-force/rate*/ > "$out/collapse_check.md"

@@ -64,33 +64,17 @@ for rate in $slow_rates $(rates_of "$fast"); do
       --discard-strain "$cut" --no-figures --quiet >> "$log" 2>&1
   done
 done
-# the realization check (issue 27.5): each realization of a rate fitted alone, over the
-# sizes that have every realization of the smallest size (r04, r05 of N = 16384 at 1e-4
-# and the one N = 32768 at 4e-4 left out); the budget inflates a statistical error that
-# their scatter contradicts
+# the realization check (issue 27.5): each realization of a rate fitted alone over the
+# sizes they share (shearperc realizations: r04, r05 of N = 16384 at 1e-4 and the one
+# N = 32768 at 4e-4 left out), a rate taken from the slow end when both roots have it;
+# the budget inflates a statistical error that their scatter contradicts
 rm -rf "$out"/realizations
-for rate in $slow_rates $(rates_of "$fast"); do
-  root=$slow
-  echo " $slow_rates " | grep -q " $rate " || root=$fast
-  smallest=$(ls -d "$root"/N*/"rate$rate" | sed 's|.*/N\([0-9]*\)/.*|\1|' | sort -n | head -1)
-  reals=$(cd "$root/N$smallest/rate$rate" && ls -d r*/ | tr -d /)
-  sizes=()
-  for d in "$root"/N*/"rate$rate"; do
-    all=yes
-    for r in $reals; do [ -d "$d/$r" ] || all=no; done
-    [ "$all" = yes ] && sizes+=("$d")
-  done
-  [ "${#sizes[@]}" -ge 3 ] || continue
-  for r in $reals; do
-    # shellcheck disable=SC2046
-    "$analyze" $(for d in "${sizes[@]}"; do echo "$d/$r"; done) --out "$out/realizations/rate$rate/$r" \
-      --discard-strain "$discard" --no-figures --quiet >> "$log" 2>&1
-  done
-done
+"$shearperc" realizations "$slow" "$fast" --out "$out/realizations" --units force --pooled-from "$out" \
+  --discard-strain "$discard" --report "$out/realizations.md" >> "$log" 2>&1
 others=()
 for unit in $units; do [ "$unit" = force ] || others+=("$out/$unit"/rate*/); done
 checks=()
-for d in "$out"/realizations/rate*/r*/; do [ -f "$d/exponents.csv" ] && checks+=("$d"); done
+for d in "$out"/realizations/force/rate*/r*/; do [ -f "$d/exponents.csv" ] && checks+=("$d"); done
 [ "${#checks[@]}" -gt 0 ] && checks=(--realizations "${checks[@]}")
 "$shearperc" systematics "$out"/force/rate*/ --cut "$out"/cuts/cut*/rate*/ --unit "${others[@]}" \
   "${checks[@]}" --out "$out/systematics" >> "$log" 2>&1
@@ -99,65 +83,7 @@ for unit in $units; do
   "$shearperc" rate-law $(ls -d "$out/$unit"/rate*/) --out "$out/$unit/all-rates" \
     > /dev/null 2> "$out/$unit/all-rates.log"
 done
-# the slowest slow rate's Figs. 1-2 (the paper's are at 1e-6)
-slowest=$(for r in $slow_rates; do echo "$r"; done | sort -g | head -1)
-{
-  echo "# The slow end: force chains and rigid clusters in the same frames"
-  echo
-  echo "From the committed partials in \`$slow\` (every run with rigid clusters) and \`$fast\`;"
-  echo "frames sheared less than a strain of $discard left out. Written by"
-  echo "\`scripts/reproduce_slow_end.sh\`; numbers from the files below, none typed in."
-  echo
-  echo "## What the slow-end runs cost"
-  echo
-  echo "LAMMPS' \"Loop time of T on P procs\" summed over each run's log (log.lammps.gz), times P:"
-  echo "CPU time of the simulation itself (wall time of runs that shared the machine with other work)."
-  echo
-  echo "| N | rate | runs | CPU-hours |"
-  echo "|---|---|---|---|"
-  # each log read once: the groups' rows and the total from the same seconds
-  for d in "$slow"/N*/rate*; do
-    [ -d "$d" ] || continue
-    n=${d#"$slow"/N}; n=${n%%/*}; rate=${d##*/rate}
-    runs=0; secs=0
-    for log_gz in "$d"/r*/log.lammps.gz; do
-      [ -f "$log_gz" ] || continue
-      runs=$((runs + 1))
-      secs=$(zcat "$log_gz" | awk -v s="$secs" '/^Loop time of/ {s += $4 * $6} END {printf "%.3f", s}')
-    done
-    echo "$n $rate $runs $secs"
-  done | sort -k2,2g -k1,1n |
-    awk '{printf "| %s | %s | %s | %.2f |\n", $1, $2, $3, $4 / 3600; t += $4}
-         END {printf "\nIn all: %.2f CPU-hours.\n", t / 3600}'
-  for unit in $units; do
-    echo
-    echo "## In the $unit unit"
-    echo
-    [ "$unit" = rank ] && echo "Only the slow-end rates whose every run has its rank partial: $(cd "$out/rank" && ls -d rate* | sed 's/^rate//' | tr '\n' ' ')(q_c is a kept fraction; P_s rises with it)." && echo
-    sed -n '2,$p' "$out/$unit/all-rates/REPORT.md" | sed 's/^## /### /'
-  done
-  echo
-  echo "## The systematic-error budget (force unit)"
-  echo
-  echo "Every exponent as value ± stat ± syst: the statistical (bootstrap) error, then the"
-  echo "largest change along each of four choices (strain cut 1 or 3 against 2; the size"
-  echo "window without the smallest size and the largest three; the mean-force and rank"
-  echo "units; the transition width's nu against the collapse's), summed in quadrature."
-  echo "Where the rate's realizations, each fitted alone over the same sizes, scatter more"
-  echo "than 1.6 times the errors they report, stat is the bootstrap's error times that"
-  echo "factor (the note gives it; below 0.6 the error stands and the note says so)."
-  echo
-  sed -n '/^| rate | exponent/,$p' "$out/systematics/SYSTEMATICS.md"
-  echo
-  echo "## Figures"
-  echo
-  echo "- Figs. 1-2 at the slowest rate, $slowest: \`force/rate$slowest/figures/\` and \`mean-force/rate$slowest/figures/\`"
-  echo "- Fig. 3 across every rate with the rigidity-percolation band, and Figs. 4-5: \`force/all-rates/figures/\`, \`mean-force/all-rates/figures/\`"
-  echo "- Fig. 2 of the rigid clusters of the same frames at every slow rate: \`force/rate*/figures/fig2_fss_rigid.png\`"
-  for f in "$out/force/rate$slowest/figures/fig1_snapshots.png" "$out/force/rate$slowest/figures/fig2_fss.png" \
-           "$out/force/rate$slowest/figures/fig2_fss_rigid.png" \
-           "$out/force/all-rates/figures/fig3_exponents.png"; do
-    [ -f "$f" ] && echo && echo "![${f##*/}](${f#"$out"/})"
-  done
-} > "$out/REPORT.md"
+# REPORT.md from all of the above and the slow-end runs' logs (what they cost): shearperc
+# slow-end-report (src/output/campaign_report/slow_end.rs)
+"$shearperc" slow-end-report "$out" --slow "$slow" --fast "$fast" --discard-strain "$discard" >> "$log" 2>&1
 echo "reproduce-slow-end: see $out/REPORT.md"

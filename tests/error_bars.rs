@@ -116,7 +116,7 @@ fn four_whole_runs_as_units_against_blocks() {
     // errors 1.3-1.9 times too small (f_c 1.29, nu 1.92, beta/nu 1.30, gamma/nu 1.33, d_f
     // 1.42) that vary 1.8-3.5x from replica to replica; blocks 0.59-1.15, varying 1.3-2.4x.
     // The realizations' slow component the blocks miss is checked on the campaign itself
-    // instead (scripts/realization_spread.py, `shearperc systematics --realizations`).
+    // instead (`shearperc realizations`, `shearperc systematics --realizations`).
     for ((name, w), (_, b)) in whole.all().into_iter().zip(blocks.all()) {
         assert!(
             w.ratio > 1.3 * b.ratio,

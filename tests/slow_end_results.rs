@@ -115,6 +115,19 @@ fn reproduce_slow_end_writes_its_report_from_the_committed_partials() {
         }
     }
     assert!(inflated > 0, "no quantity inflated: {rows:?}");
+    // the spread behind that check, in the report: the four realizations of 1e-5 fitted
+    // alone over N = 2048-8192, nu's values and their sd against the median error
+    let spread = report
+        .split_once("## Error bars against the spread of the realizations")
+        .unwrap_or_else(|| panic!("no realization spread in\n{report}"))
+        .1;
+    let nu = spread
+        .lines()
+        .find(|l| l.starts_with("| force | 1e-05 | 2048-8192 (3) |") && l.contains("| nu |"))
+        .unwrap_or_else(|| panic!("no nu at 1e-5 in\n{spread}"));
+    let cells: Vec<&str> = nu.split('|').map(str::trim).collect();
+    assert_eq!(cells[4], "4", "{nu}");
+    assert_eq!(cells[6].split(", ").count(), 4, "{nu}");
     // the cost: every committed slow-end run's log counted
     let runs = std::fs::read_dir(root.join("results/slow-end"))
         .unwrap()

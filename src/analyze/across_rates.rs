@@ -14,12 +14,12 @@ use crate::figures::rate_law::fig5_rate_law;
 use crate::figures::widths::{fig_widths, RateWidths, WidthSeries};
 use crate::figures::Outcome;
 use crate::group::same_rate;
+use crate::output::rate_law_json::{self, WidthLaws};
 use crate::output::summary_json::SummaryFile;
-use crate::output::{exponents_csv, rate_law_json, write_atomic};
+use crate::output::{exponents_csv, write_atomic};
 use crate::reduce::scaling::crossover::{fit_crossover, CrossoverLaw, MIN_RATES};
 use crate::reduce::scaling::exponents::ExponentsRow;
 use crate::reduce::scaling::power_law::{fit_rate_law, RateLaw, RateLawOptions, RatePoint};
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// What the combination produced.
@@ -38,22 +38,6 @@ pub struct AcrossRates {
     pub crossover: Option<CrossoverLaw>,
     /// Why the law was not fitted, or figure notes.
     pub notes: Vec<String>,
-}
-
-/// nu(rate) from the widths of the transitions, without a collapse: the law
-/// `nu - nu_RP = a x^b` fitted through each rate's width nu
-/// ([`crate::reduce::scaling::width`]), once with the widths in absolute force and
-/// once in units of each frame's mean contact force. gamma plays no part (a' is NaN).
-#[derive(Debug, Default, Serialize)]
-pub struct WidthLaws {
-    /// (rate, nu, nu_err) of the absolute-force widths, by rate.
-    pub force_points: Vec<(f64, f64, f64)>,
-    /// The law through them, when three rates above rc have a finite nu.
-    pub force: Option<RateLaw>,
-    /// (rate, nu, nu_err) of the mean-force widths, by rate.
-    pub mean_force_points: Vec<(f64, f64, f64)>,
-    /// The law through them.
-    pub mean_force: Option<RateLaw>,
 }
 
 /// Read each analysis directory's exponents.csv, fit the law, and write
@@ -248,16 +232,12 @@ fn write_tables(
     if width_laws.force_points.is_empty() {
         remove_if_present(&widths_path)?;
     } else {
-        let json = serde_json::to_vec_pretty(width_laws)
-            .map_err(|e| Error::Invalid(format!("rate_law_widths.json: {e}")))?;
-        write_atomic(&widths_path, &json)?;
+        rate_law_json::write_widths(&widths_path, width_laws)?;
     }
     let crossover_path = out.join("rate_law_crossover.json");
     match crossover {
         Some(c) => {
-            let json = serde_json::to_vec_pretty(c)
-                .map_err(|e| Error::Invalid(format!("rate_law_crossover.json: {e}")))?;
-            write_atomic(&crossover_path, &json)?;
+            rate_law_json::write_crossover(&crossover_path, c)?;
         }
         None => remove_if_present(&crossover_path)?,
     }

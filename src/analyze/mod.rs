@@ -18,6 +18,7 @@ mod grid;
 mod group;
 mod inputs;
 mod partial;
+mod realizations;
 mod refit;
 mod sweep;
 mod systematics;
@@ -32,12 +33,12 @@ pub use grid::{choose_grid, Grid, GridSource};
 pub use group::{default_block_frames, group_stage, Grouped};
 pub use inputs::{discover_inputs, Inputs};
 pub use partial::write_partial;
+pub use realizations::{
+    plan as plan_realizations, realizations, RatePlan, RealizationsOptions, RealizationsOutcome,
+};
 pub use refit::{refit, write_fit_files};
 pub use sweep::{sweep_stage, RunSource};
-pub use systematics::{
-    budget, budget_md, write_budget, BudgetInputs, BudgetRow, RealizationCheck, HONEST_RATIO,
-    MIN_REALIZATIONS,
-};
+pub use systematics::{budget, BudgetInputs};
 pub use write::{write_outputs, write_summary, Provenance};
 
 use crate::error::Result;

@@ -13,12 +13,14 @@
 //! - **estimator** (nu only): the transition width's nu of the baseline (summary.json
 //!   `width_scaling`, the baseline's unit) against the collapse's.
 //!
-//! Then the **realization check** (issue 27.5): where analyses of single realizations
-//! (`--realizations`: each realization, its own seeds, fitted alone over the same sizes)
-//! number at least [`MIN_REALIZATIONS`] at a rate, the sample standard deviation of their
-//! values over the median of the errors they report should lie in [`HONEST_RATIO`]. Above
-//! it, the statistical error is inflated by the measured ratio (the blocks of frames miss
-//! a slow component, docs/scaling.md); below it, the error stands (conservative) and a note
+//! Then the **realization check** (issue 27.5,
+//! [`crate::reduce::realizations::RealizationCheck`]): where analyses of single
+//! realizations (`--realizations`: each realization, its own seeds, fitted alone over
+//! the same sizes) number at least [`crate::reduce::realizations::MIN_REALIZATIONS`] at
+//! a rate, the sample standard deviation of their values over the median of the errors
+//! they report should lie in [`crate::reduce::realizations::HONEST_RATIO`]. Above it,
+//! the statistical error is inflated by the measured ratio (the blocks of frames miss a
+//! slow component, docs/scaling.md); below it, the error stands (conservative) and a note
 //! says so. Realizations are not themselves the resampling unit: with four of them a
 //! bootstrap's errors are 1.3-1.9 times too small and unstable on lattice replicas
 //! (tests/error_bars.rs, `four_whole_runs_as_units_against_blocks`).
@@ -30,12 +32,11 @@
 //! be fitted (too few sizes, a failed fit) does not count; an axis with none is empty.
 
 use crate::error::{Error, Result};
-use crate::output::{exponents_csv, results_h5, summary_json, write_atomic};
+use crate::output::systematics::BudgetRow;
+use crate::output::{exponents_csv, results_h5, summary_json};
 use crate::reduce::fits::{fit_all, rate_groups};
+use crate::reduce::realizations::{RealizationCheck, ValueOf};
 use crate::reduce::scaling::exponents::{ExponentsRow, FitOptions};
-use serde::Serialize;
-use std::fmt::Write as _;
-use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
 /// The analyses a budget compares (each an analysis directory of shearperc-analyze).
@@ -51,78 +52,6 @@ pub struct BudgetInputs<'a> {
     pub realizations: &'a [PathBuf],
 }
 
-/// Fewest single-realization fits of a rate for the realization check.
-pub const MIN_REALIZATIONS: usize = 3;
-
-/// The range of sd / median error that passes the realization check (issue 27.5; a true
-/// error gives about 1, and with 3-4 realizations the sd itself is uncertain by ~40%).
-pub const HONEST_RATIO: RangeInclusive<f64> = 0.6..=1.6;
-
-/// How single realizations' fits of one quantity scatter against their errors.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct RealizationCheck {
-    /// Realizations with a finite value and error.
-    pub realizations: usize,
-    /// Their values' sample standard deviation over the median of their errors.
-    pub ratio: f64,
-}
-
-impl RealizationCheck {
-    /// The check of `get` over `rows` (one rate's single-realization fits); None with
-    /// fewer than [`MIN_REALIZATIONS`] finite values.
-    pub fn of(rows: &[&ExponentsRow], get: ValueOf) -> Option<RealizationCheck> {
-        let pairs: Vec<(f64, f64)> = rows
-            .iter()
-            .map(|r| get(r))
-            .filter(|(v, e)| v.is_finite() && e.is_finite() && *e > 0.0)
-            .collect();
-        if pairs.len() < MIN_REALIZATIONS {
-            return None;
-        }
-        let values: Vec<f64> = pairs.iter().map(|p| p.0).collect();
-        let (_, sd) = crate::reduce::scaling::mean_and_std(&values);
-        let mut errors: Vec<f64> = pairs.iter().map(|p| p.1).collect();
-        errors.sort_by(f64::total_cmp);
-        let m = errors.len();
-        let median = if m % 2 == 1 {
-            errors[m / 2]
-        } else {
-            0.5 * (errors[m / 2 - 1] + errors[m / 2])
-        };
-        Some(RealizationCheck {
-            realizations: pairs.len(),
-            ratio: sd / median,
-        })
-    }
-
-    /// The factor the statistical error is multiplied by: the ratio above
-    /// [`HONEST_RATIO`], else 1.
-    pub fn inflation(&self) -> f64 {
-        if self.ratio > *HONEST_RATIO.end() {
-            self.ratio
-        } else {
-            1.0
-        }
-    }
-
-    /// What a reader is told, empty when the check passes.
-    pub fn note(&self) -> String {
-        if self.ratio > *HONEST_RATIO.end() {
-            format!(
-                "stat x {:.2}: {} realizations scatter {:.2} times their errors",
-                self.ratio, self.realizations, self.ratio
-            )
-        } else if self.ratio < *HONEST_RATIO.start() {
-            format!(
-                "{} realizations scatter {:.2} times their errors: stat is conservative",
-                self.realizations, self.ratio
-            )
-        } else {
-            String::new()
-        }
-    }
-}
-
 /// The single-realization fits at `rate` that share the most common size set (the
 /// realizations of a rate are compared over the same sizes).
 fn realizations_at(rows: &[ExponentsRow], rate: f64) -> Vec<&ExponentsRow> {
@@ -135,9 +64,6 @@ fn realizations_at(rows: &[ExponentsRow], rate: f64) -> Vec<&ExponentsRow> {
     at.into_iter().filter(|r| Some(set(r)) == modal).collect()
 }
 
-/// How to read an exponent and its error from a row.
-type ValueOf = fn(&ExponentsRow) -> (f64, f64);
-
 /// The exponents budgeted, with how to read them from a row; the last field says
 /// whether a change of threshold unit leaves the value comparable.
 const EXPONENTS: [(&str, ValueOf, bool); 5] = [
@@ -147,36 +73,6 @@ const EXPONENTS: [(&str, ValueOf, bool); 5] = [
     ("gamma", |r| (r.gamma, r.gamma_err), true),
     ("d_f", |r| (r.d_f, r.d_f_err), true),
 ];
-
-/// The axes, in the table's order.
-pub const AXES: [&str; 4] = ["strain cut", "size window", "threshold unit", "estimator"];
-
-/// One exponent at one rate, with its budget.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct BudgetRow {
-    /// Shear rate.
-    pub rate: f64,
-    /// `f_c`, `nu`, `beta`, `gamma` or `d_f`.
-    pub exponent: String,
-    /// The baseline's value.
-    pub value: f64,
-    /// Its statistical error: the bootstrap's, times the realization check's inflation.
-    pub stat: f64,
-    /// The bootstrap's error alone.
-    pub stat_bootstrap: f64,
-    /// The realization check of this exponent at this rate (None: too few realizations).
-    pub realization_check: Option<RealizationCheck>,
-    /// Per axis (`AXES`), the largest |alternative - value| (NaN: no alternative).
-    pub by_axis: [f64; 4],
-    /// Per axis, how many alternatives were compared.
-    pub alternatives: [usize; 4],
-    /// The quadrature sum of the axes with an alternative (NaN: none has one).
-    pub syst: f64,
-    /// Why the value is not to be read as it stands (gamma whose chi collapse fails,
-    /// [`crate::reduce::scaling::exponents::CHI_COLLAPSE_PASSES`]), and what the
-    /// realization check found ([`RealizationCheck::note`]); empty otherwise.
-    pub note: String,
-}
 
 /// An analysis directory's exponents.csv rows.
 fn rows_of(dir: &Path) -> Result<Vec<ExponentsRow>> {
@@ -349,78 +245,10 @@ pub fn budget(inputs: &BudgetInputs, options: &FitOptions) -> Result<Vec<BudgetR
     Ok(out)
 }
 
-/// `value ± stat ± syst` with the digits of the larger error (`± –` for a systematic
-/// error that nothing measured).
-pub fn fmt_budget(value: f64, stat: f64, syst: f64) -> String {
-    let e = stat.max(syst);
-    if !(value.is_finite() && e.is_finite() && e > 0.0) {
-        return crate::output::report_md::pm(value, stat);
-    }
-    let digits = crate::output::report_md::error_digits(e);
-    if syst.is_finite() {
-        format!("{value:.digits$} ± {stat:.digits$} ± {syst:.digits$}")
-    } else {
-        format!("{value:.digits$} ± {stat:.digits$} ± –")
-    }
-}
-
-/// The budget as a markdown table: one row per rate and exponent.
-pub fn budget_md(rows: &[BudgetRow]) -> String {
-    let mut md = format!(
-        "| rate | exponent | value ± stat ± syst | {} |\n|---|---|---|---|---|---|---|\n",
-        AXES.join(" | ")
-    );
-    for r in rows {
-        let axis = |k: usize| {
-            if r.alternatives[k] == 0 {
-                "–".to_string()
-            } else {
-                format!("{:.2e} ({})", r.by_axis[k], r.alternatives[k])
-            }
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            r.rate,
-            r.exponent,
-            if r.note.is_empty() {
-                fmt_budget(r.value, r.stat, r.syst)
-            } else {
-                format!("{} ({})", fmt_budget(r.value, r.stat, r.syst), r.note)
-            },
-            axis(0),
-            axis(1),
-            axis(2),
-            axis(3)
-        );
-    }
-    md
-}
-
-/// Write `systematics.json` and `SYSTEMATICS.md` into `out`.
-pub fn write_budget(rows: &[BudgetRow], out: &Path) -> Result<Vec<PathBuf>> {
-    crate::output::create_out_dir(out)?;
-    let json = serde_json::to_string_pretty(rows)
-        .map_err(|e| Error::Invalid(format!("systematics.json: {e}")))?;
-    let md = format!(
-        "# Systematic-error budget\n\nPer rate and exponent: the baseline's value, its statistical \
-         (bootstrap) error, and the systematic error, the quadrature sum over the axes of the \
-         largest |alternative - value| along each (the number of alternatives in brackets; \
-         docs/scaling.md, \"The systematic-error budget\"). Where single realizations \
-         fitted alone scatter more than {} times the errors they report, the statistical \
-         error is that many times the bootstrap's (the note says so).\n\n{}",
-        HONEST_RATIO.end(),
-        budget_md(rows)
-    );
-    Ok(vec![
-        write_atomic(&out.join("systematics.json"), json.as_bytes())?,
-        write_atomic(&out.join("SYSTEMATICS.md"), md.as_bytes())?,
-    ])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::systematics::{budget_md, fmt_budget};
 
     fn row(rate: f64, nu: f64, beta: f64) -> ExponentsRow {
         ExponentsRow {

@@ -13,6 +13,8 @@
 //! | `summary.json` | [`summary_json`] | [`summary_json::Summary`] |
 //! | `.cache/run-HASH.json` | [`cache`] | [`crate::frame::sweep::RunData`] |
 //! | `*.partial.h5` | [`partial`] | [`partial::Partial`] (a run's [`crate::frame::sweep::RunData`] and provenance) |
+//! | `realizations.md` | [`realizations_md`] | [`realizations_md::RealizationFits`] |
+//! | `systematics.json`, `SYSTEMATICS.md` | [`systematics`] | [`systematics::BudgetRow`] |
 //! | `REPORT.md` | [`report_md`] (one analysis), [`report_across_rates`] (all rates), [`campaign_report`] (a campaign) | built from the files above |
 //!
 //! Every file is written atomically ([`write_atomic`]); numbers are spelled by
@@ -29,12 +31,14 @@ pub mod network_graph;
 pub mod partial;
 pub mod per_frame_csv;
 pub mod rate_law_json;
+pub mod realizations_md;
 pub mod report_across_rates;
 pub mod report_both_units;
 pub mod report_md;
 pub mod results_h5;
 pub mod seal;
 pub mod summary_json;
+pub mod systematics;
 
 pub use atomic::{create_out_dir, probe_writable, write_atomic, Staged};
 

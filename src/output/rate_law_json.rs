@@ -1,10 +1,63 @@
 //! `rate_law.json`: the fitted nu(rate) law, one [`RateLaw`] (SPEC §5, §7). The one
-//! writer and the one reader; summary.json and results.h5 embed the same type.
+//! writer and the one reader; summary.json and results.h5 embed the same type. Beside
+//! it, `shearperc rate-law` writes the same law through the transition widths' nu
+//! (`rate_law_widths.json`, [`WidthLaws`]) and the crossover with rc free
+//! (`rate_law_crossover.json`, [`CrossoverLaw`]); their writers and reader are here too.
 
 use crate::error::{Error, Result};
 use crate::output::write_atomic;
+use crate::reduce::scaling::crossover::CrossoverLaw;
 use crate::reduce::scaling::power_law::RateLaw;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
+
+/// nu(rate) from the widths of the transitions, without a collapse: the law
+/// `nu - nu_RP = a x^b` fitted through each rate's width nu
+/// ([`crate::reduce::scaling::width`]), once with the widths in absolute force and
+/// once in units of each frame's mean contact force. gamma plays no part (a' is NaN).
+#[derive(Debug, Default, Serialize)]
+pub struct WidthLaws {
+    /// (rate, nu, nu_err) of the absolute-force widths, by rate.
+    pub force_points: Vec<(f64, f64, f64)>,
+    /// The law through them, when three rates above rc have a finite nu.
+    pub force: Option<RateLaw>,
+    /// (rate, nu, nu_err) of the mean-force widths, by rate.
+    pub mean_force_points: Vec<(f64, f64, f64)>,
+    /// The law through them.
+    pub mean_force: Option<RateLaw>,
+}
+
+/// Write `laws` to `path` (rate_law_widths.json) atomically (pretty JSON; NaN as null).
+pub fn write_widths(path: &Path, laws: &WidthLaws) -> Result<PathBuf> {
+    let json = serde_json::to_vec_pretty(laws)
+        .map_err(|e| Error::Invalid(format!("rate_law_widths.json: {e}")))?;
+    write_atomic(path, &json)
+}
+
+/// The two laws of a rate_law_widths.json: through the absolute-force widths and
+/// through the mean-force ones, None for a law it holds as null (not fitted).
+pub fn read_width_laws(path: &Path) -> Result<(Option<RateLaw>, Option<RateLaw>)> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Error::input(path, format!("not JSON: {e}")))?;
+    let law = |key: &str| -> Result<Option<RateLaw>> {
+        match &json[key] {
+            serde_json::Value::Null => Ok(None),
+            serde_json::Value::Object(o) if o.is_empty() => Ok(None),
+            v => serde_json::from_value(v.clone())
+                .map(Some)
+                .map_err(|e| Error::input(path, format!("{key}: {e}"))),
+        }
+    };
+    Ok((law("force")?, law("mean_force")?))
+}
+
+/// Write `law` to `path` (rate_law_crossover.json) atomically (pretty JSON).
+pub fn write_crossover(path: &Path, law: &CrossoverLaw) -> Result<PathBuf> {
+    let json = serde_json::to_vec_pretty(law)
+        .map_err(|e| Error::Invalid(format!("rate_law_crossover.json: {e}")))?;
+    write_atomic(path, &json)
+}
 
 /// Write `law` to `path` atomically (pretty JSON; NaN as null).
 pub fn write(path: &Path, law: &RateLaw) -> Result<PathBuf> {

@@ -85,6 +85,20 @@ fn crossover_section(md: &mut String, r: &AcrossRatesReport) {
     }
 }
 
+/// A written report's sections (every line after its title), each heading one level
+/// down (`## ` to `### `): the slow-end report's section of one threshold unit.
+pub fn read_sections(path: &std::path::Path) -> crate::error::Result<Vec<String>> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::error::Error::io(path, e))?;
+    Ok(text
+        .lines()
+        .skip(1)
+        .map(|l| match l.strip_prefix("## ") {
+            Some(rest) => format!("### {rest}"),
+            None => l.to_string(),
+        })
+        .collect())
+}
+
 /// The report's markdown.
 pub fn build(r: &AcrossRatesReport) -> String {
     let mut md = String::new();

@@ -19,7 +19,7 @@ pub(crate) fn gamma_withheld(r: &ExponentsRow) -> Option<String> {
 }
 
 /// [`gamma_withheld`] with gamma/nu at f_c's error multiplied by `scale` (the
-/// realization check's inflation, [`crate::analyze::RealizationCheck`]).
+/// realization check's inflation, [`crate::reduce::realizations::RealizationCheck`]).
 pub(crate) fn gamma_withheld_scaled(r: &ExponentsRow, scale: f64) -> Option<String> {
     if r.gamma_collapse_passes() || !r.gamma.is_finite() {
         return None;

@@ -6,6 +6,7 @@ pub mod critical;
 pub mod curves;
 pub mod drift;
 pub mod fits;
+pub mod realizations;
 pub mod runs;
 pub mod scaling;
 pub mod steady_state;

@@ -124,7 +124,7 @@ impl SystematicsArgs {
                 ..FitOptions::default()
             },
         )?;
-        for f in shearperc::analyze::write_budget(&rows, &self.out)? {
+        for f in shearperc::output::systematics::write(&rows, &self.out)? {
             eprintln!("wrote {}", f.display());
         }
         Ok(())
@@ -359,6 +359,52 @@ impl ReportArgs {
     }
 }
 
+/// `shearperc realizations RESULTS... --out DIR --report FILE`: each realization of a
+/// campaign's rates fitted alone, and the table of their spread.
+#[derive(clap::Args, Debug)]
+pub struct RealizationsArgs {
+    /// Campaign roots (N*/rate*/r*/ with committed partials); a rate is read from the
+    /// first root that has it.
+    #[arg(required = true)]
+    pub results: Vec<PathBuf>,
+    /// Where the analyses go (DIR/UNIT/rate*/r*/ and DIR/UNIT/rate*/pooled/).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The Markdown table (realizations.md), written atomically.
+    #[arg(long)]
+    pub report: PathBuf,
+    /// Threshold units, comma-separated, in the table's order.
+    #[arg(long, value_delimiter = ',', default_value = "force,mean-force")]
+    pub units: Vec<shearperc::frame::thresholds::ThresholdUnit>,
+    /// Analyses of every size of each rate (DIR/UNIT/rate*/exponents.csv) to reuse as
+    /// the pooled fit instead of analyzing again.
+    #[arg(long, value_name = "DIR")]
+    pub pooled_from: Option<PathBuf>,
+    /// Drop frames at a shear strain below S in every analysis (as shearperc-analyze).
+    #[arg(long, value_name = "S")]
+    pub discard_strain: Option<f64>,
+}
+
+impl RealizationsArgs {
+    /// Run the subcommand.
+    pub fn run(self) -> Result<()> {
+        let outcome = shearperc::analyze::realizations(&shearperc::analyze::RealizationsOptions {
+            results: self.results,
+            out: self.out.clone(),
+            units: self.units,
+            pooled_from: self.pooled_from,
+            discard_strain: self.discard_strain,
+        })?;
+        for w in &outcome.warnings {
+            eprintln!("warning: {w}");
+        }
+        let path =
+            shearperc::output::realizations_md::write(&self.report, &outcome.rates, &self.out)?;
+        eprintln!("wrote {}", path.display());
+        Ok(())
+    }
+}
+
 /// `shearperc campaign-report OUT --results RESULTS`: OUT/REPORT.md of a campaign.
 #[derive(clap::Args, Debug)]
 pub struct CampaignReportArgs {
@@ -387,6 +433,38 @@ impl CampaignReportArgs {
             discard_strain: &self.discard_strain,
         };
         let path = shearperc::output::campaign_report::write(&report)?;
+        eprintln!("wrote {}", path.display());
+        Ok(())
+    }
+}
+
+/// `shearperc slow-end-report OUT --slow SLOW --fast FAST`: OUT/REPORT.md of the slow end.
+#[derive(clap::Args, Debug)]
+pub struct SlowEndReportArgs {
+    /// What the reproduction analyzed: UNIT/all-rates/ (force, mean-force, rank when
+    /// present), systematics/, the figures.
+    pub out: PathBuf,
+    /// The slow-end campaign's committed runs (rate*/ grids, N*/rate*/r*/ with logs).
+    #[arg(long)]
+    pub slow: PathBuf,
+    /// The fast end's committed runs, as the report names them.
+    #[arg(long)]
+    pub fast: PathBuf,
+    /// The start-up strain cut the analyses used, as the report prints it.
+    #[arg(long, default_value = "2")]
+    pub discard_strain: String,
+}
+
+impl SlowEndReportArgs {
+    /// Run the subcommand.
+    pub fn run(self) -> Result<()> {
+        let report = shearperc::output::campaign_report::slow_end::SlowEndReport {
+            out: &self.out,
+            slow: &self.slow,
+            fast: &self.fast,
+            discard_strain: &self.discard_strain,
+        };
+        let path = shearperc::output::campaign_report::slow_end::write(&report)?;
         eprintln!("wrote {}", path.display());
         Ok(())
     }

@@ -10,8 +10,8 @@ mod memory;
 mod simulation_commands;
 
 use analysis_commands::{
-    CampaignReportArgs, DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs, ReportArgs,
-    SystematicsArgs,
+    CampaignReportArgs, DriftArgs, FiguresArgs, FitArgs, LatticeArgs, RateLawArgs,
+    RealizationsArgs, ReportArgs, SlowEndReportArgs, SystematicsArgs,
 };
 use clap::{Parser, Subcommand};
 use shearperc::frame::thresholds::ThresholdUnit;
@@ -49,6 +49,9 @@ enum Command {
     /// The systematic-error budget: each exponent against other strain cuts, size
     /// windows, threshold units and estimators (systematics.json, SYSTEMATICS.md).
     Systematics(SystematicsArgs),
+    /// Fit every realization of a campaign's rates alone over the sizes they share and
+    /// write the table of their spread against the errors they report.
+    Realizations(RealizationsArgs),
     /// Redraw the figures from an existing results.h5 (and exponents.csv, rate_law.json).
     Figures(FiguresArgs),
     /// Write DIR/REPORT.md from an analysis' files.
@@ -58,6 +61,9 @@ enum Command {
     /// Write OUT/REPORT.md of a campaign from its analyses under OUT (as
     /// `make reproduce-rate-law` makes them) and its runs' logs under --results.
     CampaignReport(CampaignReportArgs),
+    /// Write OUT/REPORT.md of the slow end from its analyses under OUT (as
+    /// `make reproduce-slow-end` makes them) and the slow-end runs' logs.
+    SlowEndReport(SlowEndReportArgs),
     /// Write a synthetic lattice bond-percolation run (a known answer) as dumps.
     Lattice(LatticeArgs),
     /// Export one frame's force network at one threshold for network tools (GraphML for
@@ -130,11 +136,13 @@ fn main() -> std::process::ExitCode {
         Command::Fit(args) => args.run().map_err(Into::into),
         Command::Drift(args) => args.run().map_err(Into::into),
         Command::Systematics(args) => args.run().map_err(Into::into),
+        Command::Realizations(args) => args.run().map_err(Into::into),
         Command::Lattice(args) => args.run().map_err(Into::into),
         Command::Figures(args) => args.run().map_err(Into::into),
         Command::Report(args) => args.run().map_err(Into::into),
         Command::RateLaw(args) => args.run().map_err(Into::into),
         Command::CampaignReport(args) => args.run().map_err(Into::into),
+        Command::SlowEndReport(args) => args.run().map_err(Into::into),
         Command::Network(args) => args.run(),
     };
     exit::exit_status(result)

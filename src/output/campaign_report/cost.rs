@@ -13,36 +13,13 @@ use std::path::{Path, PathBuf};
 /// The run directories RESULTS/N*/rate*/r*/ that hold a run.json, in the byte order
 /// of their paths.
 fn run_dirs(results: &Path) -> Result<Vec<PathBuf>> {
-    let mut level = vec![results.to_path_buf()];
-    for prefix in ["N", "rate", "r"] {
-        let mut next = Vec::new();
-        for dir in &level {
-            let entries = match std::fs::read_dir(dir) {
-                Ok(entries) => entries,
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-                Err(e) => return Err(Error::io(dir, e)),
-            };
-            for entry in entries {
-                let entry = entry.map_err(|e| Error::io(dir, e))?;
-                let named = entry.file_name().to_string_lossy().starts_with(prefix);
-                if named && entry.path().is_dir() {
-                    next.push(entry.path());
-                }
-            }
-        }
-        level = next;
-    }
-    level.retain(|d| crate::read::run_json::exists(d));
-    level.sort_by(|a, b| {
-        a.as_os_str()
-            .as_encoded_bytes()
-            .cmp(b.as_os_str().as_encoded_bytes())
-    });
-    Ok(level)
+    let mut dirs = crate::read::campaign_tree::run_dirs(results)?;
+    dirs.retain(|d| crate::read::run_json::exists(d));
+    Ok(dirs)
 }
 
 /// The text of a gzipped log (invalid UTF-8 replaced).
-fn gunzip_text(path: &Path) -> Result<String> {
+pub(super) fn gunzip_text(path: &Path) -> Result<String> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut bytes = Vec::new();
     flate2::read::MultiGzDecoder::new(file)

@@ -169,17 +169,7 @@ fn width_law_line(lines: &mut Vec<String>, out: &Path) -> Result<()> {
         .join("all-rates")
         .join("rate_law_widths.json");
     if widths_law.exists() {
-        let text = std::fs::read_to_string(&widths_law).map_err(|e| Error::io(&widths_law, e))?;
-        let wl: Value = serde_json::from_str(&text)
-            .map_err(|e| Error::input(&widths_law, format!("not JSON: {e}")))?;
-        let law = |key: &str| -> Result<Option<RateLaw>> {
-            if !truthy(&wl[key]) {
-                return Ok(None);
-            }
-            serde_json::from_value(wl[key].clone())
-                .map(Some)
-                .map_err(|e| Error::input(&widths_law, format!("{key}: {e}")))
-        };
+        let (force_law, mean_force_law) = rate_law_json::read_width_laws(&widths_law)?;
         let collapse_law = rate_law_json::read(
             &out.join("mean-force")
                 .join("all-rates")
@@ -191,8 +181,8 @@ fn width_law_line(lines: &mut Vec<String>, out: &Path) -> Result<()> {
              force/all-rates/rate_law_widths.json; no collapse, no gamma): absolute force {}; \
              mean-force {}. The P_s collapses' law in mean-force units: {}; the paper's \
              a = 0.027 ± 0.004, b = 0.73 ± 0.04.",
-            law_ab(law("force")?.as_ref()),
-            law_ab(law("mean_force")?.as_ref()),
+            law_ab(force_law.as_ref()),
+            law_ab(mean_force_law.as_ref()),
             law_ab(collapse_law.as_ref()),
         ));
     }

@@ -21,6 +21,9 @@
 mod cost;
 mod fits;
 mod runs;
+pub mod slow_end;
+
+use cost::gunzip_text;
 
 use crate::error::{Error, Result};
 use crate::output::exponents_csv;
@@ -92,16 +95,9 @@ fn rate_of_path(path: &Path) -> Option<f64> {
 /// `dir/rate*/file` that exist, fastest rate first (1e-3, 4e-4, ...).
 fn by_rate(dir: &Path, file: &str) -> Result<Vec<PathBuf>> {
     let mut found: Vec<(f64, PathBuf)> = Vec::new();
-    let entries = match std::fs::read_dir(dir) {
-        Ok(entries) => entries,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(Error::io(dir, e)),
-    };
-    for entry in entries {
-        let entry = entry.map_err(|e| Error::io(dir, e))?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        let path = entry.path().join(file);
-        if name.starts_with("rate") && path.exists() {
+    for (_, rate_dir) in crate::read::campaign_tree::subdirs(dir, "rate")? {
+        let path = rate_dir.join(file);
+        if path.exists() {
             if let Some(rate) = rate_of_path(&path) {
                 found.push((rate, path));
             }
