@@ -736,7 +736,7 @@ fn figures_section(md: &mut String, dir: &Path, summary: &SummaryFile) {
     for f in summary.figures() {
         let _ = writeln!(md, "- {f}");
     }
-    for name in crate::figures::FIGURE_NAMES
+    for name in crate::output::FIGURE_NAMES
         .iter()
         .copied()
         .chain(["fig2_fss_rigid"])
