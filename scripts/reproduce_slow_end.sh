@@ -71,12 +71,22 @@ done
 rm -rf "$out"/realizations
 "$shearperc" realizations "$slow" "$fast" --out "$out/realizations" --units force --pooled-from "$out" \
   --discard-strain "$discard" --report "$out/realizations.md" >> "$log" 2>&1
+# the budget compares fits: a rate with fewer than three sizes (1e-6, N = 2048 alone)
+# has its transitions and figures but no exponents.csv, and stays out of it
+fitted() { for d in "$@"; do if [ -f "$d/exponents.csv" ]; then echo "$d"; fi; done; }
 others=()
-for unit in $units; do [ "$unit" = force ] || others+=("$out/$unit"/rate*/); done
-checks=()
-for d in "$out"/realizations/force/rate*/r*/; do [ -f "$d/exponents.csv" ] && checks+=("$d"); done
+for unit in $units; do
+  # shellcheck disable=SC2207
+  [ "$unit" = force ] || others+=($(fitted "$out/$unit"/rate*/))
+done
+# shellcheck disable=SC2207
+baselines=($(fitted "$out"/force/rate*/))
+# shellcheck disable=SC2207
+cuts=($(fitted "$out"/cuts/cut*/rate*/))
+# shellcheck disable=SC2207
+checks=($(fitted "$out"/realizations/force/rate*/r*/))
 [ "${#checks[@]}" -gt 0 ] && checks=(--realizations "${checks[@]}")
-"$shearperc" systematics "$out"/force/rate*/ --cut "$out"/cuts/cut*/rate*/ --unit "${others[@]}" \
+"$shearperc" systematics "${baselines[@]}" --cut "${cuts[@]}" --unit "${others[@]}" \
   "${checks[@]}" --out "$out/systematics" >> "$log" 2>&1
 for unit in $units; do
   # shellcheck disable=SC2046
