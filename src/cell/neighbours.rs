@@ -30,7 +30,8 @@ pub(crate) struct NeighbourGrid {
 const SUBDIVISION: usize = 2;
 
 impl NeighbourGrid {
-    pub(crate) fn new(cell: &Cell, positions: &[[f64; 2]], r: f64) -> NeighbourGrid {
+    /// The grid's cells along a and b for searches of radius `r` in `cell`.
+    fn dimensions(cell: &Cell, r: f64) -> (usize, usize) {
         // Widened by a hair: the distance test is exact, the grid only must not miss.
         let reach = cell.fractional_reach(r * (1.0 + 1e-9) + 1e-12);
         let cells_along = |h: f64| -> usize {
@@ -41,7 +42,18 @@ impl NeighbourGrid {
                 1
             }
         };
-        let (nx, ny) = (cells_along(reach[0]), cells_along(reach[1]));
+        (cells_along(reach[0]), cells_along(reach[1]))
+    }
+
+    /// Whether the grid of radius `r` in `cell` would visit single images
+    /// ([`NeighbourGrid::visits_single_images`]), without building it.
+    pub(crate) fn would_visit_single_images(cell: &Cell, r: f64) -> bool {
+        let (nx, ny) = Self::dimensions(cell, r);
+        Self::wide(nx) && Self::wide(ny)
+    }
+
+    pub(crate) fn new(cell: &Cell, positions: &[[f64; 2]], r: f64) -> NeighbourGrid {
+        let (nx, ny) = Self::dimensions(cell, r);
         let index = |s: f64, n: usize| -> u32 {
             // rem_euclid may round up to 1.0; NaN casts to 0.
             ((s.rem_euclid(1.0) * n as f64) as usize).min(n - 1) as u32
@@ -139,5 +151,309 @@ impl NeighbourGrid {
                 }
             }
         }
+    }
+}
+
+/// One run of consecutive grid cells of a [`DiskGrid`] row: their particles, grid cell
+/// by grid cell, as parallel slices.
+pub(crate) struct Run<'a> {
+    /// Positions, x.
+    pub(crate) x: &'a [f64],
+    /// Positions, y.
+    pub(crate) y: &'a [f64],
+    /// Particle indices.
+    pub(crate) index: &'a [u32],
+    /// Each particle's `floor` of its fractional coordinates (the lattice translation
+    /// that brings it into the unit cell).
+    pub(crate) wrap: &'a [[i32; 2]],
+}
+
+/// Particles binned by fractional coordinates into an `nx` x `ny` grid of the unit
+/// torus and stored grid cell by grid cell, row after row, as parallel arrays, for the
+/// search of every particle closer than a fixed radius r to a reference:
+/// [`DiskGrid::for_each_run`] visits, per row of grid cells the disk can reach, only
+/// the run of cells of that row it can reach, each run one contiguous slice of the
+/// storage. Cells are narrow (about r / [`DiskGrid::COLUMNS`] by r / [`DiskGrid::ROWS`]),
+/// so the runs cover little more than the disk: about 1.2 times its area, against
+/// 2 times for the 5 x 5 cells of r / 2 of [`NeighbourGrid`].
+pub(crate) struct DiskGrid {
+    nx: usize,
+    ny: usize,
+    /// Particles of grid cell c = row * nx + column: `start[c]..start[c + 1]`.
+    start: Vec<u32>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    index: Vec<u32>,
+    wrap: Vec<[i32; 2]>,
+    /// Per particle: its fractional coordinates minus their `floor` (in [0, 1]), and
+    /// that `floor`.
+    reduced: Vec<[f64; 2]>,
+    floor: Vec<[i32; 2]>,
+    /// The search radius, widened by a hair (the caller's distance test is exact; the
+    /// grid must only not miss).
+    radius: f64,
+    /// [`Cell::fractional_reach`] of the widened radius, plus [`DiskGrid::SLACK`].
+    reach: [f64; 2],
+    lx: f64,
+    ly: f64,
+    /// xy / lx.
+    tilt: f64,
+}
+
+impl DiskGrid {
+    /// Grid columns per search radius (along a).
+    const COLUMNS: f64 = 8.0;
+    /// Grid rows per search radius (along b).
+    const ROWS: f64 = 4.0;
+    /// Fractional margin for the rounding of fractional coordinates: the ranges are
+    /// widened by it, so that a particle binned on the wrong side of a cell edge by
+    /// rounding is still visited.
+    const SLACK: f64 = 1e-9;
+
+    /// The grid of `positions` for searches of radius `r`, or None when its reach along
+    /// a or b is more than the whole cell (then [`NeighbourGrid`] applies).
+    pub(crate) fn new(cell: &Cell, positions: &[[f64; 2]], r: f64) -> Option<DiskGrid> {
+        let radius = r * (1.0 + 1e-9) + 1e-12;
+        let reach = cell.fractional_reach(radius);
+        let reach = [reach[0] + Self::SLACK, reach[1] + Self::SLACK];
+        let tilt = cell.xy / cell.lx;
+        if !(reach[0] <= 1.0 && reach[1] <= 1.0 && tilt.is_finite() && cell.ly > 0.0) {
+            return None;
+        }
+        let along = |per_radius: f64, reach: f64| -> usize {
+            ((per_radius / reach).floor() as usize).clamp(1, 1 << 12)
+        };
+        let (mut nx, mut ny) = (along(Self::COLUMNS, reach[0]), along(Self::ROWS, reach[1]));
+        // no more grid cells than about two per particle: the cells' start offsets are
+        // rebuilt every frame
+        let limit = 2 * positions.len() + 16;
+        while nx * ny > limit {
+            if nx >= 2 * ny {
+                nx = nx.div_ceil(2);
+            } else {
+                ny = ny.div_ceil(2);
+            }
+        }
+        let cell_of = |s: f64, n: usize| -> usize {
+            // NaN casts to 0; s may round up to 1.0
+            ((s * n as f64) as usize).min(n - 1)
+        };
+        let mut reduced = Vec::with_capacity(positions.len());
+        let mut floor = Vec::with_capacity(positions.len());
+        let mut home = Vec::with_capacity(positions.len());
+        let mut start = vec![0u32; nx * ny + 1];
+        for &p in positions {
+            let s = cell.fractional(p);
+            let f = [s[0].floor(), s[1].floor()];
+            let u = [s[0] - f[0], s[1] - f[1]];
+            let c = cell_of(u[1], ny) * nx + cell_of(u[0], nx);
+            start[c + 1] += 1;
+            reduced.push(u);
+            floor.push([f[0] as i32, f[1] as i32]);
+            home.push(c as u32);
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let n = positions.len();
+        let (mut x, mut y) = (vec![0.0; n], vec![0.0; n]);
+        let (mut index, mut wrap) = (vec![0u32; n], vec![[0i32; 2]; n]);
+        let mut fill = start.clone();
+        for (i, &c) in home.iter().enumerate() {
+            let k = fill[c as usize] as usize;
+            fill[c as usize] += 1;
+            x[k] = positions[i][0];
+            y[k] = positions[i][1];
+            index[k] = i as u32;
+            wrap[k] = floor[i];
+        }
+        Some(DiskGrid {
+            nx,
+            ny,
+            start,
+            x,
+            y,
+            index,
+            wrap,
+            reduced,
+            floor,
+            radius,
+            reach,
+            lx: cell.lx,
+            ly: cell.ly,
+            tilt,
+        })
+    }
+
+    /// Call `f(run, base)` for runs of grid cells that together hold every image of
+    /// every particle closer than r to particle `i` (and some farther), an image being
+    /// the particle's unit-cell image `r_j - (w_a a + w_b b)` (w: the run's `wrap`)
+    /// moved by a lattice translation: its separation from `i` is `r_j - r_i + p a +
+    /// q b` with `(p, q) = base - w`. A grid cell is visited in several runs only as
+    /// different images. Nothing is visited when `i`'s coordinates are not finite.
+    pub(crate) fn for_each_run(&self, i: usize, mut f: impl FnMut(Run<'_>, [i32; 2])) {
+        let [u, v] = self.reduced[i];
+        let wrap_i = self.floor[i];
+        if !(u.is_finite() && v.is_finite()) {
+            return;
+        }
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let (nxf, nyf) = (self.nx as f64, self.ny as f64);
+        let r_sq = self.radius * self.radius;
+        let [reach_a, reach_b] = self.reach;
+        let y_lo = ((v - reach_b) * nyf).floor() as i64;
+        let y_hi = ((v + reach_b) * nyf).floor() as i64;
+        for row in y_lo..=y_hi {
+            // The fractional b separation of the row's particles from i: [b0, b1].
+            let b0 = row as f64 / nyf - v - Self::SLACK;
+            let b1 = (row + 1) as f64 / nyf - v + Self::SLACK;
+            let nearest = if b0 > 0.0 {
+                b0
+            } else if b1 < 0.0 {
+                -b1
+            } else {
+                0.0
+            };
+            let dy = nearest * self.ly;
+            let h_sq = r_sq - dy * dy;
+            if h_sq < 0.0 {
+                continue;
+            }
+            // |d| < r: |s_a lx + s_b xy| < sqrt(r^2 - (s_b ly)^2), so s_a lies within
+            // that half-width / lx of -s_b tilt, for s_b in [b0, b1].
+            let half = h_sq.sqrt() / self.lx + Self::SLACK;
+            let (c0, c1) = (-b0 * self.tilt, -b1 * self.tilt);
+            let a_lo = (c0.min(c1) - half).max(-reach_a);
+            let a_hi = (c0.max(c1) + half).min(reach_a);
+            let x_lo = ((u + a_lo) * nxf).floor() as i64;
+            let x_hi = ((u + a_hi) * nxf).floor() as i64;
+            let (row_w, q) = (row.rem_euclid(ny), row.div_euclid(ny));
+            let row_start = (row_w * nx) as usize;
+            let mut column = x_lo;
+            while column <= x_hi {
+                let (first, p) = (column.rem_euclid(nx), column.div_euclid(nx));
+                let last = (first + x_hi - column).min(nx - 1);
+                let s = self.start[row_start + first as usize] as usize;
+                let e = self.start[row_start + last as usize + 1] as usize;
+                f(
+                    Run {
+                        x: &self.x[s..e],
+                        y: &self.y[s..e],
+                        index: &self.index[s..e],
+                        wrap: &self.wrap[s..e],
+                    },
+                    [p as i32 + wrap_i[0], q as i32 + wrap_i[1]],
+                );
+                column += last - first + 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use std::collections::BTreeSet;
+
+    /// Every image of every particle within r of each reference, by brute force over the
+    /// translations: (particle, p, q) with |r_j - r_i + p a + q b| < r.
+    fn images_within(cell: &Cell, pos: &[[f64; 2]], i: usize, r: f64) -> BTreeSet<(u32, i32, i32)> {
+        let mut set = BTreeSet::new();
+        for (j, pj) in pos.iter().enumerate() {
+            for q in -6..=6 {
+                for p in -6..=6 {
+                    let d = separation(cell, pos[i], *pj, p, q);
+                    if d[0] * d[0] + d[1] * d[1] < r * r {
+                        set.insert((j as u32, p, q));
+                    }
+                }
+            }
+        }
+        set
+    }
+
+    /// The separation arithmetic of the pair counts: `r_j - r_i + p a + q b`.
+    fn separation(cell: &Cell, pi: [f64; 2], pj: [f64; 2], p: i32, q: i32) -> [f64; 2] {
+        let raw = [pj[0] - pi[0], pj[1] - pi[1]];
+        let (p, q) = (p as f64, q as f64);
+        [raw[0] + q * cell.xy + p * cell.lx, raw[1] + q * cell.ly]
+    }
+
+    /// The disk grid's runs hold every image within r of the reference, each once: the
+    /// same set as the brute-force search over translations, in tilted and orthogonal
+    /// cells, with particles outside the cell, radii from a fraction of a grid cell to
+    /// most of the cell (several images of one particle within r), and few particles
+    /// (coarse grids). Below half the shortest translation the particles found are
+    /// exactly those of the all-pairs minimum-image search.
+    #[test]
+    fn disk_grid_finds_the_brute_force_images() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(30);
+        let mut used = 0;
+        for (l, n, tilt, aspect) in [
+            (20.0, 300, 0.0, 1.0),
+            (20.0, 300, 0.5, 1.0),
+            (16.0, 200, -0.5, 0.7),
+            (25.0, 400, 0.37, 1.3),
+            (9.0, 40, -0.23, 1.0),
+            (30.0, 12, 0.11, 0.9),
+        ] {
+            let cell = Cell::tilted([-3.0, 2.0], l, aspect * l, tilt * l);
+            let positions: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    cell.absolute([
+                        rng.random::<f64>() * 1.4 - 0.2,
+                        rng.random::<f64>() * 1.4 - 0.2,
+                    ])
+                })
+                .collect();
+            let half_shortest = 0.5 * cell.shortest_translation_sq().sqrt();
+            for r in [0.3, 1.0, 0.125 * l, 0.95 * half_shortest, 0.6 * l] {
+                let Some(grid) = DiskGrid::new(&cell, &positions, r) else {
+                    assert!(
+                        cell.fractional_reach(r).iter().any(|&h| h > 0.99),
+                        "L {l} r {r}"
+                    );
+                    continue;
+                };
+                used += 1;
+                for i in (0..n).step_by(3) {
+                    let mut found = Vec::new();
+                    grid.for_each_run(i, |run, base| {
+                        for k in 0..run.index.len() {
+                            let (j, w) = (run.index[k], run.wrap[k]);
+                            let (p, q) = (base[0] - w[0], base[1] - w[1]);
+                            let d = separation(&cell, positions[i], positions[j as usize], p, q);
+                            if d[0] * d[0] + d[1] * d[1] < r * r {
+                                found.push((j, p, q));
+                            }
+                        }
+                    });
+                    let set: BTreeSet<_> = found.iter().copied().collect();
+                    assert_eq!(set.len(), found.len(), "an image visited twice");
+                    assert_eq!(
+                        set,
+                        images_within(&cell, &positions, i, r),
+                        "L {l} tilt {tilt} r {r} i {i}"
+                    );
+                    if r < half_shortest {
+                        let particles: BTreeSet<u32> = set.iter().map(|t| t.0).collect();
+                        let min_image: BTreeSet<u32> = (0..n as u32)
+                            .filter(|&j| cell.distance(positions[i], positions[j as usize]) < r)
+                            .collect();
+                        assert_eq!(particles, min_image, "L {l} tilt {tilt} r {r} i {i}");
+                    }
+                }
+            }
+        }
+        assert!(used >= 20, "only {used} grids built");
+    }
+
+    /// A grid that does not fit (reach beyond the cell) is refused, not built wrong.
+    #[test]
+    fn disk_grid_refuses_a_radius_beyond_the_cell() {
+        let cell = Cell::tilted([0.0, 0.0], 10.0, 10.0, 4.0);
+        assert!(DiskGrid::new(&cell, &[[1.0, 1.0], [2.0, 2.0]], 11.0).is_none());
+        assert!(DiskGrid::new(&cell, &[[1.0, 1.0], [2.0, 2.0]], 5.0).is_some());
     }
 }

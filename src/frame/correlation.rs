@@ -9,7 +9,7 @@
 //!   unbiased for (K/N) times the exact counts, so their ratio converges to the
 //!   exact g(r) with a bias O(1/K); its error bar comes from the spread over frames.
 
-use crate::cell::neighbours::NeighbourGrid;
+use crate::cell::neighbours::{DiskGrid, NeighbourGrid};
 use crate::cell::Cell;
 use crate::frame::network::ForceNetwork;
 use crate::frame::percolation::ClusterLabels;
@@ -300,22 +300,45 @@ pub struct MergeForest {
     /// Scratch: position of a node on the current reference's ancestor chain + 1.
     chain_mark: Vec<u32>,
     chain: Vec<u32>,
-    /// Scratch of [`MergeForest::merge_rank`]: per node, the reference count at which
-    /// `memo_rank` was set, and the answer for that node (`NEVER`: none).
-    memo_reference: Vec<u32>,
-    memo_rank: Vec<u32>,
+    /// Per node, its parent and its link force as a threshold count
+    /// ([`MergeForest::rank_links`]; empty before).
+    up: Vec<[u32; 2]>,
+    /// The number of thresholds of [`MergeForest::rank_links`].
+    n_thresholds: u32,
+    /// Scratch of [`MergeForest::merge_rank`]: per node, `(stamp << 32) | answer`, the
+    /// stamp being the reference count at which the answer was set. The answer is a
+    /// threshold count, `NEVER`, or, with the `CHAIN` bit, for the nodes of the
+    /// reference's ancestor chain, the link count of the chain node just below.
+    memo: Vec<u64>,
     /// References set so far (+1), the stamp of the memo entries.
     reference_count: u32,
-    walk: Vec<u32>,
 }
 
-/// `memo_rank` of a node that is in another cluster than the reference at every
+/// Memo answer of a node that is in another cluster than the reference at every
 /// threshold.
-const NEVER: u32 = u32::MAX;
+const NEVER: u32 = 0x7fff_ffff;
+/// Memo flag of the reference's ancestor chain.
+const CHAIN: u32 = 0x8000_0000;
 
 impl MergeForest {
     /// Build from a network (bonds strongest first, forces > 0).
     pub fn new(net: &ForceNetwork) -> MergeForest {
+        MergeForest::from_bonds(net, |_| true)
+    }
+
+    /// [`MergeForest::new`] for thresholds at and above `lowest` only: the bonds weaker
+    /// than `lowest` are left out. A pair's [`MergeForest::merge_rank`] on thresholds at
+    /// or above `lowest` is the same as with every bond, except that pairs joined only through
+    /// those weaker bonds, in one cluster at none of the thresholds (a count of 0), are
+    /// reported as never joined. The trees are smaller and shallower.
+    pub fn above(net: &ForceNetwork, lowest: f64) -> MergeForest {
+        MergeForest::from_bonds(net, |f| lowest <= f)
+    }
+
+    /// The forest of the bonds whose force passes `keep`, strongest first. The roots
+    /// are found through a second, path-halved parent array that links the same roots
+    /// as the forest (so it has the same roots) but stays flat.
+    fn from_bonds(net: &ForceNetwork, keep: impl Fn(f64) -> bool) -> MergeForest {
         let n = net.n_nodes;
         let mut f = MergeForest {
             parent: (0..n as u32).collect(),
@@ -323,13 +346,25 @@ impl MergeForest {
             link_force: vec![f64::NAN; n],
             chain_mark: vec![0; n],
             chain: Vec::new(),
-            memo_reference: vec![0; n],
-            memo_rank: vec![NEVER; n],
+            up: Vec::new(),
+            n_thresholds: 0,
+            memo: vec![0; n],
             reference_count: 0,
-            walk: Vec::new(),
+        };
+        let mut flat: Vec<u32> = f.parent.clone();
+        let find = |flat: &mut Vec<u32>, mut x: u32| -> u32 {
+            while flat[x as usize] != x {
+                let g = flat[flat[x as usize] as usize];
+                flat[x as usize] = g;
+                x = g;
+            }
+            x
         };
         for b in &net.bonds {
-            let (ri, rj) = (f.root(b.i), f.root(b.j));
+            if !keep(b.force) {
+                continue;
+            }
+            let (ri, rj) = (find(&mut flat, b.i), find(&mut flat, b.j));
             if ri == rj {
                 continue;
             }
@@ -339,6 +374,7 @@ impl MergeForest {
                 (rj, ri)
             };
             f.parent[child as usize] = parent;
+            flat[child as usize] = parent;
             f.link_force[child as usize] = b.force;
             if f.rank[child as usize] == f.rank[parent as usize] {
                 f.rank[parent as usize] += 1;
@@ -347,29 +383,30 @@ impl MergeForest {
         f
     }
 
-    fn root(&self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            x = self.parent[x as usize];
-        }
-        x
-    }
-
-    /// Make `i` the reference of the following [`MergeForest::merge_force`] calls.
+    /// Make `i` the reference of the following [`MergeForest::merge_force`] and
+    /// [`MergeForest::merge_rank`] calls.
     pub fn set_reference(&mut self, i: u32) {
         self.reference_count += 1;
         if self.reference_count == u32::MAX {
             // stamps wrap: forget every memo entry
-            self.memo_reference.fill(0);
+            self.memo.fill(0);
             self.reference_count = 1;
         }
         for &c in &self.chain {
             self.chain_mark[c as usize] = 0;
         }
         self.chain.clear();
+        let stamp = (self.reference_count as u64) << 32;
+        let ranked = !self.up.is_empty();
+        let mut below = self.n_thresholds;
         let mut x = i;
         loop {
             self.chain.push(x);
             self.chain_mark[x as usize] = self.chain.len() as u32;
+            if ranked {
+                self.memo[x as usize] = stamp | (CHAIN | below) as u64;
+                below = self.up[x as usize][1];
+            }
             if self.parent[x as usize] == x {
                 break;
             }
@@ -383,67 +420,64 @@ impl MergeForest {
         self.merge_min(j, &self.link_force, f64::INFINITY)
     }
 
-    /// The number of `thresholds` (ascending) at or below [`MergeForest::merge_force`]:
-    /// `j` and the reference are in one cluster at exactly the first that many of them
-    /// (None: at none). The same as `thresholds.partition_point(|&t| t <= merge_force)`,
-    /// from link ranks computed once per frame ([`MergeForest::rank_links`]), since
-    /// that count is monotonic in the force and so commutes with the minimum.
+    /// The number of the thresholds of [`MergeForest::rank_links`] (ascending) at or
+    /// below [`MergeForest::merge_force`]: `j` and the reference are in one cluster at
+    /// exactly the first that many of them (None: at none). The same as
+    /// `thresholds.partition_point(|&t| t <= merge_force)`, from link ranks computed
+    /// once per frame, since that count is monotonic in the force and so commutes with
+    /// the minimum. Call [`MergeForest::rank_links`] before the reference is set.
     ///
     /// Memoised per reference: every node on `j`'s path up to the reference's chain has
     /// the same lowest common ancestor with the reference, and the same node just below
     /// it, hence the same answer; nearby candidates share most of their paths, so each
     /// node is walked once per reference instead of once per candidate below it.
-    fn merge_rank(&mut self, j: u32, link_rank: &[u32], n_thresholds: u32) -> Option<u32> {
+    fn merge_rank(&mut self, j: u32) -> Option<u32> {
         let stamp = self.reference_count;
-        self.walk.clear();
+        let tag = (stamp as u64) << 32;
         let mut x = j;
-        let answer = loop {
-            let xi = x as usize;
-            if self.memo_reference[xi] == stamp {
-                break self.memo_rank[xi];
-            }
-            let mark = self.chain_mark[xi];
-            if mark > 0 {
-                // x is the common ancestor; the walked node just below it (if any) and
-                // the reference's chain node just below it give the two links
-                let below_i = if mark >= 2 {
-                    link_rank[self.chain[mark as usize - 2] as usize]
+        // the link count of the last node walked (none yet: every threshold)
+        let mut below_j = self.n_thresholds;
+        let (answer, last) = loop {
+            let entry = self.memo[x as usize];
+            if (entry >> 32) as u32 == stamp {
+                let v = entry as u32;
+                // a chain node: x is the common ancestor; the walked node just below
+                // it and the reference's chain node just below it give the two links
+                let r = if v & CHAIN != 0 {
+                    (v & !CHAIN).min(below_j)
                 } else {
-                    n_thresholds
+                    v
                 };
-                let below_j = match self.walk.last() {
-                    Some(&w) => link_rank[w as usize],
-                    None => n_thresholds,
-                };
-                let r = below_i.min(below_j);
-                // only the walked nodes share this answer; the common ancestor itself
-                // (on the chain) is answered from its mark
-                for &w in &self.walk {
-                    self.memo_reference[w as usize] = stamp;
-                    self.memo_rank[w as usize] = r;
-                }
-                return Some(r);
+                break (r, x);
             }
-            let p = self.parent[xi];
+            let [p, link] = self.up[x as usize];
             if p == x {
-                break NEVER;
+                // a root off the reference's chain
+                self.memo[x as usize] = tag | NEVER as u64;
+                break (NEVER, x);
             }
-            self.walk.push(x);
+            below_j = link;
             x = p;
         };
-        for &w in &self.walk {
-            self.memo_reference[w as usize] = stamp;
-            self.memo_rank[w as usize] = answer;
+        // the walked nodes (not the one that answered) share the answer
+        let mut w = j;
+        while w != last {
+            self.memo[w as usize] = tag | answer as u64;
+            w = self.up[w as usize][0];
         }
         (answer != NEVER).then_some(answer)
     }
 
-    /// Every node's link force as a count of thresholds at or below it.
-    fn rank_links(&self, thresholds: &[f64]) -> Vec<u32> {
-        self.link_force
+    /// Rank every node's link force as a count of `thresholds` (ascending) at or below
+    /// it, for [`MergeForest::merge_rank`].
+    fn rank_links(&mut self, thresholds: &[f64]) {
+        self.n_thresholds = (thresholds.len() as u32).min(NEVER - 1);
+        self.up = self
+            .parent
             .iter()
-            .map(|&f| thresholds.partition_point(|&t| t <= f) as u32)
-            .collect()
+            .zip(&self.link_force)
+            .map(|(&p, &f)| [p, thresholds.partition_point(|&t| t <= f) as u32])
+            .collect();
     }
 
     /// The minimum of `values` over the links just below the common ancestor of `j` and
@@ -553,10 +587,10 @@ pub fn interpolation_weight(t: &[f64], f: f64) -> Option<(usize, f64)> {
 /// g(r) counts at every threshold of `thresholds` (ascending) in one pass: the pairs of
 /// `references` particles (all of them when `references >= N`, drawn without
 /// replacement otherwise) with every other particle closer than the last bin edge.
-/// Candidates come from a grid over fractional coordinates (cells at least half the
-/// search radius wide, the 5 x 5 around the reference's), distances are minimum-image;
-/// whether a pair is connected at each threshold follows from its
-/// [`MergeForest::merge_force`]. Cost O(K N (r_max / L)^2 log N) per frame,
+/// Candidates come from a grid over fractional coordinates ([`DiskGrid`]: per row of
+/// narrow grid cells, the run of cells the disk of radius r_max can reach), distances
+/// are minimum-image; whether a pair is connected at each threshold follows from its
+/// [`MergeForest::merge_rank`]. Cost O(K N (r_max / L)^2 log N) per frame,
 /// independent of the number of thresholds.
 pub fn pair_counts_at_thresholds(
     cell: &Cell,
@@ -567,6 +601,46 @@ pub fn pair_counts_at_thresholds(
     references: usize,
     rng: &mut impl Rng,
 ) -> ThresholdPairCounts {
+    pair_counts_with(
+        cell,
+        positions,
+        net,
+        bins,
+        thresholds,
+        references,
+        rng,
+        Search::Fastest,
+    )
+}
+
+/// How [`pair_counts_with`] finds the candidates of a reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Search {
+    /// [`DiskGrid`] where it gives exactly the same separations as [`NeighbourGrid`]
+    /// (see [`pair_counts_with`]), [`NeighbourGrid`] elsewhere.
+    Fastest,
+    /// [`NeighbourGrid`] always (the search before [`DiskGrid`]; tests compare them).
+    #[cfg(test)]
+    Neighbours,
+}
+
+/// [`pair_counts_at_thresholds`] with the candidates from `search`: the same counts, bit
+/// for bit, whichever the search. The disk grid is used only where the neighbour grid
+/// takes each candidate's separation from its lattice translation (more than 4 of its
+/// cells along a and b, and r_max under half the shortest lattice translation, so that
+/// a separation shorter than r_max is the unique minimum image): both then compute
+/// `r_j - r_i + p a + q b` for the same (p, q) with the same arithmetic.
+#[allow(clippy::too_many_arguments)]
+fn pair_counts_with(
+    cell: &Cell,
+    positions: &[[f64; 2]],
+    net: &ForceNetwork,
+    bins: &RadialBins,
+    thresholds: &[f64],
+    references: usize,
+    rng: &mut impl Rng,
+    search: Search,
+) -> ThresholdPairCounts {
     let n = positions.len();
     let n_bins = bins.len();
     let n_thresholds = thresholds.len();
@@ -576,10 +650,15 @@ pub fn pair_counts_at_thresholds(
     }
     let r_max = bins.edges[n_bins];
     let (r_min_sq, r_max_sq) = (bins.edges[0] * bins.edges[0], r_max * r_max);
+    let (lo_sq, hi_sq) = (r_min_sq * (1.0 - 1e-12), r_max_sq * (1.0 + 1e-12));
     let shortest_sq = cell.shortest_translation_sq();
-    let grid = NeighbourGrid::new(cell, positions, r_max);
-    let mut forest = MergeForest::new(net);
-    let link_rank = forest.rank_links(thresholds);
+    // Pairs joined only below the lowest threshold count at no threshold, so the bonds
+    // below it need not be in the forest.
+    let mut forest = match thresholds.first() {
+        Some(&lowest) => MergeForest::above(net, lowest),
+        None => MergeForest::new(net),
+    };
+    forest.rank_links(thresholds);
     // Pairs that join at a threshold index: connected at t_k for every k < p where p =
     // number of grid thresholds <= the merge force.
     let mut joined = vec![0.0; (n_thresholds + 1) * n_bins];
@@ -592,39 +671,66 @@ pub fn pair_counts_at_thresholds(
     // shortest translation, each candidate's translation comes from the grid and its
     // separation needs no rounding; it is the same arithmetic (and bits) as the
     // minimum image's fast path, which finds the same translation.
-    let single_images = grid.visits_single_images() && 4.0 * r_max_sq * (1.0 + 1e-9) < shortest_sq;
+    let short = 4.0 * r_max_sq * (1.0 + 1e-9) < shortest_sq;
+    let single_images = short && NeighbourGrid::would_visit_single_images(cell, r_max);
+    let disk = match search {
+        Search::Fastest if single_images => DiskGrid::new(cell, positions, r_max),
+        _ => None,
+    };
     let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
     let lookup = BinLookup::new(bins);
+    // A reference's candidates inside [r_min, r_max]: (particle, squared distance).
+    let mut inside: Vec<(u32, f64)> = Vec::new();
+    let neighbours = disk
+        .is_none()
+        .then(|| NeighbourGrid::new(cell, positions, r_max));
     for i in refs {
-        forest.set_reference(i as u32);
         let pi = positions[i];
-        let mut visit = |pj: [f64; 2], j: u32, translation: Option<[i32; 2]>| {
-            if j as usize == i {
-                return;
-            }
-            let raw = [pj[0] - pi[0], pj[1] - pi[1]];
-            let d = match translation {
-                Some([p, q]) => {
-                    let (p, q) = (p as f64, q as f64);
-                    [raw[0] + q * xy + p * lx, raw[1] + q * ly]
+        inside.clear();
+        if let Some(grid) = &disk {
+            grid.for_each_run(i, |run, base| {
+                for k in 0..run.index.len() {
+                    let w = run.wrap[k];
+                    let (p, q) = ((base[0] - w[0]) as f64, (base[1] - w[1]) as f64);
+                    let raw = [run.x[k] - pi[0], run.y[k] - pi[1]];
+                    let d = [raw[0] + q * xy + p * lx, raw[1] + q * ly];
+                    let r_sq = d[0] * d[0] + d[1] * d[1];
+                    // Most candidates lie outside the bins: skip them before the
+                    // square root (the bin lookup decides the rest exactly).
+                    if r_sq >= lo_sq && r_sq <= hi_sq {
+                        inside.push((run.index[k], r_sq));
+                    }
                 }
-                None => cell.minimum_image_short(raw, shortest_sq).0,
-            };
-            let r_sq = d[0] * d[0] + d[1] * d[1];
-            // Most candidates lie outside the bins: skip them before the square root
-            // (bins.bin decides the rest exactly, on the same distance).
-            if !(r_sq >= r_min_sq * (1.0 - 1e-12) && r_sq <= r_max_sq * (1.0 + 1e-12)) {
-                return;
+            });
+        } else if let Some(grid) = &neighbours {
+            let single = single_images && grid.visits_single_images();
+            grid.for_each_near(i, |pj, j, t| {
+                let raw = [pj[0] - pi[0], pj[1] - pi[1]];
+                let d = if single {
+                    let (p, q) = (t[0] as f64, t[1] as f64);
+                    [raw[0] + q * xy + p * lx, raw[1] + q * ly]
+                } else {
+                    cell.minimum_image_short(raw, shortest_sq).0
+                };
+                let r_sq = d[0] * d[0] + d[1] * d[1];
+                if r_sq >= lo_sq && r_sq <= hi_sq {
+                    inside.push((j, r_sq));
+                }
+            });
+        }
+        forest.set_reference(i as u32);
+        for &(j, r_sq) in &inside {
+            if j as usize == i {
+                continue;
             }
             let Some(b) = lookup.bin(r_sq.sqrt()) else {
-                return;
+                continue;
             };
             out.pairs[b] += 1.0;
-            if let Some(p) = forest.merge_rank(j, &link_rank, n_thresholds as u32) {
+            if let Some(p) = forest.merge_rank(j) {
                 joined[p as usize * n_bins + b] += 1.0;
             }
-        };
-        grid.for_each_near(i, |pj, j, t| visit(pj, j, single_images.then_some(t)));
+        }
     }
     // connected[k] = pairs whose p > k: suffix sums over p.
     let mut running = vec![0.0; n_bins];
@@ -787,14 +893,22 @@ mod tests {
             let net = lat.with_random_forces(&mut rng);
             let mut forest = MergeForest::new(&net);
             let grid = [0.1, 0.3, 0.45, 0.5, 0.5001, 0.9];
-            let ranks = forest.rank_links(&grid);
+            forest.rank_links(&grid);
+            // without the bonds below the grid: the same counts, except 0 for None
+            let mut above = MergeForest::above(&net, grid[0]);
+            above.rank_links(&grid);
             for i in 0..net.n_nodes {
                 forest.set_reference(i as u32);
-                for j in 0..net.n_nodes {
+                above.set_reference(i as u32);
+                // candidates in two orders, so that memo entries from either side serve
+                for j in (0..net.n_nodes).chain((0..net.n_nodes).rev()) {
                     let from_force = forest
                         .merge_force(j as u32)
                         .map(|f| grid.partition_point(|&t| t <= f) as u32);
-                    assert_eq!(forest.merge_rank(j as u32, &ranks, 6), from_force);
+                    assert_eq!(forest.merge_rank(j as u32), from_force);
+                    let nonzero = from_force.filter(|&p| p > 0);
+                    assert_eq!(above.merge_rank(j as u32).filter(|&p| p > 0), nonzero);
+                    assert_ne!(above.merge_rank(j as u32), Some(0));
                 }
             }
             for t in [0.05, 0.3, 0.45, 0.5, 0.55, 0.7, 0.95] {
@@ -915,6 +1029,68 @@ mod tests {
                 );
                 let doubled: Vec<f64> = exact.pairs.iter().map(|p| 2.0 * p).collect();
                 assert_eq!(all.pairs, doubled, "L {l} n {n} tilt {tilt}");
+            }
+        }
+    }
+
+    /// The disk grid's counts are the neighbour grid's, bit for bit, in tilted cells at
+    /// every threshold, with all particles and with sampled references, on networks of
+    /// random bonds (forces across and outside the threshold grid).
+    #[test]
+    fn disk_search_counts_what_the_neighbour_search_counts() {
+        use crate::frame::network::{Bond, ForceNetwork};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(2025);
+        let thresholds = [0.2, 0.35, 0.5, 0.65, 0.8];
+        for (l, n, tilt, aspect) in [
+            (40.0, 900, 0.0, 1.0),
+            (40.0, 900, 0.5, 1.0),
+            (36.0, 700, -0.5, 0.8),
+            (48.0, 1200, 0.31, 1.2),
+            (64.0, 2000, -0.07, 1.0),
+        ] {
+            let cell = Cell::tilted([1.5, -2.0], l, aspect * l, tilt * l);
+            let positions: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    cell.absolute([
+                        rng.random::<f64>() * 1.2 - 0.1,
+                        rng.random::<f64>() * 1.2 - 0.1,
+                    ])
+                })
+                .collect();
+            let bonds: Vec<Bond> = (0..3 * n)
+                .map(|_| Bond {
+                    i: rng.random_range(0..n as u32),
+                    j: rng.random_range(0..n as u32),
+                    image: [0, 0],
+                    force: rng.random::<f64>(),
+                })
+                .collect();
+            let net = ForceNetwork::from_bonds(n, bonds);
+            let bins = RadialBins::up_to_eta_window(&cell, 6);
+            let r_max = bins.edges[bins.len()];
+            assert!(
+                NeighbourGrid::would_visit_single_images(&cell, r_max),
+                "L {l}"
+            );
+            assert!(DiskGrid::new(&cell, &positions, r_max).is_some(), "L {l}");
+            for references in [usize::MAX, 64] {
+                let counts = |search| {
+                    let mut rng = rand_pcg::Pcg64::seed_from_u64(l as u64);
+                    pair_counts_with(
+                        &cell,
+                        &positions,
+                        &net,
+                        &bins,
+                        &thresholds,
+                        references,
+                        &mut rng,
+                        search,
+                    )
+                };
+                let disk = counts(Search::Fastest);
+                assert_eq!(disk, counts(Search::Neighbours), "L {l} tilt {tilt}");
+                assert!(disk.pairs.iter().sum::<f64>() > 0.0);
+                assert!(disk.connected.iter().sum::<f64>() > 0.0);
             }
         }
     }
