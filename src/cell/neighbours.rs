@@ -154,6 +154,19 @@ impl NeighbourGrid {
     }
 }
 
+/// `s.floor()` for |s| < 2^63 without the library call (x86-64 before SSE4.1 has no
+/// rounding instruction): the truncation, one less for negative non-integers. NaN gives
+/// 0 and larger values saturate; the grid bins those anywhere, and their separations
+/// are not finite or far outside any search radius.
+fn floor_of(s: f64) -> f64 {
+    let t = s as i64 as f64;
+    if t > s {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
 /// One run of consecutive grid cells of a [`DiskGrid`] row: their particles, grid cell
 /// by grid cell, as parallel slices.
 pub(crate) struct Run<'a> {
@@ -164,8 +177,10 @@ pub(crate) struct Run<'a> {
     /// Particle indices.
     pub(crate) index: &'a [u32],
     /// Each particle's `floor` of its fractional coordinates (the lattice translation
-    /// that brings it into the unit cell).
-    pub(crate) wrap: &'a [[i32; 2]],
+    /// that brings it into the unit cell), along a.
+    pub(crate) wrap_a: &'a [i32],
+    /// The same along b.
+    pub(crate) wrap_b: &'a [i32],
 }
 
 /// Particles binned by fractional coordinates into an `nx` x `ny` grid of the unit
@@ -184,7 +199,8 @@ pub(crate) struct DiskGrid {
     x: Vec<f64>,
     y: Vec<f64>,
     index: Vec<u32>,
-    wrap: Vec<[i32; 2]>,
+    wrap_a: Vec<i32>,
+    wrap_b: Vec<i32>,
     /// Per particle: its fractional coordinates minus their `floor` (in [0, 1]), and
     /// that `floor`.
     reduced: Vec<[f64; 2]>,
@@ -234,38 +250,52 @@ impl DiskGrid {
                 ny = ny.div_ceil(2);
             }
         }
-        let cell_of = |s: f64, n: usize| -> usize {
-            // NaN casts to 0; s may round up to 1.0
-            ((s * n as f64) as usize).min(n - 1)
-        };
-        let mut reduced = Vec::with_capacity(positions.len());
-        let mut floor = Vec::with_capacity(positions.len());
-        let mut home = Vec::with_capacity(positions.len());
+        // i32 casts (cheaper than usize ones); NaN casts to 0, s may round up to 1.0,
+        // and saturated values of huge coordinates are clamped into the grid
+        let (nx_i, ny_i) = (nx as i32, ny as i32);
+        let (nx_f, ny_f) = (nx as f64, ny as f64);
+        let n = positions.len();
+        let mut reduced = vec![[0.0; 2]; n];
+        let mut floor = vec![[0i32; 2]; n];
+        let mut home = vec![0u32; n];
         let mut start = vec![0u32; nx * ny + 1];
-        for &p in positions {
-            let s = cell.fractional(p);
-            let f = [s[0].floor(), s[1].floor()];
+        // Cell::fractional with reciprocals: within an ulp or two of it, which the
+        // slack covers (the grid only must not miss; separations come from positions)
+        let (inv_lx, inv_ly) = (1.0 / cell.lx, 1.0 / cell.ly);
+        let (origin, xy) = (cell.origin, cell.xy);
+        for (((p, u_out), f_out), h_out) in positions
+            .iter()
+            .zip(&mut reduced)
+            .zip(&mut floor)
+            .zip(&mut home)
+        {
+            let sb = (p[1] - origin[1]) * inv_ly;
+            let s = [(p[0] - origin[0] - xy * sb) * inv_lx, sb];
+            let f = [floor_of(s[0]), floor_of(s[1])];
             let u = [s[0] - f[0], s[1] - f[1]];
-            let c = cell_of(u[1], ny) * nx + cell_of(u[0], nx);
-            start[c + 1] += 1;
-            reduced.push(u);
-            floor.push([f[0] as i32, f[1] as i32]);
-            home.push(c as u32);
+            let column = ((u[0] * nx_f) as i32).clamp(0, nx_i - 1);
+            let row = ((u[1] * ny_f) as i32).clamp(0, ny_i - 1);
+            let c = (row * nx_i + column) as u32;
+            start[c as usize + 1] += 1;
+            *u_out = u;
+            *f_out = [f[0] as i32, f[1] as i32];
+            *h_out = c;
         }
         for c in 0..nx * ny {
             start[c + 1] += start[c];
         }
-        let n = positions.len();
         let (mut x, mut y) = (vec![0.0; n], vec![0.0; n]);
-        let (mut index, mut wrap) = (vec![0u32; n], vec![[0i32; 2]; n]);
+        let mut index = vec![0u32; n];
+        let (mut wrap_a, mut wrap_b) = (vec![0i32; n], vec![0i32; n]);
         let mut fill = start.clone();
-        for (i, &c) in home.iter().enumerate() {
+        for (i, ((&c, p), f)) in home.iter().zip(positions).zip(&floor).enumerate() {
             let k = fill[c as usize] as usize;
             fill[c as usize] += 1;
-            x[k] = positions[i][0];
-            y[k] = positions[i][1];
+            x[k] = p[0];
+            y[k] = p[1];
             index[k] = i as u32;
-            wrap[k] = floor[i];
+            wrap_a[k] = f[0];
+            wrap_b[k] = f[1];
         }
         Some(DiskGrid {
             nx,
@@ -274,7 +304,8 @@ impl DiskGrid {
             x,
             y,
             index,
-            wrap,
+            wrap_a,
+            wrap_b,
             reduced,
             floor,
             radius,
@@ -340,7 +371,8 @@ impl DiskGrid {
                         x: &self.x[s..e],
                         y: &self.y[s..e],
                         index: &self.index[s..e],
-                        wrap: &self.wrap[s..e],
+                        wrap_a: &self.wrap_a[s..e],
+                        wrap_b: &self.wrap_b[s..e],
                     },
                     [p as i32 + wrap_i[0], q as i32 + wrap_i[1]],
                 );
@@ -421,8 +453,8 @@ mod tests {
                     let mut found = Vec::new();
                     grid.for_each_run(i, |run, base| {
                         for k in 0..run.index.len() {
-                            let (j, w) = (run.index[k], run.wrap[k]);
-                            let (p, q) = (base[0] - w[0], base[1] - w[1]);
+                            let j = run.index[k];
+                            let (p, q) = (base[0] - run.wrap_a[k], base[1] - run.wrap_b[k]);
                             let d = separation(&cell, positions[i], positions[j as usize], p, q);
                             if d[0] * d[0] + d[1] * d[1] < r * r {
                                 found.push((j, p, q));
@@ -447,6 +479,36 @@ mod tests {
             }
         }
         assert!(used >= 20, "only {used} grids built");
+    }
+
+    /// The fast floor is the library's on the values the grid meets.
+    #[test]
+    fn floor_of_is_floor() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(1);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -0.5,
+            1e-300,
+            -1e-300,
+            2.0f64.powi(52) + 1.0,
+        ];
+        xs.extend((0..10_000).map(|_| rng.random_range(-1e6..1e6)));
+        xs.extend((0..10_000).map(|_| rng.random_range(-3.0..3.0)));
+        for x in xs {
+            for y in [
+                x,
+                x.next_up(),
+                x.next_down(),
+                x.round(),
+                x.round().next_down(),
+            ] {
+                assert_eq!(floor_of(y), y.floor(), "{y:e}");
+            }
+        }
     }
 
     /// A grid that does not fit (reach beyond the cell) is refused, not built wrong.

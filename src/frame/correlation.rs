@@ -130,6 +130,70 @@ impl<'a> BinLookup<'a> {
     }
 }
 
+/// [`BinLookup::bin`] of `r_sq.sqrt()`, bit for bit, from the squared distance: a table
+/// over uniform cells of r^2 answers for the cells that lie inside one bin with a margin
+/// (1e-9 relative in r, far above the rounding of the cell index and the square root)
+/// without the square root and the edge comparisons; the few cells that hold an edge,
+/// and distances outside the table, go to [`BinLookup::bin`].
+struct SquaredBinLookup<'a> {
+    exact: BinLookup<'a>,
+    lo_sq: f64,
+    /// Table cells per unit of r^2.
+    scale: f64,
+    /// The bin of every r^2 in each table cell, or `SPLIT` when a cell holds an edge.
+    table: Vec<u32>,
+}
+
+/// A [`SquaredBinLookup`] table cell that holds a bin edge (or lies outside the bins).
+const SPLIT: u32 = u32::MAX;
+
+impl<'a> SquaredBinLookup<'a> {
+    /// Table cells: the bins' edges split at most `bins + 1` of them.
+    const CELLS: usize = 2048;
+
+    /// The table of `bins` over squared distances in `[lo_sq, hi_sq]`.
+    fn new(bins: &'a RadialBins, lo_sq: f64, hi_sq: f64) -> SquaredBinLookup<'a> {
+        let cells = Self::CELLS;
+        let scale = cells as f64 / (hi_sq - lo_sq);
+        let table = if scale.is_finite() && scale > 0.0 {
+            (0..cells)
+                .map(|c| {
+                    let s0 = lo_sq + c as f64 / scale;
+                    let s1 = lo_sq + (c + 1) as f64 / scale;
+                    let below = bins.bin(s0.max(0.0).sqrt() * (1.0 - 1e-9));
+                    let above = bins.bin(s1.sqrt() * (1.0 + 1e-9));
+                    match (below, above) {
+                        (Some(a), Some(b)) if a == b => a as u32,
+                        _ => SPLIT,
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        SquaredBinLookup {
+            exact: BinLookup::new(bins),
+            lo_sq,
+            scale,
+            table,
+        }
+    }
+
+    /// The bin of distance `r_sq.sqrt()` ([`RadialBins::bin`]).
+    fn bin(&self, r_sq: f64) -> Option<usize> {
+        let c = (r_sq - self.lo_sq) * self.scale;
+        // false for NaN and outside the table
+        if c >= 0.0 && c < self.table.len() as f64 {
+            // an i32 cast is cheaper than a usize one, and c < CELLS
+            let b = self.table[c as i32 as usize];
+            if b != SPLIT {
+                return Some(b as usize);
+            }
+        }
+        self.exact.bin(r_sq.sqrt())
+    }
+}
+
 /// Pair counts of one frame (or sums over frames).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PairCounts {
@@ -678,9 +742,11 @@ fn pair_counts_with(
         _ => None,
     };
     let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
-    let lookup = BinLookup::new(bins);
+    let lookup = SquaredBinLookup::new(bins, lo_sq, hi_sq);
     // A reference's candidates inside [r_min, r_max]: (particle, squared distance).
     let mut inside: Vec<(u32, f64)> = Vec::new();
+    // Scratch: the squared separations of one run of the disk grid.
+    let mut run_sq: Vec<f64> = Vec::new();
     let neighbours = disk
         .is_none()
         .then(|| NeighbourGrid::new(cell, positions, r_max));
@@ -689,16 +755,32 @@ fn pair_counts_with(
         inside.clear();
         if let Some(grid) = &disk {
             grid.for_each_run(i, |run, base| {
-                for k in 0..run.index.len() {
-                    let w = run.wrap[k];
-                    let (p, q) = ((base[0] - w[0]) as f64, (base[1] - w[1]) as f64);
-                    let raw = [run.x[k] - pi[0], run.y[k] - pi[1]];
+                // The squared separations of the run first, in a loop without branches
+                // (which the compiler vectorises), then the ones inside the bins.
+                let m = run.index.len();
+                if run_sq.len() < m {
+                    run_sq.resize(m, 0.0);
+                }
+                let coordinates = run.x.iter().zip(run.y);
+                let wraps = run.wrap_a.iter().zip(run.wrap_b);
+                for (out, ((&x, &y), (&wa, &wb))) in
+                    run_sq[..m].iter_mut().zip(coordinates.zip(wraps))
+                {
+                    // wrapping: no overflow check in the loop (huge coordinates give
+                    // far separations either way)
+                    let (p, q) = (
+                        base[0].wrapping_sub(wa) as f64,
+                        base[1].wrapping_sub(wb) as f64,
+                    );
+                    let raw = [x - pi[0], y - pi[1]];
                     let d = [raw[0] + q * xy + p * lx, raw[1] + q * ly];
-                    let r_sq = d[0] * d[0] + d[1] * d[1];
+                    *out = d[0] * d[0] + d[1] * d[1];
+                }
+                for (&r_sq, &j) in run_sq[..m].iter().zip(run.index) {
                     // Most candidates lie outside the bins: skip them before the
-                    // square root (the bin lookup decides the rest exactly).
+                    // bin lookup (which decides the rest exactly).
                     if r_sq >= lo_sq && r_sq <= hi_sq {
-                        inside.push((run.index[k], r_sq));
+                        inside.push((j, r_sq));
                     }
                 }
             });
@@ -723,7 +805,7 @@ fn pair_counts_with(
             if j as usize == i {
                 continue;
             }
-            let Some(b) = lookup.bin(r_sq.sqrt()) else {
+            let Some(b) = lookup.bin(r_sq) else {
                 continue;
             };
             out.pairs[b] += 1.0;
@@ -1129,6 +1211,51 @@ mod tests {
                     lookup.bin(r),
                     bins.bin(r),
                     "r = {r:e}, bins {lo}..{hi} x {count}"
+                );
+            }
+        }
+    }
+
+    /// The squared-distance table gives the bin of the square root for every squared
+    /// distance: at the squared edges and a few ulps either side, at the table's ends,
+    /// and at random.
+    #[test]
+    fn squared_bin_lookup_equals_the_bin_of_the_square_root() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
+        for (lo, hi, count) in [
+            (1.0, 20.0, 16),
+            (1.0, 2.0, 1),
+            (1.0, 400.0, 40),
+            (0.5, 3.0, 7),
+        ] {
+            let bins = RadialBins::log(lo, hi, count);
+            let (lo_sq, hi_sq) = (lo * lo * (1.0 - 1e-12), hi * hi * (1.0 + 1e-12));
+            let lookup = SquaredBinLookup::new(&bins, lo_sq, hi_sq);
+            assert_eq!(lookup.table.len(), SquaredBinLookup::CELLS);
+            let split = lookup.table.iter().filter(|&&b| b == SPLIT).count();
+            assert!(
+                split <= 2 * (count + 1),
+                "{split} split cells of {count} bins"
+            );
+            let mut sq: Vec<f64> = vec![lo_sq, hi_sq, 0.0, -1.0, f64::NAN, f64::INFINITY];
+            for &e in &bins.edges {
+                let mut x = e * e;
+                for _ in 0..4 {
+                    x = x.next_down();
+                }
+                for _ in 0..9 {
+                    sq.push(x);
+                    x = x.next_up();
+                }
+                // the square of each float next to the edge
+                sq.extend([e.next_down(), e, e.next_up()].map(|r| r * r));
+            }
+            sq.extend((0..50_000).map(|_| rng.random_range(0.0..hi_sq * 1.1)));
+            for x in sq {
+                assert_eq!(
+                    lookup.bin(x),
+                    bins.bin(x.sqrt()),
+                    "r^2 = {x:e}, bins {lo}..{hi}"
                 );
             }
         }
