@@ -364,18 +364,26 @@ pub struct MergeForest {
     /// Scratch: position of a node on the current reference's ancestor chain + 1.
     chain_mark: Vec<u32>,
     chain: Vec<u32>,
-    /// Per node, its parent and its link force as a threshold count
+    /// What [`MergeForest::merge_rank`] reads of each node, in one place
     /// ([`MergeForest::rank_links`]; empty before).
-    up: Vec<[u32; 2]>,
+    nodes: Vec<RankNode>,
     /// The number of thresholds of [`MergeForest::rank_links`].
     n_thresholds: u32,
-    /// Scratch of [`MergeForest::merge_rank`]: per node, `(stamp << 32) | answer`, the
-    /// stamp being the reference count at which the answer was set. The answer is a
-    /// threshold count, `NEVER`, or, with the `CHAIN` bit, for the nodes of the
-    /// reference's ancestor chain, the link count of the chain node just below.
-    memo: Vec<u64>,
     /// References set so far (+1), the stamp of the memo entries.
     reference_count: u32,
+}
+
+/// A node of the [`MergeForest`] as [`MergeForest::merge_rank`] walks it.
+#[derive(Clone, Copy)]
+struct RankNode {
+    /// Scratch: `(stamp << 32) | answer`, the stamp being the reference count at which
+    /// the answer was set. The answer is a threshold count, `NEVER`, or, with the
+    /// `CHAIN` bit, for the nodes of the reference's ancestor chain, the link count of
+    /// the chain node just below.
+    memo: u64,
+    parent: u32,
+    /// The link force as a count of thresholds at or below it.
+    link: u32,
 }
 
 /// Memo answer of a node that is in another cluster than the reference at every
@@ -410,9 +418,8 @@ impl MergeForest {
             link_force: vec![f64::NAN; n],
             chain_mark: vec![0; n],
             chain: Vec::new(),
-            up: Vec::new(),
+            nodes: Vec::new(),
             n_thresholds: 0,
-            memo: vec![0; n],
             reference_count: 0,
         };
         let mut flat: Vec<u32> = f.parent.clone();
@@ -453,7 +460,9 @@ impl MergeForest {
         self.reference_count += 1;
         if self.reference_count == u32::MAX {
             // stamps wrap: forget every memo entry
-            self.memo.fill(0);
+            for node in &mut self.nodes {
+                node.memo = 0;
+            }
             self.reference_count = 1;
         }
         for &c in &self.chain {
@@ -461,15 +470,16 @@ impl MergeForest {
         }
         self.chain.clear();
         let stamp = (self.reference_count as u64) << 32;
-        let ranked = !self.up.is_empty();
+        let ranked = !self.nodes.is_empty();
         let mut below = self.n_thresholds;
         let mut x = i;
         loop {
             self.chain.push(x);
             self.chain_mark[x as usize] = self.chain.len() as u32;
             if ranked {
-                self.memo[x as usize] = stamp | (CHAIN | below) as u64;
-                below = self.up[x as usize][1];
+                let node = &mut self.nodes[x as usize];
+                node.memo = stamp | (CHAIN | below) as u64;
+                below = node.link;
             }
             if self.parent[x as usize] == x {
                 break;
@@ -502,7 +512,8 @@ impl MergeForest {
         // the link count of the last node walked (none yet: every threshold)
         let mut below_j = self.n_thresholds;
         let (answer, last) = loop {
-            let entry = self.memo[x as usize];
+            let node = self.nodes[x as usize];
+            let entry = node.memo;
             if (entry >> 32) as u32 == stamp {
                 let v = entry as u32;
                 // a chain node: x is the common ancestor; the walked node just below
@@ -514,20 +525,20 @@ impl MergeForest {
                 };
                 break (r, x);
             }
-            let [p, link] = self.up[x as usize];
-            if p == x {
+            if node.parent == x {
                 // a root off the reference's chain
-                self.memo[x as usize] = tag | NEVER as u64;
+                self.nodes[x as usize].memo = tag | NEVER as u64;
                 break (NEVER, x);
             }
-            below_j = link;
-            x = p;
+            below_j = node.link;
+            x = node.parent;
         };
         // the walked nodes (not the one that answered) share the answer
         let mut w = j;
         while w != last {
-            self.memo[w as usize] = tag | answer as u64;
-            w = self.up[w as usize][0];
+            let node = &mut self.nodes[w as usize];
+            node.memo = tag | answer as u64;
+            w = node.parent;
         }
         (answer != NEVER).then_some(answer)
     }
@@ -536,11 +547,15 @@ impl MergeForest {
     /// it, for [`MergeForest::merge_rank`].
     fn rank_links(&mut self, thresholds: &[f64]) {
         self.n_thresholds = (thresholds.len() as u32).min(NEVER - 1);
-        self.up = self
+        self.nodes = self
             .parent
             .iter()
             .zip(&self.link_force)
-            .map(|(&p, &f)| [p, thresholds.partition_point(|&t| t <= f) as u32])
+            .map(|(&parent, &f)| RankNode {
+                memo: 0,
+                parent,
+                link: thresholds.partition_point(|&t| t <= f) as u32,
+            })
             .collect();
     }
 
