@@ -321,11 +321,12 @@ impl DiskGrid {
     /// the particle's unit-cell image `r_j - (w_a a + w_b b)` (w: the run's `wrap`)
     /// moved by a lattice translation: its separation from `i` is `r_j - r_i + p a +
     /// q b` with `(p, q) = base - w`. A grid cell is visited in several runs only as
-    /// different images. Nothing is visited when `i`'s coordinates are not finite.
+    /// different images. Nothing is visited when `i`'s coordinates are not finite or
+    /// more than 2^63 cells away (whose floor [`floor_of`] does not reach).
     pub(crate) fn for_each_run(&self, i: usize, mut f: impl FnMut(Run<'_>, [i32; 2])) {
         let [u, v] = self.reduced[i];
         let wrap_i = self.floor[i];
-        if !(u.is_finite() && v.is_finite()) {
+        if !((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)) {
             return;
         }
         let (nx, ny) = (self.nx as i64, self.ny as i64);
@@ -374,7 +375,12 @@ impl DiskGrid {
                         wrap_a: &self.wrap_a[s..e],
                         wrap_b: &self.wrap_b[s..e],
                     },
-                    [p as i32 + wrap_i[0], q as i32 + wrap_i[1]],
+                    // wrapping: a floor beyond i32 (coordinates 2^31 cells away)
+                    // gives far separations, not a panic
+                    [
+                        (p as i32).wrapping_add(wrap_i[0]),
+                        (q as i32).wrapping_add(wrap_i[1]),
+                    ],
                 );
                 column += last - first + 1;
             }
@@ -507,6 +513,56 @@ mod tests {
                 x.round().next_down(),
             ] {
                 assert_eq!(floor_of(y), y.floor(), "{y:e}");
+            }
+        }
+    }
+
+    /// Particles at coordinates no search can use (NaN, infinite, or beyond 2^31 or
+    /// 2^63 cells) neither hang nor break the search: as references they find nothing
+    /// but themselves, as neighbours they are never within r, and the others' images
+    /// are all found.
+    #[test]
+    fn disk_grid_skips_unusable_coordinates() {
+        let cell = Cell::tilted([0.0, 0.0], 20.0, 20.0, 6.0);
+        let mut positions: Vec<[f64; 2]> = (0..50)
+            .map(|k| [(k % 7) as f64 * 2.9, (k / 7) as f64 * 2.7])
+            .collect();
+        positions.extend([
+            [f64::NAN, 1.0],
+            [1.0, f64::INFINITY],
+            [1e25, 3.0],
+            [-4.0, -1e30],
+            [6e11, 2.0],
+        ]);
+        let grid = DiskGrid::new(&cell, &positions, 4.0).expect("fits");
+        for i in 0..positions.len() {
+            let mut found = BTreeSet::new();
+            grid.for_each_run(i, |run, base| {
+                for k in 0..run.index.len() {
+                    let j = run.index[k];
+                    let (p, q) = (
+                        base[0].wrapping_sub(run.wrap_a[k]),
+                        base[1].wrapping_sub(run.wrap_b[k]),
+                    );
+                    let d = separation(&cell, positions[i], positions[j as usize], p, q);
+                    if d[0] * d[0] + d[1] * d[1] < 16.0 {
+                        found.insert((j, p, q));
+                    }
+                }
+            });
+            if i < 50 {
+                assert_eq!(
+                    found,
+                    images_within(&cell, &positions[..50], i, 4.0),
+                    "i {i}"
+                );
+            } else {
+                // at most itself (the particle beyond i32 cells but within 2^63 has
+                // usable coordinates, so it finds its own image)
+                assert!(
+                    found.iter().all(|&t| t == (i as u32, 0, 0)),
+                    "i {i}: {found:?}"
+                );
             }
         }
     }
