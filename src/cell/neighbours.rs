@@ -236,51 +236,10 @@ impl DiskGrid {
         if !(reach[0] <= 1.0 && reach[1] <= 1.0 && tilt.is_finite() && cell.ly > 0.0) {
             return None;
         }
-        let along = |per_radius: f64, reach: f64| -> usize {
-            ((per_radius / reach).floor() as usize).clamp(1, 1 << 12)
-        };
-        let (mut nx, mut ny) = (along(Self::COLUMNS, reach[0]), along(Self::ROWS, reach[1]));
-        // no more grid cells than about two per particle: the cells' start offsets are
-        // rebuilt every frame
-        let limit = 2 * positions.len() + 16;
-        while nx * ny > limit {
-            if nx >= 2 * ny {
-                nx = nx.div_ceil(2);
-            } else {
-                ny = ny.div_ceil(2);
-            }
-        }
-        // i32 casts (cheaper than usize ones); NaN casts to 0, s may round up to 1.0,
-        // and saturated values of huge coordinates are clamped into the grid
-        let (nx_i, ny_i) = (nx as i32, ny as i32);
-        let (nx_f, ny_f) = (nx as f64, ny as f64);
+        let (nx, ny) = Self::shape(reach, positions.len());
         let n = positions.len();
-        let mut reduced = vec![[0.0; 2]; n];
-        let mut floor = vec![[0i32; 2]; n];
-        let mut home = vec![0u32; n];
         let mut start = vec![0u32; nx * ny + 1];
-        // Cell::fractional with reciprocals: within an ulp or two of it, which the
-        // slack covers (the grid only must not miss; separations come from positions)
-        let (inv_lx, inv_ly) = (1.0 / cell.lx, 1.0 / cell.ly);
-        let (origin, xy) = (cell.origin, cell.xy);
-        for (((p, u_out), f_out), h_out) in positions
-            .iter()
-            .zip(&mut reduced)
-            .zip(&mut floor)
-            .zip(&mut home)
-        {
-            let sb = (p[1] - origin[1]) * inv_ly;
-            let s = [(p[0] - origin[0] - xy * sb) * inv_lx, sb];
-            let f = [floor_of(s[0]), floor_of(s[1])];
-            let u = [s[0] - f[0], s[1] - f[1]];
-            let column = ((u[0] * nx_f) as i32).clamp(0, nx_i - 1);
-            let row = ((u[1] * ny_f) as i32).clamp(0, ny_i - 1);
-            let c = (row * nx_i + column) as u32;
-            start[c as usize + 1] += 1;
-            *u_out = u;
-            *f_out = [f[0] as i32, f[1] as i32];
-            *h_out = c;
-        }
+        let (reduced, floor, home) = Self::locate(cell, positions, (nx, ny), &mut start);
         for c in 0..nx * ny {
             start[c + 1] += start[c];
         }
@@ -314,6 +273,69 @@ impl DiskGrid {
             ly: cell.ly,
             tilt,
         })
+    }
+
+    /// Columns and rows of the grid for a search that reaches `reach` of the cell along a
+    /// and b: [`Self::COLUMNS`] and [`Self::ROWS`] cells per reach, halved along the
+    /// longer side until there are at most about two cells per particle (the cells'
+    /// start offsets are rebuilt every frame).
+    fn shape(reach: [f64; 2], particles: usize) -> (usize, usize) {
+        let along = |per_radius: f64, reach: f64| -> usize {
+            ((per_radius / reach).floor() as usize).clamp(1, 1 << 12)
+        };
+        let (mut nx, mut ny) = (along(Self::COLUMNS, reach[0]), along(Self::ROWS, reach[1]));
+        let limit = 2 * particles + 16;
+        while nx * ny > limit {
+            if nx >= 2 * ny {
+                nx = nx.div_ceil(2);
+            } else {
+                ny = ny.div_ceil(2);
+            }
+        }
+        (nx, ny)
+    }
+
+    /// Each particle's fractional coordinates reduced into [0, 1), their floors (which
+    /// unit-cell image it was wrapped from) and its grid cell of an `nx` x `ny` grid;
+    /// `start[c + 1]` counts the particles of cell c.
+    #[allow(clippy::type_complexity)]
+    fn locate(
+        cell: &Cell,
+        positions: &[[f64; 2]],
+        (nx, ny): (usize, usize),
+        start: &mut [u32],
+    ) -> (Vec<[f64; 2]>, Vec<[i32; 2]>, Vec<u32>) {
+        // i32 casts (cheaper than usize ones); NaN casts to 0, s may round up to 1.0,
+        // and saturated values of huge coordinates are clamped into the grid
+        let (nx_i, ny_i) = (nx as i32, ny as i32);
+        let (nx_f, ny_f) = (nx as f64, ny as f64);
+        let n = positions.len();
+        let mut reduced = vec![[0.0; 2]; n];
+        let mut floor = vec![[0i32; 2]; n];
+        let mut home = vec![0u32; n];
+        // Cell::fractional with reciprocals: within an ulp or two of it, which the
+        // slack covers (the grid only must not miss; separations come from positions)
+        let (inv_lx, inv_ly) = (1.0 / cell.lx, 1.0 / cell.ly);
+        let (origin, xy) = (cell.origin, cell.xy);
+        for (((p, u_out), f_out), h_out) in positions
+            .iter()
+            .zip(&mut reduced)
+            .zip(&mut floor)
+            .zip(&mut home)
+        {
+            let sb = (p[1] - origin[1]) * inv_ly;
+            let s = [(p[0] - origin[0] - xy * sb) * inv_lx, sb];
+            let f = [floor_of(s[0]), floor_of(s[1])];
+            let u = [s[0] - f[0], s[1] - f[1]];
+            let column = ((u[0] * nx_f) as i32).clamp(0, nx_i - 1);
+            let row = ((u[1] * ny_f) as i32).clamp(0, ny_i - 1);
+            let c = (row * nx_i + column) as u32;
+            start[c as usize + 1] += 1;
+            *u_out = u;
+            *f_out = [f[0] as i32, f[1] as i32];
+            *h_out = c;
+        }
+        (reduced, floor, home)
     }
 
     /// Call `f(run, base)` for runs of grid cells that together hold every image of

@@ -692,6 +692,16 @@ pub fn pair_counts_at_thresholds(
     )
 }
 
+/// The reference particles of g(r): all `n` when `references >= n`, else `references`
+/// of them drawn without replacement.
+fn reference_particles(n: usize, references: usize, rng: &mut impl Rng) -> Vec<usize> {
+    if references >= n {
+        (0..n).collect()
+    } else {
+        sample(rng, n, references).into_vec()
+    }
+}
+
 /// How [`pair_counts_with`] finds the candidates of a reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Search {
@@ -741,11 +751,7 @@ fn pair_counts_with(
     // Pairs that join at a threshold index: connected at t_k for every k < p where p =
     // number of grid thresholds <= the merge force.
     let mut joined = vec![0.0; (n_thresholds + 1) * n_bins];
-    let refs: Vec<usize> = if references >= n {
-        (0..n).collect()
-    } else {
-        sample(rng, n, references).into_vec()
-    };
+    let refs = reference_particles(n, references, rng);
     // With one image per visited grid cell and the search radius under half the
     // shortest translation, each candidate's translation comes from the grid and its
     // separation needs no rounding; it is the same arithmetic (and bits) as the
@@ -756,7 +762,6 @@ fn pair_counts_with(
         Search::Fastest if single_images => DiskGrid::new(cell, positions, r_max),
         _ => None,
     };
-    let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
     let lookup = SquaredBinLookup::new(bins, lo_sq, hi_sq);
     // A reference's candidates inside [r_min, r_max]: (particle, squared distance).
     let mut inside: Vec<(u32, f64)> = Vec::new();
@@ -769,51 +774,10 @@ fn pair_counts_with(
         let pi = positions[i];
         inside.clear();
         if let Some(grid) = &disk {
-            grid.for_each_run(i, |run, base| {
-                // The squared separations of the run first, in a loop without branches
-                // (which the compiler vectorises), then the ones inside the bins.
-                let m = run.index.len();
-                if run_sq.len() < m {
-                    run_sq.resize(m, 0.0);
-                }
-                let coordinates = run.x.iter().zip(run.y);
-                let wraps = run.wrap_a.iter().zip(run.wrap_b);
-                for (out, ((&x, &y), (&wa, &wb))) in
-                    run_sq[..m].iter_mut().zip(coordinates.zip(wraps))
-                {
-                    // wrapping: no overflow check in the loop (huge coordinates give
-                    // far separations either way)
-                    let (p, q) = (
-                        base[0].wrapping_sub(wa) as f64,
-                        base[1].wrapping_sub(wb) as f64,
-                    );
-                    let raw = [x - pi[0], y - pi[1]];
-                    let d = [raw[0] + q * xy + p * lx, raw[1] + q * ly];
-                    *out = d[0] * d[0] + d[1] * d[1];
-                }
-                for (&r_sq, &j) in run_sq[..m].iter().zip(run.index) {
-                    // Most candidates lie outside the bins: skip them before the
-                    // bin lookup (which decides the rest exactly).
-                    if r_sq >= lo_sq && r_sq <= hi_sq {
-                        inside.push((j, r_sq));
-                    }
-                }
-            });
+            disk_candidates(grid, i, pi, cell, (lo_sq, hi_sq), &mut run_sq, &mut inside);
         } else if let Some(grid) = &neighbours {
             let single = single_images && grid.visits_single_images();
-            grid.for_each_near(i, |pj, j, t| {
-                let raw = [pj[0] - pi[0], pj[1] - pi[1]];
-                let d = if single {
-                    let (p, q) = (t[0] as f64, t[1] as f64);
-                    [raw[0] + q * xy + p * lx, raw[1] + q * ly]
-                } else {
-                    cell.minimum_image_short(raw, shortest_sq).0
-                };
-                let r_sq = d[0] * d[0] + d[1] * d[1];
-                if r_sq >= lo_sq && r_sq <= hi_sq {
-                    inside.push((j, r_sq));
-                }
-            });
+            grid_candidates(grid, i, pi, cell, single, (lo_sq, hi_sq), &mut inside);
         }
         forest.set_reference(i as u32);
         for &(j, r_sq) in &inside {
@@ -829,15 +793,94 @@ fn pair_counts_with(
             }
         }
     }
-    // connected[k] = pairs whose p > k: suffix sums over p.
+    connected_from_joined(&joined, n_bins, &mut out.connected);
+    out
+}
+
+/// connected[k][b] = the pairs of bin b that join at a threshold index p > k: suffix
+/// sums over p of `joined` ((thresholds + 1) x bins, row p = the pairs that join there).
+fn connected_from_joined(joined: &[f64], n_bins: usize, connected: &mut [f64]) {
+    let n_thresholds = connected.len() / n_bins.max(1);
     let mut running = vec![0.0; n_bins];
     for p in (1..=n_thresholds).rev() {
         for b in 0..n_bins {
             running[b] += joined[p * n_bins + b];
-            out.connected[(p - 1) * n_bins + b] = running[b];
+            connected[(p - 1) * n_bins + b] = running[b];
         }
     }
-    out
+}
+
+/// Reference `i`'s (at `pi`) candidates from the disk grid whose squared separation lies in
+/// `window` (the bins' [r_min^2, r_max^2], widened by 1e-12), pushed to `inside` as
+/// (particle, squared separation). Each separation is `r_j - r_i + p a + q b` for the
+/// cell translation (p, q) the grid gives; `run_sq` is scratch.
+fn disk_candidates(
+    grid: &DiskGrid,
+    i: usize,
+    pi: [f64; 2],
+    cell: &Cell,
+    (lo_sq, hi_sq): (f64, f64),
+    run_sq: &mut Vec<f64>,
+    inside: &mut Vec<(u32, f64)>,
+) {
+    let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
+    grid.for_each_run(i, |run, base| {
+        // The squared separations of the run first, in a loop without branches
+        // (which the compiler vectorises), then the ones inside the bins.
+        let m = run.index.len();
+        if run_sq.len() < m {
+            run_sq.resize(m, 0.0);
+        }
+        let coordinates = run.x.iter().zip(run.y);
+        let wraps = run.wrap_a.iter().zip(run.wrap_b);
+        for (out, ((&x, &y), (&wa, &wb))) in run_sq[..m].iter_mut().zip(coordinates.zip(wraps)) {
+            // wrapping: no overflow check in the loop (huge coordinates give far
+            // separations either way)
+            let (p, q) = (
+                base[0].wrapping_sub(wa) as f64,
+                base[1].wrapping_sub(wb) as f64,
+            );
+            let raw = [x - pi[0], y - pi[1]];
+            let d = [raw[0] + q * xy + p * lx, raw[1] + q * ly];
+            *out = d[0] * d[0] + d[1] * d[1];
+        }
+        for (&r_sq, &j) in run_sq[..m].iter().zip(run.index) {
+            // Most candidates lie outside the bins: skip them before the bin lookup
+            // (which decides the rest exactly).
+            if r_sq >= lo_sq && r_sq <= hi_sq {
+                inside.push((j, r_sq));
+            }
+        }
+    });
+}
+
+/// Reference `i`'s (at `pi`) candidates from the neighbour grid whose squared separation lies
+/// in `window`, pushed to `inside`: the separation from the grid's translation when it
+/// visits single images (`single`), else the minimum image.
+fn grid_candidates(
+    grid: &NeighbourGrid,
+    i: usize,
+    pi: [f64; 2],
+    cell: &Cell,
+    single: bool,
+    (lo_sq, hi_sq): (f64, f64),
+    inside: &mut Vec<(u32, f64)>,
+) {
+    let shortest_sq = cell.shortest_translation_sq();
+    let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
+    grid.for_each_near(i, |pj, j, t| {
+        let raw = [pj[0] - pi[0], pj[1] - pi[1]];
+        let d = if single {
+            let (p, q) = (t[0] as f64, t[1] as f64);
+            [raw[0] + q * xy + p * lx, raw[1] + q * ly]
+        } else {
+            cell.minimum_image_short(raw, shortest_sq).0
+        };
+        let r_sq = d[0] * d[0] + d[1] * d[1];
+        if r_sq >= lo_sq && r_sq <= hi_sq {
+            inside.push((j, r_sq));
+        }
+    });
 }
 
 /// Options of the critical observables. M comes from the sweep's own per-frame
