@@ -23,7 +23,8 @@ shearperc=${SHEARPERC:-target/release/shearperc}
 # reproduce_rate_law.sh; docs/steady-state.md)
 discard=${DISCARD_STRAIN:-2}
 rates_of() { (cd "$1" 2>/dev/null && ls -d rate* 2>/dev/null | sed 's/^rate//') || true; }
-slow_rates=$(rates_of "$slow")
+# space-separated, so that " $slow_rates " holds each rate between spaces (ls prints one a line)
+slow_rates=$(rates_of "$slow" | tr '\n' ' ')
 [ -n "$slow_rates" ] || { echo "reproduce-slow-end: no rate*/ in $slow" >&2; exit 2; }
 mkdir -p "$out"
 rm -rf "$out"/force "$out"/mean-force "$out"/rank
