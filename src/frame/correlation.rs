@@ -399,7 +399,7 @@ impl MergeForest {
     }
 
     /// [`MergeForest::new`] for thresholds at and above `lowest` only: the bonds weaker
-    /// than `lowest` are left out. A pair's [`MergeForest::merge_rank`] on thresholds at
+    /// than `lowest` are left out. A pair's `MergeForest::merge_rank` on thresholds at
     /// or above `lowest` is the same as with every bond, except that pairs joined only through
     /// those weaker bonds, in one cluster at none of the thresholds (a count of 0), are
     /// reported as never joined. The trees are smaller and shallower.
@@ -455,7 +455,7 @@ impl MergeForest {
     }
 
     /// Make `i` the reference of the following [`MergeForest::merge_force`] and
-    /// [`MergeForest::merge_rank`] calls.
+    /// `MergeForest::merge_rank` calls.
     pub fn set_reference(&mut self, i: u32) {
         self.reference_count += 1;
         if self.reference_count == u32::MAX {
@@ -666,10 +666,10 @@ pub fn interpolation_weight(t: &[f64], f: f64) -> Option<(usize, f64)> {
 /// g(r) counts at every threshold of `thresholds` (ascending) in one pass: the pairs of
 /// `references` particles (all of them when `references >= N`, drawn without
 /// replacement otherwise) with every other particle closer than the last bin edge.
-/// Candidates come from a grid over fractional coordinates ([`DiskGrid`]: per row of
+/// Candidates come from a grid over fractional coordinates (`DiskGrid`: per row of
 /// narrow grid cells, the run of cells the disk of radius r_max can reach), distances
 /// are minimum-image; whether a pair is connected at each threshold follows from its
-/// [`MergeForest::merge_rank`]. Cost O(K N (r_max / L)^2 log N) per frame,
+/// `MergeForest::merge_rank`. Cost O(K N (r_max / L)^2 log N) per frame,
 /// independent of the number of thresholds.
 pub fn pair_counts_at_thresholds(
     cell: &Cell,
