@@ -17,7 +17,7 @@ use crate::error::Result;
 use crate::frame::thresholds::ThresholdUnit;
 use crate::output::exponents_csv;
 use crate::output::realizations_md::RealizationFits;
-use crate::read::campaign_tree::{rate_names, subdirs};
+use crate::read::campaign_tree::subdirs;
 use crate::reduce::scaling::exponents::ExponentsRow;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -75,6 +75,12 @@ fn number_after(name: &str, prefix: &str) -> Option<u64> {
 /// to all of them, the one with the fewest sizes (of those, the first by name) is dropped; a
 /// rate is kept when two or more realizations remain.
 pub fn plan(root: &Path) -> Result<Vec<RatePlan>> {
+    Ok(plan_and_rates(root)?.0)
+}
+
+/// [`plan`], and every rate the root has any size of (parsed from its directory names),
+/// from the same walk of the tree.
+fn plan_and_rates(root: &Path) -> Result<(Vec<RatePlan>, Vec<f64>)> {
     // rate name -> realization -> sizes with a partial; rate name -> every size
     let mut present: BTreeMap<String, BTreeMap<String, BTreeSet<u64>>> = BTreeMap::new();
     let mut sizes_of_rate: BTreeMap<String, BTreeSet<u64>> = BTreeMap::new();
@@ -135,7 +141,11 @@ pub fn plan(root: &Path) -> Result<Vec<RatePlan>> {
             }
         }
     }
-    Ok(plans)
+    let rates = sizes_of_rate
+        .keys()
+        .filter_map(|name| name.parse::<f64>().ok())
+        .collect();
+    Ok((plans, rates))
 }
 
 /// The plans of every root, a rate taken from the first root that has any size of it,
@@ -144,19 +154,12 @@ fn plans_of(roots: &[PathBuf]) -> Result<Vec<RatePlan>> {
     let mut seen: Vec<f64> = Vec::new();
     let mut plans = Vec::new();
     for root in roots {
-        let mut rates_here = Vec::new();
-        for (_, n_dir) in subdirs(root, "N")? {
-            for name in rate_names(&n_dir)? {
-                if let Ok(rate) = name.parse::<f64>() {
-                    rates_here.push(rate);
-                }
-            }
-        }
+        let (plans_here, rates_here) = plan_and_rates(root)?;
         let taken = |rate: f64| {
             seen.iter()
                 .any(|s| crate::group::same_rate(Some(*s), Some(rate)))
         };
-        plans.extend(plan(root)?.into_iter().filter(|p| !taken(p.rate)));
+        plans.extend(plans_here.into_iter().filter(|p| !taken(p.rate)));
         seen.extend(rates_here);
     }
     plans.sort_by(|a, b| b.rate.total_cmp(&a.rate));
