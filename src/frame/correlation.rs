@@ -776,8 +776,12 @@ fn pair_counts_with(
         if let Some(grid) = &disk {
             disk_candidates(grid, i, pi, cell, (lo_sq, hi_sq), &mut run_sq, &mut inside);
         } else if let Some(grid) = &neighbours {
-            let single = single_images && grid.visits_single_images();
-            grid_candidates(grid, i, pi, cell, single, (lo_sq, hi_sq), &mut inside);
+            let images = if single_images && grid.visits_single_images() {
+                Images::FromGrid
+            } else {
+                Images::Minimum { shortest_sq }
+            };
+            grid_candidates(grid, i, pi, cell, images, (lo_sq, hi_sq), &mut inside);
         }
         forest.set_reference(i as u32);
         for &(j, r_sq) in &inside {
@@ -854,27 +858,37 @@ fn disk_candidates(
     });
 }
 
+/// How [`grid_candidates`] takes a candidate's separation.
+#[derive(Clone, Copy)]
+enum Images {
+    /// The grid visits one image per cell: the separation is the raw difference plus the
+    /// grid's lattice translation.
+    FromGrid,
+    /// The minimum image, with the cell's squared shortest translation (computed once by
+    /// the caller).
+    Minimum { shortest_sq: f64 },
+}
+
 /// Reference `i`'s (at `pi`) candidates from the neighbour grid whose squared separation lies
-/// in `window`, pushed to `inside`: the separation from the grid's translation when it
-/// visits single images (`single`), else the minimum image.
+/// in `window`, pushed to `inside`, each separation taken as `images` says.
 fn grid_candidates(
     grid: &NeighbourGrid,
     i: usize,
     pi: [f64; 2],
     cell: &Cell,
-    single: bool,
+    images: Images,
     (lo_sq, hi_sq): (f64, f64),
     inside: &mut Vec<(u32, f64)>,
 ) {
-    let shortest_sq = cell.shortest_translation_sq();
     let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
     grid.for_each_near(i, |pj, j, t| {
         let raw = [pj[0] - pi[0], pj[1] - pi[1]];
-        let d = if single {
-            let (p, q) = (t[0] as f64, t[1] as f64);
-            [raw[0] + q * xy + p * lx, raw[1] + q * ly]
-        } else {
-            cell.minimum_image_short(raw, shortest_sq).0
+        let d = match images {
+            Images::FromGrid => {
+                let (p, q) = (t[0] as f64, t[1] as f64);
+                [raw[0] + q * xy + p * lx, raw[1] + q * ly]
+            }
+            Images::Minimum { shortest_sq } => cell.minimum_image_short(raw, shortest_sq).0,
         };
         let r_sq = d[0] * d[0] + d[1] * d[1];
         if r_sq >= lo_sq && r_sq <= hi_sq {
@@ -1245,17 +1259,21 @@ mod tests {
         assert_eq!(interpolation_weight(&t, f64::NAN), None);
     }
 
+    /// Bin sets (r_min, r_max, bins) the two lookup tables are checked on: the analysis'
+    /// shape, a single bin, many wide bins, and r_min below 1.
+    const LOOKUP_CASES: [(f64, f64, usize); 4] = [
+        (1.0, 20.0, 16),
+        (1.0, 2.0, 1),
+        (1.0, 400.0, 40),
+        (0.5, 3.0, 7),
+    ];
+
     /// The table lookup gives the binary search's bin for every distance, at the edges
     /// and one ulp either side of them included.
     #[test]
     fn bin_lookup_equals_the_binary_search() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
-        for (lo, hi, count) in [
-            (1.0, 20.0, 16),
-            (1.0, 2.0, 1),
-            (1.0, 400.0, 40),
-            (0.5, 3.0, 7),
-        ] {
+        for (lo, hi, count) in LOOKUP_CASES {
             let bins = RadialBins::log(lo, hi, count);
             let lookup = BinLookup::new(&bins);
             let mut rs: Vec<f64> = Vec::new();
@@ -1280,12 +1298,7 @@ mod tests {
     #[test]
     fn squared_bin_lookup_equals_the_bin_of_the_square_root() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
-        for (lo, hi, count) in [
-            (1.0, 20.0, 16),
-            (1.0, 2.0, 1),
-            (1.0, 400.0, 40),
-            (0.5, 3.0, 7),
-        ] {
+        for (lo, hi, count) in LOOKUP_CASES {
             let bins = RadialBins::log(lo, hi, count);
             let (lo_sq, hi_sq) = (lo * lo * (1.0 - 1e-12), hi * hi * (1.0 + 1e-12));
             let lookup = SquaredBinLookup::new(&bins, lo_sq, hi_sq);
