@@ -10,7 +10,7 @@
 //! circles of their radius, also drawn periodically, when they are at least 3 px
 //! in radius (up to N of about 10^4 at the figure's width).
 
-use super::style::{self, DrawResult, Figure, Swatch, Theme};
+use super::style::{self, DrawResult, Figure, MergedPaths, SvgInserts, Swatch, Theme};
 use super::Outcome;
 use crate::error::Result;
 use crate::frame::thresholds::ThresholdUnit;
@@ -76,6 +76,8 @@ struct Fig1<'a> {
     /// Each panel's links, made once and drawn in the whole cell and the zoomed
     /// window, into the PNG and the SVG.
     links: [std::sync::OnceLock<Vec<Link>>; 3],
+    /// The SVG's links, written as text by [`Fig1::draw_links`].
+    svg_links: SvgInserts,
 }
 
 /// What one panel shows: the whole cell, or a window of it.
@@ -276,9 +278,11 @@ impl Fig1<'_> {
         view: View,
     ) -> DrawResult<DB> {
         let w_max = (0.42 * mapping.scale).clamp(2.0, 16.0);
+        // In the SVG the links are written as merged paths directly (the bytes plotters
+        // and the merge would give, in a fraction of the time), at a marker.
+        let mut svg = (!style::is_raster::<DB>()).then(|| MergedPaths::for_area(root));
         for link in self.links(k) {
             let width = (w_max * link.force / f_ref).clamp(1.0, w_max).round() as u32;
-            let st = link.colour.stroke_width(width);
             for (a, b) in &link.pieces {
                 if let View::Window(_) = view {
                     // A piece (at most a contact, r_i + r_j <= 1.4 d0, long) that shows
@@ -288,10 +292,20 @@ impl Fig1<'_> {
                         continue;
                     }
                 }
-                root.draw(&PathElement::new(vec![mapping.px(*a), mapping.px(*b)], st))?;
+                let (a, b) = (mapping.px(*a), mapping.px(*b));
+                match &mut svg {
+                    Some(paths) => paths.push(link.colour, width, a, b),
+                    None => root.draw(&PathElement::new(
+                        vec![a, b],
+                        link.colour.stroke_width(width),
+                    ))?,
+                }
             }
         }
-        Ok(())
+        match svg {
+            Some(paths) => self.svg_links.insert(root, paths.finish()),
+            None => Ok(()),
+        }
     }
 
     /// Masks what lies outside the parallelogram (particle copies, line caps), draws
@@ -402,6 +416,10 @@ impl Fig1<'_> {
 impl Figure for Fig1<'_> {
     fn size(&self) -> (u32, u32) {
         self.size
+    }
+
+    fn svg_inserts(&self) -> Option<&SvgInserts> {
+        Some(&self.svg_links)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
@@ -552,6 +570,7 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
         size,
         window,
         links: Default::default(),
+        svg_links: SvgInserts::default(),
     };
     let (png, svg) = style::render(&fig, dir, "fig1_snapshots")?;
     Ok(Outcome::Drawn {

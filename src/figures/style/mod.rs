@@ -16,6 +16,7 @@ mod lines;
 mod numbers;
 mod render;
 mod rich_text;
+mod svg_paths;
 mod theme;
 
 pub(crate) use axes::*;
@@ -27,3 +28,4 @@ pub(crate) use axes::DrawResult;
 pub(crate) use legend::*;
 pub(crate) use lines::*;
 pub(crate) use render::*;
+pub(crate) use svg_paths::*;

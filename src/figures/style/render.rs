@@ -1,5 +1,5 @@
 //! The `Figure` trait and the one place that turns a drawing into PNG and SVG
-//! files (with the SVG's polylines merged).
+//! files (with the SVG's polylines merged and the figure's own SVG text spliced in).
 
 use super::*;
 
@@ -15,6 +15,11 @@ pub(crate) trait Figure: Sync {
     fn size(&self) -> (u32, u32);
     /// Draw on a white root area.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
+    /// The SVG text the figure wrote itself while drawing the SVG, spliced in at its
+    /// markers (none by default).
+    fn svg_inserts(&self) -> Option<&SvgInserts> {
+        None
+    }
 }
 
 /// Render `figure` to `dir/name.png` and `dir/name.svg`, each written under a
@@ -69,84 +74,12 @@ fn render_svg(figure: &impl Figure, dir: &Path, name: &str) -> Result<PathBuf> {
             ));
         }
     }
-    let text = merge_polylines(&text);
+    let mut text = merge_polylines(&text);
+    if let Some(inserts) = figure.svg_inserts() {
+        text = inserts
+            .splice(&text)
+            .map_err(|e| Error::input(&svg, format!("drawing the figure failed: {e}")))?;
+    }
     crate::output::write_atomic(&svg, text.as_bytes())?;
     Ok(svg)
-}
-
-/// Consecutive opaque `<polyline>` elements of plotters' SVG with the same attributes
-/// (colour, width) become one `<path>` with a subpath each: the same drawing (separate
-/// subpaths are not joined, caps and joins have the same defaults, and opaque strokes
-/// of one colour paint their overlaps alike), in a fraction of the bytes. Fig. 1 at
-/// N = 25600 draws ~160k links.
-pub(crate) fn merge_polylines(svg: &str) -> String {
-    const OPEN: &str = "<polyline ";
-    const POINTS: &str = " points=\"";
-    const CLOSE: &str = "\"/>";
-    let mut out = String::with_capacity(svg.len() / 2);
-    // the attributes of the path being built, and its d
-    let mut run: Option<(&str, String)> = None;
-    let flush = |out: &mut String, run: &mut Option<(&str, String)>| {
-        if let Some((attrs, d)) = run.take() {
-            out.push_str("<path ");
-            out.push_str(attrs);
-            out.push_str(" d=\"");
-            out.push_str(d.trim_end());
-            out.push_str("\"/>\n");
-        }
-    };
-    for line in svg.split_inclusive('\n') {
-        let body = line.trim_end_matches('\n');
-        let parsed = body
-            .strip_prefix(OPEN)
-            .and_then(|rest| rest.strip_suffix(CLOSE))
-            .and_then(|rest| rest.split_once(POINTS))
-            .filter(|(attrs, points)| {
-                attrs.contains("opacity=\"1\"") && !points.contains('"') && !attrs.contains('<')
-            });
-        let Some((attrs, points)) = parsed else {
-            flush(&mut out, &mut run);
-            out.push_str(line);
-            continue;
-        };
-        if run.as_ref().is_some_and(|(a, _)| *a != attrs) {
-            flush(&mut out, &mut run);
-        }
-        let d = &mut run.get_or_insert_with(|| (attrs, String::new())).1;
-        for (k, point) in points.split_whitespace().enumerate() {
-            d.push(if k == 0 { 'M' } else { 'L' });
-            d.push_str(point);
-        }
-        d.push(' ');
-    }
-    flush(&mut out, &mut run);
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::merge_polylines;
-
-    #[test]
-    fn opaque_polylines_of_one_style_become_one_path() {
-        let svg = "<svg>\n\
-<polyline fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"1\" points=\"1,2 3,4 \"/>\n\
-<polyline fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"1\" points=\"5,6 7,8 9,10 \"/>\n\
-<polyline fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"2\" points=\"1,1 2,2 \"/>\n\
-<polyline fill=\"none\" opacity=\"0.5\" stroke=\"#AFAFAF\" stroke-width=\"2\" points=\"3,3 4,4 \"/>\n\
-<text x=\"1\">a</text>\n\
-<polyline fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"1\" points=\"0,0 1,1 \"/>\n\
-</svg>\n";
-        let merged = merge_polylines(svg);
-        assert_eq!(
-            merged,
-            "<svg>\n\
-<path fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"1\" d=\"M1,2L3,4 M5,6L7,8L9,10\"/>\n\
-<path fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"2\" d=\"M1,1L2,2\"/>\n\
-<polyline fill=\"none\" opacity=\"0.5\" stroke=\"#AFAFAF\" stroke-width=\"2\" points=\"3,3 4,4 \"/>\n\
-<text x=\"1\">a</text>\n\
-<path fill=\"none\" opacity=\"1\" stroke=\"#AFAFAF\" stroke-width=\"1\" d=\"M0,0L1,1\"/>\n\
-</svg>\n"
-        );
-    }
 }
