@@ -10,7 +10,9 @@
 //! circles of their radius, also drawn periodically, when they are at least 3 px
 //! in radius (up to N of about 10^4 at the figure's width).
 
-use super::style::{self, DrawResult, Figure, MergedPaths, SvgInserts, Swatch, Theme};
+use super::style::{
+    self, DrawResult, Figure, MergedPaths, RasterSegments, SvgInserts, Swatch, Theme,
+};
 use super::Outcome;
 use crate::error::Result;
 use crate::frame::thresholds::ThresholdUnit;
@@ -278,9 +280,10 @@ impl Fig1<'_> {
         view: View,
     ) -> DrawResult<DB> {
         let w_max = (0.42 * mapping.scale).clamp(2.0, 16.0);
-        // In the SVG the links are written as merged paths directly (the bytes plotters
-        // and the merge would give, in a fraction of the time), at a marker.
+        // Drawn in bulk, with what plotters would draw link by link: in the PNG the same
+        // pixels, in the SVG the same merged paths (written directly, at a marker).
         let mut svg = (!style::is_raster::<DB>()).then(|| MergedPaths::for_area(root));
+        let mut png = RasterSegments::default();
         for link in self.links(k) {
             let width = (w_max * link.force / f_ref).clamp(1.0, w_max).round() as u32;
             for (a, b) in &link.pieces {
@@ -295,16 +298,13 @@ impl Fig1<'_> {
                 let (a, b) = (mapping.px(*a), mapping.px(*b));
                 match &mut svg {
                     Some(paths) => paths.push(link.colour, width, a, b),
-                    None => root.draw(&PathElement::new(
-                        vec![a, b],
-                        link.colour.stroke_width(width),
-                    ))?,
+                    None => png.push(a, b, link.colour.stroke_width(width)),
                 }
             }
         }
         match svg {
             Some(paths) => self.svg_links.insert(root, paths.finish()),
-            None => Ok(()),
+            None => root.draw(&png),
         }
     }
 
@@ -572,6 +572,15 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
         links: Default::default(),
         svg_links: SvgInserts::default(),
     };
+    // The panels' links at once (the PNG and the SVG both wait for them).
+    rayon::scope(|scope| {
+        for k in 0..fig.links.len() {
+            let fig = &fig;
+            scope.spawn(move |_| {
+                fig.links(k);
+            });
+        }
+    });
     let (png, svg) = style::render(&fig, dir, "fig1_snapshots")?;
     Ok(Outcome::Drawn {
         png,

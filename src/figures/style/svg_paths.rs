@@ -135,7 +135,8 @@ impl MergedPaths {
     pub(crate) fn finish(mut self) -> String {
         self.close();
         // only ASCII was written
-        String::from_utf8_lossy(&self.out).into_owned()
+        String::from_utf8(self.out)
+            .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
     }
 }
 
