@@ -102,7 +102,8 @@ def log_cost(path):
 def frames_of(pairs_path, force_col_name, n):
     """Per frame: <f>, Z, rattler fraction, quantiles of f/<f>."""
     rows = []
-    with gzip.open(pairs_path, "rt") as f:
+    opener = gzip.open if pairs_path.endswith(".gz") else open
+    with opener(pairs_path, "rt") as f:
         state, k, i1, i2, width, forces, touched = None, None, None, None, None, [], set()
         def finish():
             if forces:

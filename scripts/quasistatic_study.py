@@ -1,0 +1,192 @@
+#!/usr/bin/env python3
+"""The report of scripts/quasistatic_study.sh (issue 26 A4): the quasistatic (QS)
+branches against the MD at rate 1e-5, dt 0.2, from the same steady state.
+
+Per run: CPU-seconds (the whole lmp process, user + sys, from time.txt; and the sum of
+LAMMPS' loop times x CPU use), minimisations and force evaluations per minimisation
+(from every "Minimization stats" block), f* per frame (the analyzer's per_frame.csv at
+one threshold), tau_int of f* in frames (Sokal, c = 6, as slow_cost_study.py),
+independent frames n / (2 tau_int) per CPU-hour, and the observables of
+slow_cost_study.py (f*, <f>, f*/<f>, Z, rattlers, P(f/<f>) quantiles, the width
+sd(f*)/mean(f*)) with errors and their difference from MD in combined errors.
+
+QS_DISCARD (default 5): QS frames dropped at the start (the relaxation from the MD state
+into the QS steady state); their cost is reported apart.
+
+Standard library only. Usage: quasistatic_study.py OUT
+"""
+import json
+import math
+import os
+import re
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from slow_cost_study import first_spanning, frames_of, mean_err, tau_int, width_err  # noqa: E402
+
+KEYS = ["f_star", "mean_force", "f_star_over_mean", "Z", "rattlers", "q10", "q50", "q90", "q99"]
+
+
+def process_cpu(path):
+    try:
+        u, s, _ = open(path).read().split()[:3]
+        return float(u) + float(s)
+    except (OSError, ValueError):
+        return float("nan")
+
+
+def log_blocks(path):
+    """Every LAMMPS run or minimize of the log: its position, CPU-s (loop time x CPU use),
+    steps, and for a minimisation its force evaluations and stopping criterion."""
+    text = open(path).read()
+    blocks = []
+    for m in re.finditer(r"Loop time of ([0-9.e+-]+) on (\d+) procs for (\d+) steps.*?([0-9.]+)% CPU use", text, re.S):
+        blocks.append({"pos": m.start(), "cpu": float(m.group(1)) * int(m.group(2)) * float(m.group(4)) / 100,
+                       "steps": int(m.group(3)), "evals": None, "criterion": None})
+    stats = [(m.start(), m.group(1), int(m.group(3)))
+             for m in re.finditer(r"Stopping criterion = ([^\n]*)\n.*?Iterations, force evaluations = (\d+) (\d+)", text, re.S)]
+    # a minimisation's stats follow its loop time line, before the next one
+    j = 0
+    for i, b in enumerate(blocks):
+        end = blocks[i + 1]["pos"] if i + 1 < len(blocks) else len(text)
+        while j < len(stats) and stats[j][0] < b["pos"]:
+            j += 1
+        if j < len(stats) and stats[j][0] < end:
+            b["criterion"], b["evals"] = stats[j][1].strip(), stats[j][2]
+            j += 1
+    return blocks, [m.start() for m in re.finditer(r"^qs step \d+$", text, re.M)]
+
+
+def qs_steps(blocks, marks):
+    """One entry per affine step (the "qs step k" lines): its minimisations (the CG one and
+    a FIRE polish, if any) summed."""
+    steps = []
+    for i, p in enumerate(marks):
+        end = marks[i + 1] if i + 1 < len(marks) else float("inf")
+        mins = [b for b in blocks if b["evals"] is not None and p < b["pos"] < end]
+        if mins:
+            steps.append({"cpu": sum(b["cpu"] for b in mins), "evals": sum(b["evals"] for b in mins),
+                          "criterion": mins[0]["criterion"], "polished": len(mins) > 1,
+                          "converged": mins[-1]["criterion"].startswith("force tolerance")})
+    return steps
+
+
+def pct(xs, q):
+    s = sorted(xs)
+    return s[min(len(s) - 1, int(q * len(s)))]
+
+
+def load(d, discard):
+    run = json.load(open(os.path.join(d, "run.json")))
+    n = run["n_particles"]
+    frames = frames_of(os.path.join(d, run["files"]["pairs"]), run["columns"]["pairs"]["force"], n)
+    fs = first_spanning(os.path.join(d, "analysis", "per_frame.csv"))
+    if len(fs) != len(frames):
+        sys.exit(f"{d}: {len(fs)} first spanning forces against {len(frames)} pair frames")
+    for r, f in zip(frames, fs):
+        r["f_star"] = f
+        r["f_star_over_mean"] = f / r["mean_force"]
+    blocks, marks = log_blocks(os.path.join(d, "log.lammps"))
+    qs = run.get("quasistatic")
+    res = {"dir": d, "n": n, "run": run, "qs": qs, "cpu_process": process_cpu(os.path.join(d, "time.txt")),
+           "cpu_loops": sum(b["cpu"] for b in blocks), "blocks": blocks}
+    if qs:
+        mins = qs_steps(blocks, marks)
+        sb = qs["steps_between"]
+        # minimisation k (1-based) belongs to frame ceil(k / sb); frames 1..discard are the transient
+        first = discard * sb
+        res["mins_all"] = mins
+        res["mins"] = mins[first:]
+        res["frames"] = frames[discard:]
+        res["transient_cpu"] = sum(b["cpu"] for b in mins[:first])
+        res["first_min"] = mins[0] if mins else None
+        # the frames' setup-only runs count with the steady part
+        steady_loops = sum(b["cpu"] for b in mins[first:]) + sum(b["cpu"] for b in blocks if b["evals"] is None)
+        # overhead outside the loops (change_box, setup, input parsing), shared pro rata
+        overhead = res["cpu_process"] - res["cpu_loops"]
+        res["cpu_steady"] = steady_loops + overhead * (len(mins) - first) / max(len(mins), 1)
+        res["strain"] = len(res["frames"]) * sb * qs["dgamma"]
+    else:
+        # MD: the sampling loops (after the deck's `label sample`), loop time x CPU use
+        text = open(os.path.join(d, "log.lammps")).read()
+        start = text.find("\nlabel           sample")
+        sampling = [b for b in blocks if b["pos"] > start]
+        res["frames"] = frames
+        res["cpu_steady"] = sum(b["cpu"] for b in sampling)
+        steps = sum(b["steps"] for b in sampling)
+        res["strain"] = steps * run["rate"] * run["dt"]
+    return res
+
+
+def main():
+    out = sys.argv[1]
+    discard = int(os.environ.get("QS_DISCARD", "5"))
+    runs = []
+    md_dir = os.path.join(out, "md", "sample")
+    if os.path.exists(os.path.join(md_dir, "analysis", "per_frame.csv")):
+        runs.append(("MD 1e-5 dt 0.2", load(md_dir, 0)))
+    qs_root = os.path.join(out, "qs")
+    for name in sorted(os.listdir(qs_root)) if os.path.isdir(qs_root) else []:
+        d = os.path.join(qs_root, name)
+        if os.path.exists(os.path.join(d, "analysis", "per_frame.csv")):
+            runs.append((name, load(d, discard)))
+    if not runs:
+        sys.exit("quasistatic_study: nothing analyzed under " + out)
+
+    print("# Quasistatic producer against MD at 1e-5 (issue 26 A4)\n")
+    print(f"Generated by `scripts/quasistatic_study.sh {out}`; N = {runs[0][1]['n']}, every run from the same MD")
+    print(f"steady state (strain 1 at rate 1e-5, dt 0.2). QS: the first {discard} frames are dropped (the")
+    print("relaxation from the MD state); their cost is in the transient column. CPU-s: QS the lmp process (user + sys),")
+    print("steady part; MD the sampling loops (loop time x CPU use), as docs/slow-cost.md. Errors: sd sqrt(2 tau_int / n).\n")
+    print("## Cost\n")
+    print("| run | dgamma | ftol | style | frames | minimisations | force evals per min. (mean / median / p90 / max) | "
+          "FIRE-polished / not converged | first min. evals | transient CPU-s | CPU-s | CPU-s per frame | tau_int f* | n_eff | "
+          "n_eff per CPU-hour | CPU-s per independent frame |")
+    print("|" + "---|" * 16)
+    for name, r in runs:
+        fs = [x["f_star"] for x in r["frames"]]
+        t = tau_int(fs)
+        n_eff = len(fs) / (2 * t)
+        per_h = n_eff / (r["cpu_steady"] / 3600)
+        if r["qs"]:
+            ev = [b["evals"] for b in r["mins"]]
+            pol = sum(1 for b in r["mins_all"] if b["polished"])
+            bad = sum(1 for b in r["mins_all"] if not b["converged"])
+            q = r["qs"]
+            cols = [f"{q['dgamma']:g}", f"{q['ftol_max_component']:g}", q["min_style"], str(len(fs)), str(len(ev)),
+                    f"{sum(ev) / len(ev):.0f} / {pct(ev, 0.5)} / {pct(ev, 0.9)} / {max(ev)}", f"{pol} / {bad}",
+                    str(r["first_min"]["evals"]), f"{r['transient_cpu']:.0f}"]
+        else:
+            cols = ["-", "-", "MD", str(len(fs)), "-", "-", "-", "-", "-"]
+        print(f"| {name} | " + " | ".join(cols) + f" | {r['cpu_steady']:.0f} | {r['cpu_steady'] / len(fs):.2f} | "
+              f"{t:.2f} | {n_eff:.1f} | {per_h:.0f} | {3600 / per_h:.1f} |")
+
+    md = next((r for name, r in runs if not r["qs"]), None)
+    print("\n## Observables\n")
+    print("Each cell: mean (error) [difference from MD in combined errors]; width sd(f*)/mean(f*), 10-block jackknife.\n")
+    print("| run | frames | " + " | ".join(KEYS) + " | width |")
+    print("|---|---|" + "---|" * (len(KEYS) + 1))
+    ref = {k: mean_err([x[k] for x in md["frames"]]) for k in KEYS} if md else None
+    wr = width_err([x["f_star"] for x in md["frames"]]) if md else None
+    for name, r in runs:
+        cells = []
+        for k in KEYS:
+            m, e, _, _ = mean_err([x[k] for x in r["frames"]])
+            if ref is None or r is md:
+                cells.append(f"{m:.5g} ({e:.2g})")
+            else:
+                z = (m - ref[k][0]) / math.hypot(e, ref[k][1])
+                cells.append(f"{m:.5g} ({e:.2g}) [{z:+.1f}]")
+        w, we = width_err([x["f_star"] for x in r["frames"]])
+        wz = "" if (wr is None or r is md) else f" [{(w - wr[0]) / math.hypot(we, wr[1]):+.1f}]"
+        print(f"| {name} | {len(r['frames'])} | " + " | ".join(cells) + f" | {w:.4f} ({we:.2g}){wz} |")
+
+    print("\n## f* per frame (QS, all frames, the transient included)\n")
+    for name, r in runs:
+        if r["qs"]:
+            pf = first_spanning(os.path.join(r["dir"], "analysis", "per_frame.csv"))
+            print(f"- {name}: " + " ".join(f"{v:.5f}" for v in pf))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# Issue 26 item A4: is a quasistatic (QS) producer cheaper per independent frame than
+# MD at rate 1e-5, dt 0.2 (about 550 independent frames per CPU-hour at N = 2048,
+# docs/slow-cost.md)? Measured on real LAMMPS runs; the numbers are in docs/slow-cost.md.
+#
+#   scripts/quasistatic_study.sh [OUT] [STAGE...]        (default OUT: bench/quasistatic)
+#
+# Stages (default: md qs analyze; each skips what is finished):
+#   md       in.shear at N = 2048, rate 1e-5, dt 0.2, seed 11: the steady state (strain 1,
+#            the deck's discard; leaves restart.lmp there) and, resumed from it, MD_CONFIGS
+#            (default 100) frames 1/Ly apart (the comparison MD)
+#   qs       lammps_inputs/in.quasistatic from that same steady state, one branch per
+#            entry of QS_BRANCHES ("NAME:dgamma:ftol:min_style:configs", space separated):
+#            affine step dgamma, minimisation to max |F component| < ftol, frames 1/Ly apart
+#   analyze  the analyzer's per_frame.csv of every run, then scripts/quasistatic_study.py
+#            (cost, force evaluations, tau_int of f*, independent frames per CPU-hour,
+#            observables against MD) into OUT/REPORT.md
+# Every LAMMPS process runs under `nice -n 10`, one rank. Costs are CPU-seconds of the
+# whole lmp process (getrusage via /usr/bin/time, user + sys), also the LAMMPS loop times.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+out=${1:-bench/quasistatic}
+shift || true
+stages=("$@")
+[ ${#stages[@]} -gt 0 ] || stages=(md qs analyze)
+bin=${SHEARPERC:-target/release/shearperc}
+analyze=${ANALYZE:-target/release/shearperc-analyze}
+lmp=${LMP:-lmp}
+n=${N:-2048}
+md_configs=${MD_CONFIGS:-100}
+branches=${QS_BRANCHES:-"dg1e-3_f1e-5:1e-3:1e-5:fire:40 dg1e-4_f1e-5:1e-4:1e-5:fire:10"}
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+
+log() { echo "# $(date -u +%FT%TZ) $*" | tee -a "$out/study.log"; }
+
+# the conservative part of gran/hooke (kn = 1): E = xi^2/2, F = xi for r < d_ij
+table() {
+  python3 - "$1" <<'EOF'
+import sys
+n = 2001
+lines = []
+for name, d in (("C11", 1.0), ("C12", 1.2), ("C22", 1.4)):
+    lo = 0.3 * d
+    lines.append(f"{name}\nN {n} R {lo!r} {d!r}\n")
+    for i in range(n):
+        r = lo + (d - lo) * i / (n - 1)
+        xi = d - r
+        lines.append(f"{i + 1} {r:.17g} {0.5 * xi * xi:.17g} {xi:.17g}")
+    lines.append("")
+open(sys.argv[1], "w").write("\n".join(lines) + "\n")
+EOF
+}
+
+md() {
+  local steady="$out/md/steady" sample="$out/md/sample"
+  if [ ! -f "$steady/DONE" ]; then
+    [ -f "$steady/run.json" ] || "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 \
+      --strain-discard 1 --configs 1 --compression gzip --out "$steady" > /dev/null
+    log "md steady start"
+    nice -n 10 /usr/bin/time -f "%U %S %e" -o "$steady/time.txt" "$bin" run "$steady" > "$steady/run.out" 2>&1
+    log "md steady done"
+  fi
+  if [ ! -f "$sample/DONE" ]; then
+    if [ ! -f "$sample/run.json" ]; then
+      # the same deck with more frames resumes at the steady state's step (its first frame)
+      "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 --strain-discard 1 \
+        --configs "$md_configs" --compression gzip --restart-every 1000 --out "$sample" > /dev/null
+      cp "$steady/restart.lmp" "$sample/restart.lmp"
+    fi
+    log "md sample start ($md_configs frames)"
+    nice -n 10 /usr/bin/time -f "%U %S %e" -o "$sample/time.txt" "$bin" run "$sample" > "$sample/run.out" 2>&1
+    log "md sample done"
+  fi
+}
+
+# run.json for the analyzer: strain = rate * dt * step with rate = dgamma, dt = 1
+qs_run_json() {
+  python3 - "$1" "$2" "$3" "$4" "$5" <<'EOF'
+import json, math, sys, re
+d, dgamma, ftol, style, configs = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], int(sys.argv[5])
+md = json.load(open(d + "/../../md/steady/run.json"))
+plan = open(d + "/log.lammps").read() if False else None
+ly = md["box_ly"]
+sb = round((1 / ly) / dgamma)
+run = {k: md[k] for k in ("n_particles", "phi", "seed", "kn", "atom_columns", "radii", "box_lx", "box_ly", "columns")}
+run.update({
+    "rate": dgamma, "dt": 1.0, "gamma_n": 0.0, "configs": configs, "compression": "none",
+    "quasistatic": {"dgamma": dgamma, "ftol_max_component": ftol, "min_style": style,
+                    "steps_between": sb, "first_frame_step": sb, "last_frame_step": sb * configs},
+    "files": {"atoms": "atoms.dump", "pairs": "pairs.dump", "log": "log.lammps", "done": "DONE"},
+    "timestep_origin": "step k = k affine steps of dgamma from the MD steady state; strain = rate * dt * step",
+})
+json.dump(run, open(d + "/run.json", "w"), indent=2)
+EOF
+}
+
+qs() {
+  local spec name dgamma ftol style configs dir
+  for spec in $branches; do
+    IFS=: read -r name dgamma ftol style configs <<< "$spec"
+    dir="$out/qs/$name"
+    [ -f "$dir/DONE" ] && continue
+    mkdir -p "$dir"
+    cp "$out/md/steady/restart.lmp" "$dir/restart.lmp"
+    table "$dir/qs.table"
+    rm -rf "$dir/frames" "$dir/log.lammps" "$dir/ASSEMBLED"
+    qs_run_json "$dir" "$dgamma" "$ftol" "$style" "$configs"
+    log "qs $name start: dgamma $dgamma ftol $ftol $style, $configs frames"
+    (cd "$dir" && nice -n 10 /usr/bin/time -f "%U %S %e" -o time.txt "$lmp" -log none -screen none \
+      -var dgamma "$dgamma" -var ftol "$ftol" -var min_style "$style" -var configs "$configs" \
+      -in "$root/lammps_inputs/in.quasistatic" > lmp.out 2>&1)
+    [ -f "$dir/ASSEMBLED" ] && touch "$dir/DONE"
+    log "qs $name done: $(cat "$dir/time.txt" | tail -1) (user sys wall s)"
+  done
+}
+
+analyze_all() {
+  local d
+  for d in "$out"/md/sample "$out"/qs/*; do
+    [ -f "$d/DONE" ] || continue
+    [ -f "$d/analysis/per_frame.csv" ] || nice -n 10 "$analyze" "$d" --out "$d/analysis" \
+      --thresholds 0.01 --per-frame --no-fit --no-critical --no-figures --no-cache --threads 1 -q \
+      > "$d/analysis.log" 2>&1
+  done
+  python3 scripts/quasistatic_study.py "$out" > "$out/REPORT.md"
+  log "report: $out/REPORT.md"
+}
+
+for stage in "${stages[@]}"; do
+  case "$stage" in
+    md) md ;;
+    qs) qs ;;
+    analyze) analyze_all ;;
+    *) echo "quasistatic_study: unknown stage $stage" >&2; exit 2 ;;
+  esac
+done
