@@ -9,8 +9,12 @@
 #   md       in.shear at N = 2048, rate 1e-5, dt 0.2, seed 11: the steady state (strain 1,
 #            the deck's discard; leaves restart.lmp there) and, resumed from it, MD_CONFIGS
 #            (default 100) frames 1/Ly apart (the comparison MD)
+#   md-more  (not in the default) MD_CONFIGS more MD frames from the end of md's sample
+#   md-fast  (not in the default) the same deck at FAST_RATE (1e-4) and FAST_DT (0.05), its
+#            own steady state and MD_CONFIGS frames: the rate trend of the observables
 #   qs       lammps_inputs/in.quasistatic from that same steady state, one branch per
-#            entry of QS_BRANCHES ("NAME:dgamma:ftol:min_style:configs", space separated):
+#            entry of QS_BRANCHES ("NAME:dgamma:ftol:min_style:configs[:end]", space separated;
+#            ":end" starts from the end of md's sample instead of the steady state):
 #            affine step dgamma, minimisation to max |F component| < ftol, frames 1/Ly apart
 #   analyze  the analyzer's per_frame.csv of every run, then scripts/quasistatic_study.py
 #            (cost, force evaluations, tau_int of f*, independent frames per CPU-hour,
@@ -75,6 +79,36 @@ md() {
   fi
 }
 
+# a second MD sample of MD_CONFIGS frames, resumed from the end of the first (its first
+# frame is the first sample's last): more frames for tau_int
+md_more() {
+  local first="$out/md/sample" dir="$out/md/sample2" s0 sd
+  [ -f "$dir/DONE" ] && return 0
+  if [ ! -f "$dir/run.json" ]; then
+    s0=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['plan']['last_frame_step'])" "$first/run.json")
+    sd=$(python3 -c "import sys; print('%.17g' % (int(sys.argv[1]) * 1e-5 * 0.2))" "$s0")
+    "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 --strain-discard "$sd" \
+      --configs "$md_configs" --compression gzip --restart-every 1000 --out "$dir" > /dev/null
+    cp "$first/restart.lmp" "$dir/restart.lmp"
+  fi
+  log "md sample2 start"
+  nice -n 10 /usr/bin/time -f "%U %S %e" -o "$dir/time.txt" "$bin" run "$dir" > "$dir/run.out" 2>&1
+  log "md sample2 done"
+}
+
+# a faster MD for the rate trend of the observables (default rate 1e-4 at the campaign's
+# dt 0.05): its own steady state (strain 1) and MD_CONFIGS frames in one deck
+md_fast() {
+  local rate=${FAST_RATE:-1e-4} dt=${FAST_DT:-0.05} dir
+  dir="$out/md/rate$rate"
+  [ -f "$dir/DONE" ] && return 0
+  [ -f "$dir/run.json" ] || "$bin" deck --n "$n" --rate "$rate" --seed 11 --dt "$dt" \
+    --strain-discard 1 --configs "$md_configs" --compression gzip --out "$dir" > /dev/null
+  log "md rate $rate start"
+  nice -n 10 /usr/bin/time -f "%U %S %e" -o "$dir/time.txt" "$bin" run "$dir" > "$dir/run.out" 2>&1
+  log "md rate $rate done"
+}
+
 # run.json for the analyzer: strain = rate * dt * step with rate = dgamma, dt = 1
 qs_run_json() {
   python3 - "$1" "$2" "$3" "$4" "$5" <<'EOF'
@@ -97,17 +131,19 @@ EOF
 }
 
 qs() {
-  local spec name dgamma ftol style configs dir
+  local spec name dgamma ftol style configs start dir restart
   for spec in $branches; do
-    IFS=: read -r name dgamma ftol style configs <<< "$spec"
+    IFS=: read -r name dgamma ftol style configs start <<< "$spec"
+    restart="$out/md/steady/restart.lmp"
+    [ "${start:-}" = end ] && restart="$out/md/sample/restart.lmp"
     dir="$out/qs/$name"
     [ -f "$dir/DONE" ] && continue
     mkdir -p "$dir"
-    cp "$out/md/steady/restart.lmp" "$dir/restart.lmp"
+    cp "$restart" "$dir/restart.lmp"
     table "$dir/qs.table"
     rm -rf "$dir/frames" "$dir/log.lammps" "$dir/ASSEMBLED"
     qs_run_json "$dir" "$dgamma" "$ftol" "$style" "$configs"
-    log "qs $name start: dgamma $dgamma ftol $ftol $style, $configs frames"
+    log "qs $name start: dgamma $dgamma ftol $ftol $style, $configs frames from $restart"
     (cd "$dir" && nice -n 10 /usr/bin/time -f "%U %S %e" -o time.txt "$lmp" -log none -screen none \
       -var dgamma "$dgamma" -var ftol "$ftol" -var min_style "$style" -var configs "$configs" \
       -in "$root/lammps_inputs/in.quasistatic" > lmp.out 2>&1)
@@ -118,7 +154,7 @@ qs() {
 
 analyze_all() {
   local d
-  for d in "$out"/md/sample "$out"/qs/*; do
+  for d in "$out"/md/sample "$out"/md/rate* "$out"/qs/*; do
     [ -f "$d/DONE" ] || continue
     [ -f "$d/analysis/per_frame.csv" ] || nice -n 10 "$analyze" "$d" --out "$d/analysis" \
       --thresholds 0.01 --per-frame --no-fit --no-critical --no-figures --no-cache --threads 1 -q \
@@ -131,6 +167,8 @@ analyze_all() {
 for stage in "${stages[@]}"; do
   case "$stage" in
     md) md ;;
+    md-fast) md_fast ;;
+    md-more) md_more ;;
     qs) qs ;;
     analyze) analyze_all ;;
     *) echo "quasistatic_study: unknown stage $stage" >&2; exit 2 ;;
