@@ -76,6 +76,24 @@ def qs_steps(blocks, marks):
     return steps
 
 
+def tau_pooled(series):
+    """tau_int of several runs of one setting (each about its own mean), Sokal's window
+    (c = 6) as slow_cost_study.tau_int, and its error tau sqrt(2 (2W + 1) / n)."""
+    ds = []
+    for x in series:
+        m = sum(x) / len(x)
+        ds.append([v - m for v in x])
+    n = sum(len(d) for d in ds)
+    c0 = sum(v * v for d in ds for v in d)
+    tau, w = 0.5, 0
+    for w in range(1, min(len(d) for d in ds) // 2 + 1):
+        tau += sum(d[i] * d[i + w] for d in ds for i in range(len(d) - w)) / c0
+        if w >= 6.0 * tau:
+            break
+    tau = max(tau, 0.5)
+    return tau, tau * math.sqrt(2 * (2 * w + 1) / n), n
+
+
 def pct(xs, q):
     s = sorted(xs)
     return s[min(len(s) - 1, int(q * len(s)))]
@@ -178,28 +196,48 @@ def main():
             tail = "- | - | - | - |"
         print(f"| {name} | " + " | ".join(cols) + f" | {r['cpu_steady']:.0f} | {r['cpu_steady'] / len(fs):.2f} | " + tail)
 
-    md = next((r for name, r in runs if not r["qs"]), None)
-    print("\n## Observables\n")
-    print("Each cell: mean (error) [difference from MD at 1e-5 in combined errors]; width sd(f*)/mean(f*), 10-block")
-    print("jackknife.\n")
-    print("| run | frames | " + " | ".join(KEYS) + " | width |")
-    print("|---|---|" + "---|" * (len(KEYS) + 1))
-    ref = {k: mean_err([x[k] for x in md["frames"]]) for k in KEYS} if md else None
-    wr = width_err([x["f_star"] for x in md["frames"]]) if md else None
+    # pooled by setting: MD (rate, dt), QS (dgamma, ftol, style); runs of >= MIN_FRAMES_TAU frames
+    groups = {}
     for name, r in runs:
         if len(r["frames"]) < MIN_FRAMES_TAU:
             continue
+        q = r["qs"]
+        key = (f"QS dgamma {q['dgamma']:g} ftol {q['ftol_max_component']:g} {q['min_style']}" if q
+               else f"MD rate {r['run']['rate']:g} dt {r['run']['dt']:g}")
+        groups.setdefault(key, []).append((name, r))
+    print("\n## Pooled by setting (tau_int from the runs' autocorrelations together)\n")
+    print("| setting | runs | frames | CPU-s | CPU-s per frame | tau_int f* (error) | n_eff | n_eff per CPU-hour | "
+          "CPU-s per independent frame |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for key, members in groups.items():
+        t, te, nf = tau_pooled([[x["f_star"] for x in r["frames"]] for _, r in members])
+        cpu = sum(r["cpu_steady"] for _, r in members)
+        n_eff = nf / (2 * t)
+        print(f"| {key} | {', '.join(nm for nm, _ in members)} | {nf} | {cpu:.0f} | {cpu / nf:.2f} | {t:.2f} ({te:.2f}) | "
+              f"{n_eff:.1f} | {n_eff / (cpu / 3600):.0f} | {cpu / n_eff:.1f} |")
+
+    # observables per setting: the runs' frames in sequence (each run about the same mean)
+    print("\n## Observables per setting\n")
+    print("Each cell: mean (error) [difference from MD at 1e-5, dt 0.2 in combined errors]; width sd(f*)/mean(f*),")
+    print("10-block jackknife. The runs of one setting are concatenated.\n")
+    print("| setting | frames | " + " | ".join(KEYS) + " | width |")
+    print("|---|---|" + "---|" * (len(KEYS) + 1))
+    cat = {key: [x for _, r in members for x in r["frames"]] for key, members in groups.items()}
+    ref_key = next((k for k in cat if k.startswith("MD rate 1e-05")), None)
+    ref = {k: mean_err([x[k] for x in cat[ref_key]]) for k in KEYS} if ref_key else None
+    wr = width_err([x["f_star"] for x in cat[ref_key]]) if ref_key else None
+    for key, frames in cat.items():
         cells = []
         for k in KEYS:
-            m, e, _, _ = mean_err([x[k] for x in r["frames"]])
-            if ref is None or r is md:
+            m, e, _, _ = mean_err([x[k] for x in frames])
+            if ref is None or key == ref_key:
                 cells.append(f"{m:.5g} ({e:.2g})")
             else:
                 z = (m - ref[k][0]) / math.hypot(e, ref[k][1])
                 cells.append(f"{m:.5g} ({e:.2g}) [{z:+.1f}]")
-        w, we = width_err([x["f_star"] for x in r["frames"]])
-        wz = "" if (wr is None or r is md) else f" [{(w - wr[0]) / math.hypot(we, wr[1]):+.1f}]"
-        print(f"| {name} | {len(r['frames'])} | " + " | ".join(cells) + f" | {w:.4f} ({we:.2g}){wz} |")
+        w, we = width_err([x["f_star"] for x in frames])
+        wz = "" if (wr is None or key == ref_key) else f" [{(w - wr[0]) / math.hypot(we, wr[1]):+.1f}]"
+        print(f"| {key} | {len(frames)} | " + " | ".join(cells) + f" | {w:.4f} ({we:.2g}){wz} |")
 
     print("\n## f* per frame (QS, all frames, the transient included)\n")
     for name, r in runs:
