@@ -5,12 +5,12 @@
 #
 #   scripts/quasistatic_study.sh [OUT] [STAGE...]        (default OUT: bench/quasistatic)
 #
-# Stages (default: md qs analyze; each skips what is finished):
+# Stages (default: md md-more md-fast qs analyze; each skips what is finished):
 #   md       in.shear at N = 2048, rate 1e-5, dt 0.2, seed 11: the steady state (strain 1,
 #            the deck's discard; leaves restart.lmp there) and, resumed from it, MD_CONFIGS
 #            (default 100) frames 1/Ly apart (the comparison MD)
-#   md-more  (not in the default) MD_CONFIGS more MD frames from the end of md's sample
-#   md-fast  (not in the default) the same deck at FAST_RATE (1e-4) and FAST_DT (0.05), its
+#   md-more  MD_CONFIGS more MD frames from the end of md's sample
+#   md-fast  the same deck at FAST_RATE (1e-4) and FAST_DT (0.05), its
 #            own steady state and MD_CONFIGS frames: the rate trend of the observables
 #   qs       lammps_inputs/in.quasistatic from that same steady state, one branch per
 #            entry of QS_BRANCHES ("NAME:dgamma:ftol:min_style:configs[:end]", space separated;
@@ -19,6 +19,9 @@
 #   analyze  the analyzer's per_frame.csv of every run, then scripts/quasistatic_study.py
 #            (cost, force evaluations, tau_int of f*, independent frames per CPU-hour,
 #            observables against MD) into OUT/REPORT.md
+# About 0.55 CPU-hour at N = 2048 in all (2026-12-25). The runs of docs/slow-cost.md made md's
+# steady state and sample as one deck (configs 100, restart-every 200: the same plan), which
+# the deck's resume makes the same frames as this stage's two.
 # Every LAMMPS process runs under `nice -n 10`, one rank. Costs are CPU-seconds of the
 # whole lmp process (getrusage via /usr/bin/time, user + sys), also the LAMMPS loop times.
 set -euo pipefail
@@ -27,13 +30,16 @@ root=$(pwd)
 out=${1:-bench/quasistatic}
 shift || true
 stages=("$@")
-[ ${#stages[@]} -gt 0 ] || stages=(md qs analyze)
+[ ${#stages[@]} -gt 0 ] || stages=(md md-more md-fast qs analyze)
 bin=${SHEARPERC:-target/release/shearperc}
 analyze=${ANALYZE:-target/release/shearperc-analyze}
 lmp=${LMP:-lmp}
 n=${N:-2048}
 md_configs=${MD_CONFIGS:-100}
-branches=${QS_BRANCHES:-"dg1e-3_f1e-5:1e-3:1e-5:fire:40 dg1e-4_f1e-5:1e-4:1e-5:fire:10"}
+# the branches of docs/slow-cost.md (2026-12-25)
+branches=${QS_BRANCHES:-"cg_dg1e-3_f1e-5:1e-3:1e-5:cg:50 cg_dg3e-3_f1e-5:3e-3:1e-5:cg:50 \
+cg_dg1e-4_f1e-5:1e-4:1e-5:cg:5 cg_dg1e-3_f1e-6:1e-3:1e-6:cg:5 fire_dg1e-3_f1e-5:1e-3:1e-5:fire:3 \
+cg_dg1e-3_f1e-5_end:1e-3:1e-5:cg:100:end cg_dg3e-3_f1e-5_end:3e-3:1e-5:cg:100:end"}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 
@@ -154,7 +160,7 @@ qs() {
 
 analyze_all() {
   local d
-  for d in "$out"/md/sample "$out"/md/rate* "$out"/qs/*; do
+  for d in "$out"/md/sample* "$out"/md/rate* "$out"/qs/*; do
     [ -f "$d/DONE" ] || continue
     [ -f "$d/analysis/per_frame.csv" ] || nice -n 10 "$analyze" "$d" --out "$d/analysis" \
       --thresholds 0.01 --per-frame --no-fit --no-critical --no-figures --no-cache --threads 1 -q \
