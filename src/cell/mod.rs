@@ -252,6 +252,18 @@ impl Cell {
     /// Cartesian coordinates: the piece starting at the wrapped `r_i` and, when the
     /// segment crosses the boundary, its periodic copies entering from the other side.
     pub fn segment_pieces(&self, r_i: [f64; 2], vector: [f64; 2]) -> Vec<([f64; 2], [f64; 2])> {
+        let mut out = Vec::new();
+        self.segment_pieces_into(r_i, vector, &mut out);
+        out
+    }
+
+    /// [`Cell::segment_pieces`], appended to `out`.
+    pub fn segment_pieces_into(
+        &self,
+        r_i: [f64; 2],
+        vector: [f64; 2],
+        out: &mut Vec<([f64; 2], [f64; 2])>,
+    ) {
         let (start, _) = self.wrap(r_i);
         let s0 = self.fractional(start);
         let end = [start[0] + vector[0], start[1] + vector[1]];
@@ -262,7 +274,6 @@ impl Cell {
             s0[1].min(s1[1]).floor() as i64,
             s0[1].max(s1[1]).floor() as i64,
         ];
-        let mut out = Vec::new();
         for q in reach[2]..=reach[3] {
             for p in reach[0]..=reach[1] {
                 let (p, q) = (p as f64, q as f64);
@@ -273,7 +284,6 @@ impl Cell {
                 }
             }
         }
-        out
     }
 }
 

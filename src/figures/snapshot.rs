@@ -62,11 +62,38 @@ pub fn cluster_colour(label: u32) -> RGBColor {
 
 /// Which links to draw in one panel, in drawing order (gray first, largest last).
 struct Link {
-    pieces: Vec<([f64; 2], [f64; 2])>,
+    /// Its pieces inside the cell: `LinkPieces::of(piece_index)`.
+    piece_index: u32,
     colour: RGBColor,
     /// The contact force (its width follows from the panel's scale).
     force: f64,
-    layer: u8,
+}
+
+/// Every drawable bond's pieces inside the cell (the same in every panel), flat.
+#[derive(Default)]
+struct LinkPieces {
+    /// Bond `b`'s pieces are `pieces[start[b]..start[b + 1]]`, for the drawable bonds
+    /// in order; `bond[b]` is its index among the snapshot's bonds.
+    start: Vec<u32>,
+    bond: Vec<u32>,
+    pieces: Vec<([f64; 2], [f64; 2])>,
+}
+
+impl LinkPieces {
+    fn of(&self, b: u32) -> &[([f64; 2], [f64; 2])] {
+        let b = b as usize;
+        &self.pieces[self.start[b] as usize..self.start[b + 1] as usize]
+    }
+}
+
+/// `f`'s place in `f64::total_cmp`'s order as an unsigned integer.
+fn total_order_key(f: f64) -> u64 {
+    let bits = f.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
 }
 
 struct Fig1<'a> {
@@ -78,6 +105,8 @@ struct Fig1<'a> {
     /// Each panel's links, made once and drawn in the whole cell and the zoomed
     /// window, into the PNG and the SVG.
     links: [std::sync::OnceLock<Vec<Link>>; 3],
+    /// The links' pieces, clipped to the cell once for all panels.
+    pieces: std::sync::OnceLock<LinkPieces>,
     /// The SVG's links, written as text by [`Fig1::draw_links`].
     svg_links: SvgInserts,
 }
@@ -128,44 +157,64 @@ impl Fig1<'_> {
         self.links[k].get_or_init(|| self.make_links(k))
     }
 
+    fn pieces(&self) -> &LinkPieces {
+        self.pieces.get_or_init(|| {
+            let s = self.snap;
+            let mut out = LinkPieces::default();
+            for (index, b) in s.bonds.iter().enumerate() {
+                let (i, j) = (b.i as usize, b.j as usize);
+                let (Some(ri), Some(rj)) = (s.positions.get(i), s.positions.get(j)) else {
+                    continue;
+                };
+                let tr = s.cell.translation(b.image);
+                let vector = [rj[0] - ri[0] + tr[0], rj[1] - ri[1] + tr[1]];
+                out.start.push(out.pieces.len() as u32);
+                out.bond.push(index as u32);
+                s.cell.segment_pieces_into(*ri, vector, &mut out.pieces);
+            }
+            out.start.push(out.pieces.len() as u32);
+            out
+        })
+    }
+
     fn make_links(&self, k: usize) -> Vec<Link> {
         let s = self.snap;
         let t = s.kept_from[k];
-        let mut links: Vec<Link> = s
-            .bonds
+        let pieces = self.pieces();
+        // Layers bottom to top; inside a layer by colour, then force (so the SVG can
+        // merge runs of links of one colour and width into one path), then bond order.
+        // Links of one colour overlap only in that colour, so their order does not
+        // show; links of two clusters share no particle.
+        let mut keyed: Vec<(u32, u64, u32, RGBColor)> = pieces
+            .bond
             .iter()
-            .filter_map(|b| {
-                let (i, j) = (b.i as usize, b.j as usize);
-                let (ri, rj) = (*s.positions.get(i)?, *s.positions.get(j)?);
-                let tr = s.cell.translation(b.image);
-                let vector = [rj[0] - ri[0] + tr[0], rj[1] - ri[1] + tr[1]];
+            .enumerate()
+            .map(|(link, &index)| {
+                let b = &s.bonds[index as usize];
                 let (colour, layer) = if b.force < t {
                     (DILUTED, 0)
                 } else {
-                    let label = s.roots[k][i];
+                    let label = s.roots[k][b.i as usize];
                     if label == s.largest_root[k] {
                         (LARGEST, 2)
                     } else {
                         (cluster_colour(label), 1)
                     }
                 };
-                Some(Link {
-                    pieces: s.cell.segment_pieces(ri, vector),
-                    colour,
-                    force: b.force,
-                    layer,
-                })
+                let RGBColor(r, g, bl) = colour;
+                let head = (layer as u32) << 24 | (r as u32) << 16 | (g as u32) << 8 | bl as u32;
+                (head, total_order_key(b.force), link as u32, colour)
             })
             .collect();
-        // Layers bottom to top; inside a layer by colour, then force (so the SVG can
-        // merge runs of links of one colour and width into one path). Links of one
-        // colour overlap only in that colour, so their order does not show; links of
-        // two clusters share no particle.
-        links.sort_by(|a, b| {
-            let key = |l: &Link| (l.layer, l.colour.0, l.colour.1, l.colour.2);
-            key(a).cmp(&key(b)).then(a.force.total_cmp(&b.force))
-        });
-        links
+        keyed.sort_unstable_by_key(|&(head, force, link, _)| (head, force, link));
+        keyed
+            .into_iter()
+            .map(|(_, _, link, colour)| Link {
+                piece_index: link,
+                colour,
+                force: s.bonds[pieces.bond[link as usize] as usize].force,
+            })
+            .collect()
     }
 
     fn panel<DB: DrawingBackend>(
@@ -284,9 +333,10 @@ impl Fig1<'_> {
         // pixels, in the SVG the same merged paths (written directly, at a marker).
         let mut svg = (!style::is_raster::<DB>()).then(|| MergedPaths::for_area(root));
         let mut png = RasterSegments::default();
+        let pieces = self.pieces();
         for link in self.links(k) {
             let width = (w_max * link.force / f_ref).clamp(1.0, w_max).round() as u32;
-            for (a, b) in &link.pieces {
+            for (a, b) in pieces.of(link.piece_index) {
                 if let View::Window(_) = view {
                     // A piece (at most a contact, r_i + r_j <= 1.4 d0, long) that shows
                     // in the window has both ends within 1.45 d0 of it; skipping the
@@ -570,6 +620,7 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
         size,
         window,
         links: Default::default(),
+        pieces: Default::default(),
         svg_links: SvgInserts::default(),
     };
     // The panels' links at once (the PNG and the SVG both wait for them).
