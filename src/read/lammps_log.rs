@@ -42,7 +42,13 @@ pub struct LoopSegment {
 impl LoopSegment {
     /// CPU-seconds the segment used: T x P x C / 100.
     pub fn cpu_seconds(&self) -> f64 {
-        self.seconds * self.procs as f64 * self.cpu_percent / 100.0
+        self.wall_rank_seconds() * self.cpu_percent / 100.0
+    }
+
+    /// Wall seconds times ranks: T x P, what the segment held of the machine (above
+    /// its CPU-seconds when it shared the cores with other work).
+    pub fn wall_rank_seconds(&self) -> f64 {
+        self.seconds * self.procs as f64
     }
 }
 

@@ -61,7 +61,7 @@ pub(super) fn cost_section(lines: &mut Vec<String>, results: &Path) -> Result<()
             / 3600.0;
         let wall_ranks = segments
             .iter()
-            .map(|s| s.seconds * s.procs as f64)
+            .map(|s| s.wall_rank_seconds())
             .fold(0.0, |a, x| a + x)
             / 3600.0;
         let mut ranks: Vec<u32> = segments.iter().map(|s| s.procs).collect();

@@ -41,12 +41,13 @@ fn units(out: &Path) -> Vec<&'static str> {
     units
 }
 
-/// One (N, rate) group of the slow end: its runs with a log and their loop seconds x
-/// ranks.
+/// One (N, rate) group of the slow end: its runs with a log, their CPU-seconds (loop
+/// seconds x ranks x CPU use) and their loop seconds x ranks.
 struct GroupCost {
     n: String,
     rate: String,
     runs: usize,
+    cpu_seconds: f64,
     core_seconds: f64,
 }
 
@@ -55,7 +56,7 @@ fn group_costs(slow: &Path) -> Result<Vec<GroupCost>> {
     let mut groups = Vec::new();
     for (n_name, n_dir) in subdirs(slow, "N")? {
         for (rate_name, rate_dir) in subdirs(&n_dir, "rate")? {
-            let (mut runs, mut core_seconds) = (0, 0.0);
+            let (mut runs, mut cpu_seconds, mut core_seconds) = (0, 0.0, 0.0);
             for (_, run) in subdirs(&rate_dir, "r")? {
                 let log = run.join("log.lammps.gz");
                 if !log.is_file() {
@@ -63,15 +64,18 @@ fn group_costs(slow: &Path) -> Result<Vec<GroupCost>> {
                 }
                 runs += 1;
                 for s in loop_segments(&gunzip_text(&log)?) {
-                    core_seconds += s.seconds * s.procs as f64;
+                    cpu_seconds += s.cpu_seconds();
+                    core_seconds += s.wall_rank_seconds();
                 }
-                // the sum carried from run to run at millisecond resolution
+                // the sums carried from run to run at millisecond resolution
+                cpu_seconds = (cpu_seconds * 1000.0).round() / 1000.0;
                 core_seconds = (core_seconds * 1000.0).round() / 1000.0;
             }
             groups.push(GroupCost {
                 n: n_name["N".len()..].to_string(),
                 rate: rate_name["rate".len()..].to_string(),
                 runs,
+                cpu_seconds,
                 core_seconds,
             });
         }
@@ -95,27 +99,35 @@ fn cost_section(lines: &mut Vec<String>, slow: &Path) -> Result<()> {
         [
             "## What the slow-end runs cost",
             "",
-            "LAMMPS' \"Loop time of T on P procs\" summed over each run's log (log.lammps.gz), times P:",
-            "CPU time of the simulation itself (wall time of runs that shared the machine with other work).",
+            "From each run's log (log.lammps.gz), summed over its \"Loop time of T on P procs\" segments:",
+            "CPU-hours = T x P x the \"C% CPU use\" LAMMPS prints after each loop, what the simulation used;",
+            "wall-hours x ranks = T x P, what it held of the machine (more when the runs shared the cores",
+            "with other work, as under `nice` beside builds). The campaign report counts both alike.",
             "",
-            "| N | rate | runs | CPU-hours |",
-            "|---|---|---|---|",
+            "| N | rate | runs | CPU-hours | wall-hours x ranks |",
+            "|---|---|---|---|---|",
         ]
         .map(String::from),
     );
-    let mut total = 0.0;
+    let (mut cpu, mut core) = (0.0, 0.0);
     for g in group_costs(slow)? {
         lines.push(format!(
-            "| {} | {} | {} | {:.2} |",
+            "| {} | {} | {} | {:.2} | {:.2} |",
             g.n,
             g.rate,
             g.runs,
+            g.cpu_seconds / 3600.0,
             g.core_seconds / 3600.0
         ));
-        total += g.core_seconds;
+        cpu += g.cpu_seconds;
+        core += g.core_seconds;
     }
     lines.push(String::new());
-    lines.push(format!("In all: {:.2} CPU-hours.", total / 3600.0));
+    lines.push(format!(
+        "In all: {:.2} CPU-hours ({:.2} wall-hours x ranks).",
+        cpu / 3600.0,
+        core / 3600.0
+    ));
     Ok(())
 }
 
@@ -269,16 +281,18 @@ mod tests {
         gz.finish().unwrap();
     }
 
-    /// Two rates of N = 2048: 1e-6 (two runs, 1800 s on 2 ranks each: 2.00 hours) listed
-    /// before 1e-5 (one run, 900 s on 1 rank and 0.0004 s more: 0.25 hours); the units'
+    /// Two rates of N = 2048, every loop at 50% CPU use: 1e-6 (two runs, 1800 s on 2 ranks
+    /// each: 2.00 wall-hours x ranks, 1.00 CPU-hours) listed before 1e-5 (one run, 900 s
+    /// on 1 rank and 0.0004 s more: 0.25 and 0.125 hours, printed 0.12); the units'
     /// reports enter one heading level down; the budget from its header row; the
     /// figures at the slowest rate, 1e-6.
     #[test]
     fn a_report_by_hand() {
         let tmp = tempfile::tempdir().unwrap();
         let (slow, out) = (tmp.path().join("slow"), tmp.path().join("out"));
-        let loop_line =
-            |t: &str, p: u32| format!("Loop time of {t} on {p} procs for 10 steps with 5 atoms\n");
+        let loop_line = |t: &str, p: u32| {
+            format!("Loop time of {t} on {p} procs for 10 steps with 5 atoms\n\n50.0% CPU use with {p} MPI tasks\n")
+        };
         for r in ["r00", "r01"] {
             log(
                 &slow.join(format!("N2048/rate1e-6/{r}/log.lammps.gz")),
@@ -309,9 +323,9 @@ mod tests {
             discard_strain: "2",
         };
         let text = build(&r).unwrap();
-        let costs =
-            "| N | rate | runs | CPU-hours |\n|---|---|---|---|\n| 2048 | 1e-6 | 2 | 2.00 |\n\
-                     | 2048 | 1e-5 | 1 | 0.25 |\n\nIn all: 2.25 CPU-hours.\n";
+        let costs = "| N | rate | runs | CPU-hours | wall-hours x ranks |\n|---|---|---|---|---|\n\
+                     | 2048 | 1e-6 | 2 | 1.00 | 2.00 |\n| 2048 | 1e-5 | 1 | 0.12 | 0.25 |\n\n\
+                     In all: 1.12 CPU-hours (2.25 wall-hours x ranks).\n";
         assert!(text.contains(costs), "{text}");
         // the line after the title (blank) comes along
         assert!(
