@@ -17,7 +17,7 @@ cut as plain, gz and zst (scripts/bench_read_data.py), on its rate's committed g
 Wall seconds, best of --reps (process start included; the analyzer on its default
 threads, 2 here). --pause-lmp: SIGSTOP every `lmp` while timing and SIGCONT at the end
 (an idle machine beside a running campaign). Peers run where their venvs are
-(target/py with scipy and pandas; target/venv-ovito with ovito), else "skipped".
+(target/py with scipy and pandas; target/venv-ovito with ovito, pandas and scipy: the OVITO peer reads the dumps with the scipy baseline's reader), else "skipped".
 `make bench-peers` runs this.
 """
 import argparse
@@ -202,7 +202,7 @@ def main():
         notes.append("scipy skipped: no scipy in target/py (target/py/bin/pip install scipy pandas)")
     if not ovito_ok:
         notes.append("OVITO skipped: no target/venv-ovito (python3 -m venv target/venv-ovito && "
-                     "target/venv-ovito/bin/pip install ovito pandas)")
+                     "target/venv-ovito/bin/pip install ovito pandas scipy)")
     notes.append("peers read plain and gz dumps only (zst rows: -)")
     print("\n" + "\n".join(notes))
     if a.out:
