@@ -650,3 +650,43 @@ pub fn fig1_snapshots(snap: &Snapshot, dir: &Path) -> Result<Outcome> {
         ),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::total_order_key;
+    use rand::{Rng, SeedableRng};
+
+    /// The integer key orders floats as `f64::total_cmp` does: signed zeros, both
+    /// infinities, NaNs of either sign, subnormals and random values.
+    #[test]
+    fn total_order_key_orders_as_total_cmp() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::MIN_POSITIVE / 4.0,
+            -f64::MIN_POSITIVE / 4.0,
+            f64::MAX,
+            f64::MIN,
+            1.0,
+            1.0f64.next_up(),
+        ];
+        xs.extend(
+            (0..2000)
+                .map(|_| rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-300..300))),
+        );
+        for &a in &xs {
+            for &b in xs.iter().take(200) {
+                assert_eq!(
+                    total_order_key(a).cmp(&total_order_key(b)),
+                    a.total_cmp(&b),
+                    "{a:e} against {b:e}"
+                );
+            }
+        }
+    }
+}
