@@ -116,9 +116,8 @@ impl Cell {
     /// vector is among the 3x3 neighbouring translations, which are all checked.
     pub fn minimum_image(&self, d: [f64; 2]) -> ([f64; 2], Image) {
         let q0 = -round_half_away(d[1] / self.ly);
-        let x_after_q = d[0] + q0 * self.xy;
-        let p0 = -round_half_away(x_after_q / self.lx);
-        let mut best = [x_after_q + p0 * self.lx, d[1] + q0 * self.ly];
+        let p0 = -round_half_away((d[0] + q0 * self.xy) / self.lx);
+        let mut best = self.translated(d, p0, q0);
         let mut best_image = [p0 as i64, q0 as i64];
         let mut best_r2 = best[0] * best[0] + best[1] * best[1];
         for dq in -1i64..=1 {
@@ -161,15 +160,23 @@ impl Cell {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// `d + p a + q b`, added in the order `(d_x + q xy) + p Lx`: the one arithmetic of
+    /// a separation moved by a lattice translation (p, q), so that every search that
+    /// takes (p, q) from a grid gets the bits of [`Cell::minimum_image`]'s rounded
+    /// translation, which finds the same (p, q).
+    #[inline(always)]
+    pub fn translated(&self, d: [f64; 2], p: f64, q: f64) -> [f64; 2] {
+        [d[0] + q * self.xy + p * self.lx, d[1] + q * self.ly]
+    }
+
     /// [`Cell::minimum_image`] with a fast path for short vectors: after rounding the
     /// fractional components, a vector shorter than half the shortest translation
     /// (`shortest_sq` from [`Cell::shortest_translation_sq`]) is the unique minimum
     /// image, since any other image is at least `|t| - |d| > |d|` long.
     pub fn minimum_image_short(&self, d: [f64; 2], shortest_sq: f64) -> ([f64; 2], Image) {
         let q0 = -round_half_away(d[1] / self.ly);
-        let x_after_q = d[0] + q0 * self.xy;
-        let p0 = -round_half_away(x_after_q / self.lx);
-        let v = [x_after_q + p0 * self.lx, d[1] + q0 * self.ly];
+        let p0 = -round_half_away((d[0] + q0 * self.xy) / self.lx);
+        let v = self.translated(d, p0, q0);
         if 4.0 * (v[0] * v[0] + v[1] * v[1]) < shortest_sq {
             return (v, [p0 as i64, q0 as i64]);
         }

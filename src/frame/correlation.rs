@@ -827,7 +827,6 @@ fn disk_candidates(
     run_sq: &mut Vec<f64>,
     inside: &mut Vec<(u32, f64)>,
 ) {
-    let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
     grid.for_each_run(i, |run, base| {
         // The squared separations of the run first, in a loop without branches
         // (which the compiler vectorises), then the ones inside the bins.
@@ -844,8 +843,7 @@ fn disk_candidates(
                 base[0].wrapping_sub(wa) as f64,
                 base[1].wrapping_sub(wb) as f64,
             );
-            let raw = [x - pi[0], y - pi[1]];
-            let d = [raw[0] + q * xy + p * lx, raw[1] + q * ly];
+            let d = cell.translated([x - pi[0], y - pi[1]], p, q);
             *out = d[0] * d[0] + d[1] * d[1];
         }
         for (&r_sq, &j) in run_sq[..m].iter().zip(run.index) {
@@ -880,14 +878,10 @@ fn grid_candidates(
     (lo_sq, hi_sq): (f64, f64),
     inside: &mut Vec<(u32, f64)>,
 ) {
-    let (lx, ly, xy) = (cell.lx, cell.ly, cell.xy);
     grid.for_each_near(i, |pj, j, t| {
         let raw = [pj[0] - pi[0], pj[1] - pi[1]];
         let d = match images {
-            Images::FromGrid => {
-                let (p, q) = (t[0] as f64, t[1] as f64);
-                [raw[0] + q * xy + p * lx, raw[1] + q * ly]
-            }
+            Images::FromGrid => cell.translated(raw, t[0] as f64, t[1] as f64),
             Images::Minimum { shortest_sq } => cell.minimum_image_short(raw, shortest_sq).0,
         };
         let r_sq = d[0] * d[0] + d[1] * d[1];
