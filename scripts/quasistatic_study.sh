@@ -63,43 +63,48 @@ open(sys.argv[1], "w").write("\n".join(lines) + "\n")
 EOF
 }
 
+# `shearperc run DIR` under nice, its CPU and wall seconds in DIR/time.txt, between two
+# log lines "NAME start[ NOTE]" and "NAME done"
+timed_run() {
+  local dir=$1 name=$2 note=${3:-}
+  log "$name start${note:+ $note}"
+  nice -n 10 /usr/bin/time -f "%U %S %e" -o "$dir/time.txt" "$bin" run "$dir" > "$dir/run.out" 2>&1
+  log "$name done"
+}
+
+# an MD sample of MD_CONFIGS frames in DIR, resumed from FROM's restart.lmp: the deck with
+# start-up strain DISCARD resumes at FROM's last step (its first frame)
+md_resumed() {
+  local dir=$1 from=$2 discard=$3 name=$4 note=${5:-}
+  [ -f "$dir/DONE" ] && return 0
+  if [ ! -f "$dir/run.json" ]; then
+    "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 --strain-discard "$discard" \
+      --configs "$md_configs" --compression gzip --restart-every 1000 --out "$dir" > /dev/null
+    cp "$from/restart.lmp" "$dir/restart.lmp"
+  fi
+  timed_run "$dir" "$name" "$note"
+}
+
 md() {
-  local steady="$out/md/steady" sample="$out/md/sample"
+  local steady="$out/md/steady"
   if [ ! -f "$steady/DONE" ]; then
     [ -f "$steady/run.json" ] || "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 \
       --strain-discard 1 --configs 1 --compression gzip --out "$steady" > /dev/null
-    log "md steady start"
-    nice -n 10 /usr/bin/time -f "%U %S %e" -o "$steady/time.txt" "$bin" run "$steady" > "$steady/run.out" 2>&1
-    log "md steady done"
+    timed_run "$steady" "md steady"
   fi
-  if [ ! -f "$sample/DONE" ]; then
-    if [ ! -f "$sample/run.json" ]; then
-      # the same deck with more frames resumes at the steady state's step (its first frame)
-      "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 --strain-discard 1 \
-        --configs "$md_configs" --compression gzip --restart-every 1000 --out "$sample" > /dev/null
-      cp "$steady/restart.lmp" "$sample/restart.lmp"
-    fi
-    log "md sample start ($md_configs frames)"
-    nice -n 10 /usr/bin/time -f "%U %S %e" -o "$sample/time.txt" "$bin" run "$sample" > "$sample/run.out" 2>&1
-    log "md sample done"
-  fi
+  md_resumed "$out/md/sample" "$steady" 1 "md sample" "($md_configs frames)"
 }
 
 # a second MD sample of MD_CONFIGS frames, resumed from the end of the first (its first
 # frame is the first sample's last): more frames for tau_int
 md_more() {
-  local first="$out/md/sample" dir="$out/md/sample2" s0 sd
+  local first="$out/md/sample" dir="$out/md/sample2" s0 sd=
   [ -f "$dir/DONE" ] && return 0
   if [ ! -f "$dir/run.json" ]; then
     s0=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['plan']['last_frame_step'])" "$first/run.json")
     sd=$(python3 -c "import sys; print('%.17g' % (int(sys.argv[1]) * 1e-5 * 0.2))" "$s0")
-    "$bin" deck --n "$n" --rate 1e-5 --seed 11 --dt 0.2 --strain-discard "$sd" \
-      --configs "$md_configs" --compression gzip --restart-every 1000 --out "$dir" > /dev/null
-    cp "$first/restart.lmp" "$dir/restart.lmp"
   fi
-  log "md sample2 start"
-  nice -n 10 /usr/bin/time -f "%U %S %e" -o "$dir/time.txt" "$bin" run "$dir" > "$dir/run.out" 2>&1
-  log "md sample2 done"
+  md_resumed "$dir" "$first" "$sd" "md sample2"
 }
 
 # a faster MD for the rate trend of the observables (default rate 1e-4 at the campaign's
@@ -110,9 +115,7 @@ md_fast() {
   [ -f "$dir/DONE" ] && return 0
   [ -f "$dir/run.json" ] || "$bin" deck --n "$n" --rate "$rate" --seed 11 --dt "$dt" \
     --strain-discard 1 --configs "$md_configs" --compression gzip --out "$dir" > /dev/null
-  log "md rate $rate start"
-  nice -n 10 /usr/bin/time -f "%U %S %e" -o "$dir/time.txt" "$bin" run "$dir" > "$dir/run.out" 2>&1
-  log "md rate $rate done"
+  timed_run "$dir" "md rate $rate"
 }
 
 # run.json for the analyzer: strain = rate * dt * step with rate = dgamma, dt = 1
