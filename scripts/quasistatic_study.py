@@ -23,7 +23,8 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from slow_cost_study import first_spanning, frames_of, mean_err, tau_int, width_err  # noqa: E402
+from slow_cost_study import (  # noqa: E402
+    first_spanning, frames_of, mean_err, tau_int, tau_int_window, width_err)
 
 MIN_FRAMES_TAU = 20  # fewer frames: cost only, no tau_int, no observables
 KEYS = ["f_star", "mean_force", "f_star_over_mean", "Z", "rattlers", "q10", "q50", "q90", "q99"]
@@ -77,20 +78,10 @@ def qs_steps(blocks, marks):
 
 
 def tau_pooled(series):
-    """tau_int of several runs of one setting (each about its own mean), Sokal's window
-    (c = 6) as slow_cost_study.tau_int, and its error tau sqrt(2 (2W + 1) / n)."""
-    ds = []
-    for x in series:
-        m = sum(x) / len(x)
-        ds.append([v - m for v in x])
-    n = sum(len(d) for d in ds)
-    c0 = sum(v * v for d in ds for v in d)
-    tau, w = 0.5, 0
-    for w in range(1, min(len(d) for d in ds) // 2 + 1):
-        tau += sum(d[i] * d[i + w] for d in ds for i in range(len(d) - w)) / c0
-        if w >= 6.0 * tau:
-            break
-    tau = max(tau, 0.5)
+    """tau_int of several runs of one setting (slow_cost_study.tau_int_window), its error
+    tau sqrt(2 (2W + 1) / n), and n."""
+    tau, w = tau_int_window(series)
+    n = sum(len(x) for x in series)
     return tau, tau * math.sqrt(2 * (2 * w + 1) / n), n
 
 

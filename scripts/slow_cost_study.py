@@ -28,21 +28,29 @@ import sys
 SOKAL_C = 6.0
 
 
-def tau_int(x):
-    n = len(x)
-    if n < 2:
-        return 0.5
-    m = sum(x) / n
-    d = [v - m for v in x]
-    c0 = sum(v * v for v in d)
+def tau_int_window(series):
+    """tau_int pooled over `series` (several runs of one setting, each about its own
+    mean): Sokal's self-consistent window (c = SOKAL_C), and the window W where it
+    stopped. (0.5, 0) when a series has fewer than two values or none varies."""
+    if not series or min(len(x) for x in series) < 2:
+        return 0.5, 0
+    ds = []
+    for x in series:
+        m = sum(x) / len(x)
+        ds.append([v - m for v in x])
+    c0 = sum(v * v for d in ds for v in d)
     if c0 <= 0:
-        return 0.5
-    tau = 0.5
-    for w in range(1, n // 2 + 1):
-        tau += sum(d[i] * d[i + w] for i in range(n - w)) / c0
+        return 0.5, 0
+    tau, w = 0.5, 0
+    for w in range(1, min(len(d) for d in ds) // 2 + 1):
+        tau += sum(d[i] * d[i + w] for d in ds for i in range(len(d) - w)) / c0
         if w >= SOKAL_C * tau:
             break
-    return max(tau, 0.5)
+    return max(tau, 0.5), w
+
+
+def tau_int(x):
+    return tau_int_window([x])[0]
 
 
 def mean_err(x):
